@@ -1,0 +1,93 @@
+"""Helpers shared by the CLI command modules: state, console, progress, tables."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import click
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+
+@dataclass
+class CliState:
+    """Global options of one CLI invocation."""
+
+    quiet: bool = False
+    verbose: int = 0
+    console: Console = field(default_factory=lambda: Console(highlight=False))
+
+    @property
+    def interactive(self) -> bool:
+        """True when progress bars should be drawn (a terminal and not ``--quiet``)."""
+        return not self.quiet and sys.stderr.isatty()
+
+
+def state() -> CliState:
+    """The :class:`CliState` of the running command (a default one outside a context)."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None:
+        root = ctx.find_root()
+        if isinstance(root.obj, CliState):
+            return root.obj
+    return CliState()
+
+
+def echo(message: str = "") -> None:
+    """Print a summary line unless ``--quiet``."""
+    if not state().quiet:
+        click.echo(message)
+
+
+def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+    """Print a table with rich (plain text when piped) unless ``--quiet``."""
+    st = state()
+    if st.quiet:
+        return
+    table = Table(title=title, show_lines=False)
+    for column in columns:
+        table.add_column(column, overflow="fold")
+    for row in rows:
+        table.add_row(*(_fmt(v) for v in row))
+    st.console.print(table)
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.6g}"
+    return "" if value is None else str(value)
+
+
+@contextlib.contextmanager
+def progress_bar() -> Iterator[Any]:
+    """Yield a :class:`railmodal.progress.ProgressCallback` that drives a rich bar.
+
+    On a non-terminal or with ``--quiet`` the callback does nothing.
+    """
+    st = state()
+    if not st.interactive:
+        yield None
+        return
+    tasks: dict[str, Any] = {}
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TaskProgressColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as bar:
+
+        def callback(task: str, done: int, total: int) -> None:
+            if task not in tasks:
+                tasks[task] = bar.add_task(task, total=total)
+            bar.update(tasks[task], completed=done, total=total)
+
+        yield callback

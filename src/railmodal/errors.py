@@ -1,0 +1,46 @@
+"""Exception types of railmodal.
+
+Every error caused by the user's input derives from :class:`InputError`; the CLI prints
+its message as a single line and exits with code 2. Messages name the file and/or field
+and say what was expected.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class RailmodalError(Exception):
+    """Base class of all railmodal errors."""
+
+
+class InputError(RailmodalError, ValueError):
+    """Bad user input: a malformed file, an invalid field, an impossible value.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what was expected.
+    source : str or Path, optional
+        The file (or other source) the bad input came from; prefixed to the message.
+    field : str, optional
+        The field, channel or key that is wrong; prefixed to the message.
+    """
+
+    def __init__(
+        self, message: str, *, source: str | Path | None = None, field: str | None = None
+    ) -> None:
+        self.source = None if source is None else str(source)
+        self.field = field
+        self.detail = message
+        parts = []
+        if self.source:
+            parts.append(self.source)
+        if field:
+            parts.append(f"field '{field}'")
+        prefix = ": ".join(parts)
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class NumericalError(RailmodalError, ArithmeticError):
+    """A computation could not proceed (singular matrix, no convergence, ...)."""

@@ -1,0 +1,59 @@
+"""JSON and CSV files of modal results (:class:`~railmodal.modal.ModeSet`)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from railmodal.errors import InputError
+from railmodal.io.atomic import atomic_write_text
+from railmodal.modal import ModeSet, ShapeLayout, jsonable
+
+
+def write_json(path: str | os.PathLike[str], document: Any) -> None:
+    """Write a JSON document atomically (numpy values converted, NaN written as null)."""
+    text = json.dumps(jsonable(document), indent=2, allow_nan=False, ensure_ascii=False)
+    atomic_write_text(path, text + "\n")
+
+
+def write_modeset_json(
+    path: str | os.PathLike[str], modes: ModeSet, shape_layout: ShapeLayout = "mapping",
+    **extra: Any,
+) -> None:
+    """Write a mode set as JSON (see :meth:`ModeSet.to_dict`); ``extra`` keys are added."""
+    document = modes.to_dict(shape_layout=shape_layout)
+    document.update(extra)
+    write_json(path, document)
+
+
+def write_modeset_csv(
+    path: str | os.PathLike[str], modes: ModeSet, include_shapes: bool = True
+) -> None:
+    """Write a mode set as CSV, one row per mode."""
+    atomic_write_text(path, modes.to_csv(include_shapes=include_shapes))
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Read a JSON file; raise :class:`InputError` naming the file on any problem."""
+    source = Path(path)
+    try:
+        text = source.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("file does not exist", source=source) from None
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror}", source=source) from None
+    except UnicodeDecodeError:
+        raise InputError("not a UTF-8 text file (expected JSON)", source=source) from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            f"not valid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", source=source
+        ) from None
+
+
+def read_modeset(path: str | os.PathLike[str]) -> ModeSet:
+    """Read a mode set written by :func:`write_modeset_json` (or any tool's same layout)."""
+    return ModeSet.from_dict(read_json(path), source_name=str(path))
