@@ -8,6 +8,7 @@ by the input are printed as one line on stderr and exit with code 2.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import logging
 import sys
 
@@ -20,6 +21,14 @@ from railmodal.errors import InputError, RailmodalError
 #: Sub-commands: name -> "module:attribute" (a click command or group), imported lazily.
 COMMANDS: dict[str, str] = {
     "vehicle": "railmodal.cli.vehicle:vehicle",
+    "identify": "railmodal.cli.identify:identify",
+    "data": "railmodal.cli.data:data",
+    "oma": "railmodal.cli.oma:oma",
+    "fem": "railmodal.cli.fem:fem",
+    "plan": "railmodal.cli.plan:plan",
+    "correlate": "railmodal.cli.plan:correlate",
+    "demo": "railmodal.cli.demo:demo",
+    "batch": "railmodal.cli.batch:batch",
 }
 
 
@@ -27,13 +36,19 @@ class LazyGroup(click.Group):
     """A click group whose sub-commands are imported on first use."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return sorted(set(super().list_commands(ctx)) | set(COMMANDS))
+        available = {name for name in COMMANDS if _module_exists(COMMANDS[name])}
+        return sorted(set(super().list_commands(ctx)) | available)
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
-        if cmd_name in COMMANDS:
+        if cmd_name in COMMANDS and _module_exists(COMMANDS[cmd_name]):
             module_name, attribute = COMMANDS[cmd_name].split(":")
             return getattr(importlib.import_module(module_name), attribute)
         return super().get_command(ctx, cmd_name)
+
+
+def _module_exists(target: str) -> bool:
+    """True if the module of a ``"module:attribute"`` target can be found."""
+    return importlib.util.find_spec(target.split(":")[0]) is not None
 
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
