@@ -20,7 +20,11 @@ class CliState:
 
     quiet: bool = False
     verbose: int = 0
-    console: Console = field(default_factory=lambda: Console(highlight=False))
+    console: Console = field(
+        default_factory=lambda: Console(
+            highlight=False, width=None if sys.stdout.isatty() else 120
+        )
+    )
 
     @property
     def interactive(self) -> bool:
