@@ -66,12 +66,17 @@ class VehicleModes:
         All 2n state-space eigenvalues (1/s), in the order of ``eigenvectors``.
     eigenvectors : numpy.ndarray
         ``(2n, 2n)`` state-space eigenvectors as columns.
+    state_indices : tuple of tuple of int
+        For each mode of ``damped`` (same order), the columns of ``eigenvectors`` it is
+        made of: one index (the eigenvalue with ``Im λ > 0``; its conjugate is implied) for
+        an oscillating mode, two indices (the two real eigenvalues) for an overdamped one.
     """
 
     undamped: ModeSet
     damped: ModeSet
     eigenvalues: np.ndarray
     eigenvectors: np.ndarray
+    state_indices: tuple[tuple[int, ...], ...]
 
 
 def state_matrix(model: VehicleModel) -> np.ndarray:
@@ -226,9 +231,9 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
     oscillating = np.flatnonzero(~is_real & (values.imag > 0))
     real_idx = np.flatnonzero(is_real)
 
-    entries: list[tuple[complex, np.ndarray, dict, bool]] = []
+    entries: list[tuple[complex, np.ndarray, dict, bool, tuple[int, ...]]] = []
     for k in oscillating:
-        entries.append((values[k], vectors[:n, k], {}, False))
+        entries.append((values[k], vectors[:n, k], {}, False, (int(k),)))
 
     # Overdamped: pair the real eigenvalues whose displacement shapes agree best.
     remaining = list(real_idx[np.argsort(-values[real_idx].real)])  # slowest first
@@ -244,18 +249,20 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
                 vectors[:n, first],
                 {"decay_rates_1_per_s": [float(-s1), float(-s2)], "_pair": (s1, s2)},
                 True,
+                (int(first), int(partner)),
             )
         )
     if remaining:  # cannot happen for real matrices, but never drop a root silently
         k = remaining[0]
         entries.append(
             (complex(values[k].real, 0.0), vectors[:n, k],
-             {"decay_rates_1_per_s": [float(-values[k].real)]}, True)
+             {"decay_rates_1_per_s": [float(-values[k].real)]}, True, (int(k),))
         )
 
     undamped_shapes = undamped.shapes
+    indices: list[tuple[int, ...]] = []
     modes = []
-    for pole, shape, extra, overdamped in entries:
+    for pole, shape, extra, overdamped, columns in entries:
         phi = _normalize(model, shape.astype(complex))
         label, share = label_mode(model, phi)
         if overdamped and "_pair" in extra:
@@ -288,7 +295,11 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
                 extra=extra,
             )
         )
-    modes.sort(key=lambda m: (round(m.frequency_hz, 6), m.label))
+        indices.append(columns)
+    order = sorted(range(len(modes)), key=lambda i: (round(modes[i].frequency_hz, 6),
+                                                      modes[i].label))
+    modes = [modes[i] for i in order]
+    indices = [indices[i] for i in order]
     damped = ModeSet(
         modes=tuple(_unique_labels(modes)),
         coordinates=model.dof_names,
@@ -296,4 +307,4 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
         metadata={"vehicle": model.parameters.name},
     )
     return VehicleModes(undamped=undamped, damped=damped, eigenvalues=values,
-                        eigenvectors=vectors)
+                        eigenvectors=vectors, state_indices=tuple(indices))

@@ -1,0 +1,385 @@
+"""Wedge drop tests of the vehicle: wheel inputs, time integration, sensor responses.
+
+The vehicle stands in static equilibrium with some wheels raised on wedges by the drop
+height ``h``; it is pushed off and those wheels drop to the rail. The wheels are
+prescribed vertical inputs entering through the primary suspension (see
+:mod:`railmodal.vehicle.model`). The response is reported **about the static equilibrium
+after the drop** (all wheels on the rail), so it decays to zero.
+
+The four conditions of the drop-test paper (Figure 3):
+
+``a``  all 8 wheels (bounce modes);
+``b``  the 2 wheels of axle 1 (pitch modes);
+``c``  the 4 wheels of axles 1 and 2 (front bogie, pitch of the bogie);
+``d``  the 4 right-hand wheels (roll modes).
+
+Drop profiles of each dropping wheel, starting at its drop time ``t0``:
+
+``step``      ``u`` jumps from ``h`` to 0 at ``t0``; ``u̇ = 0`` (a step in displacement
+              only: the ``c·u̇`` impulse of an ideal step would depend on Δt);
+``freefall``  ``u = h - ½g(t-t0)²`` and ``u̇ = -g(t-t0)`` until it reaches the rail at
+              ``t0 + √(2h/g)``;
+``ramp``      down a 1:``ramp_ratio`` slope at the vehicle speed: ``u̇ = -v/ramp_ratio``.
+
+Timing: ``simultaneous`` (each wheel's wedge ends at the same distance ahead of its wheel,
+so all dropping wheels leave together at ``t = pre_drop_s``) or ``sequential`` (the wedges
+stand at one track position: each dropping axle leaves later by its distance behind the
+leading dropping axle over the speed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from railmodal.errors import InputError
+from railmodal.vehicle.model import WHEELS, VehicleModel, axle_positions_m
+
+Profile = Literal["step", "freefall", "ramp"]
+Timing = Literal["simultaneous", "sequential"]
+Integrator = Literal["wilson-theta", "newmark", "exact"]
+
+
+@dataclass(frozen=True)
+class DropCondition:
+    """Which wheels stand on wedges.
+
+    Attributes
+    ----------
+    name : str
+        ``"a"`` … ``"d"`` for the paper's conditions, anything for a custom one.
+    description : str
+        What it is meant to excite.
+    wheels : tuple of int
+        Indices into :data:`railmodal.vehicle.model.WHEELS` (0 = axle1.left …).
+    """
+
+    name: str
+    description: str
+    wheels: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        if not self.wheels:
+            raise InputError("a drop condition needs at least one wheel", field="wheels")
+        bad = [w for w in self.wheels if not 0 <= w < 8]
+        if bad:
+            raise InputError(f"wheel indices {bad} outside 0..7", field="wheels")
+        object.__setattr__(self, "wheels", tuple(sorted(set(self.wheels))))
+
+
+CONDITIONS: dict[str, DropCondition] = {
+    "a": DropCondition("a", "all 8 wheels: bounce modes", tuple(range(8))),
+    "b": DropCondition("b", "the 2 wheels of axle 1: pitch modes", (0, 1)),
+    "c": DropCondition("c", "the 4 wheels of axles 1 and 2: bogie pitch", (0, 1, 2, 3)),
+    "d": DropCondition("d", "the 4 right-hand wheels: roll modes", (1, 3, 5, 7)),
+}
+
+
+def custom_condition(wheel_names: list[str], name: str = "custom") -> DropCondition:
+    """A condition from wheel names such as ``["axle1.left", "axle3.left"]``."""
+    unknown = [w for w in wheel_names if w not in WHEELS]
+    if unknown:
+        raise InputError(
+            f"unknown wheel(s) {unknown}; expected names like {', '.join(WHEELS[:2])}",
+            field="wheels",
+        )
+    return DropCondition(name, "custom wheel set: " + ", ".join(wheel_names),
+                         tuple(WHEELS.index(w) for w in wheel_names))
+
+
+def resolve_conditions(spec: str) -> list[DropCondition]:
+    """``"a"``, ``"all"``, ``"a,c"`` or a comma list of wheel names → conditions."""
+    spec = spec.strip()
+    if spec == "all":
+        return list(CONDITIONS.values())
+    parts = [p.strip() for p in spec.split(",") if p.strip()]
+    if parts and all(p in CONDITIONS for p in parts):
+        return [CONDITIONS[p] for p in parts]
+    if parts and all(p in WHEELS for p in parts):
+        return [custom_condition(parts)]
+    raise InputError(
+        f"unknown drop condition '{spec}' (expected a, b, c, d, all, or wheel names "
+        "like axle1.left,axle1.right)",
+        field="condition",
+    )
+
+
+@dataclass(frozen=True)
+class DropSettings:
+    """Settings of a simulated drop test.
+
+    Attributes
+    ----------
+    height_m : float
+        Drop height ``h`` in m (default 0.02; see ``REFERENCES.md`` on the paper's
+        "200 mm").
+    profile : {"step", "freefall", "ramp"}
+        Drop profile (module docstring).
+    timing : {"simultaneous", "sequential"}
+        Drop timing of the dropping axles.
+    speed_kmh : float
+        Vehicle speed in km/h for ``sequential`` timing and the ``ramp`` profile.
+    ramp_ratio : float
+        Slope of the ramp, 1:``ramp_ratio`` (default 20).
+    duration_s : float
+        Simulated time after the first drop, s.
+    dt_s : float
+        Time step in s.
+    pre_drop_s : float
+        Time at rest on the wedges before the first drop, s (0: the drop starts at t = 0).
+    integrator : {"wilson-theta", "newmark", "exact"}
+        Time integration method.
+    theta : float
+        Wilson's θ.
+    gravity_m_s2 : float, optional
+        Gravity for the free-fall profile; default the model's.
+    """
+
+    height_m: float = 0.02
+    profile: Profile = "step"
+    timing: Timing = "simultaneous"
+    speed_kmh: float = 3.0
+    ramp_ratio: float = 20.0
+    duration_s: float = 10.0
+    dt_s: float = 1e-3
+    pre_drop_s: float = 0.0
+    integrator: Integrator = "wilson-theta"
+    theta: float = 1.4
+    gravity_m_s2: float | None = None
+
+    def __post_init__(self) -> None:
+        checks = {
+            "height_m": self.height_m > 0,
+            "duration_s": self.duration_s > 0,
+            "dt_s": 0 < self.dt_s <= self.duration_s,
+            "speed_kmh": self.speed_kmh > 0,
+            "ramp_ratio": self.ramp_ratio > 0,
+            "pre_drop_s": self.pre_drop_s >= 0,
+        }
+        for name, ok in checks.items():
+            value = getattr(self, name)
+            if not ok or not np.isfinite(value):
+                raise InputError(f"invalid value {value!r}", field=name)
+        if self.profile not in ("step", "freefall", "ramp"):
+            raise InputError(
+                f"unknown profile {self.profile!r} (expected step, freefall or ramp)",
+                field="profile",
+            )
+        if self.timing not in ("simultaneous", "sequential"):
+            raise InputError(f"unknown timing {self.timing!r}", field="timing")
+        if self.integrator not in ("wilson-theta", "newmark", "exact"):
+            raise InputError(f"unknown integrator {self.integrator!r}", field="integrator")
+
+
+@dataclass(frozen=True)
+class SensorPoint:
+    """A vertical accelerometer on a body.
+
+    Attributes
+    ----------
+    name : str
+        Channel name.
+    body : str
+        ``"carbody"``, ``"front_bogie"``, ``"rear_bogie"`` or ``"equipment"``.
+    x_m, y_m : float
+        Position about the body's centre of gravity, m (x forward, y left).
+    """
+
+    name: str
+    body: str
+    x_m: float
+    y_m: float
+
+
+def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> list[SensorPoint]:
+    """The paper's layout: 5 cross-sections of the carbody underframe × 2 sides (at the
+    bogie centres, halfway to the centre and at the centre), plus one point on each bogie
+    frame (over the leading left axle box) and one on the equipment (front left corner)."""
+    p = model.parameters
+    lb = p.geometry.bogie_semi_distance_m
+    sensors = []
+    for section, x in enumerate((lb, lb / 2, 0.0, -lb / 2, -lb), start=1):
+        for side, y in (("L", carbody_half_width_m), ("R", -carbody_half_width_m)):
+            sensors.append(SensorPoint(f"C{section}{side}", "carbody", x, y))
+    lw, dp = p.geometry.semi_wheelbase_m, p.geometry.primary_lateral_semi_span_m
+    sensors.append(SensorPoint("B1", "front_bogie", lw, dp))
+    sensors.append(SensorPoint("B2", "rear_bogie", lw, dp))
+    if p.equipment is not None:
+        e = p.equipment
+        sensors.append(SensorPoint("E1", "equipment", e.mount_semi_length_m,
+                                   e.mount_semi_width_m))
+    return sensors
+
+
+def sensor_matrix(model: VehicleModel, sensors: list[SensorPoint]) -> np.ndarray:
+    """``(n_sensors, n_dof)`` map from DOFs to vertical sensor motion."""
+    try:
+        return np.vstack([model.point_row(s.body, s.x_m, s.y_m) for s in sensors])
+    except ValueError as exc:
+        raise InputError(str(exc), field="sensors") from None
+
+
+@dataclass(frozen=True, eq=False)
+class WheelInput:
+    """Prescribed wheel motion (8 wheels in :data:`WHEELS` order).
+
+    Attributes
+    ----------
+    time_s : numpy.ndarray
+        (T,), s.
+    displacement_m : numpy.ndarray
+        (T, 8), m, + up; 0 on the rail.
+    velocity_m_s : numpy.ndarray
+        (T, 8), m/s.
+    initial_m : numpy.ndarray
+        (8,) wheel heights before the drop, m.
+    drop_times_s : numpy.ndarray
+        (8,) drop start per wheel, s (NaN for wheels that do not drop).
+    """
+
+    time_s: np.ndarray
+    displacement_m: np.ndarray
+    velocity_m_s: np.ndarray
+    initial_m: np.ndarray
+    drop_times_s: np.ndarray
+
+
+def wheel_input(model: VehicleModel, condition: DropCondition, settings: DropSettings) -> WheelInput:
+    """Wheel displacements and velocities for a drop condition."""
+    n_steps = round(settings.duration_s / settings.dt_s)
+    time = np.arange(n_steps + 1) * settings.dt_s
+    h = settings.height_m
+    speed = settings.speed_kmh / 3.6
+    axles = np.array(axle_positions_m(model.parameters))
+    dropping = np.zeros(8, dtype=bool)
+    dropping[list(condition.wheels)] = True
+    start = np.full(8, np.nan)
+    lead_x = max(axles[w // 2] for w in condition.wheels)
+    for w in condition.wheels:
+        delay = 0.0 if settings.timing == "simultaneous" else (lead_x - axles[w // 2]) / speed
+        start[w] = settings.pre_drop_s + delay
+    u = np.zeros((time.size, 8))
+    v = np.zeros((time.size, 8))
+    g = settings.gravity_m_s2 or model.parameters.gravity_m_s2
+    for w in np.flatnonzero(dropping):
+        tau = time - start[w]
+        before = tau < 0
+        if settings.profile == "step":
+            u[before, w] = h
+        elif settings.profile == "freefall":
+            falling = (tau >= 0) & (tau < np.sqrt(2 * h / g))
+            u[before, w] = h
+            u[falling, w] = h - 0.5 * g * tau[falling] ** 2
+            v[falling, w] = -g * tau[falling]
+        else:
+            rate = speed / settings.ramp_ratio
+            descending = (tau >= 0) & (tau < h / rate)
+            u[before, w] = h
+            u[descending, w] = h - rate * tau[descending]
+            v[descending, w] = -rate
+    return WheelInput(time_s=time, displacement_m=u, velocity_m_s=v,
+                      initial_m=np.where(dropping, h, 0.0), drop_times_s=start)
+
+
+@dataclass(frozen=True, eq=False)
+class DropResponse:
+    """Simulated response of one drop condition, about the final static equilibrium.
+
+    Attributes
+    ----------
+    condition : DropCondition
+    settings : DropSettings
+    time_s : numpy.ndarray
+        (T,), s; the first drop at ``settings.pre_drop_s``.
+    displacement, velocity, acceleration : numpy.ndarray
+        (T, n_dof): m / rad, m/s / rad/s, m/s² / rad/s², DOFs in model order, about the
+        static equilibrium with all wheels on the rail.
+    static_before, static_after : numpy.ndarray
+        (n_dof,) static equilibria on the wedges and on the rail (about the unloaded
+        reference), m / rad.
+    sensors : tuple of SensorPoint
+    sensor_acceleration_m_s2 : numpy.ndarray
+        (T, n_sensors) vertical accelerations, m/s².
+    sensor_displacement_m : numpy.ndarray
+        (T, n_sensors) vertical displacements about the final equilibrium, m.
+    wheels : WheelInput
+    """
+
+    condition: DropCondition
+    settings: DropSettings
+    time_s: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    static_before: np.ndarray
+    static_after: np.ndarray
+    sensors: tuple[SensorPoint, ...]
+    sensor_acceleration_m_s2: np.ndarray
+    sensor_displacement_m: np.ndarray
+    wheels: WheelInput = field(repr=False)
+
+    @property
+    def sensor_names(self) -> list[str]:
+        """Sensor channel names."""
+        return [s.name for s in self.sensors]
+
+
+def simulate_drop(
+    model: VehicleModel,
+    condition: DropCondition,
+    settings: DropSettings | None = None,
+    sensors: list[SensorPoint] | None = None,
+) -> DropResponse:
+    """Integrate a drop test and return responses about the final equilibrium.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle.
+    condition : DropCondition
+        Which wheels drop.
+    settings : DropSettings, optional
+        Height, profile, timing, duration, step, integrator.
+    sensors : list of SensorPoint, optional
+        Default :func:`default_sensors`.
+
+    Returns
+    -------
+    DropResponse
+    """
+    from railmodal.dynamics import exact_response, newmark, wilson_theta
+
+    settings = settings or DropSettings()
+    sensors = sensors if sensors is not None else default_sensors(model)
+    wheels = wheel_input(model, condition, settings)
+    static_before = model.static_equilibrium(wheels.initial_m)
+    static_after = model.static_equilibrium()
+    # Load about the final equilibrium: M ẍ + C ẋ + K x = K_u u + C_u u̇ (gravity cancels).
+    force = wheels.displacement_m @ model.wheel_stiffness.T + (
+        wheels.velocity_m_s @ model.wheel_damping.T
+    )
+    x0 = static_before - static_after
+    args = (model.mass, model.damping, model.stiffness, force, settings.dt_s)
+    if settings.integrator == "wilson-theta":
+        response = wilson_theta(*args, u0=x0, theta=settings.theta)
+    elif settings.integrator == "newmark":
+        response = newmark(*args, u0=x0)
+    else:
+        response = exact_response(*args, u0=x0)
+    rows = sensor_matrix(model, sensors)
+    return DropResponse(
+        condition=condition,
+        settings=settings,
+        time_s=response.time_s,
+        displacement=response.displacement,
+        velocity=response.velocity,
+        acceleration=response.acceleration,
+        static_before=static_before,
+        static_after=static_after,
+        sensors=tuple(sensors),
+        sensor_acceleration_m_s2=response.acceleration @ rows.T,
+        sensor_displacement_m=response.displacement @ rows.T,
+        wheels=wheels,
+    )
