@@ -1,0 +1,67 @@
+"""PNG figures of simulated drop tests: time histories and motion-mode energy ratios."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from railmodal.io.atomic import atomic_path
+from railmodal.vehicle.droptest import DropResponse
+from railmodal.vehicle.energy import ModalEnergy
+
+
+def _figure(rows: int, cols: int = 1, height: float = 2.4):
+    # The object-oriented API renders with Agg without touching pyplot's global backend.
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(9, max(3.0, height * rows)), layout="constrained"), rows, cols
+
+
+def _save(fig, path: str | os.PathLike[str]) -> None:
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+
+
+def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
+                        max_time_s: float | None = 4.0) -> None:
+    """Vertical accelerations of the sensors, grouped by body (m/s² over s)."""
+    groups: dict[str, list[int]] = {}
+    for index, sensor in enumerate(response.sensors):
+        groups.setdefault(sensor.body, []).append(index)
+    fig, _, _ = _figure(len(groups))
+    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    t = response.time_s
+    mask = t <= max_time_s if max_time_s else np.ones_like(t, dtype=bool)
+    for ax, (body, indices) in zip(axes, groups.items(), strict=True):
+        for i in indices:
+            ax.plot(t[mask], response.sensor_acceleration_m_s2[mask, i], lw=0.8,
+                    label=response.sensors[i].name)
+        ax.set_ylabel(f"{body.replace('_', ' ')}\nacc. (m/s²)")
+        ax.legend(fontsize=7, ncol=5, loc="upper right")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time after the drop (s)")
+    fig.suptitle(f"Drop condition ({response.condition.name}): {response.condition.description}")
+    _save(fig, path)
+
+
+def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title: str = "",
+                       min_share: float = 0.02, max_time_s: float | None = 3.0) -> None:
+    """Motion-mode energy contribution ratios over time (modes above ``min_share``)."""
+    fig, _, _ = _figure(1, height=4.0)
+    ax = fig.subplots()
+    t = energy.time_s
+    mask = t <= max_time_s if max_time_s else np.ones_like(t, dtype=bool)
+    ratio = energy.ratio
+    peak = ratio[:, mask].max(axis=1)
+    for i in np.argsort(-peak):
+        if peak[i] < min_share:
+            continue
+        ax.plot(t[mask], ratio[i, mask], lw=1.0, label=energy.labels[i])
+    ax.set_xlabel("time after the drop (s)")
+    ax.set_ylabel("energy contribution ratio (–)")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    ax.set_title(title or "Motion-mode energy contribution ratios")
+    _save(fig, path)
