@@ -99,3 +99,106 @@ def template_command(preset: str | None) -> None:
     from railmodal.vehicle.presets import DEFAULT_PRESET, preset_data
 
     click.echo(parameter_template(preset_data(preset or DEFAULT_PRESET)), nl=False)
+
+
+@vehicle.command("droptest")
+@PRESET_OPTION
+@VEHICLE_OPTION
+@click.option("--condition", default="all", show_default=True,
+              help="a, b, c, d, all, a comma list (a,c) or wheel names (axle1.left,axle1.right).")
+@click.option("--height", "height_m", type=float, default=0.02, show_default=True,
+              help="Drop height in m.")
+@click.option("--profile", type=click.Choice(["step", "freefall", "ramp"]), default="step",
+              show_default=True, help="Wheel drop profile.")
+@click.option("--timing", type=click.Choice(["simultaneous", "sequential"]),
+              default="simultaneous", show_default=True,
+              help="All dropping wheels leave together, or axle by axle at --speed.")
+@click.option("--speed", "speed_kmh", type=float, default=3.0, show_default=True,
+              help="Vehicle speed in km/h (sequential timing, ramp profile).")
+@click.option("--duration", "duration_s", type=float, default=10.0, show_default=True,
+              help="Simulated time in s.")
+@click.option("--dt", "dt_s", type=float, default=1e-3, show_default=True,
+              help="Time step in s.")
+@click.option("--integrator", type=click.Choice(["wilson-theta", "newmark", "exact"]),
+              default="wilson-theta", show_default=True)
+@click.option("--theta", type=float, default=1.4, show_default=True, help="Wilson's θ.")
+@click.option("--window", "initial_window_s", type=float, default=0.5, show_default=True,
+              help="Initial energy window in s.")
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write energy shares and identified modes as JSON.")
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Folder for PNG figures (time histories, energy ratios, spectra).")
+def droptest_command(
+    preset: str | None,
+    vehicle_file: Path | None,
+    condition: str,
+    height_m: float,
+    profile: str,
+    timing: str,
+    speed_kmh: float,
+    duration_s: float,
+    dt_s: float,
+    integrator: str,
+    theta: float,
+    initial_window_s: float,
+    json_out: Path | None,
+    plots_dir: Path | None,
+) -> None:
+    """Simulate wedge drop tests, split the energy over the modes (MEM) and identify
+    the damped natural frequencies from the free decay (FFT peaks and ERA)."""
+    from railmodal.cli._common import progress_bar
+    from railmodal.io.results import write_json
+    from railmodal.io.vehicle import resolve_vehicle
+    from railmodal.vehicle.drop_analysis import drop_study
+    from railmodal.vehicle.droptest import DropSettings, resolve_conditions
+    from railmodal.vehicle.model import build_model
+
+    parameters = resolve_vehicle(preset, vehicle_file)
+    model = build_model(parameters)
+    settings = DropSettings(
+        height_m=height_m, profile=profile, timing=timing, speed_kmh=speed_kmh,
+        duration_s=duration_s, dt_s=dt_s, integrator=integrator, theta=theta,
+    )
+    conditions = resolve_conditions(condition)
+    with progress_bar() as progress:
+        study = drop_study(model, conditions, settings, initial_window_s=initial_window_s,
+                           progress=progress)
+    for analysis in study.conditions:
+        shares = sorted(analysis.shares_initial.items(), key=lambda kv: -kv[1])
+        print_table(
+            f"Condition ({analysis.condition.name}): {analysis.condition.description} — "
+            f"energy shares",
+            ["mode", f"first {initial_window_s:g} s", "after", "excited"],
+            [
+                (label, f"{100 * value:.1f} %",
+                 f"{100 * analysis.shares_decay[label]:.1f} %",
+                 label in analysis.excited)
+                for label, value in shares
+                if value >= 0.01 or analysis.shares_decay[label] >= 0.01
+            ],
+        )
+        print_table(
+            f"Condition ({analysis.condition.name}): identified damped natural frequencies",
+            ["mode", "method", "f_d theory (Hz)", "f_d identified (Hz)", "error %",
+             "ζ theory", "ζ identified"],
+            [
+                (row.label, row.method, row.theoretical_damped_frequency_hz,
+                 row.identified_damped_frequency_hz,
+                 None if row.error_percent is None else f"{row.error_percent:+.3f}",
+                 row.theoretical_damping_ratio, row.identified_damping_ratio)
+                for row in analysis.identified
+            ],
+        )
+        echo(f"dominant mode after the initial window: {analysis.dominant_decay}")
+    if json_out:
+        write_json(json_out, study.to_dict())
+        echo(f"wrote {json_out}")
+    if plots_dir:
+        from railmodal.plots.droptest import plot_energy_ratios, plot_time_histories
+
+        for analysis in study.conditions:
+            name = analysis.condition.name
+            plot_time_histories(analysis.response, plots_dir / f"drop_{name}_time.png")
+            plot_energy_ratios(analysis.energy, plots_dir / f"drop_{name}_energy.png",
+                               title=f"Condition ({name}): motion-mode energy ratios")
+        echo(f"wrote figures to {plots_dir}")
