@@ -197,7 +197,7 @@ def identify_condition(
     fs = 1.0 / response.settings.dt_s
     start = free_decay_start_s(response) - response.time_s[0]
     data = response.sensor_acceleration_m_s2.T
-    first = int(round(start * fs))
+    first = round(start * fs)
     theory = {m.label: m for m in modes.damped}
     targets = [theory[label] for label in excited if not theory[label].overdamped]
     sensors = sensor_matrix(model, list(response.sensors))

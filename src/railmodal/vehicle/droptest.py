@@ -85,8 +85,11 @@ def custom_condition(wheel_names: list[str], name: str = "custom") -> DropCondit
             f"unknown wheel(s) {unknown}; expected names like {', '.join(WHEELS[:2])}",
             field="wheels",
         )
-    return DropCondition(name, "custom wheel set: " + ", ".join(wheel_names),
-                         tuple(WHEELS.index(w) for w in wheel_names))
+    return DropCondition(
+        name,
+        "custom wheel set: " + ", ".join(wheel_names),
+        tuple(WHEELS.index(w) for w in wheel_names),
+    )
 
 
 def resolve_conditions(spec: str) -> list[DropCondition]:
@@ -208,8 +211,7 @@ def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> l
     sensors.append(SensorPoint("B2", "rear_bogie", lw, dp))
     if p.equipment is not None:
         e = p.equipment
-        sensors.append(SensorPoint("E1", "equipment", e.mount_semi_length_m,
-                                   e.mount_semi_width_m))
+        sensors.append(SensorPoint("E1", "equipment", e.mount_semi_length_m, e.mount_semi_width_m))
     return sensors
 
 
@@ -246,7 +248,9 @@ class WheelInput:
     drop_times_s: np.ndarray
 
 
-def wheel_input(model: VehicleModel, condition: DropCondition, settings: DropSettings) -> WheelInput:
+def wheel_input(
+    model: VehicleModel, condition: DropCondition, settings: DropSettings
+) -> WheelInput:
     """Wheel displacements and velocities for a drop condition."""
     n_steps = round(settings.duration_s / settings.dt_s)
     time = np.arange(n_steps + 1) * settings.dt_s
@@ -279,8 +283,13 @@ def wheel_input(model: VehicleModel, condition: DropCondition, settings: DropSet
             u[before, w] = h
             u[descending, w] = h - rate * tau[descending]
             v[descending, w] = -rate
-    return WheelInput(time_s=time, displacement_m=u, velocity_m_s=v,
-                      initial_m=np.where(dropping, h, 0.0), drop_times_s=start)
+    return WheelInput(
+        time_s=time,
+        displacement_m=u,
+        velocity_m_s=v,
+        initial_m=np.where(dropping, h, 0.0),
+        drop_times_s=start,
+    )
 
 
 @dataclass(frozen=True, eq=False)

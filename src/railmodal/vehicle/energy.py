@@ -61,7 +61,9 @@ class ModalEnergy:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(total > 0, self.energy_j / np.where(total > 0, total, 1.0), 0.0)
 
-    def window_shares(self, start_s: float | None = None, stop_s: float | None = None) -> np.ndarray:
+    def window_shares(
+        self, start_s: float | None = None, stop_s: float | None = None
+    ) -> np.ndarray:
         """Shares ``∫E_i dt / Σ_j ∫E_j dt`` over ``start_s ≤ t ≤ stop_s`` (n_modes,).
 
         Parameters
@@ -85,9 +87,7 @@ class ModalEnergy:
         return integral / total if total > 0 else np.zeros_like(integral)
 
 
-def modal_contributions(
-    modes: VehicleModes, state: np.ndarray
-) -> np.ndarray:
+def modal_contributions(modes: VehicleModes, state: np.ndarray) -> np.ndarray:
     """Contribution of each damped mode to a state history.
 
     Parameters
