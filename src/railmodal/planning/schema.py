@@ -1,0 +1,501 @@
+"""The plan file (YAML or TOML): schema, validation and conversion to a
+:class:`~railmodal.planning.plan.FrequencyPlan`.
+
+This module is the file boundary of the planning package: it reads the plan and the
+mode-set files it names; the numerical modules (excitations, criteria, transmissibility,
+plan) never touch files. ``railmodal plan template`` prints a commented example
+(:func:`template_text`); every key is described there.
+
+Units are in the key names: ``speed_kmh`` (km/h), ``diameter_m`` (m), ``frequency_hz``
+(Hz), ``wavelength_m``/``spacing_m`` (m); damping ratios and factors are dimensionless.
+Relative ``modes_file`` paths are resolved against the plan file's folder.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from railmodal.errors import InputError
+from railmodal.io.config import load_config_file, validate_model
+from railmodal.io.results import read_modeset
+from railmodal.modal import ModeSet
+from railmodal.planning import excitations as exc
+from railmodal.planning.criteria import (
+    IsolationCriterion,
+    band_criterion,
+    builtin_criteria,
+    resolve_criteria,
+    transmissibility_criterion,
+)
+from railmodal.planning.plan import FrequencyPlan, PlanCase
+
+__all__ = [
+    "DEFAULT_CRITERIA",
+    "PlanSpec",
+    "build_plan",
+    "load_plan_file",
+    "parse_orders",
+    "parse_range",
+    "template_text",
+]
+
+DEFAULT_CRITERIA: tuple[str, ...] = ("eq10", "eq11", "eq14")
+"""Criteria applied to a component that lists none."""
+
+_MAX_GRID = 1_000_000
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+def parse_orders(text: str | int | list[int], field: str = "orders") -> tuple[int, ...]:
+    """Parse an order list: ``"1-5"``, ``"1,3,5-7"``, an integer or a list of integers.
+
+    Raises
+    ------
+    InputError
+        If the text is not such a list or an order is < 1.
+    """
+    if isinstance(text, bool):
+        raise InputError(f"expected orders like '1-5' or [1, 2, 3], got {text!r}", field=field)
+    if isinstance(text, int):
+        items: list[int] = [text]
+    elif isinstance(text, list | tuple):
+        items = list(text)
+        if not all(isinstance(k, int) and not isinstance(k, bool) for k in items):
+            raise InputError(f"expected integer orders, got {list(text)!r}", field=field)
+    else:
+        items = []
+        for part in str(text).replace(" ", "").split(","):
+            match = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+            if not match:
+                raise InputError(
+                    f"expected orders like '1-5' or '1,3,5', got {text!r}", field=field
+                )
+            first = int(match.group(1))
+            last = int(match.group(2) or first)
+            if last < first:
+                raise InputError(f"range {part!r} runs backwards", field=field)
+            items.extend(range(first, last + 1))
+    if not items or min(items) < 1:
+        raise InputError(f"orders must be ≥ 1, got {text!r}", field=field)
+    return tuple(items)
+
+
+def parse_range(text: str, field: str, default_step: float, minimum: float,
+                strictly_positive: bool = False) -> np.ndarray:
+    """Parse ``"a"`` or ``"a:b"`` or ``"a:b:step"`` into a grid (both ends included).
+
+    Parameters
+    ----------
+    text : str
+        The specification (numbers in the unit of ``field``).
+    field : str
+        Name used in error messages (e.g. ``"--speed"``).
+    default_step : float
+        Step used when ``a:b`` gives none.
+    minimum : float
+        Smallest allowed value.
+    strictly_positive : bool
+        If True, values must be > ``minimum``.
+    """
+    parts = str(text).split(":")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f"expected a number, 'start:stop' or 'start:stop:step', got {text!r}",
+                         field=field) from None
+    if len(values) > 3 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"expected 'start:stop[:step]', got {text!r}", field=field)
+    if len(values) == 1:
+        grid = np.array(values)
+    else:
+        start, stop = values[0], values[1]
+        step = values[2] if len(values) == 3 else default_step
+        grid = _grid(start, stop, step=step, count=None, field=field)
+    bad = grid <= minimum if strictly_positive else grid < minimum
+    if np.any(bad):
+        op = ">" if strictly_positive else "≥"
+        raise InputError(f"values must be {op} {minimum:g}, got {text!r}", field=field)
+    return grid
+
+
+def _grid(start: float, stop: float, step: float | None, count: int | None, field: str):
+    if stop < start:
+        raise InputError(f"stop ({stop:g}) is below start ({start:g})", field=field)
+    if count is not None:
+        return np.linspace(start, stop, count)
+    if step is None or not step > 0:
+        raise InputError(f"step must be > 0, got {step!r}", field=field)
+    n = math.floor((stop - start) / step + 1e-9) + 1
+    if n > _MAX_GRID:
+        raise InputError(f"{n} grid points is too many (at most {_MAX_GRID})", field=field)
+    grid = start + step * np.arange(n)
+    if stop - grid[-1] > 1e-9 * max(1.0, abs(stop)):
+        grid = np.append(grid, stop)
+    return grid
+
+
+# -- schema ----------------------------------------------------------------------------
+class RangeSpec(_Strict):
+    """An inclusive grid ``start…stop`` by ``step`` or with ``count`` points."""
+
+    start: float = Field(ge=0)
+    stop: float = Field(ge=0)
+    step: float | None = Field(default=None, gt=0)
+    count: int | None = Field(default=None, ge=1, le=_MAX_GRID)
+
+    @model_validator(mode="after")
+    def _one_of(self) -> RangeSpec:
+        if self.step is not None and self.count is not None:
+            raise ValueError("give either step or count, not both")
+        if self.stop < self.start:
+            raise ValueError(f"stop ({self.stop:g}) is below start ({self.start:g})")
+        return self
+
+
+NonNegative = Annotated[float, Field(ge=0)]
+Positive = Annotated[float, Field(gt=0)]
+Orders = list[Annotated[int, Field(ge=1)]] | str | Annotated[int, Field(ge=1)]
+
+
+class BandCriterionSpec(_Strict):
+    """A criterion with explicit factors (``kind: band``)."""
+
+    kind: Literal["band"]
+    lower_factor: float = Field(gt=0, lt=1)
+    upper_factor: float = Field(gt=1)
+    modes: Literal["all", "first"] = "all"
+    description: str = ""
+
+
+class TransmissibilityCriterionSpec(_Strict):
+    """A criterion whose band comes from Eq. 13 (``kind: transmissibility``)."""
+
+    kind: Literal["transmissibility"]
+    damping_low: float = Field(default=0.001, gt=0, lt=1)
+    damping_high: float = Field(default=0.05, gt=0, lt=1)
+    threshold: float = Field(default=0.03, gt=0)
+    modes: Literal["all", "first"] = "all"
+
+
+CriterionSpec = Annotated[
+    BandCriterionSpec | TransmissibilityCriterionSpec, Field(discriminator="kind")
+]
+
+
+class _ExcitationBase(_Strict):
+    name: str | None = None
+    orders: Orders | None = None
+
+
+class WheelPolygonSpec(_ExcitationBase):
+    """Wheel polygon orders (Eq. 15); orders default to 1–20."""
+
+    kind: Literal["wheel_polygon"]
+
+
+class WheelRotationSpec(_ExcitationBase):
+    """Wheel rotation harmonics."""
+
+    kind: Literal["wheel_rotation"]
+
+
+class MotorRotationSpec(_ExcitationBase):
+    """Motor shaft rotation from the gear ratio."""
+
+    kind: Literal["motor_rotation"]
+    gear_ratio: Positive
+
+
+class GearMeshSpec(_ExcitationBase):
+    """Gear mesh from gear ratio and pinion tooth count."""
+
+    kind: Literal["gear_mesh"]
+    gear_ratio: Positive
+    pinion_teeth: int = Field(ge=1)
+
+
+class RailCorrugationSpec(_ExcitationBase):
+    """Rail corrugation of one wavelength."""
+
+    kind: Literal["rail_corrugation"]
+    wavelength_m: Positive
+
+
+class SleeperPassingSpec(_ExcitationBase):
+    """Sleeper passing."""
+
+    kind: Literal["sleeper_passing"]
+    spacing_m: Positive = 0.6
+
+
+class FixedSpec(_ExcitationBase):
+    """A speed-independent source."""
+
+    kind: Literal["fixed"]
+    frequency_hz: Positive
+
+
+ExcitationSpec = Annotated[
+    WheelPolygonSpec | WheelRotationSpec | MotorRotationSpec | GearMeshSpec
+    | RailCorrugationSpec | SleeperPassingSpec | FixedSpec,
+    Field(discriminator="kind"),
+]
+
+
+class ModeSpec(_Strict):
+    """One mode listed in the plan."""
+
+    frequency_hz: Positive
+    label: str = ""
+
+
+class ConditionSpec(_Strict):
+    """Modes of a component in one condition: listed (``modes``) or from a mode-set file."""
+
+    name: str = ""
+    modes: list[Positive | ModeSpec] | None = None
+    modes_file: str | None = None
+    max_modes: int | None = Field(default=None, ge=1)
+    frequency_range_hz: tuple[NonNegative, Positive] | None = None
+
+    @model_validator(mode="after")
+    def _source(self) -> ConditionSpec:
+        if (self.modes is None) == (self.modes_file is None):
+            raise ValueError("give exactly one of 'modes' or 'modes_file'")
+        if self.modes is not None and not self.modes:
+            raise ValueError("'modes' is empty")
+        return self
+
+
+class ComponentSpec(_Strict):
+    """A component: its criteria and its modes per condition."""
+
+    name: str = Field(min_length=1)
+    criteria: list[str] = Field(default_factory=lambda: list(DEFAULT_CRITERIA), min_length=1)
+    conditions: list[ConditionSpec] | None = None
+    modes: list[Positive | ModeSpec] | None = None
+    modes_file: str | None = None
+    max_modes: int | None = Field(default=None, ge=1)
+    frequency_range_hz: tuple[NonNegative, Positive] | None = None
+
+    @model_validator(mode="after")
+    def _shape(self) -> ComponentSpec:
+        direct = self.modes is not None or self.modes_file is not None
+        if self.conditions is not None and direct:
+            raise ValueError("give either 'conditions' or 'modes'/'modes_file', not both")
+        if self.conditions is None and not direct:
+            raise ValueError("needs 'conditions' or 'modes'/'modes_file'")
+        if self.conditions is not None and not self.conditions:
+            raise ValueError("'conditions' is empty")
+        return self
+
+    def condition_specs(self) -> list[ConditionSpec]:
+        """The conditions (one unnamed condition for the shorthand form)."""
+        if self.conditions is not None:
+            return self.conditions
+        return [ConditionSpec(modes=self.modes, modes_file=self.modes_file,
+                              max_modes=self.max_modes,
+                              frequency_range_hz=self.frequency_range_hz)]
+
+
+class PlanSpec(_Strict):
+    """The whole plan file."""
+
+    title: str = ""
+    speed_kmh: NonNegative | list[NonNegative] | RangeSpec
+    diameter_m: Positive | list[Positive] | RangeSpec = 0.84
+    criteria: dict[str, CriterionSpec] = Field(default_factory=dict)
+    excitations: list[ExcitationSpec] = Field(min_length=1)
+    components: list[ComponentSpec] = Field(min_length=1)
+
+    @field_validator("diameter_m")
+    @classmethod
+    def _diameter_positive(cls, value):
+        if isinstance(value, RangeSpec) and value.start <= 0:
+            raise ValueError("wheel diameters must be > 0 m")
+        return value
+
+
+# -- conversion ------------------------------------------------------------------------
+def _axis(value, field: str) -> np.ndarray:
+    if isinstance(value, RangeSpec):
+        if value.step is None and value.count is None:
+            raise InputError("give step or count", field=field)
+        return _grid(value.start, value.stop, value.step, value.count, field)
+    values = np.atleast_1d(np.asarray(value, dtype=float))
+    if values.size == 0:
+        raise InputError("needs at least one value", field=field)
+    return values
+
+
+def _criteria(spec: PlanSpec, source: str) -> dict[str, IsolationCriterion]:
+    defined = builtin_criteria()
+    for name, item in spec.criteria.items():
+        try:
+            if isinstance(item, BandCriterionSpec):
+                defined[name] = band_criterion(name, item.lower_factor, item.upper_factor,
+                                               item.modes, "user", item.description)
+            else:
+                defined[name] = transmissibility_criterion(
+                    name, item.damping_low, item.damping_high, item.threshold, item.modes
+                )
+        except InputError as err:
+            raise InputError(err.detail, source=source,
+                             field=f"criteria.{name}.{err.field or ''}".rstrip(".")) from None
+    return defined
+
+
+def _excitation(item, index: int) -> exc.Excitation:
+    where = f"excitations.{index}.orders"
+    orders = None if item.orders is None else parse_orders(item.orders, where)
+    kw: dict[str, Any] = {"orders": orders}
+    if item.name:
+        kw["name"] = item.name
+    if item.kind == "wheel_polygon":
+        return exc.wheel_polygon(**kw)
+    if item.kind == "wheel_rotation":
+        return exc.wheel_rotation(**kw)
+    if item.kind == "motor_rotation":
+        return exc.motor_rotation(item.gear_ratio, **kw)
+    if item.kind == "gear_mesh":
+        return exc.gear_mesh(item.gear_ratio, item.pinion_teeth, **kw)
+    if item.kind == "rail_corrugation":
+        return exc.rail_corrugation(item.wavelength_m, **kw)
+    if item.kind == "sleeper_passing":
+        return exc.sleeper_passing(item.spacing_m, **kw)
+    return exc.fixed_frequency(item.frequency_hz, **kw)
+
+
+def select_modes(modes: ModeSet, max_modes: int | None = None,
+                 frequency_range_hz: tuple[float, float] | None = None):
+    """Frequencies (Hz) and labels of a mode set, sorted, optionally restricted.
+
+    Parameters
+    ----------
+    modes : ModeSet
+        Test or FE modes.
+    max_modes : int, optional
+        Keep only the lowest ``max_modes`` (after the frequency range).
+    frequency_range_hz : (float, float), optional
+        Keep modes with ``lo ≤ f ≤ hi`` (Hz), e.g. to drop rigid-body modes.
+    """
+    freqs = modes.frequencies_hz
+    labels = modes.labels
+    order = np.argsort(freqs, kind="stable")
+    freqs = freqs[order]
+    labels = [labels[i] for i in order]
+    if frequency_range_hz is not None:
+        lo, hi = frequency_range_hz
+        keep = (freqs >= lo) & (freqs <= hi)
+        freqs = freqs[keep]
+        labels = [lab for lab, k in zip(labels, keep, strict=True) if k]
+    if max_modes is not None:
+        freqs, labels = freqs[:max_modes], labels[:max_modes]
+    return freqs, tuple(labels)
+
+
+def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
+               source: str = "plan") -> FrequencyPlan:
+    """Turn a validated :class:`PlanSpec` into a :class:`FrequencyPlan`.
+
+    Parameters
+    ----------
+    spec : PlanSpec
+        Validated plan.
+    base_dir : path-like
+        Folder against which relative ``modes_file`` paths are resolved.
+    source : str
+        Name of the plan (file) used in error messages.
+
+    Raises
+    ------
+    InputError
+        Unknown criterion, missing or bad mode file, empty mode selection, bad grid.
+    """
+    base = Path(base_dir)
+    try:
+        speeds = _axis(spec.speed_kmh, "speed_kmh")
+        diameters = _axis(spec.diameter_m, "diameter_m")
+        defined = _criteria(spec, source)
+        excitation_list = [_excitation(item, i) for i, item in enumerate(spec.excitations)]
+    except InputError as err:
+        if err.source:
+            raise
+        raise InputError(err.detail, source=source, field=err.field) from None
+    cases = []
+    for ci, comp in enumerate(spec.components):
+        try:
+            criteria = resolve_criteria(comp.criteria, defined, f"components.{ci}.criteria")
+        except InputError as err:
+            raise InputError(err.detail, source=source, field=err.field) from None
+        for ki, cond in enumerate(comp.condition_specs()):
+            where = (f"components.{ci}.conditions.{ki}" if comp.conditions is not None
+                     else f"components.{ci}")
+            if cond.modes_file is not None:
+                path = Path(cond.modes_file)
+                path = path if path.is_absolute() else base / path
+                if not path.is_file():
+                    raise InputError(f"mode file {str(path)!r} does not exist",
+                                     source=source, field=f"{where}.modes_file")
+                modeset = read_modeset(path)
+                freqs, labels = select_modes(modeset, cond.max_modes, cond.frequency_range_hz)
+                origin = str(cond.modes_file)
+            else:
+                freqs = np.array([m if isinstance(m, float | int) else m.frequency_hz
+                                  for m in cond.modes], dtype=float)
+                labels = tuple("" if isinstance(m, float | int) else m.label
+                               for m in cond.modes)
+                keep = np.ones(freqs.size, bool)
+                if cond.frequency_range_hz is not None:
+                    lo, hi = cond.frequency_range_hz
+                    keep = (freqs >= lo) & (freqs <= hi)
+                freqs = freqs[keep]
+                labels = tuple(lab for lab, k in zip(labels, keep, strict=True) if k)
+                order = np.argsort(freqs, kind="stable")
+                freqs, labels = freqs[order], tuple(labels[i] for i in order)
+                if cond.max_modes is not None:
+                    freqs, labels = freqs[: cond.max_modes], labels[: cond.max_modes]
+                origin = "plan"
+            if freqs.size == 0:
+                raise InputError("no mode left after the frequency range / max_modes selection",
+                                 source=source, field=where)
+            try:
+                cases.append(PlanCase(comp.name, cond.name, freqs, criteria, labels, origin))
+            except InputError as err:
+                raise InputError(err.detail, source=source, field=where) from None
+    try:
+        return FrequencyPlan(tuple(excitation_list), tuple(cases), speeds, diameters)
+    except InputError as err:
+        raise InputError(err.detail, source=source, field=err.field) from None
+
+
+def load_plan_file(path: str | os.PathLike[str]) -> FrequencyPlan:
+    """Read, validate and build a plan file (YAML or TOML).
+
+    Raises
+    ------
+    InputError
+        With a one-line message naming the file and the field.
+    """
+    source = Path(path)
+    data = load_config_file(source)
+    spec = validate_model(PlanSpec, data, source=source)
+    return build_plan(spec, base_dir=source.parent, source=str(source))
+
+
+def template_text() -> str:
+    """The commented example plan printed by ``railmodal plan template``."""
+    return (resources.files("railmodal") / "data" / "plans" / "template.yaml").read_text(
+        encoding="utf-8"
+    )
