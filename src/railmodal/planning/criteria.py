@@ -30,6 +30,7 @@ must move out), zero on an edge (fails).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -168,7 +169,7 @@ def sequence_passes(
     f = np.asarray(frequency_hz, dtype=float)
     modes = np.sort(np.asarray(mode_frequencies_hz, dtype=float).reshape(-1))
     ok = f < lower_factor * modes[0]
-    for f_n, f_next in zip(modes[:-1], modes[1:], strict=True):
+    for f_n, f_next in itertools.pairwise(modes):
         ok |= (f > upper_factor * f_n) & (f < lower_factor * f_next)
     ok |= f > upper_factor * modes[-1]
     return ok
