@@ -207,7 +207,9 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, modes, mode_f
         write_json(json_out, result.to_dict())
         echo(f"plan result written to {json_out}")
     if fail_on_conflict and result.n_failed:
-        raise click.exceptions.Exit(1)
+        raise click.ClickException(
+            f"{result.n_failed} of {result.n_checks} checks failed (--fail-on-conflict)"
+        ) from None
 
 
 def _override_grid(frequency_plan, speed, diameters):

@@ -313,17 +313,45 @@ class PlanSpec(_Strict):
     """The whole plan file."""
 
     title: str = ""
-    speed_kmh: NonNegative | list[NonNegative] | RangeSpec
-    diameter_m: Positive | list[Positive] | RangeSpec = 0.84
+    speed_kmh: RangeSpec | list[NonNegative] | NonNegative
+    diameter_m: RangeSpec | list[Positive] | Positive = 0.84
     criteria: dict[str, CriterionSpec] = Field(default_factory=dict)
     excitations: list[ExcitationSpec] = Field(min_length=1)
     components: list[ComponentSpec] = Field(min_length=1)
 
-    @field_validator("diameter_m")
+    @field_validator("speed_kmh", "diameter_m", mode="before")
     @classmethod
-    def _diameter_positive(cls, value):
-        if isinstance(value, RangeSpec) and value.start <= 0:
-            raise ValueError("wheel diameters must be > 0 m")
+    def _grid_input(cls, value, info):
+        """Check a grid before the union is tried, so errors name the real problem."""
+        positive = info.field_name == "diameter_m"
+        unit = "m" if positive else "km/h"
+        limit = "> 0" if positive else "≥ 0"
+
+        def bad(x) -> bool:
+            return (isinstance(x, bool) or not isinstance(x, int | float)
+                    or not math.isfinite(x) or (x <= 0 if positive else x < 0))
+
+        if isinstance(value, dict):
+            unknown = sorted(set(value) - {"start", "stop", "step", "count"})
+            if unknown:
+                raise ValueError(f"unknown key(s) {unknown} (expected start, stop, step|count)")
+            for key in ("start", "stop"):
+                if key not in value:
+                    raise ValueError(f"'{key}' is missing (expected start, stop, step|count)")
+                if bad(value[key]):
+                    raise ValueError(f"{key} must be a number {limit} {unit}")
+            if ("step" in value) == ("count" in value):
+                raise ValueError("give exactly one of step or count")
+            return value
+        items = value if isinstance(value, list) else [value]
+        if not items:
+            raise ValueError("needs at least one value")
+        for item in items:
+            if bad(item):
+                raise ValueError(
+                    f"expected numbers {limit} {unit}, a list of them or "
+                    "{start, stop, step|count}"
+                )
         return value
 
 
