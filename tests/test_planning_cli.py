@@ -85,7 +85,7 @@ def test_quick_form_with_mode_files_and_diameter_range(tmp_path, capsys):
     f0 = _modeset(tmp_path / "AW0.json", [43.829, 61.0])
     f3 = _modeset(tmp_path / "AW3.json", [46.158])
     out_json = tmp_path / "q.json"
-    code, out, err = run(["plan", "--modes", str(f0), "--modes", str(f3), "--speed",
+    code, _, err = run(["plan", "--modes", str(f0), "--modes", str(f3), "--speed",
                           "100:120:10", "--diameter", "0.77:0.84:0.035", "--orders", "3-5",
                           "--criterion", "eq11", "--json", str(out_json)], capsys)
     assert code == 0, err
