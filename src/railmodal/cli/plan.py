@@ -70,10 +70,13 @@ def _csv_text(rows) -> str:
 
 def _print_plan(result, all_checks: bool) -> None:
     plan = result.plan
+    def span(values, unit):
+        lo, hi = float(values.min()), float(values.max())
+        return f"{lo:g} {unit}" if lo == hi else f"{values.size} values {lo:g}–{hi:g} {unit}"
+
     echo(f"{len(plan.excitations)} excitation(s), {plan.line_order.size} order line(s), "
-         f"{plan.speeds_kmh.size} speed(s) {plan.speeds_kmh.min():g}–{plan.speeds_kmh.max():g} "
-         f"km/h, {plan.diameters_m.size} wheel diameter(s) {plan.diameters_m.min():g}–"
-         f"{plan.diameters_m.max():g} m: {result.n_checks} checks, {result.n_failed} failed, "
+         f"speed {span(plan.speeds_kmh, 'km/h')}, wheel diameter {span(plan.diameters_m, 'm')}: "
+         f"{result.n_checks} checks, {result.n_failed} failed, "
          f"{len(result.conflicts)} conflict range(s)")
     # verdicts side by side: one column per load condition of each component
     conditions: dict[str, list[int]] = {}
@@ -81,7 +84,7 @@ def _print_plan(result, all_checks: bool) -> None:
         conditions.setdefault(case.component, []).append(index)
     verdicts = {(v.case_index, v.criterion, v.line_index): v for v in result.verdicts()}
     for component, case_indices in conditions.items():
-        names = [plan.cases[i].condition or "modes" for i in case_indices]
+        names = [plan.cases[i].condition or "verdict" for i in case_indices]
         criteria = []
         for i in case_indices:
             criteria.extend(k.name for k in plan.cases[i].criteria if k.name not in criteria)
@@ -109,28 +112,47 @@ def _print_plan(result, all_checks: bool) -> None:
                     [cells for _, cells in shown])
     conflict_rows = result.conflict_rows()
     if conflict_rows:
-        table = [
+        rows = [
             (f"{c['component']} {c['condition']}".strip(), f"{c['excitation']} {c['order']}",
              c["diameter_m"], c["mode_frequency_hz"], c["criterion"],
-             _ranges_text([(c["speed_from_kmh"], c["speed_to_kmh"])]), c["worst_margin_percent"])
+             _ranges_text([(c["speed_from_kmh"], c["speed_to_kmh"])]),
+             c["worst_margin_percent"])
             for c in conflict_rows[:_ROW_LIMIT]
         ]
-        title = "conflicts (speed ranges where the order lies in the band)"
+        title = "conflicts: speed ranges where an order lies in a band"
         if len(conflict_rows) > _ROW_LIMIT:
-            title += f" — first {_ROW_LIMIT} of {len(conflict_rows)}; all in --json"
-        print_table(title, ["case", "excitation", "D (m)", "mode (Hz)", "criterion",
-                            "speed (km/h)", "worst margin %"], table)
+            title += f" (first {_ROW_LIMIT} of {len(conflict_rows)}; all in --json)"
+        _compact_table(title, ["case", "excitation", "D (m)", "f_n (Hz)", "criterion",
+                               "speed (km/h)", "worst margin %"], rows,
+                       collapsible={"case", "D (m)", "f_n (Hz)", "criterion"})
     if all_checks or result.n_checks <= 40:
-        several = len(plan.cases) > 1
-        rows = [((f"{r['component']} {r['condition']}".strip(),) if several else ())
-                + (f"{r['excitation']} {r['order']}", r["speed_kmh"], r["diameter_m"],
-                   r["frequency_hz"], r["mode_frequency_hz"], r["criterion"], r["ratio"],
-                   r["margin_percent"], "pass" if r["passed"] else "FAIL")
+        rows = [(f"{r['component']} {r['condition']}".strip(),
+                 f"{r['excitation']} {r['order']}", r["speed_kmh"], r["diameter_m"],
+                 r["frequency_hz"], r["mode_frequency_hz"], r["criterion"], r["ratio"],
+                 r["margin_percent"], "pass" if r["passed"] else "FAIL")
                 for r in result.check_rows()]
-        print_table("checks (λ = f / f_n)",
-                    (["case"] if several else [])
-                    + ["excitation", "v (km/h)", "D (m)", "f (Hz)", "mode (Hz)",
-                       "criterion", "λ", "margin %", "verdict"], rows)
+        _compact_table("checks, λ = f/f_n", ["case", "excitation", "v (km/h)", "D (m)", "f (Hz)",
+                                  "f_n (Hz)", "criterion", "λ", "margin %", "verdict"],
+                       rows, collapsible={"case", "v (km/h)", "D (m)", "f_n (Hz)", "criterion"})
+
+
+def _compact_table(title, columns, rows, collapsible) -> None:
+    """Print a table, moving columns that hold one value for all rows into the title."""
+    keep = []
+    notes = []
+    for index, name in enumerate(columns):
+        values = {row[index] for row in rows}
+        if name in collapsible and len(values) == 1:
+            value = next(iter(values))
+            if value != "":
+                symbol, _, unit = name.partition(" (")
+                text = f"{value:g}" if isinstance(value, float) else str(value)
+                notes.append(f"{symbol} = {text} {unit.rstrip(')')}".rstrip())
+        else:
+            keep.append(index)
+    if notes:
+        title = f"{title} ({', '.join(notes)})"
+    print_table(title, [columns[i] for i in keep], [[row[i] for i in keep] for row in rows])
 
 
 @click.command("plan")
