@@ -102,10 +102,10 @@ def _print_plan(result, all_checks: bool) -> None:
                         cells.append(f"ok {v.worst_margin_percent:+.1f} %")
                     else:
                         failing = True
-                        cells.append(f"FAIL {_ranges_text(v.speed_ranges_kmh)} km/h")
+                        cells.append(f"FAIL {_ranges_text(v.speed_ranges_kmh)}")
                 rows.append((failing, [exc, order, name, *cells]))
         shown = rows if len(rows) <= _ROW_LIMIT else [r for r in rows if r[0]]
-        title = f"{component}: verdicts (margin = distance to the band, % of f_n)"
+        title = f"{component}: FAIL at speeds (km/h) or ok with margin (% of f_n)"
         if len(shown) < len(rows):
             title += f" — {len(rows) - len(shown)} passing rows not shown"
         print_table(title, ["excitation", "order", "criterion", *names],
