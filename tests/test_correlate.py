@@ -32,7 +32,7 @@ def modeset(freqs, shapes=None, coords=COORDS, labels=None):
     modes = []
     for i, f in enumerate(freqs):
         shape = np.zeros(len(coords)) if shapes is None else shapes[i]
-        modes.append(Mode(f, 0.01, shape, label=(labels or [f"m{i + 1}"] * 99)[i]))
+        modes.append(Mode(f, 0.01, shape, label=(labels or [""] * len(freqs))[i]))
     return ModeSet(tuple(modes), coords)
 
 
@@ -52,6 +52,25 @@ def test_frequency_pairing_and_deviation_from_table_4():
     assert free.pairs[0].fe_index == 0
     assert free.pairs[0].deviation_percent == pytest.approx(-15.76, abs=0.005)
     assert result.mac is None and result.comac is None
+
+
+def test_label_pairing_follows_the_shape_descriptions():
+    shapes = ["frame torsion", "side-beam lateral bending", "side-beam vertical bending",
+              "side-beam horizontal bending"]
+    fe_free = modeset(FE_FREE, labels=shapes)
+    # test modes listed by shape description, in another order and case
+    test = modeset([82.8, 43.829, 84.2], labels=["Side-beam vertical bending ",
+                                                  "frame torsion", "unknown"])
+    result = correlate_modes(test, fe_free)
+    assert result.method == "label"
+    assert [(p.test_index, p.fe_index) for p in result.pairs] == [(1, 0), (0, 2)]
+    assert result.pairs[1].deviation_percent == pytest.approx(100 * (64.97 - 82.8) / 82.8)
+    assert result.unpaired_test == (2,)
+    # frequency pairing would take the nearest free-state mode instead
+    by_freq = correlate_modes(test, fe_free, method="frequency")
+    assert (0, 2) not in [(p.test_index, p.fe_index) for p in by_freq.pairs]
+    with pytest.raises(InputError, match="label pairing"):
+        correlate_modes(modeset([10.0]), modeset([11.0]), method="label")
 
 
 def test_mean_and_max_abs_deviation():

@@ -8,8 +8,12 @@ Pairing
 - ``"frequency"``: minimise ``Σ |ln(f_FE / f_test)|`` — for sorted sets this keeps the
   frequency order — when there are no shapes on common points (e.g. a table of FE
   frequencies such as the bogie-frame paper's Table 4).
+- ``"label"``: pair modes whose labels are equal (ignoring case and surrounding blanks),
+  e.g. the mode-shape descriptions a test report and an FE report both give ("frame
+  torsion"); within equal labels, by frequency. Modes without a match stay unpaired.
 - ``"auto"``: ``"mac"`` if the sets share at least two coordinates and every mode has a
-  non-zero shape on them, else ``"frequency"``.
+  non-zero shape on them; else ``"label"`` if at least one label occurs in both sets;
+  else ``"frequency"``.
 
 ``max_deviation_percent`` removes pairs further apart than that in frequency.
 
@@ -40,7 +44,7 @@ from railmodal.modal import ModeSet, mac_matrix
 
 __all__ = ["Correlation", "ModePair", "comac", "correlate_modes", "frequency_deviation_percent"]
 
-PairingMethod = Literal["auto", "mac", "frequency"]
+PairingMethod = Literal["auto", "mac", "label", "frequency"]
 _FORBIDDEN = 1e6
 
 
@@ -112,7 +116,7 @@ class Correlation:
     ----------
     pairs : tuple of ModePair
         Pairs in ascending test frequency.
-    method : {"mac", "frequency"}
+    method : {"mac", "label", "frequency"}
         Pairing actually used.
     common_coordinates : tuple of str
         Coordinates shared by both sets (in the test set's order).
@@ -190,7 +194,7 @@ def correlate_modes(
         Measured (e.g. OMA) modes.
     fe : ModeSet
         Computed modes (free or constrained FE model).
-    method : {"auto", "mac", "frequency"}
+    method : {"auto", "mac", "label", "frequency"}
         Pairing rule (see the module notes).
     min_mac : float
         Smallest MAC accepted for a pair with ``method="mac"`` (dimensionless, 0–1).
@@ -209,8 +213,9 @@ def correlate_modes(
         Empty sets, non-positive frequencies, ``method="mac"`` without common shapes, or
         out-of-range parameters.
     """
-    if method not in ("auto", "mac", "frequency"):
-        raise InputError(f"must be auto, mac or frequency, got {method!r}", field="method")
+    if method not in ("auto", "mac", "label", "frequency"):
+        raise InputError(f"must be auto, mac, label or frequency, got {method!r}",
+                         field="method")
     if not 0 <= min_mac <= 1:
         raise InputError(f"must be between 0 and 1, got {min_mac!r}", field="min_mac")
     if frequency_weight < 0:
@@ -231,7 +236,16 @@ def correlate_modes(
             "MAC pairing needs shapes on at least two coordinates common to both sets "
             f"(common: {len(common)})", field="method",
         )
-    used = "mac" if (method == "mac" or (method == "auto" and shapes_ok)) else "frequency"
+    test_labels = np.array([m.label.strip().lower() for m in test], dtype=object)
+    fe_labels = np.array([m.label.strip().lower() for m in fe], dtype=object)
+    same_label = (test_labels[:, None] == fe_labels[None, :]) & (test_labels[:, None] != "")
+    if method == "label" and not same_label.any():
+        raise InputError("label pairing needs at least one label present in both sets",
+                         field="method")
+    if method == "auto":
+        used = "mac" if shapes_ok else ("label" if same_label.any() else "frequency")
+    else:
+        used = method
 
     f_test, f_fe = test.frequencies_hz, fe.frequencies_hz
     log_gap = np.abs(np.log(f_fe[None, :] / f_test[:, None]))
@@ -239,6 +253,9 @@ def correlate_modes(
     if used == "mac":
         cost = (1.0 - mac) + frequency_weight * log_gap
         allowed = mac >= min_mac
+    elif used == "label":
+        cost = log_gap.copy()
+        allowed = same_label
     else:
         cost = log_gap.copy()
         allowed = np.ones_like(cost, dtype=bool)

@@ -254,8 +254,9 @@ def _override_grid(frequency_plan, speed, diameters):
 @click.argument("fe_file", type=_PATH, metavar="FE.json")
 @click.option("--json", "json_out", type=_PATH, help="Write pairs, MAC, AutoMAC, CoMAC (JSON).")
 @click.option("--csv", "csv_out", type=_PATH, help="Write the pair table (CSV).")
-@click.option("--method", type=click.Choice(["auto", "mac", "frequency"]), default="auto",
-              show_default=True, help="Pair by MAC on common points or by frequency.")
+@click.option("--method", type=click.Choice(["auto", "mac", "label", "frequency"]),
+              default="auto", show_default=True,
+              help="Pair by MAC on common points, by equal labels, or by frequency.")
 @click.option("--min-mac", type=click.FloatRange(0, 1), default=0.5, show_default=True,
               help="Smallest MAC of a pair (MAC pairing).")
 @click.option("--max-deviation", type=click.FloatRange(min=0), metavar="PERCENT",
