@@ -161,6 +161,8 @@ def _compact_table(title, columns, rows, collapsible) -> None:
 @click.option("--csv", "csv_out", type=_PATH, help="Write the check table (CSV).")
 @click.option("--chart", "chart_out", type=_PATH, help="Write a Campbell chart (PNG).")
 @click.option("--chart-criterion", help="Criterion drawn in the chart (default: the first).")
+@click.option("--chart-diameter", type=float, metavar="M",
+              help="Wheel diameter of the chart's lines (default: the largest).")
 @click.option("--mode", "modes", type=float, multiple=True, metavar="HZ",
               help="Quick form: a mode frequency in Hz (repeat).")
 @click.option("--modes", "mode_files", type=_PATH, multiple=True, metavar="FILE.json",
@@ -178,7 +180,8 @@ def _compact_table(title, columns, rows, collapsible) -> None:
               help="Quick form: component name.")
 @click.option("--all-checks", is_flag=True, help="Print every check, not only verdicts.")
 @click.option("--fail-on-conflict", is_flag=True, help="Exit with code 1 if any check fails.")
-def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, modes, mode_files,
+def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diameter, modes,
+         mode_files,
          max_modes, speed, diameters, orders, criteria, component, all_checks,
          fail_on_conflict):
     """Check modes against wheel-polygon and other excitations (Eq. 9–15).
@@ -216,7 +219,8 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, modes, mode_f
     if chart_out is not None:
         from railmodal.plots.planning import save_campbell_chart
 
-        save_campbell_chart(result, chart_out, criterion=chart_criterion)
+        save_campbell_chart(result, chart_out, criterion=chart_criterion,
+                            diameter_m=chart_diameter)
         echo(f"chart written to {chart_out}")
     if csv_out is not None:
         from railmodal.io.atomic import atomic_write_text

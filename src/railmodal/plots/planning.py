@@ -33,7 +33,8 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
         Criterion whose bands and conflicts are drawn (default: each case's first).
     diameter_m : float, optional
         Wheel diameter (m) of the drawn lines and conflicts; the nearest grid value is
-        used (default: the first diameter of the plan). All diameters are shaded.
+        used (default: the largest, i.e. a new wheel). The whole diameter range is
+        shaded around each line.
     title : str
         Figure title.
 
@@ -54,7 +55,8 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     speeds = plan.speeds_kmh
     v = np.linspace(0.0, float(speeds.max()), 200) if speeds.max() > 0 else np.array([0.0, 1.0])
-    d_index = 0 if diameter_m is None else int(np.argmin(np.abs(plan.diameters_m - diameter_m)))
+    d_index = (int(np.argmax(plan.diameters_m)) if diameter_m is None
+               else int(np.argmin(np.abs(plan.diameters_m - diameter_m))))
     d_sel = float(plan.diameters_m[d_index])
     d_lo, d_hi = float(plan.diameters_m.min()), float(plan.diameters_m.max())
     conflicts = result.conflicts
@@ -82,10 +84,11 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
                 int(line_ord[line]))]
             if d_hi > d_lo and exc.depends_on_diameter:
                 ax.fill_between(v, f[:, 0], f[:, 2], color=color, alpha=0.12, lw=0)
-            ax.plot(v, f[:, 1], color=color, lw=1.0)
+            first = int(line_ord[line]) == exc.orders[0]
+            ax.plot(v, f[:, 1], color=color, lw=1.0, label=exc.name if first else None)
             y_end = float(f[-1, 1])
             if y_end < y_top:
-                ax.annotate(f"{exc.name} {int(line_ord[line])}", (v[-1], y_end), fontsize=7,
+                ax.annotate(str(int(line_ord[line])), (v[-1], y_end), fontsize=7,
                             color=color, xytext=(2, 0), textcoords="offset points",
                             va="center", clip_on=True)
         sel = ((conflicts.case_index == case_index) & (conflicts.criterion_index == crit_index)
@@ -95,13 +98,14 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
                     [conflicts.frequency_from_hz[k], conflicts.frequency_to_hz[k]],
                     color="red", lw=3.5, solid_capstyle="butt")
         ax.axvspan(float(speeds.min()), float(speeds.max()), color="gray", alpha=0.08, lw=0)
-        ax.set_xlim(0.0, float(v[-1]) * 1.12)
+        ax.set_xlim(0.0, float(v[-1]) * 1.08)
         ax.set_ylim(0.0, y_top)
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel("frequency (Hz)")
         label = f"{case.component} {case.condition}".strip()
         ax.set_title(f"{label}: {name} (D = {d_sel:g} m)", fontsize=9)
         ax.grid(True, lw=0.3, alpha=0.5)
+        ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
     for ax in axes[n:]:
         ax.set_visible(False)
     if title:
