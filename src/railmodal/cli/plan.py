@@ -289,12 +289,13 @@ def correlate(test_file, fe_file, json_out, csv_out, method, min_mac, max_deviat
         sets.append(kept)
     result = correlate_modes(sets[0], sets[1], method=method, min_mac=min_mac,
                              max_deviation_percent=max_deviation)
+    with_mac = result.mac is not None
     rows = [(r["test_mode"], r["test_label"], r["f_test_hz"], r["fe_mode"], r["fe_label"],
-             r["f_fe_hz"], f"{r['deviation_percent']:+.2f}",
-             "" if r["mac"] is None else f"{r['mac']:.3f}") for r in result.table_rows()]
+             r["f_fe_hz"], f"{r['deviation_percent']:+.2f}")
+            + ((f"{r['mac']:.3f}",) if with_mac else ()) for r in result.table_rows()]
     print_table(f"test–FE pairs (by {result.method})",
-                ["test", "label", "f_test (Hz)", "FE", "label", "f_FE (Hz)", "deviation %",
-                 "MAC"], rows)
+                ["test", "label", "f_test (Hz)", "FE", "label", "f_FE (Hz)", "deviation %"]
+                + (["MAC"] if with_mac else []), rows)
     echo(f"{len(result.pairs)} pair(s): mean |deviation| "
          f"{result.mean_abs_deviation_percent:.2f} %, max |deviation| "
          f"{result.max_abs_deviation_percent:.2f} %")
