@@ -72,6 +72,28 @@ def test_plan_file_with_all_outputs(tmp_path, capsys):
     assert "AW0" in out and "AW3" in out
 
 
+def test_toml_plan_file(tmp_path, capsys):
+    plan = tmp_path / "plan.toml"
+    plan.write_text('''title = "frame"
+speed_kmh = [100.0]
+diameter_m = 0.84
+[[excitations]]
+kind = "wheel_polygon"
+orders = "3-5"
+[[components]]
+name = "bogie frame"
+criteria = ["eq11"]
+modes = [43.829, 61.0]
+''')
+    out_json = tmp_path / "t.json"
+    code, out, err = run(["plan", str(plan), "--json", str(out_json)], capsys)
+    assert code == 0, err
+    doc = json.loads(out_json.read_text())
+    assert doc["title"] == "frame" and out.startswith("frame")
+    failed = {(r["order"], r["mode_frequency_hz"]) for r in doc["checks"] if not r["passed"]}
+    assert failed == {(4, 43.829), (5, 61.0)}
+
+
 def test_fail_on_conflict_exit_code(capsys):
     code, _, _ = run(["plan", "--mode", "43.829", "--speed", "100", "--orders", "4",
                       "--fail-on-conflict"], capsys)

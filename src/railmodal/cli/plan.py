@@ -74,6 +74,8 @@ def _print_plan(result, all_checks: bool) -> None:
         lo, hi = float(values.min()), float(values.max())
         return f"{lo:g} {unit}" if lo == hi else f"{values.size} values {lo:g}–{hi:g} {unit}"
 
+    if plan.title:
+        echo(plan.title)
     echo(f"{len(plan.excitations)} excitation(s), {plan.line_order.size} order line(s), "
          f"speed {span(plan.speeds_kmh, 'km/h')}, wheel diameter {span(plan.diameters_m, 'm')}: "
          f"{result.n_checks} checks, {result.n_failed} failed, "
@@ -220,7 +222,7 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diamete
         from railmodal.plots.planning import save_campbell_chart
 
         save_campbell_chart(result, chart_out, criterion=chart_criterion,
-                            diameter_m=chart_diameter)
+                            diameter_m=chart_diameter, title=frequency_plan.title)
         echo(f"chart written to {chart_out}")
     if csv_out is not None:
         from railmodal.io.atomic import atomic_write_text

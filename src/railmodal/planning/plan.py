@@ -224,12 +224,15 @@ class FrequencyPlan:
         Running speeds (km/h, ≥ 0).
     diameters_m : array_like
         Wheel rolling diameters (m, > 0), e.g. new to fully worn.
+    title : str
+        Title shown in tables and charts.
     """
 
     excitations: tuple[Excitation, ...]
     cases: tuple[PlanCase, ...]
     speeds_kmh: np.ndarray
     diameters_m: np.ndarray
+    title: str = ""
 
     def __post_init__(self) -> None:
         speeds = np.atleast_1d(np.asarray(self.speeds_kmh, dtype=float)).reshape(-1)
@@ -498,6 +501,7 @@ class PlanResult:
         document: dict[str, Any] = {
             "kind": "railmodal.frequency_plan",
             "schema_version": "1.0",
+            "title": plan.title,
             "speeds_kmh": plan.speeds_kmh.tolist(),
             "diameters_m": plan.diameters_m.tolist(),
             "excitations": [e.to_dict() for e in plan.excitations],

@@ -503,7 +503,8 @@ def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
             except InputError as err:
                 raise InputError(err.detail, source=source, field=where) from None
     try:
-        return FrequencyPlan(tuple(excitation_list), tuple(cases), speeds, diameters)
+        return FrequencyPlan(tuple(excitation_list), tuple(cases), speeds, diameters,
+                             spec.title)
     except InputError as err:
         raise InputError(err.detail, source=source, field=err.field) from None
 
