@@ -1,0 +1,44 @@
+"""Identification of modes from free decays (drop tests, impact or release tests).
+
+- :func:`fft_peak_frequencies` — the drop-test paper's FFT peak picking;
+- :func:`era_free_decay` / :func:`era_modes` — ERA with stabilization over model orders,
+  sub-band cascade and least-squares refinement: frequency, damping and shape;
+- :func:`identify_free_decay` — both on one recording window;
+  :func:`compare_with_reference` — errors against reference (e.g. eigen) modes.
+"""
+
+from railmodal.identify.fft_peaks import (
+    Spectrum,
+    SpectrumPeaks,
+    amplitude_spectrum,
+    fft_peak_frequencies,
+)
+from railmodal.identify.free_decay import (
+    FreeDecayIdentification,
+    ModeComparison,
+    compare_with_reference,
+    identify_free_decay,
+)
+from railmodal.identify.parametric import (
+    EraResult,
+    StabilizationData,
+    decimated_free_decay,
+    era_free_decay,
+    era_modes,
+)
+
+__all__ = [
+    "EraResult",
+    "FreeDecayIdentification",
+    "ModeComparison",
+    "Spectrum",
+    "SpectrumPeaks",
+    "StabilizationData",
+    "amplitude_spectrum",
+    "compare_with_reference",
+    "decimated_free_decay",
+    "era_free_decay",
+    "era_modes",
+    "fft_peak_frequencies",
+    "identify_free_decay",
+]
