@@ -405,6 +405,15 @@ def _identify_band(
         poles, refined, std_fd, std_zeta = _refine(
             scaled, time, poles, fixed, reportable, tol_f, tol_zeta, max_damping_ratio
         )
+        heavy = np.array([-p.real / abs(p) >= max_damping_ratio for p in poles], dtype=bool)
+        if not refined.any() and heavy.any():
+            # spurious, very heavily damped noise poles can derail the fit: retry without
+            keep = ~heavy
+            clusters = [c for c, k in zip(clusters, keep, strict=True) if k]
+            poles, reportable = poles[keep], reportable[keep]
+            poles, refined, std_fd, std_zeta = _refine(
+                scaled, time, poles, fixed, reportable, tol_f, tol_zeta, max_damping_ratio
+            )
     residues_scaled, fixed_scaled, residual = _fit_residues(scaled, time, poles, fixed)
     residues = np.zeros((n_channels, poles.size), dtype=complex)
     residues[live] = residues_scaled * scale[live, None]

@@ -1,0 +1,144 @@
+"""``railmodal identify``: modal identification from measured or simulated free decays."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+from railmodal.cli._common import echo, print_table, progress_bar
+from railmodal.errors import InputError
+from railmodal.recording import Channel, Recording
+
+
+@click.group()
+def identify() -> None:
+    """Identify modes from free decays (drop tests, release tests)."""
+
+
+@identify.command("decay")
+@click.argument("recording", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the identified modes (both methods) to this JSON file.")
+@click.option("--start", "start_s", type=float, default=None,
+              help="Start of the free decay in s on the recording's time axis (skip the "
+                   "impact transient). Default: the first sample.")
+@click.option("--stop", "stop_s", type=float, default=None, help="End of the window in s.")
+@click.option("--fmin", "fmin_hz", type=float, default=0.3, show_default=True,
+              help="Lowest frequency of interest in Hz.")
+@click.option("--fmax", "fmax_hz", type=float, default=20.0, show_default=True,
+              help="Highest frequency of interest in Hz.")
+@click.option("--channels", multiple=True,
+              help="Channels to use, by name (comma-separated or repeated). Default: all.")
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Write PNG figures (time histories, spectrum, stabilization) here.")
+def decay(
+    recording: Path,
+    json_out: Path | None,
+    start_s: float | None,
+    stop_s: float | None,
+    fmin_hz: float,
+    fmax_hz: float,
+    channels: tuple[str, ...],
+    plots_dir: Path | None,
+) -> None:
+    """Identify damped frequencies and damping ratios from a free decay RECORDING.
+
+    Runs FFT peak picking (the drop-test paper's method) and ERA with a stability check
+    over model orders and a least-squares refinement.
+    """
+    from railmodal.identify.free_decay import identify_free_decay
+
+    data = load_recording(recording)
+    names = [n.strip() for item in channels for n in item.split(",") if n.strip()]
+    with progress_bar() as progress:
+        result = identify_free_decay(
+            data, channels=names or None, start_s=start_s, stop_s=stop_s, fmin_hz=fmin_hz,
+            fmax_hz=fmax_hz, progress=progress,
+        )
+    rows = [
+        (
+            row["method"],
+            row["damped_frequency_hz"],
+            row["damping_ratio"],
+            row.get("damped_frequency_std_hz"),
+            row.get("damping_ratio_std"),
+            row.get("energy_share", row.get("relative_power")),
+        )
+        for row in result.modes_table()
+    ]
+    print_table(
+        f"Free decay {recording.name}: {result.start_s:g}–{result.stop_s:g} s, "
+        f"{len(result.channel_names)} channels",
+        ["method", "f_d [Hz]", "ζ [-]", "σ(f_d) [Hz]", "σ(ζ) [-]", "share"],
+        rows,
+    )
+    if json_out is not None:
+        from railmodal.io.results import write_json
+
+        document = {"recording": str(recording), **result.to_dict()}
+        write_json(json_out, document)
+        echo(f"wrote {json_out}")
+    if plots_dir is not None:
+        from railmodal.plots.decay import (
+            plot_spectrum_peaks,
+            plot_stabilization,
+            plot_time_histories,
+        )
+
+        plots_dir.mkdir(parents=True, exist_ok=True)
+        selected = data.select(list(result.channel_names))
+        unit = selected.channels[0].unit or "unit"
+        written = [
+            plot_time_histories(
+                plots_dir / "decay_time.png", selected.data, selected.sample_rate_hz,
+                selected.channel_names, start_time_s=selected.start_time_s,
+                analysis_start_s=result.start_s, unit=unit,
+            ),
+            plot_spectrum_peaks(plots_dir / "decay_spectrum.png", result.fft,
+                                result.parametric),
+            plot_stabilization(plots_dir / "decay_stabilization.png", result.era),
+        ]
+        echo("wrote " + ", ".join(str(p) for p in written))
+
+
+def load_recording(path: Path) -> Recording:
+    """Read a recording with :mod:`railmodal.io.readers`, or NPZ if those are missing.
+
+    The NPZ fallback expects ``data`` (channels × samples), ``fs`` (Hz) and optionally
+    ``channels`` (names).
+    """
+    try:
+        from railmodal.io.readers import read_recording
+    except ImportError:
+        return _read_npz(path)
+    return read_recording(path)
+
+
+def _read_npz(path: Path) -> Recording:
+    if not path.is_file():
+        raise InputError("file does not exist", source=path)
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"not a readable NPZ file ({exc})", source=path) from None
+    with archive:
+        if not hasattr(archive, "files"):
+            raise InputError("expected an NPZ archive with 'data' and 'fs'", source=path)
+        for key in ("data", "fs"):
+            if key not in archive.files:
+                raise InputError(f"missing array '{key}' (have {', '.join(archive.files)})",
+                                 source=path, field=key)
+        data = np.asarray(archive["data"], dtype=float)
+        fs = float(np.asarray(archive["fs"]).reshape(-1)[0])
+        names = (
+            [str(n) for n in archive["channels"].reshape(-1)]
+            if "channels" in archive.files else None
+        )
+    try:
+        channels = tuple(Channel(n) for n in names) if names else ()
+        return Recording(data=data, sample_rate_hz=fs, channels=channels,
+                         metadata={"source_file": str(path)})
+    except InputError as exc:
+        raise InputError(exc.detail, source=path, field=exc.field) from None
