@@ -136,12 +136,31 @@ class DecimatedDecay:
         Continuous-time poles (rad/s, upper half plane and real) of the anti-alias filter.
     factor : int
         Decimation factor.
+    filter_sections : numpy.ndarray, optional
+        The filter's second-order sections (:func:`scipy.signal.sosfilt` layout) at the
+        input rate; None when not filtered.
+    input_rate_hz : float, optional
+        Sampling rate before decimation in Hz.
     """
 
     samples: np.ndarray
     rate_hz: float
     filter_poles: np.ndarray
     factor: int
+    filter_sections: np.ndarray | None = None
+    input_rate_hz: float | None = None
+
+    def gain(self, poles: np.ndarray) -> np.ndarray:
+        """Complex gain ``H(e^{sΔt})`` of the filter on a free decay ``e^{st}`` per pole
+        ``s`` (rad/s); a mode's residue in :attr:`samples` is ``H(s)`` times the input's."""
+        poles = np.asarray(poles, dtype=complex)
+        if self.filter_sections is None:
+            return np.ones(poles.shape, dtype=complex)
+        z_inv = np.exp(-poles / self.input_rate_hz)
+        total = np.ones(poles.shape, dtype=complex)
+        for b0, b1, b2, _, a1, a2 in self.filter_sections:
+            total *= (b0 + b1 * z_inv + b2 * z_inv**2) / (1 + a1 * z_inv + a2 * z_inv**2)
+        return total
 
 
 def era_modes(data: ArrayLike, sample_rate_hz: float, **options: Any) -> ModeSet:
@@ -260,11 +279,13 @@ def era_free_decay(
             analysed = _block_mean(remaining, factor)
             analysis_rate, fixed = top.rate_hz / factor, np.zeros(0, complex)
         band = _identify_band(analysed, analysis_rate, fixed, low, high, **options)
-        # residues referred to the top band's time base (block means scale them)
+        # residues referred to the top band's time base (block means scale them) ...
         gain = _block_mean_gain(band["poles"], factor, top.rate_hz)
         all_residues = band["residues"] / gain[None, :]
+        # ... and to the unfiltered signal (the causal filter scales each by H(s))
+        unfiltered = all_residues / top.gain(band["poles"])[None, :]
         for mode in band["modes"]:
-            mode["residue"] = all_residues[:, mode["cluster"]]
+            mode["residue"] = unfiltered[:, mode["cluster"]]
             mode["band"] = band_index
         found.extend(band["modes"])
         if band_index > 0:
@@ -385,7 +406,8 @@ def _identify_band(
         for p in poles_by_order
     ]
     clusters, stab = _stable_clusters(
-        physical, tol_f, tol_zeta, min_stable_fraction, min_energy_share
+        physical, tol_f, tol_zeta, min_stable_fraction, min_energy_share,
+        signal_energy=float(np.sum(scaled**2)),
     )
     time = np.arange(n_samples) / analysis_rate
     clusters = [c for c in clusters if not _matches_any(c["pole"], fixed, tol_f, tol_zeta)]
@@ -595,6 +617,8 @@ def decimated_free_decay(
         rate_hz=rate / factor,
         filter_poles=filter_poles[filter_poles.imag >= 0],
         factor=factor,
+        filter_sections=sos,
+        input_rate_hz=rate,
     )
 
 
@@ -666,9 +690,14 @@ def _poles_by_order(
 
 def _stable_clusters(
     poles_by_order: list[np.ndarray], tol_f: float, tol_zeta: float, min_fraction: float,
-    min_energy_share: float,
+    min_energy_share: float, signal_energy: float,
 ) -> tuple[list[dict[str, Any]], dict[str, np.ndarray]]:
-    """Mark poles stable between successive orders and cluster them into modes."""
+    """Mark poles stable between successive orders and cluster them into modes.
+
+    A pole's share is its ERA signal energy over ``signal_energy`` (the energy of the
+    analysed signals), not over the sum of the poles' energies, which two nearly equal,
+    nearly cancelling poles could inflate.
+    """
     flat = []
     for index, poles in enumerate(poles_by_order):
         stable = np.zeros(poles.size, dtype=bool)
@@ -679,8 +708,7 @@ def _stable_clusters(
                 poles["zeta"][:, None], 1e-3
             )
             stable = np.any((df < tol_f) & (dz < tol_zeta), axis=1)
-        total = poles["energy"].sum()
-        share = poles["energy"] / total if total > 0 else np.zeros(poles.size)
+        share = poles["energy"] / max(signal_energy, np.finfo(float).tiny)
         flat.append((poles, stable, share))
     order = np.concatenate([p["order"] for p, _, _ in flat]) if flat else np.zeros(0, int)
     fd = np.concatenate([p["fd"] for p, _, _ in flat]) if flat else np.zeros(0)

@@ -1,0 +1,188 @@
+"""ERA free-decay identification against known poles: synthetic damped-sinusoid sums and
+the simulated free decay of a damped multi-body system (exact discrete-time response,
+truth from the eigenvalues of its state matrix)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from railmodal.dynamics import exact_response
+from railmodal.errors import InputError
+from railmodal.identify import compare_with_reference, era_free_decay, identify_free_decay
+from railmodal.modal import Mode, ModeSet, mac_matrix
+
+
+def damped_sinusoids(modes, n_channels=10, rate=1000.0, duration=10.0, noise=0.0, seed=0):
+    """Channels × samples sum of ``Re(shape · e^{s t})`` and the true complex shapes."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(round(duration * rate)) / rate
+    data = np.zeros((n_channels, t.size))
+    shapes = []
+    for damped_hz, zeta, amplitude in modes:
+        wd = 2 * math.pi * damped_hz
+        pole = complex(-zeta * wd / math.sqrt(1 - zeta**2), wd)
+        shape = amplitude * rng.standard_normal(n_channels) * np.exp(
+            1j * (rng.uniform(0, 2 * math.pi) + 0.05 * rng.standard_normal(n_channels))
+        )
+        data += np.real(np.outer(shape, np.exp(pole * t)))
+        shapes.append(shape)
+    rms = np.sqrt(np.mean(data**2, axis=1, keepdims=True))
+    data += noise * rms * rng.standard_normal(data.shape)
+    return data, rate, np.column_stack(shapes)
+
+
+def assert_identified(result_modes, modes, f_tol=0.005, zeta_tol=0.10):
+    found = result_modes.damped_frequencies_hz
+    for damped_hz, zeta, _ in modes:
+        assert found.size, "no mode identified"
+        index = int(np.argmin(np.abs(found - damped_hz)))
+        mode = result_modes[index]
+        assert abs(mode.damped_frequency_hz / damped_hz - 1) < f_tol, (damped_hz, mode)
+        assert abs(mode.damping_ratio / zeta - 1) < zeta_tol, (zeta, mode)
+
+
+VEHICLE_LIKE = [(0.9, 0.25, 0.1), (1.2, 0.1, 0.1), (1.4, 0.2, 0.1), (7.0, 0.08, 1.0),
+                (9.0, 0.1, 1.0), (11.0, 0.05, 0.5), (13.0, 0.06, 0.5)]
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01, 0.05])
+def test_vehicle_like_modes_with_heavy_damping_are_identified(noise):
+    data, rate, _ = damped_sinusoids(VEHICLE_LIKE, n_channels=13, noise=noise, seed=2)
+    result = era_free_decay(data, rate, fmax_hz=20.0)
+    assert len(result.modes) == len(VEHICLE_LIKE)
+    assert_identified(result.modes, VEHICLE_LIKE)
+
+
+def test_weak_low_frequency_modes_next_to_strong_bogie_modes():
+    # 1 Hz carbody modes 20× weaker than the 8–12 Hz modes in acceleration
+    modes = [(1.0, 0.2, 0.05), (1.3, 0.15, 0.05), (8.0, 0.05, 1.0), (10.0, 0.1, 1.0),
+             (12.5, 0.03, 0.5)]
+    for seed in range(3):
+        data, rate, _ = damped_sinusoids(modes, n_channels=13, noise=0.01, seed=seed)
+        result = era_free_decay(data, rate, fmax_hz=20.0)
+        assert_identified(result.modes, modes)
+    # a single band (no cascade) may miss them; the default sub-bands do not
+    assert result.settings["bands_hz"][0][1] < 3.0
+
+
+def test_close_heavily_damped_modes_and_shapes():
+    modes = [(1.0, 0.2, 1.0), (1.05, 0.2, 1.0), (10.0, 0.05, 1.0), (10.3, 0.05, 1.0)]
+    data, rate, shapes = damped_sinusoids(modes, noise=0.0, seed=1)
+    result = era_free_decay(data, rate, fmax_hz=20.0)
+    assert_identified(result.modes, modes, f_tol=1e-4, zeta_tol=1e-3)
+    mac = mac_matrix(result.modes.shapes, shapes)
+    assert np.all(mac.diagonal() > 0.999)
+    # the shape is the residue: same scale and phase as the synthetic one
+    np.testing.assert_allclose(result.modes.shapes, shapes, rtol=1e-3, atol=1e-6)
+
+
+@st.composite
+def mode_sets(draw):
+    count = draw(st.integers(1, 4))
+    frequencies = sorted(draw(st.lists(st.floats(0.8, 14.0), min_size=count, max_size=count)))
+    for a, b in itertools.pairwise(frequencies):
+        if b / a < 1.15:
+            frequencies = [frequencies[0]]
+            break
+    return [
+        (f, draw(st.floats(0.01, 0.3)), draw(st.floats(0.3, 1.0)))
+        for f in frequencies
+    ], draw(st.integers(0, 1000))
+
+
+@given(mode_sets())
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_random_mode_sets_are_recovered_within_the_issue_bar(case):
+    modes, seed = case
+    data, rate, _ = damped_sinusoids(modes, n_channels=8, noise=0.01, seed=seed)
+    result = era_free_decay(data, rate, fmax_hz=20.0)
+    assert_identified(result.modes, modes)
+
+
+def _vehicle_bounce_model():
+    """Carbody, two bogie frames and an equipment box in bounce (kg, N/m, N·s/m)."""
+    mass = np.diag([32000.0, 2615.0, 2615.0, 2000.0])
+    k2, c2 = 2 * 0.43e6, 2 * 20e3  # secondary per bogie
+    k1, c1 = 4 * 1.22e6, 4 * 4e3  # primary per bogie
+    ke, ce = 7.9e6, 12.5e3  # equipment mounts (about 10 Hz)
+    stiffness = np.array([
+        [2 * k2 + ke, -k2, -k2, -ke],
+        [-k2, k1 + k2, 0, 0],
+        [-k2, 0, k1 + k2, 0],
+        [-ke, 0, 0, ke],
+    ])
+    damping = np.array([
+        [2 * c2 + ce, -c2, -c2, -ce],
+        [-c2, c1 + c2, 0, 0],
+        [-c2, 0, c1 + c2, 0],
+        [-ce, 0, 0, ce],
+    ])
+    return mass, damping, stiffness
+
+
+def _eigen_modes(mass, damping, stiffness):
+    n = mass.shape[0]
+    state = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-np.linalg.solve(mass, stiffness), -np.linalg.solve(mass, damping)]])
+    poles = np.linalg.eigvals(state)
+    poles = poles[poles.imag > 0]
+    return sorted(poles, key=lambda p: p.imag)
+
+
+def test_simulated_free_decay_of_a_damped_vehicle_bounce_model():
+    mass, damping, stiffness = _vehicle_bounce_model()
+    rate, duration = 1000.0, 10.0
+    n_steps = round(rate * duration)
+    # released from the static deflection under a 20 mm drop of the front bogie's wheels
+    u0 = np.linalg.solve(stiffness, np.array([0.0, 4 * 1.22e6 * 0.02, 0.0, 0.0]))
+    response = exact_response(mass, damping, stiffness, None, 1 / rate, u0=-u0,
+                              n_steps=n_steps)
+    channels = ["carbody", "bogie1", "bogie2", "equipment"]
+    result = identify_free_decay(response.acceleration.T, rate, fmax_hz=20.0)
+    reference = ModeSet(
+        [Mode(frequency_hz=abs(p) / (2 * math.pi), damping_ratio=-p.real / abs(p),
+              shape=np.ones(4), label=f"mode {i + 1}")
+         for i, p in enumerate(_eigen_modes(mass, damping, stiffness))],
+        coordinates=channels,
+    )
+    rows = compare_with_reference(result, reference)
+    assert len(rows) == 4
+    for row in rows:
+        assert row.parametric_error_percent is not None, row
+        assert abs(row.parametric_error_percent) < 0.5, row
+        assert abs(row.damping_error_percent) < 10.0, row
+    # the carbody mode is heavily damped; its FFT peak error is reported, and larger
+    carbody = rows[0]
+    assert carbody.theoretical_damping_ratio > 0.1
+    assert abs(carbody.parametric_error_percent) < 0.05
+
+
+def test_start_time_skips_a_transient_before_the_free_decay():
+    modes = [(1.1, 0.15, 1.0), (9.0, 0.04, 1.0)]
+    decay, rate, _ = damped_sinusoids(modes, n_channels=6, noise=0.0, seed=4, duration=8.0)
+    rng = np.random.default_rng(5)
+    burst = 5 * rng.standard_normal((6, 500))  # 0.5 s of impact noise
+    data = np.hstack([burst, decay])
+    result = identify_free_decay(data, rate, start_s=0.5, fmax_hz=20.0)
+    assert_identified(result.parametric, modes, f_tol=1e-3, zeta_tol=0.01)
+    assert result.start_s == 0.5
+
+
+def test_bad_inputs():
+    data, rate, _ = damped_sinusoids([(2.0, 0.05, 1.0)], n_channels=2, duration=2.0)
+    with pytest.raises(InputError, match="fmax_hz"):
+        era_free_decay(data, rate, fmax_hz=600.0)
+    with pytest.raises(InputError, match="start_s"):
+        era_free_decay(data, rate, start_s=1.999)
+    with pytest.raises(InputError, match="channels"):
+        era_free_decay(data, rate, channel_names=["a"])
+    with pytest.raises(InputError, match="sample_rate_hz"):
+        identify_free_decay(data)
+    with pytest.raises(InputError, match="bands_hz"):
+        era_free_decay(data, rate, bands_hz=[(5.0, 1.0)])
