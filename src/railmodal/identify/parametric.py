@@ -389,10 +389,10 @@ def _identify_band(
     scaled = analysed[live] / scale[live, None]
     rows = _block_rows(block_rows, int(live.sum()), max_order, analysis_rate, low, n_samples)
     h0, h1 = _hankel_pair(scaled, rows)
-    u, sigma, vt = scipy.linalg.svd(h0, full_matrices=False, lapack_driver="gesdd")
+    u, sigma, vt = _leading_singular_triplets(h0, max_order)
     # a few orders beyond the numerical rank (noise-free data) let the true poles show
     # stability; more would only add spurious poles
-    rank = int(np.sum(sigma > sigma[0] * 1e-13))
+    rank = int(np.sum(sigma > sigma[0] * 1e-7))
     order_cap = min(max_order, rank + 6, int(np.sum(sigma > 0))) // 2 * 2
     if order_cap < 2:
         raise NumericalError("the free decay has rank < 2; no mode can be identified")
@@ -637,9 +637,34 @@ def _block_rows(
         return rows
     by_order = math.ceil(2 * max_order / n_channels) + 1
     by_span = math.ceil(0.5 * rate / max(fmin_hz, 0.1))  # half the longest period
-    by_size = max(2, 240 // n_channels)
+    by_size = max(2, 200 // n_channels)
     rows = max(by_order, min(by_span, by_size))
     return int(min(rows, n_samples // 3))
+
+
+def _leading_singular_triplets(
+    matrix: np.ndarray, count: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``count`` largest singular values and vectors of a wide matrix.
+
+    From the eigen decomposition of the Gram matrix ``H Hᵀ`` (rows ≪ columns here), about
+    four times faster than a full SVD; singular values below ~1e-7 of the largest lose
+    accuracy, which only affects orders beyond the numerical rank.
+    """
+    rows, columns = matrix.shape
+    if rows > columns:
+        u, sigma, vt = scipy.linalg.svd(matrix, full_matrices=False)
+        return u[:, :count], sigma[:count], vt[:count]
+    count = min(count, rows)
+    gram = matrix @ matrix.T
+    values, vectors = scipy.linalg.eigh(gram, subset_by_index=[rows - count, rows - 1])
+    order = np.argsort(values)[::-1]
+    values, vectors = np.maximum(values[order], 0.0), vectors[:, order]
+    sigma = np.sqrt(values)
+    positive = sigma > 0
+    vt = np.zeros((count, columns))
+    vt[positive] = (vectors[:, positive].T @ matrix) / sigma[positive, None]
+    return vectors, sigma, vt
 
 
 def _hankel_pair(samples: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray]:
