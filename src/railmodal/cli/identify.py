@@ -71,7 +71,7 @@ def decay(
     print_table(
         f"Free decay {recording.name}: {result.start_s:g}–{result.stop_s:g} s, "
         f"{len(result.channel_names)} channels",
-        ["method", "f_d [Hz]", "ζ [-]", "σ(f_d) [Hz]", "σ(ζ) [-]", "share"],
+        ["method", "f_d [Hz]", "ζ [-]", "σ(f_d) [Hz]", "σ(ζ) [-]", "E_mode/E_signal"],
         rows,
     )
     if json_out is not None:

@@ -35,8 +35,8 @@ from numpy.typing import ArrayLike
 from railmodal.dynamics.recurrence import propagate
 from railmodal.dynamics.result import TimeResponse
 from railmodal.dynamics.system import (
-    Load,
     LinearSystem,
+    Load,
     check_time_step,
     factorize,
     initial_vector,

@@ -71,7 +71,9 @@ class FreeDecayIdentification:
         Keys: ``method`` (``"era"`` or ``"fft-peak"``), ``damped_frequency_hz`` (Hz),
         ``frequency_hz`` (undamped, Hz; None for FFT), ``damping_ratio`` (ERA; half-power
         estimate or None for FFT), ``damped_frequency_std_hz``, ``damping_ratio_std``,
-        ``energy_share`` (ERA) or ``relative_power`` (FFT).
+        ``energy_share`` (ERA: energy of the mode alone over that of the band's RMS-scaled
+        signals; can exceed 1 for close modes that partly cancel) or ``relative_power``
+        (FFT: combined power at the peak over the in-band maximum).
         """
         rows: list[dict[str, Any]] = []
         for mode in self.parametric:

@@ -98,8 +98,9 @@ class EraResult:
     ----------
     modes : ModeSet
         Identified modes in increasing frequency; coordinates are the channel names.
-        ``Mode.extra`` holds ``energy_share`` (share of the band's signal energy that the
-        mode alone carries), ``stable_orders`` (number of orders it was stable at),
+        ``Mode.extra`` holds ``energy_share`` (energy the mode alone carries in the band's
+        RMS-scaled signals over their energy; above 1 for close modes that partly cancel
+        in some channel), ``stable_orders`` (number of orders it was stable at),
         ``refined`` (bool), ``band_hz`` (its analysis band, Hz), and, with refinement,
         ``damped_frequency_std_hz`` (Hz) and ``damping_ratio_std`` (standard deviations
         from the fit's Jacobian; NaN without refinement).
