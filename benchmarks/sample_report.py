@@ -104,7 +104,9 @@ def main(out: Path) -> Path:
     dofs = [(name, d) for name in frame.node_names for d in ("+y", "+z")]
     modes = []
     for (label, disp), f0, z in zip(shapes.items(), MODES_HZ, DAMPING, strict=True):
-        values = np.array([disp[i, 1 if d == "y" else 2] for i in range(len(x)) for d in ("y", "z")])
+        values = np.array(
+            [disp[i, 1 if d == "y" else 2] for i in range(len(x)) for d in ("y", "z")]
+        )
         values = values * np.exp(1j * rng.normal(0, 0.05, values.size))
         modes.append(Mode(f0, z, values, label=label, extra={"MPC": 0.97}))
     sensors = ModeSet(tuple(modes), tuple(f"{n}{d}" for n, d in dofs), source="PolyMAX (synthetic)")
@@ -145,7 +147,8 @@ def main(out: Path) -> Path:
             mode_shape_animation(
                 frame,
                 node_displacements(m.shape, dofs, frame.node_names),
-                title=f"mode {n}: {m.label}, {m.frequency_hz:.2f} Hz, ζ = {100 * m.damping_ratio:.2f} %",
+                title=f"mode {n}: {m.label}, {m.frequency_hz:.2f} Hz, "
+                f"ζ = {100 * m.damping_ratio:.2f} %",
             )
             for n, m in enumerate(sensors, start=1)
         ],
@@ -157,7 +160,9 @@ def main(out: Path) -> Path:
 
     fe = report.add_section("Finite-element modes")
     fe.add_figure(
-        surface_mode_animation(surface_xyz, np.array(tri), surface_disp, title="FE mode 1: torsion"),
+        surface_mode_animation(
+            surface_xyz, np.array(tri), surface_disp, title="FE mode 1: torsion"
+        ),
         caption="FE surface mode (Mesh3d), coloured by displacement magnitude.",
     )
 

@@ -61,7 +61,8 @@ tr.verdict-warn td { background: var(--warn); }
 details.rm-settings { margin: 10px 0; font-size: 13px; }
 details.rm-settings summary { cursor: pointer; font-weight: 600; color: var(--muted); }
 table.rm-kv { border-collapse: collapse; margin: 4px 0 0 12px; }
-table.rm-kv th { text-align: left; font-weight: normal; color: var(--muted); padding: 1px 14px 1px 0;
+table.rm-kv th { text-align: left; font-weight: normal; color: var(--muted);
+                 padding: 1px 14px 1px 0;
                  font-family: ui-monospace, "DejaVu Sans Mono", monospace; font-size: 12px; }
 table.rm-kv td { padding: 1px 0; font-family: ui-monospace, "DejaVu Sans Mono", monospace;
                  font-size: 12px; }

@@ -1162,7 +1162,7 @@ def campbell_chart(
         )
     crossing_x: list[float | None] = []
     crossing_y: list[float | None] = []
-    for n, (label, freqs) in enumerate(excitations.items()):
+    for label, freqs in excitations.items():
         fy = np.asarray(freqs, dtype=float).reshape(-1)
         if fy.size != v.size:
             raise InputError(
