@@ -734,7 +734,7 @@ def surface_mode_animation(
             "x": [p[0] for p in rounded],
             "y": [p[1] for p in rounded],
             "z": [p[2] for p in rounded],
-            "intensity": _rounded(level, 3),
+            "intensity": np.round(level, 4).tolist(),  # fraction of the peak, 0–1
         }
 
     data: list[dict[str, Any]] = [
