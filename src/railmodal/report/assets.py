@@ -109,7 +109,11 @@ REPORT_JS = r"""
       window.setTimeout(function () {
         if (!state.playing) { return; }
         Plotly.animate(gd, null, {frame: {duration: ms, redraw: true},
-                                  transition: {duration: 0}, mode: "immediate"});
+                                  transition: {duration: 0}, mode: "immediate"})
+          .catch(function (error) {
+            // plotly rejects (without a reason) when pause or the slider interrupts a cycle
+            if (error !== undefined) { report(error); }
+          });
       }, 0);
     });
   }

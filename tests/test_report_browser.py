@@ -1,0 +1,286 @@
+"""Real-browser test of the report: headless Debian Chromium driven by Playwright.
+
+Opens a report through a ``file://`` URL, records every request the page makes and fails on
+any that is not ``file:`` or ``data:``, on page errors and on console errors; clicks a pole
+of the stabilization diagram with the mouse and checks the picked table; checks that the
+mode-shape animation has frames and that *play* moves the drawing (and keeps looping until
+*pause*). Skips cleanly without ``/usr/bin/chromium`` or the ``playwright`` package (never
+run ``playwright install``: the Debian browser is used).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():
+    pytest.skip("Debian chromium (/usr/bin/chromium) is not installed", allow_module_level=True)
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+pytest.importorskip("plotly")
+
+from railmodal.report import (  # noqa: E402
+    Report,
+    Wireframe,
+    campbell_chart,
+    mode_shape_animation,
+    node_displacements,
+    stabilization_diagram,
+    surface_mode_animation,
+)
+
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+POLE_F = [12.0, 12.01, 12.005, 30.0, 30.02, 47.5, 61.0]
+POLE_Z = [0.02, 0.015, 0.0151, 0.01, 0.0102, 0.2, 0.05]
+POLE_ORDER = [8, 10, 12, 10, 12, 12, 14]
+POLE_STATUS = ["new", "frequency", "stable", "new", "stable", "new", "damping"]
+
+
+def _build_report(path: Path) -> Path:
+    frame = Wireframe(
+        ("a", "b", "c", "d"),
+        np.array([[0.0, 0, 0], [2.0, 0, 0], [2.0, 1, 0], [0.0, 1, 0]]),
+        ((0, 1), (1, 2), (2, 3), (3, 0)),
+    )
+    dofs = [("a", "+z"), ("b", "+z"), ("c", "-z"), ("d", "+y")]
+    f = np.linspace(1, 70, 400)
+    spectrum = 1e-3 + sum(1 / ((1 - (f / f0) ** 2) ** 2 + 0.001) for f0 in (12.0, 30.0))
+    report = Report("Browser test report", created="2026-01-01 00:00 UTC")
+    oma = report.add_section("OMA", "Pick poles.")
+    oma.add_figure(
+        stabilization_diagram(
+            POLE_F, POLE_Z, POLE_ORDER, POLE_STATUS,
+            spectrum_frequencies_hz=f, spectrum=spectrum, extra_columns={"MPC": POLE_Z},
+        )
+    )
+    shapes = [np.array([1.0, -1.0, 0.5, 0.25j]), np.array([0.0, 1.0, 1.0, 0.0])]
+    oma.add_gallery(
+        [mode_shape_animation(frame, node_displacements(s, dofs, frame.node_names),
+                              title=f"mode {n + 1}", n_frames=12, frame_ms=40)
+         for n, s in enumerate(shapes)],
+        ["mode 1", "mode 2"],
+    )
+    xyz = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    fe = report.add_section("FE")
+    fe.add_figure(surface_mode_animation(
+        xyz, np.array([[0, 1, 2], [0, 2, 3]]), np.array([[0, 0, 0], [0, 0, 1], [0, 0, 2],
+                                                          [0, 0, 1.0]])))
+    v = np.linspace(80, 140, 61)
+    fe.add_figure(campbell_chart(
+        v, {"order 4": v * 4 / (3.6 * math.pi * 0.84)},
+        [{"label": "frame", "frequency_hz": 43.8, "band_low_hz": 37.2, "band_high_hz": 50.4}],
+    ))
+    return report.render(path)
+
+
+@pytest.fixture(scope="module")
+def browser_page(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("browser")
+    report_path = _build_report(tmp / "report.html")
+    log = {"requests": [], "blocked": [], "page_errors": [], "console_errors": []}
+    with sync_api.sync_playwright() as playwright:
+        # A persistent context is how Playwright takes a fresh user-data directory.
+        context = playwright.chromium.launch_persistent_context(
+            str(tmp / "profile"),
+            executable_path=str(CHROMIUM),
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1280, "height": 900},
+            accept_downloads=True,
+        )
+        try:
+            def guard(route):
+                url = route.request.url
+                if url.startswith(("file:", "data:")):
+                    route.continue_()
+                else:
+                    log["blocked"].append(url)
+                    route.abort()
+
+            context.route("**/*", guard)
+            page = context.new_page()
+            page.on("request", lambda request: log["requests"].append(request.url))
+            page.on("pageerror", lambda error: log["page_errors"].append(str(error)))
+            page.on(
+                "console",
+                lambda message: log["console_errors"].append(message.text)
+                if message.type == "error"
+                else None,
+            )
+            page.goto(report_path.as_uri())
+            page.wait_for_function("window.railmodal && window.railmodal.ready === true",
+                                   timeout=60_000)
+            yield page, log
+        finally:
+            context.close()
+
+
+def _stab_id(page):
+    return page.evaluate(
+        "Object.keys(railmodal.figures).find(k => railmodal.figures[k].kind === 'stabilization')"
+    )
+
+
+def _pole_screen_position(page, plot_id, pole_index):
+    """Viewport position of pole ``pole_index``'s marker, from plotly's own axis mapping."""
+    page.locator(f"#{plot_id}").scroll_into_view_if_needed()
+    return page.evaluate(
+        """([id, pole]) => {
+            const gd = document.getElementById(id);
+            const xa = gd._fullLayout.xaxis, ya = gd._fullLayout.yaxis;
+            for (const trace of gd._fullData) {
+                if (!trace.meta || trace.meta.role !== 'poles') continue;
+                const k = trace.customdata.findIndex(row => row[0] === pole);
+                if (k < 0) continue;
+                const box = gd.getBoundingClientRect();
+                return [box.left + xa._offset + xa.l2p(trace.x[k]),
+                        box.top + ya._offset + ya.l2p(trace.y[k])];
+            }
+            return null;
+        }""",
+        [plot_id, pole_index],
+    )
+
+
+def _click_pole(page, plot_id, pole_index):
+    """Move the mouse onto the pole, wait until plotly hovers it, then click (a real click)."""
+    x, y = _pole_screen_position(page, plot_id, pole_index)
+    page.mouse.move(x - 3, y)
+    page.mouse.move(x, y)
+    page.wait_for_function(
+        """([id, pole]) => {
+            const hover = document.getElementById(id)._hoverdata;
+            return !!hover && hover.some(p => p.customdata && p.customdata[0] === pole);
+        }""",
+        arg=[plot_id, pole_index],
+        timeout=15_000,
+    )
+    page.mouse.click(x, y)
+
+
+def _picked_rows(page, plot_id):
+    return page.evaluate("id => railmodal.pickedRows(id)", plot_id)
+
+
+def test_report_renders_without_errors_or_network(browser_page):
+    page, log = browser_page
+    assert log["page_errors"] == []
+    assert log["console_errors"] == []
+    assert log["blocked"] == []
+    assert log["requests"], "the page load itself must be recorded"
+    assert all(url.startswith(("file:", "data:")) for url in log["requests"]), log["requests"]
+    assert page.evaluate("railmodal.errors") == []
+    kinds = sorted(v["kind"] for v in page.evaluate("railmodal.figures").values())
+    assert kinds == ["animation", "animation", "plot", "stabilization"]
+    # every plot really drew something
+    assert page.locator("div.rm-plot .main-svg").count() >= 4
+
+
+def test_mouse_click_on_a_pole_picks_and_unpicks_it(browser_page):
+    page, log = browser_page
+    plot_id = _stab_id(page)
+    assert _picked_rows(page, plot_id) == []
+    pole = 2  # the stable pole at 12.005 Hz, order 12
+    _click_pole(page, plot_id, pole)
+    page.wait_for_function(f"railmodal.picked['{plot_id}'].length === 1", timeout=15_000)
+    rows = _picked_rows(page, plot_id)
+    assert len(rows) == 1
+    number, frequency, damping, order, mpc, status, _ = rows[0]
+    assert (number, frequency, damping, order, status) == ("1", "12.005", "1.51", "12", "stable")
+    assert float(mpc) == pytest.approx(POLE_Z[pole])
+    count = page.locator(f"#{plot_id}-picked .rm-count").inner_text()
+    assert count == "1"
+    # the picked overlay marks it on the diagram
+    overlay = page.evaluate(
+        "id => document.getElementById(id).data.find(t => t.meta && t.meta.role === 'picked').x",
+        plot_id,
+    )
+    assert overlay == [POLE_F[pole]]
+
+    # a second pole, then download the table as CSV through the data: URL
+    _click_pole(page, plot_id, 4)
+    page.wait_for_function(f"railmodal.picked['{plot_id}'].length === 2", timeout=15_000)
+    with page.expect_download() as info:
+        page.locator(f"#{plot_id}-picked button[data-action=csv]").click()
+    download = info.value
+    assert download.suggested_filename == "picked_poles.csv"
+    lines = Path(download.path()).read_text("utf-8").splitlines()
+    assert lines[0] == "pole,frequency_hz,damping_ratio,order,MPC,status"
+    assert lines[1:] == ["2,12.005,0.0151,12,0.0151,stable", "4,30.02,0.0102,12,0.0102,stable"]
+
+    # clicking the first pole again drops it
+    _click_pole(page, plot_id, pole)
+    page.wait_for_function(f"railmodal.picked['{plot_id}'].length === 1", timeout=15_000)
+    assert _picked_rows(page, plot_id)[0][1] == "30.02"
+    page.locator(f"#{plot_id}-picked button[data-action=clear]").click()
+    assert _picked_rows(page, plot_id) == []
+    assert log["blocked"] == [] and log["page_errors"] == []
+
+
+def _animation_id(page):
+    return page.evaluate(
+        "Object.keys(railmodal.figures).find(k => railmodal.figures[k].kind === 'animation'"
+        " && document.getElementById(k).dataset.gallery)"
+    )
+
+
+def _moving_x(page, plot_id):
+    """Displayed node positions (x, y, z lists of the moving node trace)."""
+    return page.evaluate(
+        "id => ['x', 'y', 'z'].map(c => Array.from(document.getElementById(id).data[2][c]))",
+        plot_id,
+    )
+
+
+def test_mode_shape_animation_has_frames_and_play_moves_it(browser_page):
+    page, log = browser_page
+    plot_id = _animation_id(page)
+    frames = page.evaluate(
+        "id => document.getElementById(id)._transitionData._frames.map(f => f.name)", plot_id
+    )
+    assert frames == [str(k) for k in range(12)]
+    page.locator(f"#{plot_id}").scroll_into_view_if_needed()
+    before = _moving_x(page, plot_id)
+    page.locator(f"#{plot_id} .updatemenu-button").filter(has_text="play").click()
+    page.wait_for_timeout(300)
+    during = _moving_x(page, plot_id)
+    assert during != before
+    # still moving after more than one full cycle (12 frames × 40 ms): the page loops it
+    page.wait_for_timeout(1200)
+    a = _moving_x(page, plot_id)
+    page.wait_for_timeout(250)
+    b = _moving_x(page, plot_id)
+    assert a != b
+    page.locator(f"#{plot_id} .updatemenu-button").filter(has_text="pause").click()
+    page.wait_for_timeout(200)
+    c = _moving_x(page, plot_id)
+    page.wait_for_timeout(300)
+    assert _moving_x(page, plot_id) == c
+    assert log["page_errors"] == [] and log["console_errors"] == []
+
+
+def test_gallery_switches_mode(browser_page):
+    page, log = browser_page
+    plot_id = _animation_id(page)
+    title = "id => document.getElementById(id).layout.title.text"
+    assert page.evaluate(title, plot_id) == "mode 1"
+    page.locator(f"#{plot_id}").locator("xpath=..").locator("select").select_option(index=1)
+    page.wait_for_function(
+        f"document.getElementById('{plot_id}').layout.title.text === 'mode 2'", timeout=10_000
+    )
+    assert page.evaluate(
+        "id => document.getElementById(id)._transitionData._frames.length", plot_id
+    ) == 12
+    assert log["page_errors"] == [] and log["console_errors"] == [] and log["blocked"] == []
