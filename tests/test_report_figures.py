@@ -21,6 +21,7 @@ from railmodal.report import (
     energy_share_curves,
     mac_heatmap,
     mode_shape_animation,
+    mode_shape_animations,
     mode_table,
     node_displacements,
     spectra_with_peaks,
@@ -195,6 +196,26 @@ def test_node_displacements_signs_directions_and_averaging():
         node_displacements([1.0], [("a", "+w")], ["a"])
 
 
+def test_mode_shape_animations_from_a_sensor_modeset():
+    frame = _square_frame()
+    modes = ModeSet(
+        (Mode(43.829, 0.012, [1.0, -1.0], label="torsion"), Mode(64.4, 0.02, [0.0, 2.0])),
+        ("a:z", "c:y"),
+    )
+    dofs = [("a", "+z"), ("c", "-y")]
+    figures, labels = mode_shape_animations(frame, modes, dofs, n_frames=4, precision=None)
+    assert labels == ["mode 1: torsion (43.83 Hz)", "mode 2 (64.4 Hz)"]
+    assert figures[0]["layout"]["title"]["text"] == "mode 1: torsion, 43.83 Hz, ζ = 1.2 %"
+    # mode 2 moves node c by -2 in y (the channel points along -y) and nothing else
+    fig = figures[1]
+    scale = fig["layout"]["meta"]["scale"]
+    nodes = fig["frames"][0]["data"][1]
+    assert nodes["y"][2] == pytest.approx(1.0 + scale * -2.0)
+    assert nodes["z"] == [0.0, 0.0, 0.0, 0.0]
+    with pytest.raises(InputError):
+        mode_shape_animations(frame, modes, dofs[:1])
+
+
 def test_wireframe_rejects_bad_geometry():
     with pytest.raises(InputError):
         Wireframe(("a", "b"), np.zeros((3, 3)))
@@ -342,3 +363,16 @@ def test_mode_table_lists_the_modes():
         "mode", "label", "frequency_hz", "damped_frequency_hz", "damping_ratio", "MPC"]
     text = t.to_html()
     assert ">43.829<" in text and ">1.2<" in text and ">torsion<" in text and ">0.99<" in text
+
+
+# -- static PNG counterpart ------------------------------------------------------------
+def test_mac_heatmap_png_is_a_png_of_the_requested_size():
+    from railmodal.plots.report_figures import mac_heatmap_png
+
+    png = mac_heatmap_png(np.eye(3), ["a", "b", "c"], dpi=50)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+    # figsize (1.6 + 0.45·3 + 1.8, 1.6 + 0.45·3 + 1.0) inches at 50 dpi, to the pixel
+    assert abs(width - 4.75 * 50) <= 1 and abs(height - 3.95 * 50) <= 1
+    with pytest.raises(InputError):
+        mac_heatmap_png(np.eye(2), ["a"])

@@ -180,13 +180,33 @@ class Section:
     items: list[Any] = field(default_factory=list)
 
     def add_text(self, text: str) -> Section:
-        """Add paragraphs of plain text (blank lines separate paragraphs; ```code```,
-        ``**bold**``)."""
+        """Add paragraphs of plain text.
+
+        Parameters
+        ----------
+        text : str
+            Plain text, HTML-escaped; blank lines separate paragraphs, ```code``` and
+            ``**bold**`` are the only markup.
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
+        """
         self.items.append(_Text(str(text)))
         return self
 
     def add_figure(self, figure: Mapping[str, Any], caption: str = "") -> Section:
-        """Add an interactive plotly figure (a dict from :mod:`railmodal.report.figures`)."""
+        """Add an interactive plotly figure.
+
+        Parameters
+        ----------
+        figure : mapping
+            A figure dict from :mod:`railmodal.report.figures` (or any plotly figure dict
+            with ``data``, ``layout`` and optionally ``frames``).
+        caption : str
+            Text under the figure (same markup as :meth:`add_text`).
+        """
         self.items.append(_Figure(_check_figure(figure), str(caption)))
         return self
 
@@ -198,8 +218,19 @@ class Section:
     ) -> Section:
         """Add several figures shown one at a time in one place, chosen from a list.
 
-        Use it for mode shapes (one 3-D figure per mode): the page keeps a single 3-D
-        (WebGL) view per gallery, however many modes there are.
+        Use it for mode shapes (one 3-D figure per mode, see
+        :func:`~railmodal.report.figures.mode_shape_animations`): the page keeps a single
+        3-D (WebGL) view per gallery, however many modes there are (browsers allow only
+        about 16 WebGL views per page).
+
+        Parameters
+        ----------
+        figures : sequence of mapping
+            The figure dicts.
+        labels : sequence of str
+            One entry of the chooser per figure.
+        caption : str
+            Text under the gallery.
         """
         if not figures or len(figures) != len(labels):
             raise InputError("needs one label per figure and at least one figure",
@@ -209,7 +240,17 @@ class Section:
         return self
 
     def add_image_png(self, png: bytes, alt: str, caption: str = "") -> Section:
-        """Add a static PNG image (embedded in the page as a ``data:`` URL)."""
+        """Add a static PNG image, embedded in the page as a ``data:`` URL.
+
+        Parameters
+        ----------
+        png : bytes
+            The PNG file content (e.g. a matplotlib figure saved to ``io.BytesIO``).
+        alt : str
+            Alternative text.
+        caption : str
+            Text under the image.
+        """
         if not bytes(png[:8]) == b"\x89PNG\r\n\x1a\n":
             raise InputError("is not PNG data", field="png")
         self.items.append(_Image(bytes(png), str(alt), str(caption)))
@@ -221,7 +262,18 @@ class Section:
         columns: Sequence[tuple[str, str]] | Sequence[str] | None = None,
         caption: str = "",
     ) -> Section:
-        """Add a table: a :class:`~railmodal.report.figures.Table`, or rows and columns."""
+        """Add a table.
+
+        Parameters
+        ----------
+        content : Table or sequence of mapping
+            A :class:`~railmodal.report.figures.Table` (from ``table``, ``mode_table``,
+            ``verdict_table``) or plain row mappings.
+        columns : sequence of (key, header) or of key, optional
+            Columns for plain rows (default: the first row's keys).
+        caption : str
+            Caption for plain rows.
+        """
         if isinstance(content, Table):
             self.items.append(_Table(content))
             return self
@@ -231,7 +283,16 @@ class Section:
         return self
 
     def add_settings(self, settings: Mapping[str, Any], title: str = "Settings") -> Section:
-        """Add a block of settings (nested mappings are shown with dotted keys)."""
+        """Add a block of settings (e.g. the workflow's validated configuration).
+
+        Parameters
+        ----------
+        settings : mapping
+            Names (with units, ``band_hz``) to values; nested mappings are shown with
+            dotted keys, lists as JSON.
+        title : str
+            Heading of the block.
+        """
         self.items.append(_Settings(str(title), tuple(_flatten(settings))))
         return self
 
@@ -265,7 +326,15 @@ class Report:
     sections: list[Section] = field(default_factory=list)
 
     def add_section(self, title: str, text: str = "") -> Section:
-        """Append a new section and return it; ``text`` becomes its first paragraph(s)."""
+        """Append a new section and return it.
+
+        Parameters
+        ----------
+        title : str
+            Section heading.
+        text : str
+            Optional first paragraph(s), as for :meth:`Section.add_text`.
+        """
         section = Section(str(title))
         if text:
             section.add_text(text)
@@ -318,7 +387,19 @@ class Report:
         )
 
     def render(self, path: str | Path) -> Path:
-        """Write the report to ``path`` (one HTML file, written atomically) and return it."""
+        """Write the report as one HTML file, atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination (its folder is created if needed); on any error an existing file
+            is left as it was.
+
+        Returns
+        -------
+        pathlib.Path
+            The written file.
+        """
         target = Path(path)
         atomic_write_text(target, self.to_html())
         return target

@@ -38,6 +38,7 @@ __all__ = [
     "energy_share_curves",
     "mac_heatmap",
     "mode_shape_animation",
+    "mode_shape_animations",
     "mode_table",
     "node_displacements",
     "spectra_with_peaks",
@@ -660,6 +661,51 @@ def mode_shape_animation(
         "frames": frames,
         "railmodal": {"kind": "animation", "loop": bool(loop), "frame_ms": frame_ms},
     }
+
+
+def mode_shape_animations(
+    wireframe: Wireframe,
+    modes: ModeSet,
+    coordinate_dofs: Sequence[tuple[str, str]],
+    **kwargs: Any,
+) -> tuple[list[dict[str, Any]], list[str]]:
+    """One :func:`mode_shape_animation` per mode of a sensor :class:`ModeSet`.
+
+    Parameters
+    ----------
+    wireframe : Wireframe
+        Sensor nodes (m) and lines.
+    modes : ModeSet
+        Identified or computed modes over sensor coordinates.
+    coordinate_dofs : sequence of (str, str)
+        Node name and direction (``"+x"`` .. ``"-z"``) of every coordinate of ``modes``,
+        e.g. ``[(c.node, c.direction) for c in recording.channels]``.
+    **kwargs
+        Passed to :func:`mode_shape_animation` (``n_frames``, ``amplitude``, ...).
+
+    Returns
+    -------
+    figures : list of dict
+        One animated figure per mode, titled with number, label, frequency and damping.
+    labels : list of str
+        Short labels for :meth:`railmodal.report.Section.add_gallery`.
+    """
+    if len(coordinate_dofs) != len(modes.coordinates):
+        raise InputError(
+            f"has {len(coordinate_dofs)} entries but the mode set has "
+            f"{len(modes.coordinates)} coordinates",
+            field="coordinate_dofs",
+        )
+    figures, labels = [], []
+    for number, mode in enumerate(modes, start=1):
+        name = f"mode {number}" + (f": {mode.label}" if mode.label else "")
+        title = f"{name}, {mode.frequency_hz:.4g} Hz, ζ = {100 * mode.damping_ratio:.3g} %"
+        displacement = node_displacements(mode.shape, coordinate_dofs, wireframe.node_names)
+        figures.append(
+            mode_shape_animation(wireframe, displacement, title=title, **kwargs)
+        )
+        labels.append(f"{name} ({mode.frequency_hz:.4g} Hz)")
+    return figures, labels
 
 
 def surface_mode_animation(
