@@ -41,6 +41,9 @@ CHROMIUM_ARGS = [
     "--disable-background-networking",
     "--disable-component-update",
     "--disable-sync",
+    # opt in to software WebGL explicitly (the automatic fallback is deprecated) so the
+    # 3-D mode shapes render without a GPU
+    "--enable-unsafe-swiftshader",
 ]
 POLE_F = [12.0, 12.01, 12.005, 30.0, 30.02, 47.5, 61.0]
 POLE_Z = [0.02, 0.015, 0.0151, 0.01, 0.0102, 0.2, 0.05]
@@ -251,6 +254,12 @@ def test_mode_shape_animation_has_frames_and_play_moves_it(browser_page):
         "id => document.getElementById(id)._transitionData._frames.map(f => f.name)", plot_id
     )
     assert frames == [str(k) for k in range(12)]
+    # the 3-D scene really got a WebGL canvas
+    assert page.evaluate(
+        "id => Array.from(document.querySelectorAll('#' + id + ' canvas'))"
+        ".some(c => c.width > 0 && c.height > 0)",
+        plot_id,
+    )
     page.locator(f"#{plot_id}").scroll_into_view_if_needed()
     before = _moving_x(page, plot_id)
     page.locator(f"#{plot_id} .updatemenu-button").filter(has_text="play").click()
