@@ -76,10 +76,12 @@ def _build_report(path: Path) -> Path:
         ["mode 1", "mode 2"],
     )
     xyz = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    tri = np.array([[0, 1, 2], [0, 2, 3]])
+    fe_disp = np.array([[0, 0, 0], [0, 0.3j, 1], [0.2, 0, 2], [0, 0, 1 - 0.5j]])
     fe = report.add_section("FE")
-    fe.add_figure(surface_mode_animation(
-        xyz, np.array([[0, 1, 2], [0, 2, 3]]), np.array([[0, 0, 0], [0, 0, 1], [0, 0, 2],
-                                                          [0, 0, 1.0]])))
+    for embed in (True, False):
+        fe.add_figure(surface_mode_animation(xyz, tri, fe_disp, title=f"embedded {embed}",
+                                             embed_frames=embed, precision=None))
     v = np.linspace(80, 140, 61)
     fe.add_figure(campbell_chart(
         v, {"order 4": v * 4 / (3.6 * math.pi * 0.84)},
@@ -186,7 +188,7 @@ def test_report_renders_without_errors_or_network(browser_page):
     assert all(url.startswith(("file:", "data:")) for url in log["requests"]), log["requests"]
     assert page.evaluate("railmodal.errors") == []
     kinds = sorted(v["kind"] for v in page.evaluate("railmodal.figures").values())
-    assert kinds == ["animation", "animation", "plot", "stabilization"]
+    assert kinds == ["animation", "animation", "animation", "plot", "stabilization"]
     # every plot really drew something
     assert page.locator("div.rm-plot .main-svg").count() >= 4
 
@@ -293,3 +295,26 @@ def test_gallery_switches_mode(browser_page):
         "id => document.getElementById(id)._transitionData._frames.length", plot_id
     ) == 12
     assert log["page_errors"] == [] and log["console_errors"] == [] and log["blocked"] == []
+
+
+def test_page_computed_surface_frames_equal_the_embedded_ones(browser_page):
+    page, log = browser_page
+    frames = page.evaluate(
+        """() => {
+            const out = {};
+            for (const div of document.querySelectorAll('div.rm-plot')) {
+                const title = div.layout && div.layout.title && div.layout.title.text;
+                if (title && title.startsWith('embedded')) {
+                    out[title] = div._transitionData._frames.map(f => f.data[0]);
+                }
+            }
+            return out;
+        }"""
+    )
+    embedded, computed = frames["embedded True"], frames["embedded False"]
+    assert len(embedded) == len(computed) == 16
+    for a, b in zip(embedded, computed, strict=True):
+        for key in ("x", "y", "z"):
+            np.testing.assert_allclose(b[key], a[key], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(b["intensity"], a["intensity"], atol=1e-4)  # 4 decimals
+    assert log["page_errors"] == [] and log["console_errors"] == []

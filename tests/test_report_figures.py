@@ -247,6 +247,26 @@ def test_surface_animation_is_a_mesh3d_with_frames():
         surface_mode_animation(xyz, tri.astype(float), disp)
 
 
+def test_surface_animation_can_leave_the_frames_to_the_page():
+    xyz = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    tri = np.array([[0, 1, 2], [0, 2, 3]])
+    disp = np.array([[0, 0, 0], [0, 1j, 1], [0.5, 0, 2], [0, 0, 1 - 1j]])
+    fig = surface_mode_animation(xyz, tri, disp, precision=None, embed_frames=False)
+    assert fig["frames"] == []
+    h = fig["railmodal"]["harmonic"]
+    scale = fig["layout"]["meta"]["scale"]
+    assert h["n_frames"] == 16 and h["trace"] == 0
+    assert [h["base"][a] for a in "xyz"] == xyz.T.tolist()
+    np.testing.assert_allclose([h["re"][a] for a in "xyz"], scale * disp.real.T)
+    np.testing.assert_allclose([h["im"][a] for a in "xyz"], scale * disp.imag.T)
+    assert h["peak"] == pytest.approx(scale * np.max(np.linalg.norm(np.abs(disp), axis=1)))
+    # the default embeds small surfaces and leaves large ones to the page
+    assert surface_mode_animation(xyz, tri, disp)["frames"]
+    big = np.zeros((3000, 3))
+    big[:, 0] = np.arange(3000)
+    assert surface_mode_animation(big, np.array([[0, 1, 2]]), big * 0 + 1j)["frames"] == []
+
+
 # -- MAC -------------------------------------------------------------------------------
 def test_mac_heatmap_carries_matrix_and_labels():
     mac = np.array([[1.0, 0.25, 0.0], [0.125, 0.875, 0.5]])

@@ -81,12 +81,37 @@ REPORT_JS = r"""
 
   function readSpec(id) { return JSON.parse(document.getElementById(id).textContent); }
 
+  // Frames of a harmonic motion computed here rather than stored in the page:
+  // position(θ_k) = base + re·cos θ_k − im·sin θ_k, θ_k = 2πk / n (= Re((re + i·im) e^{iθ_k})).
+  function harmonicFrames(h) {
+    var frames = [];
+    var n = h.base.x.length;
+    for (var k = 0; k < h.n_frames; k++) {
+      var theta = 2 * Math.PI * k / h.n_frames, c = Math.cos(theta), s = Math.sin(theta);
+      var out = {x: new Array(n), y: new Array(n), z: new Array(n)};
+      var level = new Array(n);
+      for (var i = 0; i < n; i++) {
+        var sum = 0;
+        ["x", "y", "z"].forEach(function (axis) {
+          var d = h.re[axis][i] * c - h.im[axis][i] * s;
+          out[axis][i] = h.base[axis][i] + d;
+          sum += d * d;
+        });
+        level[i] = h.peak > 0 ? Math.sqrt(sum) / h.peak : 0;
+      }
+      frames.push({name: String(k), traces: [h.trace],
+                   data: [{type: "mesh3d", x: out.x, y: out.y, z: out.z, intensity: level}]});
+    }
+    return frames;
+  }
+
   function plot(div, fig) {
     var behaviour = fig.railmodal || {};
-    var figure = {data: fig.data, layout: fig.layout || {}, frames: fig.frames || [],
+    var frames = behaviour.harmonic ? harmonicFrames(behaviour.harmonic) : (fig.frames || []);
+    var figure = {data: fig.data, layout: fig.layout || {}, frames: frames,
                   config: Object.assign({}, CONFIG, fig.config || {})};
     return Plotly.newPlot(div, figure).then(function (gd) {
-      RM.figures[div.id] = {kind: behaviour.kind || "plot", frames: (fig.frames || []).length};
+      RM.figures[div.id] = {kind: behaviour.kind || "plot", frames: frames.length};
       if (behaviour.kind === "stabilization") { setupPicking(gd, behaviour); }
       if (behaviour.kind === "animation" && behaviour.loop) { setupLoop(gd, behaviour); }
       return gd;

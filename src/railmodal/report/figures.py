@@ -120,6 +120,14 @@ def _rounded(array: np.ndarray, precision: int | None) -> list:
     return np.round(flat, decimals).tolist()
 
 
+def _rounded_to(array: np.ndarray, limit: float, precision: int | None) -> np.ndarray:
+    """Round to ``precision`` significant digits of ``limit`` (the largest magnitude)."""
+    values = np.asarray(array, dtype=float)
+    if precision is None or limit == 0.0 or not math.isfinite(limit):
+        return values
+    return np.round(values, max(0, precision - 1 - math.floor(math.log10(limit))))
+
+
 def _layout(title: str, **extra: Any) -> dict[str, Any]:
     layout = {**_BASE_LAYOUT, "title": {"text": html.escape(title), "x": 0.01}}
     layout.update(extra)
@@ -720,6 +728,7 @@ def surface_mode_animation(
     precision: int | None = 5,
     loop: bool = True,
     wireframe: Wireframe | None = None,
+    embed_frames: bool | None = None,
 ) -> dict[str, Any]:
     """Animated 3-D mode shape on an FE surface of triangles.
 
@@ -746,13 +755,19 @@ def surface_mode_animation(
         Ask the report page to loop the animation.
     wireframe : Wireframe, optional
         Sensor positions to show as points on the undeformed surface (m).
+    embed_frames : bool, optional
+        True: store every frame in the figure (plain plotly). False: store only the
+        surface, ``s·Re u`` and ``s·Im u`` in ``figure["railmodal"]["harmonic"]`` and let
+        the report page compute the frames (about 7× smaller for 16 frames). Default: embed
+        when ``n_nodes · n_frames ≤ 40 000``.
 
     Returns
     -------
     dict
         Figure whose trace 0 is a ``mesh3d`` (``i, j, k`` = triangle corners, ``intensity``
         = displacement magnitude at the frame's phase, normalized to the mode's largest
-        amplitude) and ``frames`` that update trace 0.
+        amplitude) and ``frames`` that update trace 0 (empty when the page computes them:
+        frame ``k`` is ``x0 + re·cos θ_k − im·sin θ_k``, the same as the embedded form).
     """
     xyz = np.asarray(coordinates_m, dtype=float)
     if xyz.ndim != 2 or xyz.shape[1] != 3:
@@ -814,7 +829,26 @@ def surface_mode_animation(
                 "hovertemplate": "%{text}<extra></extra>",
             }
         )
-    frames = [{"name": n, "traces": [0], "data": [surface(k)]} for k, n in enumerate(names)]
+    if embed_frames is None:
+        embed_frames = xyz.shape[0] * n_frames <= 40_000
+    behaviour: dict[str, Any] = {"kind": "animation", "loop": bool(loop), "frame_ms": frame_ms}
+    if embed_frames:
+        frames = [{"name": n, "traces": [0], "data": [surface(k)]} for k, n in enumerate(names)]
+    else:
+        frames = []
+        re_part, im_part = scale * disp.real, scale * disp.imag
+        limit = float(np.max(np.abs(np.concatenate([re_part, im_part])))) if disp.size else 0.0
+        behaviour["harmonic"] = {
+            "trace": 0,
+            "n_frames": n_frames,
+            "base": dict(zip("xyz", np.asarray(_rounded(xyz, precision)).T.tolist(),
+                             strict=True)),
+            "re": dict(zip("xyz", _rounded_to(re_part, limit, precision).T.tolist(),
+                           strict=True)),
+            "im": dict(zip("xyz", _rounded_to(im_part, limit, precision).T.tolist(),
+                           strict=True)),
+            "peak": scale * peak,
+        }
     menus, sliders = _animation_controls(names, frame_ms)
     layout = _layout(
         title,
@@ -826,12 +860,7 @@ def surface_mode_animation(
         margin={"l": 10, "r": 10, "t": 50, "b": 60},
         meta={"scale": scale, "n_frames": n_frames},
     )
-    return {
-        "data": data,
-        "layout": layout,
-        "frames": frames,
-        "railmodal": {"kind": "animation", "loop": bool(loop), "frame_ms": frame_ms},
-    }
+    return {"data": data, "layout": layout, "frames": frames, "railmodal": behaviour}
 
 
 # -- (3) MAC heat maps ---------------------------------------------------------------------
