@@ -181,3 +181,16 @@ def test_bad_items_are_refused():
         section.add_gallery([{"data": []}], ["a", "b"])
     with pytest.raises(InputError):
         section.add_image_png(b"GIF89a", "not a png")
+
+
+def test_hand_made_figures_with_numpy_and_nan_are_made_json(tmp_path):
+    figure = {"data": [{"type": "scatter", "x": np.arange(3), "y": [1.0, float("nan"), 2.0]}],
+              "layout": {}}
+    report = Report("x", created="now")
+    report.add_section("s").add_figure(figure)
+    text = report.render(tmp_path / "r.html").read_text("utf-8")
+    scanner = _Scanner()
+    scanner.feed(text)
+    (spec,) = [json.loads(body) for attrs, body in scanner.scripts
+               if attrs.get("type") == "application/json"]
+    assert spec["data"][0]["x"] == [0, 1, 2] and spec["data"][0]["y"] == [1.0, None, 2.0]

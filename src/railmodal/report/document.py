@@ -87,7 +87,12 @@ def software_versions(extra: Mapping[str, str] | None = None) -> dict[str, str]:
 
 def _script_json(value: Any) -> str:
     """JSON that is safe inside a ``<script type="application/json">`` element."""
-    text = json.dumps(jsonable(value), separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    try:  # the builders already produce plain JSON; convert only what is not
+        text = json.dumps(value, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    except (TypeError, ValueError):
+        text = json.dumps(
+            jsonable(value), separators=(",", ":"), ensure_ascii=False, allow_nan=False
+        )
     return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 

@@ -89,7 +89,6 @@ _SURFACE_COLORS = [
 """Colour scale of FE surfaces (a Turbo-like rainbow, dark at both ends)."""
 
 _BASE_LAYOUT: dict[str, Any] = {
-    "template": "none",
     "font": {"family": "system-ui, -apple-system, 'Segoe UI', Roboto, sans-serif", "size": 12},
     "paper_bgcolor": "#ffffff",
     "plot_bgcolor": "#ffffff",
