@@ -14,7 +14,8 @@ synthetic arrays, then measures in one run:
   alternative plotly offers (every file inlines plotly.js again);
 
 and, with ``--browser``, the time headless Chromium needs until the railmodal page has
-drawn every figure.
+drawn the figures in view (the page draws the others when they are scrolled to) and until
+it has drawn all of them.
 """
 
 from __future__ import annotations
@@ -155,8 +156,12 @@ def main() -> None:
             page.goto(path.as_uri())
             page.wait_for_function("window.railmodal && window.railmodal.ready", timeout=300_000)
             t_ready = time.perf_counter() - t0
+            first = page.evaluate("Object.keys(railmodal.figures).length")
+            total = page.evaluate("railmodal.drawAll()")
+            t_all = time.perf_counter() - t0
             context.close()
-        print(f"headless Chromium: every figure drawn {t_ready:.1f} s after opening the page")
+        print(f"headless Chromium: {first} figures in view drawn {t_ready:.1f} s after opening "
+              f"the page; all {total} drawn figures (one per gallery) after {t_all:.1f} s")
 
 
 if __name__ == "__main__":

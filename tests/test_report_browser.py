@@ -127,6 +127,8 @@ def browser_page(tmp_path_factory):
             page.goto(report_path.as_uri())
             page.wait_for_function("window.railmodal && window.railmodal.ready === true",
                                    timeout=60_000)
+            log["drawn_at_open"] = page.evaluate("Object.keys(railmodal.figures).length")
+            log["drawn"] = page.evaluate("railmodal.drawAll()")  # the rest, off-screen
             yield page, log
         finally:
             context.close()
@@ -187,6 +189,7 @@ def test_report_renders_without_errors_or_network(browser_page):
     assert log["requests"], "the page load itself must be recorded"
     assert all(url.startswith(("file:", "data:")) for url in log["requests"]), log["requests"]
     assert page.evaluate("railmodal.errors") == []
+    assert 1 <= log["drawn_at_open"] <= log["drawn"] == 5
     kinds = sorted(v["kind"] for v in page.evaluate("railmodal.figures").values())
     assert kinds == ["animation", "animation", "animation", "plot", "stabilization"]
     # every plot really drew something

@@ -110,8 +110,10 @@ REPORT_JS = r"""
     var frames = behaviour.harmonic ? harmonicFrames(behaviour.harmonic) : (fig.frames || []);
     var figure = {data: fig.data, layout: fig.layout || {}, frames: frames,
                   config: Object.assign({}, CONFIG, fig.config || {})};
+    var started = window.performance.now();
     return Plotly.newPlot(div, figure).then(function (gd) {
-      RM.figures[div.id] = {kind: behaviour.kind || "plot", frames: frames.length};
+      RM.figures[div.id] = {kind: behaviour.kind || "plot", frames: frames.length,
+                            drawMs: Math.round(window.performance.now() - started)};
       if (behaviour.kind === "stabilization") { setupPicking(gd, behaviour); }
       if (behaviour.kind === "animation" && behaviour.loop) { setupLoop(gd, behaviour); }
       return gd;
@@ -308,16 +310,46 @@ REPORT_JS = r"""
     if (window.console) { console.error(error); }
   }
 
+  // -- drawing: figures near the viewport first, the others when scrolled to -------------
+  var pending = [];        // [div, draw function] not drawn yet
+  var drawing = {};        // div id -> promise
+
+  function draw(div) {
+    if (!drawing[div.id]) {
+      drawing[div.id] = (div.dataset.gallery ? setupGallery(div)
+                         : plot(div, readSpec(div.dataset.spec))).catch(report);
+      pending = pending.filter(function (d) { return d !== div; });
+    }
+    return drawing[div.id];
+  }
+
+  function nearViewport(div, margin) {
+    var box = div.getBoundingClientRect();
+    return box.bottom >= -margin && box.top <= window.innerHeight + margin;
+  }
+
+  RM.drawAll = function () {
+    return Promise.all(pending.slice().map(draw)).then(function () {
+      return Promise.all(Object.keys(drawing).map(function (k) { return drawing[k]; }));
+    }).then(function () { return Object.keys(RM.figures).length; });
+  };
+
   function start() {
-    var jobs = [];
-    document.querySelectorAll("div.rm-plot[data-spec]").forEach(function (div) {
-      jobs.push(plot(div, readSpec(div.dataset.spec)).catch(report));
-    });
-    document.querySelectorAll("div.rm-plot[data-gallery]").forEach(function (div) {
-      jobs.push(setupGallery(div).catch(report));
-    });
     document.querySelectorAll("table.sortable").forEach(setupSorting);
-    Promise.all(jobs).then(function () {
+    pending = Array.prototype.slice.call(document.querySelectorAll("div.rm-plot"));
+    var first = pending.filter(function (div) { return nearViewport(div, 400); });
+    if ("IntersectionObserver" in window) {
+      var observer = new IntersectionObserver(function (entries) {
+        entries.forEach(function (entry) {
+          if (entry.isIntersecting) { observer.unobserve(entry.target); draw(entry.target); }
+        });
+      }, {rootMargin: "600px 0px"});
+      pending.forEach(function (div) { observer.observe(div); });
+    } else {
+      first = pending.slice();
+    }
+    window.addEventListener("beforeprint", function () { RM.drawAll(); });
+    Promise.all(first.map(draw)).then(function () {
       RM.ready = true;
       document.body.dataset.ready = "1";
     });

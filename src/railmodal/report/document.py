@@ -13,8 +13,11 @@ self-contained HTML file, atomically:
   CSV/JSON download through ``data:`` URLs), loops mode-shape animations, switches gallery
   figures and sorts tables by a click on their header.
 
-The page exposes ``window.railmodal`` (``ready``, ``figures``, ``picked``, ``togglePole(id,
-index)``, ``pickedRows(id)``) for scripting and tests.
+Figures near the viewport are drawn when the page opens, the others when they are scrolled
+into view (or all at once before printing). The page exposes ``window.railmodal``
+(``ready``: the first figures are drawn; ``drawAll()``: promise that draws the rest;
+``figures``, ``picked``, ``togglePole(id, index)``, ``pickedRows(id)``) for scripting and
+tests.
 """
 
 from __future__ import annotations
