@@ -293,7 +293,13 @@ def test_automac_of_orthogonal_modes_is_identity():
     expected = np.array([[1, 0, 0], [0, 1, 0.5], [0, 0.5, 1]])
     np.testing.assert_allclose(z, expected, atol=1e-15)
     assert fig["data"][0]["x"][0] == "1: a 1 Hz"
-    assert fig["layout"]["title"]["text"] == "AutoMAC"
+    assert fig["layout"]["title"]["text"] == "AutoMAC: test"
+    # MAC against another set over the common coordinates only (q, r), sources as titles
+    other = ModeSet((Mode(5.0, 0.0, [1, 1], label="x"),), ("r", "q"), source="FE")
+    cross = automac_heatmap(modes, other)
+    np.testing.assert_allclose(np.array(cross["data"][0]["z"]).ravel(), [0, 0.5, 1])
+    assert cross["layout"]["xaxis"]["title"]["text"] == "FE"
+    assert cross["layout"]["yaxis"]["title"]["text"] == "test"
 
 
 # -- energy, spectra, Campbell -----------------------------------------------------------

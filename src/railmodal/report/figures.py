@@ -926,7 +926,13 @@ def mac_heatmap(
             row_title, showgrid=False, type="category", autorange="reversed", automargin=True
         ),
         height=min(size, 900),
-        margin={"l": 60, "r": 40, "t": 50, "b": 60},
+        # room for the row labels (about 7 px a character at 12 px) and the axis title
+        margin={
+            "l": int(min(360, 7 * max(map(len, rows), default=4) + 30 + (28 if row_title else 0))),
+            "r": 40,
+            "t": 50,
+            "b": 60,
+        },
     )
     return {"data": [trace], "layout": layout}
 
@@ -951,15 +957,16 @@ def automac_heatmap(modes: ModeSet, other: ModeSet | None = None, **kwargs: Any)
         Passed to :func:`mac_heatmap` (``title``, ``row_title``, ``column_title``, ...).
     """
     matrix = modes.mac(other)
-    kwargs.setdefault("title", "AutoMAC" if other is None else "MAC")
+    if other is None:
+        kwargs.setdefault("title", f"AutoMAC: {modes.source}" if modes.source else "AutoMAC")
+    else:
+        kwargs.setdefault("title", "MAC")
+        kwargs.setdefault("row_title", modes.source)
+        kwargs.setdefault("column_title", other.source)
     return mac_heatmap(
         matrix,
         _mode_labels(modes),
         None if other is None else _mode_labels(other),
-        row_title=kwargs.pop("row_title", modes.source),
-        column_title=kwargs.pop(
-            "column_title", modes.source if other is None else other.source
-        ),
         **kwargs,
     )
 
