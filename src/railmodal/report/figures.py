@@ -916,14 +916,16 @@ def mac_heatmap(
     if annotate:
         trace["texttemplate"] = "%{z:.2f}"
         trace["textfont"] = {"size": 10}
-    size = max(360, 40 * max(len(rows), len(cols)) + 160)
+    size = max(380, 55 * len(rows) + 250)
     layout = _layout(
         title,
         xaxis=_axis(
-            column_title, showgrid=False, type="category", tickangle=-35, automargin=True
+            column_title, showgrid=False, type="category", tickangle=-35, automargin=True,
+            constrain="domain",
         ),
         yaxis=_axis(
-            row_title, showgrid=False, type="category", autorange="reversed", automargin=True
+            row_title, showgrid=False, type="category", autorange="reversed", automargin=True,
+            scaleanchor="x", constrain="domain",  # square cells
         ),
         height=min(size, 900),
         # room for the row labels (about 7 px a character at 12 px) and the axis title
