@@ -10,6 +10,7 @@ run ``playwright install``: the Debian browser is used).
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -227,6 +228,14 @@ def test_mouse_click_on_a_pole_picks_and_unpicks_it(browser_page):
     lines = Path(download.path()).read_text("utf-8").splitlines()
     assert lines[0] == "pole,frequency_hz,damping_ratio,order,MPC,status"
     assert lines[1:] == ["2,12.005,0.0151,12,0.0151,stable", "4,30.02,0.0102,12,0.0102,stable"]
+    with page.expect_download() as info:
+        page.locator(f"#{plot_id}-picked button[data-action=json]").click()
+    picked = json.loads(Path(info.value.path()).read_text("utf-8"))["picked_poles"]
+    assert picked == [
+        {"pole": i, "frequency_hz": POLE_F[i], "damping_ratio": POLE_Z[i],
+         "order": POLE_ORDER[i], "MPC": POLE_Z[i], "status": POLE_STATUS[i]}
+        for i in (2, 4)
+    ]
 
     # clicking the first pole again drops it
     _click_pole(page, plot_id, pole)

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip("plotly")
 
@@ -194,3 +196,21 @@ def test_hand_made_figures_with_numpy_and_nan_are_made_json(tmp_path):
     (spec,) = [json.loads(body) for attrs, body in scanner.scripts
                if attrs.get("type") == "application/json"]
     assert spec["data"][0]["x"] == [0, 1, 2] and spec["data"][0]["y"] == [1.0, None, 2.0]
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.text(alphabet=st.sampled_from(list("<>/&'\"!-[]ascript ÄΩ\u2028\n")), max_size=40))
+def test_any_text_survives_the_page_exactly(text):
+    report = Report(text, created="now")
+    section = report.add_section(text or "s", text)
+    section.add_figure({"data": [{"type": "scatter", "name": text, "x": [1], "y": [2]}],
+                       "layout": {"title": {"text": text}}})
+    page = report.to_html()
+    scanner = _Scanner()
+    scanner.feed(page)
+    specs = [json.loads(body) for attrs, body in scanner.scripts
+             if attrs.get("type") == "application/json"]
+    assert len(specs) == 1  # the text never closed or opened a script element
+    assert specs[0]["data"][0]["name"] == text
+    assert specs[0]["layout"]["title"]["text"] == text
+    assert scanner.tags.count("script") == 4  # config, plotly.js, figure spec, page script
