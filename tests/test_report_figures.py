@@ -107,6 +107,8 @@ def test_stabilization_spectrum_on_secondary_log_axis_and_preselection():
         ({"orders": [1]}, "orders"),
         ({"preselected": [5]}, "preselected"),
         ({"spectrum": [1.0, 2.0]}, "spectrum_frequencies_hz"),
+        ({"extra_columns": {"status": [1.0, 2.0]}}, "extra_columns"),
+        ({"extra_columns": {"MPC": [1.0]}}, "extra_columns.MPC"),
     ],
 )
 def test_stabilization_bad_input_names_the_field(kwargs, field):
@@ -324,6 +326,7 @@ def test_spectra_peaks_sit_on_the_curve():
     assert len(fig["data"]) == 3 and len(peaks) == 1
     np.testing.assert_allclose(peaks[0]["y"], [2 * 2.05 + 1, 2 * 7.5 + 1])
     assert peaks[0]["text"] == ["2.05 Hz", "7.5 Hz"]
+    assert len(spectra_with_peaks(f, spectra, ["a", "b"], peaks_hz=[])["data"]) == 2
     shared = spectra_with_peaks(f, spectra, ["a", "b"], peaks_hz=[3.0])
     np.testing.assert_allclose([p["y"][0] for p in _role(shared, "peaks")], [7.0, 97.0])
     assert shared["layout"]["yaxis"]["type"] == "log"
@@ -361,6 +364,17 @@ def test_campbell_marks_exactly_the_samples_inside_the_bands():
         campbell_chart([100.0, 90.0], {}, [])
     with pytest.raises(InputError):
         campbell_chart(v, {}, [{"frequency_hz": 40.0, "band_low_hz": 41.0, "band_high_hz": 50}])
+
+
+def test_user_labels_cannot_inject_plotly_markup():
+    link = "<a href='https://example.org'>x</a> & <b>"
+    fig = energy_share_curves([0.0, 1.0], [[1.0, 1.0]], [link], title=link)
+    expected = "&lt;a href='https://example.org'&gt;x&lt;/a&gt; &amp; &lt;b&gt;"
+    assert fig["data"][0]["name"] == expected
+    assert "<" not in fig["layout"]["title"]["text"]
+    mac = mac_heatmap([[1.0]], ["<i>m</i>"], row_title="<b>")
+    assert mac["data"][0]["y"] == ["&lt;i&gt;m&lt;/i&gt;"]
+    assert mac["layout"]["yaxis"]["title"]["text"] == "&lt;b&gt;"
 
 
 # -- tables ----------------------------------------------------------------------------

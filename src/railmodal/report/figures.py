@@ -98,6 +98,12 @@ _BASE_LAYOUT: dict[str, Any] = {
 
 
 # -- helpers -------------------------------------------------------------------------------
+def _text(value: Any) -> str:
+    """User text for plotly labels: ``& < >`` escaped (plotly.js reads its own pseudo-HTML
+    tags such as ``<b>`` or ``<a href>`` in labels, and decodes these entities back)."""
+    return html.escape(str(value), quote=False)
+
+
 def _floats(values: Any, name: str) -> list[float | None]:
     """1-D float array as a JSON list (NaN/inf → None), with a named error for bad input."""
     try:
@@ -128,14 +134,14 @@ def _rounded_to(array: np.ndarray, limit: float, precision: int | None) -> np.nd
 
 
 def _layout(title: str, **extra: Any) -> dict[str, Any]:
-    layout = {**_BASE_LAYOUT, "title": {"text": html.escape(title), "x": 0.01}}
+    layout = {**_BASE_LAYOUT, "title": {"text": _text(title), "x": 0.01}}
     layout.update(extra)
     return layout
 
 
 def _axis(title: str, **extra: Any) -> dict[str, Any]:
     axis = {
-        "title": {"text": title},
+        "title": {"text": _text(title)},
         "showgrid": True,
         "gridcolor": "#e6e6e6",
         "zeroline": False,
@@ -220,6 +226,9 @@ def stabilization_diagram(
             field="statuses",
         )
     extras = {str(k): _floats(v, f"extra_columns.{k}") for k, v in (extra_columns or {}).items()}
+    reserved = sorted(set(extras) & {"pole", "frequency_hz", "damping_ratio", "order", "status"})
+    if reserved:
+        raise InputError(f"names {reserved} are taken by the pole table", field="extra_columns")
     for key, values in extras.items():
         _check_same_length("frequencies_hz", freqs, f"extra_columns.{key}", values)
     picked = sorted({int(i) for i in preselected})
@@ -228,7 +237,7 @@ def stabilization_diagram(
 
     extra_names = list(extras)
     hover_extra = "".join(
-        f"<br>{html.escape(name)} = %{{customdata[{4 + n}]:.3g}}"
+        f"<br>{_text(name)} = %{{customdata[{4 + n}]:.3g}}"
         for n, name in enumerate(extra_names)
     )
     hover = (
@@ -293,7 +302,7 @@ def stabilization_diagram(
             {
                 "type": "scatter",
                 "mode": "lines",
-                "name": spectrum_label,
+                "name": _text(spectrum_label),
                 "x": sx,
                 "y": sy,
                 "yaxis": "y2",
@@ -638,7 +647,7 @@ def mode_shape_animation(
             **first[1],
             "mode": "markers",
             "name": "nodes",
-            "text": list(wireframe.node_names),
+            "text": [_text(n) for n in wireframe.node_names],
             "marker": {
                 "size": 4,
                 "color": magnitude.tolist(),
@@ -823,7 +832,7 @@ def surface_mode_animation(
                 "x": w[:, 0].tolist(),
                 "y": w[:, 1].tolist(),
                 "z": w[:, 2].tolist(),
-                "text": list(wireframe.node_names),
+                "text": [_text(n) for n in wireframe.node_names],
                 "marker": {"size": 3, "color": "#000000"},
                 "hovertemplate": "%{text}<extra></extra>",
             }
@@ -903,8 +912,8 @@ def mac_heatmap(
     trace: dict[str, Any] = {
         "type": "heatmap",
         "z": matrix.tolist(),
-        "x": cols,
-        "y": rows,
+        "x": [_text(c) for c in cols],
+        "y": [_text(r) for r in rows],
         "zmin": 0.0,
         "zmax": 1.0,
         "colorscale": [[0.0, "#ffffff"], [0.3, "#c6dbef"], [0.7, "#4292c6"], [1.0, "#08306b"]],
@@ -1019,7 +1028,7 @@ def energy_share_curves(
         trace: dict[str, Any] = {
             "type": "scatter",
             "mode": "lines",
-            "name": str(label),
+            "name": _text(label),
             "x": t,
             "y": _floats(row, "shares"),
             "line": {"color": color, "width": 1.5},
@@ -1089,7 +1098,7 @@ def spectra_with_peaks(
             field="spectra",
         )
     per_curve: list[list[float]]
-    if peaks_hz is None:
+    if peaks_hz is None or len(peaks_hz) == 0:
         per_curve = [[] for _ in labels]
     elif len(peaks_hz) and all(np.isscalar(p) for p in peaks_hz):
         per_curve = [[float(p) for p in peaks_hz] for _ in labels]  # type: ignore[union-attr]
@@ -1106,7 +1115,7 @@ def spectra_with_peaks(
             {
                 "type": "scatter",
                 "mode": "lines",
-                "name": str(label),
+                "name": _text(label),
                 "x": _floats(f, "frequencies_hz"),
                 "y": _floats(row, "spectra"),
                 "line": {"color": color, "width": 1.3},
@@ -1128,10 +1137,10 @@ def spectra_with_peaks(
             {
                 "type": "scatter",
                 "mode": "markers+text",
-                "name": f"{label} peaks",
+                "name": _text(f"{label} peaks"),
                 "x": peaks,
                 "y": np.interp(peaks, f, row).tolist(),
-                "text": texts,
+                "text": [_text(t) for t in texts],
                 "textposition": "top center",
                 "textfont": {"size": 10, "color": color},
                 "marker": {"symbol": "triangle-down", "size": 9, "color": color},
@@ -1217,7 +1226,7 @@ def campbell_chart(
                 {
                     "type": "scatter",
                     "mode": "lines",
-                    "name": f"{label} avoid band",
+                    "name": _text(f"{label} avoid band"),
                     "x": [v_lo, v_hi, v_hi, v_lo, v_lo],
                     "y": [lo, lo, hi, hi, lo],
                     "fill": "toself",
@@ -1225,7 +1234,7 @@ def campbell_chart(
                     "line": {"width": 0},
                     "legendgroup": f"m{n}",
                     "showlegend": False,
-                    "hovertemplate": f"{html.escape(label)}: avoid {lo:.4g}–{hi:.4g} Hz"
+                    "hovertemplate": f"{_text(label)}: avoid {lo:.4g}–{hi:.4g} Hz"
                     "<extra></extra>",
                     "meta": {"role": "band"},
                 }
@@ -1234,12 +1243,12 @@ def campbell_chart(
             {
                 "type": "scatter",
                 "mode": "lines",
-                "name": f"{label} {f0:.4g} Hz",
+                "name": _text(f"{label} {f0:.4g} Hz"),
                 "x": [v_lo, v_hi],
                 "y": [f0, f0],
                 "line": {"color": color, "width": 2, "dash": "dash"},
                 "legendgroup": f"m{n}",
-                "hovertemplate": f"{html.escape(label)}: {f0:.4g} Hz<extra></extra>",
+                "hovertemplate": f"{_text(label)}: {f0:.4g} Hz<extra></extra>",
                 "meta": {"role": "mode"},
             }
         )
@@ -1256,7 +1265,7 @@ def campbell_chart(
             {
                 "type": "scatter",
                 "mode": "lines",
-                "name": str(label),
+                "name": _text(label),
                 "x": vx,
                 "y": _floats(fy, f"excitations.{label}"),
                 "line": {"color": "#333333", "width": 1.2},
@@ -1301,7 +1310,7 @@ def campbell_chart(
                 "name": "conflict",
                 "x": [float(c["speed_kmh"]) for c in conflicts],
                 "y": [float(c["frequency_hz"]) for c in conflicts],
-                "text": [str(c.get("label", "")) for c in conflicts],
+                "text": [_text(c.get("label", "")) for c in conflicts],
                 "marker": {
                     "symbol": "x",
                     "size": 13,
