@@ -86,7 +86,8 @@ def _sample_report(tmp_path: Path) -> tuple[Report, dict]:
         spectrum_frequencies_hz=[0, 10, 20, 30], spectrum=[1e-3, 1.0, 1e-2, 1e-3],
     )
     report = Report("Test </script> report & <co>", subtitle="sub", created="2026-01-01 00:00 UTC",
-                    settings={"solver": {"tolerance": 1e-9, "orders": [2, 40]}})
+                    settings={"solver": {"tolerance": 1e-9, "orders": [2, 40]},
+                              "inputs": [Path("/data/run 1.h5")]})
     section = report.add_section("OMA", "First **bold** paragraph with `code`.\n\nSecond.")
     section.add_figure(stab, caption="diagram")
     section.add_gallery(
@@ -157,6 +158,7 @@ def test_text_is_escaped_and_sections_are_anchored(rendered):
     assert 'href="#oma"' in text and 'href="#oma-2"' in text  # duplicate titles get new anchors
     assert 'id="software"' in text and ">railmodal<" in text
     assert "solver.tolerance" in text and "1e-09" in text
+    assert "&quot;/data/run 1.h5&quot;" in text  # a Path in the settings is shown as text
     assert 'class="rm-picked"' in text and "download CSV" in text
 
 

@@ -50,7 +50,7 @@ def plotly_js() -> str:
 
     Raises
     ------
-    RailmodalError
+    InputError
         If ``plotly`` is not installed (``pip install 'railmodal[report]'``).
     """
     try:
@@ -124,7 +124,7 @@ def _flatten(settings: Mapping[str, Any], prefix: str = "") -> list[tuple[str, s
         elif isinstance(value, str):
             text = value
         else:
-            text = json.dumps(value, ensure_ascii=False)
+            text = json.dumps(value, ensure_ascii=False, default=str)  # paths, enums → str
         rows.append((name, text))
     return rows
 
