@@ -185,6 +185,9 @@ def test_bad_items_are_refused():
         section.add_gallery([{"data": []}], ["a", "b"])
     with pytest.raises(InputError):
         section.add_image_png(b"GIF89a", "not a png")
+    stab = stabilization_diagram([1.0], [0.01], [2], ["new"])
+    with pytest.raises(InputError):
+        section.add_gallery([stab], ["diagram"])
 
 
 def test_hand_made_figures_with_numpy_and_nan_are_made_json(tmp_path):

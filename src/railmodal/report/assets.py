@@ -165,6 +165,7 @@ REPORT_JS = r"""
   function setupPicking(gd, b) {
     var id = gd.id;
     var panel = document.getElementById(id + "-picked");
+    if (!panel) { return; }  // a diagram without its table (not written by railmodal)
     var tbody = panel.querySelector("tbody");
     var poles = b.poles;
     var columns = b.columns || [];
