@@ -50,8 +50,8 @@ def main() -> None:
     presets = args.preset or ["metro", "manchester-1"]
     settings = DropSettings(duration_s=10.0, dt_s=1e-3)
     print("railmodal drop-test benchmark: 4 conditions x 10 s at dt = 1 ms (best of "
-          f"{args.repeat}); BLAS limited to 2 threads")
-    with threadpool_limits(2):
+          f"{args.repeat}); BLAS limited to 1 thread")
+    with threadpool_limits(1):
         stage_times(presets[0], settings)  # warm-up (imports, caches)
         for preset in presets:
             runs = [stage_times(preset, settings) for _ in range(args.repeat)]

@@ -119,6 +119,49 @@ def modal_contributions(modes: VehicleModes, state: np.ndarray) -> np.ndarray:
     return out
 
 
+def modal_energies(model: VehicleModel, modes: VehicleModes, state: np.ndarray) -> np.ndarray:
+    """``E_i(t)`` of each mode's contribution, without forming the contributions.
+
+    With ``W = blkdiag(K, M)`` and ``x_i = φη + conj(φη)`` for an oscillating mode,
+    ``E_i = ½ x_iᵀ W x_i = Re(η² φᵀWφ) + |η|² φᴴWφ``; for an overdamped mode
+    ``x_i = Σ_k φ_k η_k`` over its two real eigenvalues and ``E_i = ½ ηᵀ (Φᵀ W Φ) η``.
+
+    Parameters
+    ----------
+    model, modes : the model and its eigen analysis.
+    state : numpy.ndarray
+        ``x̃`` about the static equilibrium, ``(2n, T)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_modes, T)`` energies in J.
+    """
+    n = model.n_dof
+    weight = np.zeros((2 * n, 2 * n))
+    weight[:n, :n] = model.stiffness
+    weight[n:, n:] = model.mass
+    phi = modes.eigenvectors
+    psi = np.linalg.inv(phi)
+    out = np.empty((len(modes.state_indices), state.shape[1]))
+    flat = [k for columns in modes.state_indices for k in columns]
+    eta_all = (psi[flat].real @ state) + 1j * (psi[flat].imag @ state)  # (Σ|S|, T)
+    start = 0
+    for i, columns in enumerate(modes.state_indices):
+        cols = list(columns)
+        eta = eta_all[start : start + len(cols)]
+        start += len(cols)
+        if len(cols) == 1 and modes.eigenvalues[cols[0]].imag > 0:
+            vec = phi[:, cols[0]]
+            a = vec @ weight @ vec
+            b = np.real(np.conj(vec) @ weight @ vec)
+            out[i] = np.real(eta[0] ** 2 * a) + np.abs(eta[0]) ** 2 * b
+        else:
+            gram = phi[:, cols].T @ weight @ phi[:, cols]
+            out[i] = 0.5 * np.real(np.einsum("at,ab,bt->t", eta, gram, eta))
+    return out
+
+
 def motion_mode_energy(
     model: VehicleModel,
     modes: VehicleModes,
@@ -155,17 +198,13 @@ def motion_mode_energy(
             field="displacement",
         )
     state = np.concatenate([q.T, v.T], axis=0)
-    contributions = modal_contributions(modes, state)
-    qi, vi = contributions[:, :n, :], contributions[:, n:, :]
-    kinetic = 0.5 * np.einsum("mit,ij,mjt->mt", vi, model.mass, vi, optimize=True)
-    potential = 0.5 * np.einsum("mit,ij,mjt->mt", qi, model.stiffness, qi, optimize=True)
+    energy = modal_energies(model, modes, state)
     total = 0.5 * (
-        np.einsum("ti,ij,tj->t", v, model.mass, v, optimize=True)
-        + np.einsum("ti,ij,tj->t", q, model.stiffness, q, optimize=True)
+        np.sum(v * (v @ model.mass), axis=1) + np.sum(q * (q @ model.stiffness), axis=1)
     )
     return ModalEnergy(
         time_s=np.asarray(time_s, dtype=float),
         labels=tuple(modes.damped.labels),
-        energy_j=kinetic + potential,
+        energy_j=energy,
         total_energy_j=total,
     )
