@@ -5,6 +5,12 @@ channel's physical ``unit`` (for accelerometers normally ``"m/s^2"``), uniformly
 ``sample_rate_hz``. Directions are strings ``"+x"``, ``"-x"``, ``"+y"``, ``"-y"``, ``"+z"``,
 ``"-z"`` in the measured structure's frame (x forward along the track, y to the left,
 z up), or ``""`` when unknown.
+
+Row ``i`` of ``data`` belongs to ``channels[i]``; sample ``k`` is taken at
+``start_time_s + k / sample_rate_hz`` seconds. Selections (:meth:`Recording.select`,
+:meth:`Recording.slice_time`) return views, the preparation methods (:meth:`Recording.detrended`,
+:meth:`Recording.filtered`, :meth:`Recording.decimated`, :meth:`Recording.resampled`,
+:meth:`Recording.converted`) new recordings; nothing is modified in place.
 """
 
 from __future__ import annotations
@@ -12,11 +18,15 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from railmodal.errors import InputError
+from railmodal.units import Unit, conversion_factor, parse_unit
+
+if TYPE_CHECKING:  # pragma: no cover
+    from railmodal.checks import CheckReport
 
 DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z", "")
 """Accepted channel directions (empty string: unknown)."""
@@ -55,6 +65,19 @@ class Channel:
                 f"{', '.join(d for d in DIRECTIONS if d)}",
                 field="channels.direction",
             )
+        if self.sensitivity is not None and not math.isfinite(self.sensitivity):
+            object.__setattr__(self, "sensitivity", None)
+
+    @property
+    def unit_info(self) -> Unit | None:
+        """The parsed :class:`~railmodal.units.Unit` of the channel (``None`` if unknown)."""
+        return parse_unit(self.unit)
+
+    @property
+    def quantity(self) -> str:
+        """Measured quantity (``"acceleration"``, ...) or ``""`` if the unit is unknown."""
+        info = self.unit_info
+        return "" if info is None else info.quantity
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +98,10 @@ class Recording:
     metadata : mapping
         Free context: vehicle, load condition (``"AW0"``…), wheel state, speed_kmh, source
         file...
+    checks : CheckReport, optional
+        Result of :func:`railmodal.checks.check_recording` run by the reader on exactly
+        these samples (warnings that did not stop the read). Derived recordings (selection,
+        slicing, filtering) carry ``None``: run the checks again if needed.
     """
 
     data: np.ndarray
@@ -82,6 +109,7 @@ class Recording:
     channels: tuple[Channel, ...] = ()
     start_time_s: float = 0.0
     metadata: Mapping[str, Any] = field(default_factory=dict)
+    checks: CheckReport | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         data = np.asarray(self.data)
@@ -165,7 +193,10 @@ class Recording:
         """Recording restricted to the given channels (a view where numpy allows)."""
         rows = self.channel_index(names)
         return replace(
-            self, data=self.data[rows], channels=tuple(self.channels[i] for i in rows)
+            self,
+            data=self.data[rows],
+            channels=tuple(self.channels[i] for i in rows),
+            checks=None,
         )
 
     def slice_time(self, start_s: float | None = None, stop_s: float | None = None) -> Recording:
@@ -187,4 +218,155 @@ class Recording:
             self,
             data=self.data[:, first:last],
             start_time_s=self.start_time_s + first / self.sample_rate_hz,
+            checks=None,
+        )
+
+    def slice_samples(self, first: int, last: int) -> Recording:
+        """Recording restricted to samples ``first ≤ k < last`` (0-based; a view)."""
+        first, last = max(0, int(first)), min(self.n_samples, int(last))
+        if last <= first:
+            raise InputError(
+                f"sample window {first}:{last} is empty (recording has {self.n_samples})",
+                field="segment",
+            )
+        return replace(
+            self,
+            data=self.data[:, first:last],
+            start_time_s=self.start_time_s + first / self.sample_rate_hz,
+            checks=None,
+        )
+
+    # -- channel table ----------------------------------------------------------------
+    def channel_table(self) -> list[dict[str, Any]]:
+        """One dict per channel: ``name, node, direction, unit, quantity, sensitivity``."""
+        return [
+            {
+                "name": c.name,
+                "node": c.node,
+                "direction": c.direction,
+                "unit": c.unit,
+                "quantity": c.quantity,
+                "sensitivity": c.sensitivity,
+            }
+            for c in self.channels
+        ]
+
+    def with_metadata(self, **items: Any) -> Recording:
+        """Copy with ``metadata`` updated by ``items`` (samples shared)."""
+        return replace(self, metadata={**self.metadata, **items})
+
+    # -- preparation ------------------------------------------------------------------
+    def converted(self, unit: str, channels: Sequence[str | int] | None = None) -> Recording:
+        """Copy with the given channels (default: all of the same quantity) in ``unit``.
+
+        Parameters
+        ----------
+        unit : str
+            Target unit, e.g. ``"m/s^2"`` or ``"g"`` (see :mod:`railmodal.units`).
+        channels : sequence of str or int, optional
+            Channels to convert. By default every channel whose unit measures the same
+            quantity as ``unit``; the others are left as they are.
+
+        Raises
+        ------
+        InputError
+            If an explicitly named channel has an unknown or incompatible unit.
+        """
+        target = parse_unit(unit)
+        if target is None:
+            raise InputError(f"unknown unit {unit!r}", field="unit")
+        if channels is None:
+            rows = [i for i, c in enumerate(self.channels) if c.quantity == target.quantity]
+        else:
+            rows = self.channel_index(channels)
+        data = self.data.copy()
+        new_channels = list(self.channels)
+        for i in rows:
+            ch = self.channels[i]
+            try:
+                factor = conversion_factor(ch.unit, target.symbol)
+            except InputError as exc:
+                raise InputError(exc.detail, field=f"channels.{ch.name}.unit") from None
+            if factor != 1.0:
+                data[i] *= data.dtype.type(factor)
+            sensitivity = None if ch.sensitivity is None else ch.sensitivity / factor
+            new_channels[i] = replace(ch, unit=target.symbol, sensitivity=sensitivity)
+        return replace(self, data=data, channels=tuple(new_channels), checks=None)
+
+    def detrended(self, kind: str = "linear") -> Recording:
+        """Copy with the mean (``"constant"``) or best-fit line (``"linear"``) removed."""
+        from railmodal.signal.preprocess import detrend
+
+        return replace(self, data=detrend(self.data, kind=kind), checks=None)
+
+    def filtered(
+        self,
+        kind: str,
+        cutoff_hz: float | tuple[float, float],
+        order: int = 4,
+    ) -> Recording:
+        """Zero-phase Butterworth filtered copy.
+
+        See :func:`railmodal.signal.preprocess.filter_zero_phase` (``kind`` is
+        ``"lowpass"``, ``"highpass"``, ``"bandpass"`` or ``"bandstop"``, cut-offs in Hz).
+        """
+        from railmodal.signal.preprocess import filter_zero_phase
+
+        data = filter_zero_phase(self.data, self.sample_rate_hz, kind, cutoff_hz, order=order)
+        return replace(self, data=data, checks=None)
+
+    def decimated(self, factor: int) -> Recording:
+        """Anti-aliased copy at ``sample_rate_hz / factor``.
+
+        See :func:`railmodal.signal.preprocess.decimate`.
+        """
+        from railmodal.signal.preprocess import decimate
+
+        data = decimate(self.data, int(factor))
+        return replace(
+            self, data=data, sample_rate_hz=self.sample_rate_hz / int(factor), checks=None
+        )
+
+    def resampled(self, sample_rate_hz: float) -> Recording:
+        """Copy resampled to ``sample_rate_hz`` (polyphase, anti-aliased)."""
+        from railmodal.signal.preprocess import resample
+
+        data, rate = resample(self.data, self.sample_rate_hz, sample_rate_hz)
+        return replace(self, data=data, sample_rate_hz=rate, checks=None)
+
+    # -- conversions ------------------------------------------------------------------
+    def to_xarray(self) -> Any:
+        """The recording as an :class:`xarray.DataArray` (dims ``channel``, ``time``).
+
+        Channel attributes become coordinates along ``channel`` (``node``, ``direction``,
+        ``unit``, ``sensitivity``); ``time`` is in s; ``sample_rate_hz`` and the metadata
+        are attributes. Requires the optional package ``xarray``.
+
+        Raises
+        ------
+        ImportError
+            If xarray is not installed.
+        """
+        try:
+            import xarray as xr
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError(
+                "Recording.to_xarray needs the optional package xarray (pip install xarray)"
+            ) from exc
+        sensitivity = [np.nan if c.sensitivity is None else c.sensitivity for c in self.channels]
+        attrs = {"sample_rate_hz": self.sample_rate_hz, "start_time_s": self.start_time_s}
+        attrs.update({k: v for k, v in self.metadata.items() if isinstance(v, str | int | float)})
+        return xr.DataArray(
+            self.data,
+            dims=("channel", "time"),
+            coords={
+                "channel": self.channel_names,
+                "time": ("time", self.time_s, {"units": "s"}),
+                "node": ("channel", [c.node for c in self.channels]),
+                "direction": ("channel", [c.direction for c in self.channels]),
+                "unit": ("channel", [c.unit for c in self.channels]),
+                "sensitivity": ("channel", sensitivity),
+            },
+            attrs=attrs,
+            name="samples",
         )

@@ -1,0 +1,151 @@
+"""ASAM MDF (v3/v4) recordings through asammdf (optional extra ``mdf``, LGPL).
+
+Every non-master channel with samples becomes a channel; all must share one time base
+(evenly spaced, checked). Channel names repeated across groups (common in MDF) are made
+unique as ``name (2)``...; ``metadata["mdf_locations"]`` keeps each channel's
+``(group, index)``. The unit comes from the channel's conversion/unit, and railmodal writes
+``node=..; direction=..; sensitivity=..`` into the channel comment, read back here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from railmodal.checks import check_layout
+from railmodal.errors import InputError
+from railmodal.io.readers._common import (
+    as_text,
+    build_channels,
+    rate_from_time,
+    reading,
+    unique_names,
+)
+from railmodal.recording import Recording
+
+
+def _comment_fields(comment: str) -> dict[str, str]:
+    out = {}
+    for part in comment.replace("\n", ";").split(";"):
+        if "=" in part:
+            key, value = part.split("=", 1)
+            out[key.strip().lower()] = value.strip()
+    return out
+
+
+def read_mdf(
+    path: str | Path,
+    *,
+    channels: Sequence[str | int] | None = None,
+) -> Recording:
+    """Read an MDF file.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.mf4``/``.mdf``/``.dat`` file.
+    channels : sequence of str or int, optional
+        Channels to read (only these are decoded).
+
+    Returns
+    -------
+    Recording
+
+    Raises
+    ------
+    InputError
+        asammdf missing, unreadable file, no data channel, uneven or differing time bases.
+    """
+    try:
+        from asammdf import MDF
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise InputError(
+            "reading MDF needs the optional package asammdf: pip install 'railmodal[mdf]'",
+            source=path,
+        ) from None
+    path = Path(path)
+    with reading(path, "MDF"):
+        mdf = MDF(path)
+        try:
+            entries = []
+            for group_index, group in enumerate(mdf.groups):
+                master = mdf.masters_db.get(group_index)
+                for channel_index, channel in enumerate(group.channels):
+                    if channel_index == master or getattr(channel, "channel_type", 0) in (2, 3):
+                        continue
+                    entries.append((channel.name, group_index, channel_index))
+            if not entries:
+                raise InputError("holds no data channel", source=path)
+            names = unique_names([e[0] for e in entries])
+            lookup = {n: i for i, n in enumerate(names)}
+            if channels is None:
+                rows = list(range(len(entries)))
+            else:
+                rows = []
+                for item in channels:
+                    if isinstance(item, int | np.integer) and 0 <= int(item) < len(entries):
+                        rows.append(int(item))
+                    elif item in lookup:
+                        rows.append(lookup[item])
+                    else:
+                        raise InputError(
+                            f"no channel {item!r} (have {', '.join(names)})",
+                            source=path,
+                            field="channels",
+                        )
+            signals = []
+            for i in rows:
+                name, group_index, channel_index = entries[i]
+                signals.append(mdf.get(name, group=group_index, index=channel_index))
+        finally:
+            mdf.close()
+    selected = [names[i] for i in rows]
+    rates = []
+    for name, sig in zip(selected, signals, strict=True):
+        if np.asarray(sig.samples).dtype.kind not in "fiub":
+            raise InputError(
+                f"holds {np.asarray(sig.samples).dtype} samples, expected numbers",
+                source=path,
+                field=f"channel {name}",
+            )
+        rates.append(
+            rate_from_time(sig.timestamps, path, f"channel {name} time")
+            if len(sig.timestamps) > 1
+            else None
+        )
+    rate = check_layout(selected, [len(s.samples) for s in signals], rates, path)
+    starts = [float(s.timestamps[0]) for s in signals]
+    step = 1.0 / rate
+    for name, start in zip(selected, starts, strict=True):
+        if abs(start - starts[0]) > 0.5 * step:
+            raise InputError(
+                f"starts at {start:.9g} s but channel {selected[0]!r} at {starts[0]:.9g} s "
+                "(different time bases)",
+                source=path,
+                field=f"channel {name}",
+            )
+    fields = [_comment_fields(as_text(getattr(s, "comment", "") or "")) for s in signals]
+    table = build_channels(
+        selected,
+        nodes=[f.get("node", "") for f in fields],
+        directions=[f.get("direction", "") for f in fields],
+        units=[as_text(s.unit or "") for s in signals],
+        sensitivities=[f.get("sensitivity") for f in fields],
+        source=path,
+    )
+    dtypes = {np.asarray(s.samples).dtype for s in signals}
+    dtype = np.float32 if dtypes == {np.dtype(np.float32)} else np.float64
+    data = np.empty((len(signals), len(signals[0].samples)), dtype=dtype)
+    for k, sig in enumerate(signals):
+        data[k] = sig.samples
+    metadata: dict[str, Any] = {
+        "source_file": str(path),
+        "source_format": "mdf",
+        "mdf_locations": {names[i]: [entries[i][1], entries[i][2]] for i in rows},
+    }
+    return Recording(
+        data=data, sample_rate_hz=rate, channels=table, start_time_s=starts[0], metadata=metadata
+    )

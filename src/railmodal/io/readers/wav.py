@@ -1,0 +1,58 @@
+"""WAV recordings (PCM 8/16/24/32-bit integers or 32/64-bit floats, one column per channel).
+
+Integer samples are scaled to full scale ``[-1, 1)`` (unit ``""``: the calibration is not in
+the file); float samples are kept as written. Channel names, nodes, directions, units and
+sensitivities can be given in a channel-table file ``<name>.wav.channels.csv`` beside it
+(see :func:`railmodal.io.readers.read_recording`). WAV carries no start time (0 s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from scipy.io import wavfile
+
+from railmodal.errors import InputError
+from railmodal.io.readers._common import reading
+from railmodal.recording import Recording
+
+
+def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -> Recording:
+    """Read a WAV file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    channels : sequence of str or int, optional
+        Channels to keep (``ch1``... or indices).
+
+    Returns
+    -------
+    Recording
+        ``metadata["wav_full_scale"]`` is the integer full scale (``None`` for float data).
+    """
+    with reading(path, "WAV"):
+        rate, samples = wavfile.read(path, mmap=False)
+    samples = np.asarray(samples)
+    if samples.size == 0:
+        raise InputError("holds no sample", source=path)
+    full_scale = None
+    if samples.dtype.kind in "iu":
+        if samples.dtype == np.uint8:
+            data = (samples.astype(np.float32) - 128.0) / 128.0
+            full_scale = 128
+        else:
+            full_scale = 2 ** (8 * samples.dtype.itemsize - 1)
+            data = samples.astype(np.float64) / full_scale
+    else:
+        data = samples
+    data = data.T if data.ndim == 2 else data[None, :]
+    recording = Recording(
+        data=np.ascontiguousarray(data),
+        sample_rate_hz=float(rate),
+        metadata={"source_file": str(path), "source_format": "wav", "wav_full_scale": full_scale},
+    )
+    return recording if channels is None else recording.select(list(channels))
