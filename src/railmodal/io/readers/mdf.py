@@ -9,7 +9,10 @@ unique as ``name (2)``...; ``metadata["mdf_locations"]`` keeps each channel's
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+import gc
+import sys
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +37,70 @@ def _comment_fields(comment: str) -> dict[str, str]:
             key, value = part.split("=", 1)
             out[key.strip().lower()] = value.strip()
     return out
+
+
+@contextlib.contextmanager
+def _quiet_asammdf_finalizers() -> Iterator[None]:
+    """Silence the ``__del__`` errors of half-built asammdf objects (after a failed open).
+
+    asammdf's ``MDF4.__del__`` raises ``AttributeError`` when its constructor failed; Python
+    would print that as "Exception ignored in ..." with a traceback. Only those are dropped;
+    the previous hook is restored on exit.
+    """
+    previous = sys.unraisablehook
+
+    def hook(unraisable: sys.UnraisableHookArgs) -> None:
+        owner = getattr(unraisable.object, "__qualname__", "") or ""
+        module = getattr(unraisable.object, "__module__", "") or ""
+        if module.startswith("asammdf") or owner.startswith("MDF"):
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        gc.collect()
+        sys.unraisablehook = previous
+
+
+def _load_signals(mdf_class: Any, path: Path, channels: Sequence[str | int] | None):
+    """Open the file, list data channels, decode the selected ones, close the file."""
+    mdf = mdf_class(path)
+    try:
+        entries = []
+        for group_index, group in enumerate(mdf.groups):
+            master = mdf.masters_db.get(group_index)
+            for channel_index, channel in enumerate(group.channels):
+                if channel_index == master or getattr(channel, "channel_type", 0) in (2, 3):
+                    continue
+                entries.append((channel.name, group_index, channel_index))
+        if not entries:
+            raise InputError("holds no data channel", source=path)
+        names = unique_names([e[0] for e in entries])
+        lookup = {n: i for i, n in enumerate(names)}
+        if channels is None:
+            rows = list(range(len(entries)))
+        else:
+            rows = []
+            for item in channels:
+                if isinstance(item, int | np.integer) and 0 <= int(item) < len(entries):
+                    rows.append(int(item))
+                elif item in lookup:
+                    rows.append(lookup[item])
+                else:
+                    raise InputError(
+                        f"no channel {item!r} (have {', '.join(names)})",
+                        source=path,
+                        field="channels",
+                    )
+        signals = []
+        for i in rows:
+            name, group_index, channel_index = entries[i]
+            signals.append(mdf.get(name, group=group_index, index=channel_index))
+    finally:
+        mdf.close()
+    return entries, names, rows, signals
 
 
 def read_mdf(
@@ -67,41 +134,17 @@ def read_mdf(
             source=path,
         ) from None
     path = Path(path)
-    with reading(path, "MDF"):
-        mdf = MDF(path)
+    failure: InputError | None = None
+    with _quiet_asammdf_finalizers():
         try:
-            entries = []
-            for group_index, group in enumerate(mdf.groups):
-                master = mdf.masters_db.get(group_index)
-                for channel_index, channel in enumerate(group.channels):
-                    if channel_index == master or getattr(channel, "channel_type", 0) in (2, 3):
-                        continue
-                    entries.append((channel.name, group_index, channel_index))
-            if not entries:
-                raise InputError("holds no data channel", source=path)
-            names = unique_names([e[0] for e in entries])
-            lookup = {n: i for i, n in enumerate(names)}
-            if channels is None:
-                rows = list(range(len(entries)))
-            else:
-                rows = []
-                for item in channels:
-                    if isinstance(item, int | np.integer) and 0 <= int(item) < len(entries):
-                        rows.append(int(item))
-                    elif item in lookup:
-                        rows.append(lookup[item])
-                    else:
-                        raise InputError(
-                            f"no channel {item!r} (have {', '.join(names)})",
-                            source=path,
-                            field="channels",
-                        )
-            signals = []
-            for i in rows:
-                name, group_index, channel_index = entries[i]
-                signals.append(mdf.get(name, group=group_index, index=channel_index))
-        finally:
-            mdf.close()
+            with reading(path, "MDF"):
+                entries, names, rows, signals = _load_signals(MDF, path, channels)
+        except InputError as exc:
+            # a fresh error without the original traceback, so that the half-built asammdf
+            # objects it references are freed while their finalizer errors are silenced
+            failure = InputError(exc.detail, source=exc.source, field=exc.field)
+    if failure is not None:
+        raise failure
     selected = [names[i] for i in rows]
     rates = []
     for name, sig in zip(selected, signals, strict=True):

@@ -15,7 +15,9 @@ scaled, as float64. Float32 channels stay float32.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+import logging
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +35,31 @@ def _prop(channel: Any, *keys: str) -> Any:
         if key in channel.properties:
             return channel.properties[key]
     return None
+
+
+class _TruncationWatch(logging.Handler):
+    """Collects npTDMS's warnings about segments with less data than declared."""
+
+    def __init__(self) -> None:
+        super().__init__(level=logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage()
+        if "less data than expected" in message or "not a multiple of the chunk size" in message:
+            self.messages.append(message)
+
+
+@contextlib.contextmanager
+def _watch_truncation() -> Iterator[_TruncationWatch]:
+    """Temporarily listen to the ``nptdms`` logger (the handler is removed afterwards)."""
+    logger = logging.getLogger("nptdms")
+    watch = _TruncationWatch()
+    logger.addHandler(watch)
+    try:
+        yield watch
+    finally:
+        logger.removeHandler(watch)
 
 
 def read_tdms(
@@ -65,7 +92,12 @@ def read_tdms(
     from nptdms import TdmsFile
 
     path = Path(path)
-    with reading(path, "TDMS"), TdmsFile.open(path) as tdms:
+    with reading(path, "TDMS"), _watch_truncation() as watch, TdmsFile.open(path) as tdms:
+        if watch.messages:
+            raise InputError(
+                "TDMS file is truncated: its last segment holds less data than declared",
+                source=path,
+            )
         groups = tdms.groups()
         if group is not None:
             groups = [g for g in groups if g.name == group]
@@ -75,7 +107,13 @@ def read_tdms(
                     source=path,
                     field="group",
                 )
-        found = [(g, c) for g in groups for c in g.channels() if len(c) > 0]
+        # channels with data, and waveform channels that should have some
+        found = [
+            (g, c)
+            for g in groups
+            for c in g.channels()
+            if len(c) > 0 or "wf_increment" in c.properties
+        ]
         if not found:
             raise InputError("holds no channel with data", source=path)
         plain = [c.name for _, c in found]
@@ -127,6 +165,11 @@ def read_tdms(
             channel = found[i][1]
             data[k] = channel[:]
             report(progress, "read TDMS", k + 1, len(rows))
+        if watch.messages:
+            raise InputError(
+                "TDMS file is truncated: its last segment holds less data than declared",
+                source=path,
+            )
         first = found[rows[0]][1]
         start = optional_float(_prop(first, "wf_start_offset")) or 0.0
         metadata: dict[str, Any] = {"source_file": str(path), "source_format": "tdms"}
