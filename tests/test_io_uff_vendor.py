@@ -100,7 +100,7 @@ def test_non_ascii_latin1_header_frf_record():
     assert frf.function_type == 4
     assert frf.ordinate_unit == "(1/N)*(m/s²)"  # Latin-1 ² decoded, pyuff gives '�'
     np.testing.assert_allclose(frf.values, pyuff_58(path)[0]["data"], rtol=1e-6)
-    with pytest.raises(InputError, match="no time-history record.*frequency response function"):
+    with pytest.raises(InputError, match=r"no time-history record.*frequency response function"):
         read_recording(path)
 
 

@@ -12,7 +12,6 @@ Bad input exits with code 2 and one line on stderr.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 import click
@@ -223,20 +222,17 @@ def convert(
     ascii_uff: bool,
 ) -> None:
     """Read SOURCE, select channels and a time segment, prepare, and write TARGET."""
-    from railmodal.io.writers import write_recording
+    from railmodal.io.writers import output_format, write_recording
 
     window = _segment_option(segment)
+    target_format = output_format(target, to_format)
     recording = _read(source, fmt, rate, channels, check=True)
     for issue in recording.checks.warnings if recording.checks else ():
         if not state().quiet:
             click.echo(f"railmodal: warning: {issue.channel or source}: {issue.message}", err=True)
     recording = _prepare(recording, window, unit, detrend, highpass, lowpass, decimate, resample)
-    options = (
-        {"binary": not ascii_uff}
-        if (to_format == "uff" or Path(target).suffix.lower() in (".uff", ".unv"))
-        else {}
-    )
-    written = write_recording(recording, target, format=to_format, **options)
+    options = {"binary": not ascii_uff} if target_format == "uff" else {}
+    written = write_recording(recording, target, format=target_format, **options)
     echo(
         f"{written}: {recording.n_channels} channels × {recording.n_samples} samples at "
         f"{recording.sample_rate_hz:g} Hz ({recording.duration_s:g} s)"

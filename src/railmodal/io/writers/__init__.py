@@ -32,6 +32,29 @@ _SUFFIXES = {
 }
 
 
+def output_format(path: str | Path, format: str | None = None) -> str:
+    """The recording format for ``path``: ``format`` if given, else from the suffix.
+
+    Raises
+    ------
+    InputError
+        Unknown format or suffix.
+    """
+    path = Path(path)
+    fmt = format or _SUFFIXES.get(path.suffix.lower())
+    if fmt is None:
+        raise InputError(
+            f"cannot tell the output format from {path.suffix or 'no suffix'!r}; use one of "
+            f"{', '.join(WRITE_FORMATS)} (suffixes {', '.join(_SUFFIXES)})",
+            source=path,
+        )
+    if fmt not in WRITE_FORMATS:
+        raise InputError(
+            f"cannot write {fmt!r}; use one of {', '.join(WRITE_FORMATS)}", field="format"
+        )
+    return fmt
+
+
 def write_recording(
     recording: Recording, path: str | Path, format: str | None = None, **options: Any
 ) -> Path:
@@ -53,23 +76,13 @@ def write_recording(
     Path
         The written file.
     """
-    path = Path(path)
-    fmt = format or _SUFFIXES.get(path.suffix.lower())
-    if fmt is None:
-        raise InputError(
-            f"cannot tell the output format from {path.suffix or 'no suffix'!r}; use one of "
-            f"{', '.join(WRITE_FORMATS)} (suffixes {', '.join(_SUFFIXES)})",
-            source=path,
-        )
-    if fmt not in WRITE_FORMATS:
-        raise InputError(
-            f"cannot write {fmt!r}; use one of {', '.join(WRITE_FORMATS)}", field="format"
-        )
-    return WRITE_FORMATS[fmt](recording, path, **options)
+    fmt = output_format(path, format)
+    return WRITE_FORMATS[fmt](recording, Path(path), **options)
 
 
 __all__ = [
     "WRITE_FORMATS",
+    "output_format",
     "write_channel_table",
     "write_csv",
     "write_hdf5",
