@@ -42,7 +42,7 @@ def test_nan_and_inf_are_fatal_with_channel_and_time():
     (issue,) = report.fatal
     assert issue.kind == "non_finite" and issue.channel == "a2" and issue.n_samples == 2
     assert issue.first_time_s == pytest.approx(102.0)
-    with pytest.raises(InputError, match="run7.tdms: field 'channel a2': 2 non-finite samples"):
+    with pytest.raises(InputError, match=r"run7.tdms: field 'channel a2': 2 non-finite samples"):
         report.raise_if_fatal()
     np.testing.assert_array_equal(data, original)  # never repaired
 
@@ -93,13 +93,13 @@ def test_unknown_unit_warns():
 
 def test_layout_errors():
     assert check_layout(["a", "b"], [10, 10], [100.0, 100.0]) == 100.0
-    with pytest.raises(InputError, match="channel b.*has 9 samples but channel 'a' has 10"):
+    with pytest.raises(InputError, match=r"channel b.*has 9 samples but channel 'a' has 10"):
         check_layout(["a", "b"], [10, 9], [100.0, 100.0], "f.uff")
-    with pytest.raises(InputError, match="channel b.*sampled at 200 Hz"):
+    with pytest.raises(InputError, match=r"channel b.*sampled at 200 Hz"):
         check_layout(["a", "b"], [10, 10], [100.0, 200.0], "f.uff")
-    with pytest.raises(InputError, match="channel a.*no sampling rate"):
+    with pytest.raises(InputError, match=r"channel a.*no sampling rate"):
         check_layout(["a"], [10], [None], "f.uff")
-    with pytest.raises(InputError, match="holds no channel"):
+    with pytest.raises(InputError, match=r"holds no channel"):
         check_layout([], [], [], "f.uff")
 
 

@@ -68,7 +68,7 @@ def test_info_exits_2_on_nan(tmp_path):
 def test_convert_segment_channels_and_unit(uff_file, tmp_path):
     path, rec = uff_file
     target = tmp_path / "part.h5"
-    code, out, err = run(
+    code, _, err = run(
         [
             "data",
             "convert",

@@ -45,7 +45,7 @@ def test_gravity_conversions():
     assert conversion_factor("m/s²", "g") == pytest.approx(1 / 9.80665, rel=1e-15)
     assert conversion_factor("mm/s^2", "m/s^2") == pytest.approx(1e-3)
     assert conversion_factor("mg", "mm/s^2") == pytest.approx(9.80665)
-    with pytest.raises(InputError, match="cannot convert"):
+    with pytest.raises(InputError, match=r"cannot convert"):
         conversion_factor("g", "m/s")
 
 
@@ -79,7 +79,7 @@ def test_converted_to_si_changes_only_accelerations():
     assert [c.unit for c in rec.channels] == ["m/s^2", "m/s^2", "V"]
     # sensitivity in V per unit scales inversely: 0.1 V/g = 0.1/9.80665 V/(m/s²)
     assert rec.channels[0].sensitivity == pytest.approx(0.1 / 9.80665)
-    with pytest.raises(InputError, match="channels.v.unit"):
+    with pytest.raises(InputError, match=r"channels.v.unit"):
         make().converted("m/s^2", channels=["v"])
 
 
