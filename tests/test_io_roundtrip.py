@@ -370,3 +370,67 @@ def test_hdf5_metadata_json_round_trip(tmp_path, recording):
     back = read_recording(tmp_path / "m.h5", channels=["A101Z"])
     assert back.n_channels == 1
     assert json.loads(json.dumps(back.metadata))["vehicle"] == "metro bogie"
+
+
+@pytest.mark.parametrize(
+    ("suffix", "options"),
+    [
+        (".npz", {}),
+        (".h5", {}),
+        (".uff", {"binary": True}),
+        (".uff", {"binary": False}),
+        (".csv", {}),
+    ],
+    ids=["npz", "hdf5", "uff58b", "uff58-ascii", "csv"],
+)
+def test_nan_and_inf_are_never_written_as_zero(tmp_path, suffix, options):
+    data = np.arange(40.0).reshape(2, 20)
+    data[0, 3] = np.nan
+    data[1, 7] = np.inf
+    data[1, 8] = -np.inf
+    rec = Recording(data, 100.0, (Channel("a", unit="g"), Channel("b", unit="g")))
+    write_recording(rec, tmp_path / f"nan{suffix}", **options)
+    back = read_recording(tmp_path / f"nan{suffix}", check=False)
+    np.testing.assert_array_equal(back.data, data)  # NaN == NaN in assert_array_equal
+    assert np.isnan(back.data[0, 3]) and back.data[1, 7] == np.inf and back.data[1, 8] == -np.inf
+    with pytest.raises(Exception, match="non-finite"):
+        read_recording(tmp_path / f"nan{suffix}")
+
+
+def test_mat_struct_variable(tmp_path):
+    from scipy.io import savemat
+
+    data = np.random.default_rng(2).standard_normal((4096, 2))
+    savemat(
+        tmp_path / "s.mat",
+        {
+            "rec": {
+                "data": data,
+                "fs": 512.0,
+                "channels": np.array(["x1", "x2"], dtype=object),
+                "units": np.array(["g", "g"], dtype=object),
+            }
+        },
+    )
+    back = read_recording(tmp_path / "s.mat")
+    assert back.channel_names == ["x1", "x2"]
+    np.testing.assert_array_equal(back.data, data.T)
+    assert back.sample_rate_hz == 512.0
+
+
+def test_sidecar_channel_table_overrides_and_selects(tmp_path, recording):
+    rec = recording.select(list(range(3)))
+    write_recording(rec, tmp_path / "r.npz")
+    (tmp_path / "r.npz.channels.csv").write_text(
+        "name,node,direction,unit,sensitivity\nL1,9,-z,mm/s^2,\nL2,9,+x,g,0.5\nL3,,,,\n"
+    )
+    back = read_recording(tmp_path / "r.npz", channels=["L2"])
+    assert back.channel_names == ["L2"]
+    (channel,) = back.channels
+    assert (channel.node, channel.direction, channel.unit, channel.sensitivity) == (
+        "9",
+        "+x",
+        "g",
+        0.5,
+    )
+    np.testing.assert_array_equal(back.data[0], rec.data[1])

@@ -30,7 +30,12 @@ from typing import Any
 
 from railmodal.checks import check_recording
 from railmodal.errors import InputError
-from railmodal.io.readers._common import SIDECAR_SUFFIX, build_channels, read_channel_table
+from railmodal.io.readers._common import (
+    SIDECAR_SUFFIX,
+    build_channels,
+    one_line,
+    read_channel_table,
+)
 from railmodal.recording import Recording
 
 FORMATS = ("npz", "csv", "hdf5", "mat", "uff", "tdms", "mdf", "wav")
@@ -221,7 +226,27 @@ def read_recording(
     >>> rec = read_recording("run12.uff")                       # doctest: +SKIP
     >>> rec.checks.warnings                                      # doctest: +SKIP
     """
-    path = Path(path)
+    try:
+        return _read_recording(
+            Path(path), format, channels, sample_rate_hz, channel_table, check, options
+        )
+    except InputError as exc:
+        # text taken from a damaged file may hold newlines or control characters
+        detail, field = one_line(exc.detail), one_line(exc.field, 120)
+        if detail == exc.detail and field == exc.field:
+            raise
+        raise InputError(detail or "", source=exc.source, field=field) from None
+
+
+def _read_recording(
+    path: Path,
+    format: str | None,
+    channels: Sequence[str | int] | None,
+    sample_rate_hz: float | None,
+    channel_table: str | Path | None,
+    check: bool,
+    options: dict[str, Any],
+) -> Recording:
     fmt = detect_format(path) if format is None else str(format).lower()
     if fmt not in FORMATS:
         raise InputError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}", field="format")

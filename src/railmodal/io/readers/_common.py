@@ -21,15 +21,20 @@ _DIRECTION_RE = re.compile(r"^\s*([+-]?)\s*([xyzXYZ])\s*([+-]?)\s*$")
 def reading(path: str | Path, what: str) -> Iterator[None]:
     """Turn any unexpected exception of a third-party parser into one :class:`InputError`.
 
-    ``InputError`` passes through unchanged; ``MemoryError`` and ``KeyboardInterrupt`` are
-    not caught. Everything else becomes ``"<path>: not a readable <what> file (<reason>)"``.
+    ``InputError`` passes through unchanged and ``KeyboardInterrupt`` is not caught. A
+    ``MemoryError`` (typically a corrupt size field) becomes an ``InputError`` saying so;
+    everything else becomes ``"<path>: not a readable <what> file (<reason>)"``.
     """
     try:
         yield
     except InputError:
         raise
     except MemoryError:
-        raise
+        raise InputError(
+            f"cannot be loaded as {what}: it declares more data than fits in memory "
+            "(corrupt header, or too large a file)",
+            source=path,
+        ) from None
     except FileNotFoundError:
         raise InputError("file not found", source=path) from None
     except IsADirectoryError:
@@ -41,6 +46,14 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
         if len(reason) > 160:
             reason = reason[:157] + "..."
         raise InputError(f"not a readable {what} file ({reason})", source=path) from None
+
+
+def one_line(text: str | None, limit: int = 300) -> str | None:
+    """``text`` with control characters escaped and cut to ``limit`` characters."""
+    if text is None:
+        return None
+    cleaned = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in str(text))
+    return cleaned if len(cleaned) <= limit else cleaned[: limit - 3] + "..."
 
 
 def normalise_direction(text: Any) -> str | None:

@@ -66,6 +66,35 @@ def _is_number(cell: str) -> bool:
     return True
 
 
+def _parse_cells(
+    cells: list[list[str]],
+    line_numbers: list[int],
+    header: list[str],
+    decimal_comma: bool,
+    path: Path,
+) -> np.ndarray:
+    """Numbers of a table of text cells (empty → NaN), naming the first bad cell."""
+    table = np.asarray(cells, dtype=str)
+    if decimal_comma:
+        table = np.char.replace(table, ",", ".")
+    table = np.where(np.char.strip(table) == "", "nan", table)
+    try:
+        return table.astype(np.float64)
+    except ValueError:
+        pass
+    for r, row in enumerate(table):
+        for c, cell in enumerate(row):
+            try:
+                float(cell)
+            except ValueError:
+                raise InputError(
+                    f"line {line_numbers[r]}: {cell[:30]!r} is not a number",
+                    source=path,
+                    field=f"column {header[c]}",
+                ) from None
+    raise InputError("holds cells that are not numbers", source=path)  # pragma: no cover
+
+
 def read_csv(
     path: str | Path,
     *,
@@ -139,6 +168,8 @@ def read_csv(
     if not rows:
         raise InputError("holds a header but no data rows", source=path)
     cells: list[list[str]] = []
+    line_numbers: list[int] = []
+    data_lines: list[str] = []
     for offset, line in enumerate(lines[start_data:]):
         if not line.strip():
             continue
@@ -150,25 +181,20 @@ def read_csv(
                 source=path,
             )
         cells.append(parts)
-    table = np.asarray(cells, dtype=object)
-    if decimal_comma:
-        table = np.char.replace(table.astype(str), ",", ".")
-    table = np.where(table == "", "nan", table).astype(str)
-    try:
-        values = table.astype(np.float64)
-    except ValueError:
-        for r, row in enumerate(table):
-            for c, cell in enumerate(row):
-                try:
-                    float(cell)
-                except ValueError:
-                    line_no = start_data + 1 + r  # approximate when blank lines interleave
-                    raise InputError(
-                        f"line {line_no}: {cell[:30]!r} is not a number",
-                        source=path,
-                        field=f"column {header[c]}",
-                    ) from None
-        raise
+        data_lines.append(line)
+        line_numbers.append(start_data + offset + 1)
+    values = None
+    if not decimal_comma:
+        try:  # fast C parser; the careful path below finds the offending cell
+            values = np.loadtxt(
+                data_lines, delimiter=delimiter, ndmin=2, dtype=np.float64, quotechar='"'
+            )
+        except ValueError:
+            values = None
+        if values is not None and values.shape != (len(cells), n_columns):
+            values = None
+    if values is None:
+        values = _parse_cells(cells, line_numbers, header, decimal_comma, path)
     names, units = [], []
     for c, name in enumerate(header):
         match = _UNIT_IN_NAME.match(name)

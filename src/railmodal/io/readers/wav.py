@@ -8,6 +8,7 @@ sensitivities can be given in a channel-table file ``<name>.wav.channels.csv`` b
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -32,10 +33,13 @@ def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -
     Returns
     -------
     Recording
-        ``metadata["wav_full_scale"]`` is the integer full scale (``None`` for float data).
+        ``metadata["wav_full_scale"]`` is the integer full scale (``None`` for float data);
+        ``metadata["wav_notes"]`` lists scipy's remarks (skipped chunks ...).
     """
-    with reading(path, "WAV"):
+    with reading(path, "WAV"), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", wavfile.WavFileWarning)
         rate, samples = wavfile.read(path, mmap=False)
+    notes = [str(w.message) for w in caught]
     samples = np.asarray(samples)
     if samples.size == 0:
         raise InputError("holds no sample", source=path)
@@ -53,6 +57,11 @@ def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -
     recording = Recording(
         data=np.ascontiguousarray(data),
         sample_rate_hz=float(rate),
-        metadata={"source_file": str(path), "source_format": "wav", "wav_full_scale": full_scale},
+        metadata={
+            "source_file": str(path),
+            "source_format": "wav",
+            "wav_full_scale": full_scale,
+            "wav_notes": notes,
+        },
     )
     return recording if channels is None else recording.select(list(channels))

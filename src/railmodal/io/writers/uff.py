@@ -128,13 +128,16 @@ def write_uff58(recording: Recording, path: str | Path, *, binary: bool = True) 
             else:
                 handle.write(_line(f"{58:6d}", 0))
                 handle.writelines(header)
+                # 4E20.12 per line; "%E" prints NaN/Inf as NAN/INF (read back as such)
                 block = 4 * 4096
                 for first in range(0, values.size, block):
                     chunk = np.asarray(values[first : first + block], dtype=np.float64)
-                    lines = []
-                    for k in range(0, chunk.size, 4):
-                        lines.append("".join(_e(float(v), 20, 12) for v in chunk[k : k + 4]))
-                    handle.write(("\n".join(lines) + "\n").encode("ascii"))
+                    full = chunk.size // 4
+                    text = ("%20.12E%20.12E%20.12E%20.12E\n" * full) % tuple(chunk[: 4 * full])
+                    rest = chunk[4 * full :]
+                    if rest.size:
+                        text += ("%20.12E" * rest.size) % tuple(rest) + "\n"
+                    handle.write(text.encode("ascii"))
             handle.write(_line("    -1", 6))
     return path
 
