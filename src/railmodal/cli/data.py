@@ -140,7 +140,7 @@ def info(
         )
         print_table(
             "channels",
-            ["#", "name", "node", "dir", "unit", "quantity", "sensitivity", "RMS", "min", "max"],
+            ["#", "name", "node", "dir", "unit", "sens. V/unit", "RMS", "min", "max"],
             [
                 [
                     i,
@@ -148,7 +148,6 @@ def info(
                     r["node"],
                     r["direction"],
                     r["unit"],
-                    r["quantity"],
                     r["sensitivity"],
                     r["rms"],
                     r["min"],
@@ -305,14 +304,17 @@ def segment(
             f"({chosen.duration_s:g} s, given)"
         )
     else:
-        result = stationary_segment(
-            recording.data,
-            recording.sample_rate_hz,
-            min_length_s=min_length,
-            window_s=window_s,
-            rms_tolerance=rms_tolerance,
-            max_excess_kurtosis=max_kurtosis,
-        )
+        try:
+            result = stationary_segment(
+                recording.data,
+                recording.sample_rate_hz,
+                min_length_s=min_length,
+                window_s=window_s,
+                rms_tolerance=rms_tolerance,
+                max_excess_kurtosis=max_kurtosis,
+            )
+        except InputError as exc:
+            raise InputError(exc.detail, source=file, field=exc.field) from None
         t0 = recording.start_time_s + result.start_s
         t1 = recording.start_time_s + result.stop_s
         chosen = recording.slice_time(t0, t1)

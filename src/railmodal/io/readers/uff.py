@@ -85,8 +85,8 @@ class UffBlock:
         ASCII lines after the number line (the 11 header lines only for 58b).
     first_line : int
         1-based line number of ``lines[0]`` in the file (binary blocks count as no line).
-    payload : bytes or None
-        Binary block of a ``b`` data set.
+    payload : memoryview or None
+        Binary block of a ``b`` data set (a view into the file's bytes).
     """
 
     index: int
@@ -95,7 +95,7 @@ class UffBlock:
     header: bytes
     lines: list[bytes]
     first_line: int
-    payload: bytes | None = None
+    payload: memoryview | None = None
 
 
 def _split_lines_until_delimiter(
@@ -128,7 +128,7 @@ def iter_blocks(buf: bytes, source: str | Path) -> Iterator[UffBlock]:
     """
     n = len(buf)
     pos, line_no, index = 0, 0, 0
-    if not buf.strip():
+    if re.search(rb"\S", buf) is None:
         raise InputError("file is empty", source=source)
     while True:
         # skip blank lines, expect a delimiter
@@ -204,7 +204,7 @@ def iter_blocks(buf: bytes, source: str | Path) -> Iterator[UffBlock]:
                     f"{n_bytes} bytes of data, the file holds {max(0, n - pos)} more",
                     source=source,
                 )
-            payload = buf[pos : pos + n_bytes]
+            payload = memoryview(buf)[pos : pos + n_bytes]  # no copy of the samples
             pos += n_bytes
             # tolerate stray newlines / blanks before the closing delimiter
             rest, pos, line_no, found = _split_lines_until_delimiter(buf, pos, line_no)
@@ -314,7 +314,8 @@ class Uff58Record:
     abscissa_unit, ordinate_label, ordinate_unit : str
         Axis unit labels and ordinate label.
     values : numpy.ndarray
-        Ordinate values (float or complex), ``(n_points,)``.
+        Ordinate values (float or complex), ``(n_points,)``; for 58b real data a read-only
+        view into the file's bytes.
     abscissa : numpy.ndarray or None
         Abscissa values of an unevenly spaced record.
     binary : bool
@@ -494,9 +495,9 @@ def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
                 source=source,
                 field=where,
             )
-        raw = np.frombuffer(payload, dtype=dtype, count=expected).astype(
-            dtype.newbyteorder("="), copy=True
-        )
+        raw = np.frombuffer(payload, dtype=dtype, count=expected)
+        if not dtype.isnative:
+            raw = raw.astype(dtype.newbyteorder("="))
     else:
         raw, _ = parse_numbers(lines[11:], ln + 11, source, where)
         if raw.size != expected:
@@ -507,10 +508,13 @@ def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
                 field=where,
             )
         # ASCII values stay float64: the printed decimals are closer to it than to float32
-    matrix = raw.reshape(n_points, per_point) if n_points else raw.reshape(0, per_point)
-    abscissa = None if even else matrix[:, 0].astype(np.float64)
-    body = matrix[:, 0 if even else 1 :]
-    values = body[:, 0] + 1j * body[:, 1] if is_complex else body[:, 0].copy()
+    if per_point == 1:
+        abscissa, values = None, raw  # evenly spaced real data: no copy
+    else:
+        matrix = raw.reshape(n_points, per_point)
+        abscissa = None if even else matrix[:, 0].astype(np.float64)
+        body = matrix[:, 0 if even else 1 :]
+        values = body[:, 0] + 1j * body[:, 1] if is_complex else body[:, 0].copy()
     return Uff58Record(
         index=block.index,
         id_lines=id_lines,
