@@ -170,6 +170,41 @@ def test_csv_mismatched_row_length(tmp_path):
     assert_input_error(tmp_path / "r.csv", "line 3 has 2 fields", "header has 3")
 
 
+def test_csv_truncated_mid_line(tmp_path):
+    write_recording(small_recording(), tmp_path / "ok.csv")
+    raw = (tmp_path / "ok.csv").read_text()
+    middle = raw.index(",", len(raw) // 2)  # cut inside a row, after a separator
+    (tmp_path / "cut.csv").write_text(raw[: middle + 1])
+    assert_input_error(tmp_path / "cut.csv", "fields, the header has 4")
+
+
+def test_mat_truncated(tmp_path):
+    from scipy.io import savemat
+
+    savemat(tmp_path / "ok.mat", {"data": np.ones((3, 500)), "fs": 100.0})
+    raw = (tmp_path / "ok.mat").read_bytes()
+    (tmp_path / "cut.mat").write_bytes(raw[: len(raw) // 2])
+    assert_input_error(tmp_path / "cut.mat", "not a readable MAT file")
+
+
+def test_mdf_truncated(tmp_path):
+    asammdf = pytest.importorskip("asammdf")
+    t = np.arange(512) / 512.0
+    mdf = asammdf.MDF(version="4.10")
+    mdf.append([asammdf.Signal(np.sin(t), t, name="a", unit="g")])
+    mdf.save(tmp_path / "ok.mf4", overwrite=True)
+    mdf.close()
+    raw = (tmp_path / "ok.mf4").read_bytes()
+    (tmp_path / "cut.mf4").write_bytes(raw[:200])
+    assert_input_error(tmp_path / "cut.mf4", "not a readable MDF file")
+
+
+def test_unknown_reader_option(tmp_path):
+    write_recording(small_recording(), tmp_path / "ok.npz")
+    with pytest.raises(InputError, match="option.s. group not understood by the npz reader"):
+        read_recording(tmp_path / "ok.npz", group="x")
+
+
 def test_csv_uneven_time(tmp_path):
     (tmp_path / "u.csv").write_text("time,a\n0,1\n0.1,1\n0.3,2\n0.4,2\n")
     assert_input_error(tmp_path / "u.csv", "not evenly sampled")

@@ -79,6 +79,8 @@ class CheckReport:
         Findings in channel order.
     source : str
         File (or other source) that was checked, ``""`` if none.
+    settings : dict
+        Thresholds used (``dropout_min_s`` in s, ``dropout_min_samples``, ``clip_min_run``).
     """
 
     issues: tuple[CheckIssue, ...] = ()

@@ -23,6 +23,7 @@ format       suffixes                              module
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -202,8 +203,8 @@ def read_recording(
         store a rate (UFF, WAV, MDF).
     channel_table : str or Path, optional
         CSV with columns ``name, node, direction, unit, sensitivity`` (one row per channel in
-        file order) overriding the file's own table. By default ``<path>.channels.csv`` is
-        used when it exists.
+        file order) overriding the file's own table; empty cells keep the file's value. By
+        default ``<path>.channels.csv`` is used when it exists.
     check : bool
         Run :func:`railmodal.checks.check_recording`; fatal findings raise, warnings are
         stored in ``recording.checks``.
@@ -260,13 +261,18 @@ def _read_recording(
     if table_path is None:
         sidecar = path.with_name(path.name + SIDECAR_SUFFIX)
         table_path = sidecar if sidecar.exists() else None
-    try:
-        if table_path is None and channels is not None:
-            recording = reader(path, channels=list(channels), **kwargs)
-        else:
-            recording = reader(path, **kwargs)
-    except TypeError as exc:
-        raise InputError(f"option not understood by the {fmt} reader: {exc}", source=path) from None
+    accepted = inspect.signature(reader).parameters
+    unknown = sorted(set(kwargs) - set(accepted))
+    if unknown:
+        raise InputError(
+            f"option(s) {', '.join(unknown)} not understood by the {fmt} reader "
+            f"(it takes {', '.join(k for k in accepted if k != 'path')})",
+            source=path,
+        )
+    if table_path is None and channels is not None:
+        recording = reader(path, channels=list(channels), **kwargs)
+    else:
+        recording = reader(path, **kwargs)
     if table_path is not None:
         recording = _apply_channel_table(recording, table_path)
         if channels is not None:

@@ -44,7 +44,7 @@ def _mat73_value(handle: Any, node: Any) -> Any:
     matlab_class = node.attrs.get("MATLAB_class", b"")
     matlab_class = matlab_class.decode() if isinstance(matlab_class, bytes) else str(matlab_class)
     if node.attrs.get("MATLAB_empty", 0):
-        return np.empty(0)
+        return "" if matlab_class == "char" else np.empty(0)
     raw = node[()]
     if matlab_class == "char":
         codes = np.asarray(raw, dtype=np.uint16).T
