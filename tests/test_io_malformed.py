@@ -201,7 +201,7 @@ def test_mdf_truncated(tmp_path):
 
 def test_unknown_reader_option(tmp_path):
     write_recording(small_recording(), tmp_path / "ok.npz")
-    with pytest.raises(InputError, match="option.s. group not understood by the npz reader"):
+    with pytest.raises(InputError, match=r"option.s. group not understood by the npz reader"):
         read_recording(tmp_path / "ok.npz", group="x")
 
 
