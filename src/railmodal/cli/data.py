@@ -17,7 +17,7 @@ from typing import Any
 import click
 import numpy as np
 
-from railmodal.cli._common import echo, print_table, state
+from railmodal.cli._common import echo, print_table, progress_bar, state
 from railmodal.errors import InputError
 
 
@@ -52,15 +52,19 @@ def _segment_option(text: str | None) -> tuple[float | None, float | None] | Non
 
 
 def _read(path: str, fmt: str | None, rate: float | None, channels: str | None, check: bool):
-    from railmodal.io.readers import read_recording
+    from railmodal.io.readers import detect_format, read_recording
 
-    return read_recording(
-        path,
-        format=fmt,
-        channels=_channels_option(channels),
-        sample_rate_hz=rate,
-        check=check,
-    )
+    fmt = fmt or detect_format(path)
+    with progress_bar() as progress:
+        options = {"progress": progress} if fmt == "tdms" and progress is not None else {}
+        return read_recording(
+            path,
+            format=fmt,
+            channels=_channels_option(channels),
+            sample_rate_hz=rate,
+            check=check,
+            **options,
+        )
 
 
 _read_options = [

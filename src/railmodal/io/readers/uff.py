@@ -696,7 +696,8 @@ def read_uff(
             rates.append(float((x.size - 1) / (x[-1] - x[0])))
     rate = check_layout(names, [r.n_points for r in time_records], rates, path)
     node_dirs = [_channel_fields(r) for r in time_records]
-    ours = [_railmodal_fields(r) for r in time_records]
+    written_by_us = all(r.id_lines[1].startswith("railmodal") for r in time_records)
+    ours = [_railmodal_fields(r) if written_by_us else {} for r in time_records]
     nodes = [o.get("node", nd[0]) for o, nd in zip(ours, node_dirs, strict=True)]
     directions = [o.get("direction", nd[1]) for o, nd in zip(ours, node_dirs, strict=True)]
     table = build_channels(
