@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import logging
 import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -39,13 +40,25 @@ def _comment_fields(comment: str) -> dict[str, str]:
     return out
 
 
+class _Collector(logging.Handler):
+    """Keeps asammdf's log messages (errors about corrupt blocks) for the error message."""
+
+    def __init__(self) -> None:
+        super().__init__(level=logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
+
 @contextlib.contextmanager
-def _quiet_asammdf_finalizers() -> Iterator[None]:
+def _quiet_asammdf_finalizers() -> Iterator[_Collector]:
     """Silence the ``__del__`` errors of half-built asammdf objects (after a failed open).
 
     asammdf's ``MDF4.__del__`` raises ``AttributeError`` when its constructor failed; Python
     would print that as "Exception ignored in ..." with a traceback. Only those are dropped;
-    the previous hook is restored on exit.
+    the previous hook is restored on exit. asammdf's own log handler is replaced by a
+    collector for the same time.
     """
     previous = sys.unraisablehook
 
@@ -56,18 +69,51 @@ def _quiet_asammdf_finalizers() -> Iterator[None]:
             return
         previous(unraisable)
 
+    # asammdf logs parse errors through its own stderr handler: collect them instead
+    logger = logging.getLogger("asammdf")
+    handlers, propagate = list(logger.handlers), logger.propagate
+    collector = _Collector()
+    logger.handlers = [collector]
+    logger.propagate = False
     sys.unraisablehook = hook
     try:
-        yield
+        yield collector
     finally:
         gc.collect()
         sys.unraisablehook = previous
+        logger.handlers = handlers
+        logger.propagate = propagate
+
+
+def _check_group_sizes(mdf: Any, path: Path) -> None:
+    """Refuse channel groups whose declared record size cannot be in the file.
+
+    A corrupt size field otherwise makes asammdf loop over gigabytes that do not exist.
+    """
+    file_size = path.stat().st_size
+    for index, group in enumerate(mdf.groups):
+        cg = group.channel_group
+        record = int(getattr(cg, "samples_byte_nr", 0) or 0) + int(
+            getattr(cg, "invalidation_bytes_nr", 0) or 0
+        )
+        cycles = int(getattr(cg, "cycles_nr", 0) or 0)
+        blocks = getattr(group, "data_blocks", None) or []
+        available = sum(int(getattr(b, "original_size", 0) or 0) for b in blocks)
+        declared = record * cycles
+        # 1100: above the best zlib ratio, so even compressed data cannot be that large
+        if declared > 1100 * file_size or (blocks and cycles and record > available):
+            raise InputError(
+                f"channel group {index} declares {cycles} records of {record} bytes, the data "
+                f"blocks hold {available} bytes (corrupt or truncated file)",
+                source=path,
+            )
 
 
 def _load_signals(mdf_class: Any, path: Path, channels: Sequence[str | int] | None):
     """Open the file, list data channels, decode the selected ones, close the file."""
     mdf = mdf_class(path)
     try:
+        _check_group_sizes(mdf, path)
         entries = []
         for group_index, group in enumerate(mdf.groups):
             master = mdf.masters_db.get(group_index)
@@ -135,14 +181,17 @@ def read_mdf(
         ) from None
     path = Path(path)
     failure: InputError | None = None
-    with _quiet_asammdf_finalizers():
+    with _quiet_asammdf_finalizers() as log:
         try:
             with reading(path, "MDF"):
                 entries, names, rows, signals = _load_signals(MDF, path, channels)
         except InputError as exc:
             # a fresh error without the original traceback, so that the half-built asammdf
             # objects it references are freed while their finalizer errors are silenced
-            failure = InputError(exc.detail, source=exc.source, field=exc.field)
+            detail = exc.detail
+            if log.messages and "asammdf:" not in detail:
+                detail += f"; asammdf: {log.messages[0][:120]}"
+            failure = InputError(detail, source=exc.source, field=exc.field)
     if failure is not None:
         raise failure
     selected = [names[i] for i in rows]
