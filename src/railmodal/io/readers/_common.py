@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import logging
 import math
 import re
 from collections.abc import Iterator, Sequence
@@ -410,3 +411,40 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time") ->
     rate = 1.0 / step
     rounded = round(rate, 3)
     return float(rounded if abs(rounded - rate) <= 1e-6 * rate else rate)
+
+
+class LogCollector(logging.Handler):
+    """Keeps the messages a third-party library logs while it reads a file."""
+
+    def __init__(self) -> None:
+        super().__init__(level=logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
+
+@contextlib.contextmanager
+def library_logs(prefix: str) -> Iterator[LogCollector]:
+    """Collect a library's log records instead of letting its own handlers print them.
+
+    Some readers (npTDMS, asammdf) attach stderr handlers to their loggers. For the duration
+    of the block every existing logger named ``prefix`` or ``prefix.*`` sends its records to
+    one :class:`LogCollector` only; handlers and propagation are restored afterwards.
+    """
+    names = [prefix] + [
+        name for name in logging.root.manager.loggerDict if name.startswith(prefix + ".")
+    ]
+    collector = LogCollector()
+    saved = []
+    for name in names:
+        logger = logging.getLogger(name)
+        saved.append((logger, list(logger.handlers), logger.propagate))
+        logger.handlers = [collector]
+        logger.propagate = False
+    try:
+        yield collector
+    finally:
+        for logger, handlers, propagate in saved:
+            logger.handlers = handlers
+            logger.propagate = propagate

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import logging
 import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -22,8 +21,10 @@ import numpy as np
 from railmodal.checks import check_layout
 from railmodal.errors import InputError
 from railmodal.io.readers._common import (
+    LogCollector,
     as_text,
     build_channels,
+    library_logs,
     rate_from_time,
     reading,
     unique_names,
@@ -40,19 +41,8 @@ def _comment_fields(comment: str) -> dict[str, str]:
     return out
 
 
-class _Collector(logging.Handler):
-    """Keeps asammdf's log messages (errors about corrupt blocks) for the error message."""
-
-    def __init__(self) -> None:
-        super().__init__(level=logging.WARNING)
-        self.messages: list[str] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        self.messages.append(record.getMessage())
-
-
 @contextlib.contextmanager
-def _quiet_asammdf_finalizers() -> Iterator[_Collector]:
+def _quiet_asammdf_finalizers() -> Iterator[LogCollector]:
     """Silence the ``__del__`` errors of half-built asammdf objects (after a failed open).
 
     asammdf's ``MDF4.__del__`` raises ``AttributeError`` when its constructor failed; Python
@@ -69,20 +59,14 @@ def _quiet_asammdf_finalizers() -> Iterator[_Collector]:
             return
         previous(unraisable)
 
-    # asammdf logs parse errors through its own stderr handler: collect them instead
-    logger = logging.getLogger("asammdf")
-    handlers, propagate = list(logger.handlers), logger.propagate
-    collector = _Collector()
-    logger.handlers = [collector]
-    logger.propagate = False
     sys.unraisablehook = hook
     try:
-        yield collector
+        # asammdf logs parse errors through its own stderr handler: collect them instead
+        with library_logs("asammdf") as collector:
+            yield collector
     finally:
         gc.collect()
         sys.unraisablehook = previous
-        logger.handlers = handlers
-        logger.propagate = propagate
 
 
 def _check_group_sizes(mdf: Any, path: Path) -> None:

@@ -15,9 +15,7 @@ scaled, as float64. Float32 channels stay float32.
 
 from __future__ import annotations
 
-import contextlib
-import logging
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +23,13 @@ import numpy as np
 
 from railmodal.checks import check_layout
 from railmodal.errors import InputError
-from railmodal.io.readers._common import as_text, build_channels, optional_float, reading
+from railmodal.io.readers._common import (
+    as_text,
+    build_channels,
+    library_logs,
+    optional_float,
+    reading,
+)
 from railmodal.progress import ProgressCallback, report
 from railmodal.recording import Recording
 
@@ -37,29 +41,11 @@ def _prop(channel: Any, *keys: str) -> Any:
     return None
 
 
-class _TruncationWatch(logging.Handler):
-    """Collects npTDMS's warnings about segments with less data than declared."""
-
-    def __init__(self) -> None:
-        super().__init__(level=logging.WARNING)
-        self.messages: list[str] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        message = record.getMessage()
-        if "less data than expected" in message or "not a multiple of the chunk size" in message:
-            self.messages.append(message)
+_TRUNCATION_HINTS = ("less data than expected", "not a multiple of the chunk size")
 
 
-@contextlib.contextmanager
-def _watch_truncation() -> Iterator[_TruncationWatch]:
-    """Temporarily listen to the ``nptdms`` logger (the handler is removed afterwards)."""
-    logger = logging.getLogger("nptdms")
-    watch = _TruncationWatch()
-    logger.addHandler(watch)
-    try:
-        yield watch
-    finally:
-        logger.removeHandler(watch)
+def _truncated(messages: list[str]) -> bool:
+    return any(hint in m for m in messages for hint in _TRUNCATION_HINTS)
 
 
 def read_tdms(
@@ -92,8 +78,8 @@ def read_tdms(
     from nptdms import TdmsFile
 
     path = Path(path)
-    with reading(path, "TDMS"), _watch_truncation() as watch, TdmsFile.open(path) as tdms:
-        if watch.messages:
+    with reading(path, "TDMS"), library_logs("nptdms") as log, TdmsFile.open(path) as tdms:
+        if _truncated(log.messages):
             raise InputError(
                 "TDMS file is truncated: its last segment holds less data than declared",
                 source=path,
@@ -165,7 +151,7 @@ def read_tdms(
             channel = found[i][1]
             data[k] = channel[:]
             report(progress, "read TDMS", k + 1, len(rows))
-        if watch.messages:
+        if _truncated(log.messages):
             raise InputError(
                 "TDMS file is truncated: its last segment holds less data than declared",
                 source=path,
