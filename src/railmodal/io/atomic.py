@@ -39,9 +39,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs) -
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(
-            f"cannot create the output folder: {exc.strerror}", source=target
-        ) from None
+        raise InputError(f"cannot create the output folder: {exc.strerror}", source=target) from None
     if "b" not in mode:
         open_kwargs.setdefault("encoding", "utf-8")
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)

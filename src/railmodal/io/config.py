@@ -60,9 +60,7 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     return data
 
 
-def validate_model(
-    model: type[ModelT], data: Any, source: str | os.PathLike[str] | None = None
-) -> ModelT:
+def validate_model(model: type[ModelT], data: Any, source: str | os.PathLike[str] | None = None) -> ModelT:
     """Validate ``data`` against a pydantic ``model``; raise :class:`InputError` on failure.
 
     The message names the first offending field as a dotted path and says what was
