@@ -107,7 +107,7 @@ class CheckReport:
         return {i.kind for i in self.issues}
 
     def for_channel(self, name: str) -> tuple[CheckIssue, ...]:
-        """Issues of one channel."""
+        """Issues of the channel called ``name`` (``""``: issues of the whole file)."""
         return tuple(i for i in self.issues if i.channel == name)
 
     def raise_if_fatal(self) -> None:

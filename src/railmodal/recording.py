@@ -170,7 +170,18 @@ class Recording:
 
     # -- selection ---------------------------------------------------------------------
     def channel_index(self, names: Iterable[str | int]) -> list[int]:
-        """Row indices of channels given by name or 0-based index."""
+        """Row indices of channels given by name or 0-based index.
+
+        Parameters
+        ----------
+        names : iterable of str or int
+            Channel names, or row indices ``0 … n_channels − 1``.
+
+        Raises
+        ------
+        InputError
+            For an unknown name or an index out of range.
+        """
         lookup = {c.name: i for i, c in enumerate(self.channels)}
         rows = []
         for item in names:
@@ -190,7 +201,13 @@ class Recording:
         return rows
 
     def select(self, names: Sequence[str | int]) -> Recording:
-        """Recording restricted to the given channels (a view where numpy allows)."""
+        """Recording restricted to the given channels, in the given order.
+
+        Parameters
+        ----------
+        names : sequence of str or int
+            Channel names or 0-based row indices (see :meth:`channel_index`).
+        """
         rows = self.channel_index(names)
         return replace(
             self,
@@ -294,7 +311,13 @@ class Recording:
         return replace(self, data=data, channels=tuple(new_channels), checks=None)
 
     def detrended(self, kind: str = "linear") -> Recording:
-        """Copy with the mean (``"constant"``) or best-fit line (``"linear"``) removed."""
+        """Copy with the mean or the best-fit line removed from every channel.
+
+        Parameters
+        ----------
+        kind : {"linear", "constant"}
+            ``"constant"`` removes the mean, ``"linear"`` the least-squares line.
+        """
         from railmodal.signal.preprocess import detrend
 
         return replace(self, data=detrend(self.data, kind=kind), checks=None)
@@ -307,8 +330,16 @@ class Recording:
     ) -> Recording:
         """Zero-phase Butterworth filtered copy.
 
-        See :func:`railmodal.signal.preprocess.filter_zero_phase` (``kind`` is
-        ``"lowpass"``, ``"highpass"``, ``"bandpass"`` or ``"bandstop"``, cut-offs in Hz).
+        Parameters
+        ----------
+        kind : {"lowpass", "highpass", "bandpass", "bandstop"}
+            Filter type.
+        cutoff_hz : float or (float, float)
+            Cut-off frequency in Hz, two for band filters.
+        order : int
+            One-pass Butterworth order (the forward–backward pass doubles it).
+
+        See :func:`railmodal.signal.preprocess.filter_zero_phase`.
         """
         from railmodal.signal.preprocess import filter_zero_phase
 
@@ -318,7 +349,10 @@ class Recording:
     def decimated(self, factor: int) -> Recording:
         """Anti-aliased copy at ``sample_rate_hz / factor``.
 
-        See :func:`railmodal.signal.preprocess.decimate`.
+        Parameters
+        ----------
+        factor : int
+            Integer decimation factor ≥ 1 (see :func:`railmodal.signal.preprocess.decimate`).
         """
         from railmodal.signal.preprocess import decimate
 
@@ -328,7 +362,14 @@ class Recording:
         )
 
     def resampled(self, sample_rate_hz: float) -> Recording:
-        """Copy resampled to ``sample_rate_hz`` (polyphase, anti-aliased)."""
+        """Copy resampled to a new rate (polyphase, anti-aliased).
+
+        Parameters
+        ----------
+        sample_rate_hz : float
+            Wanted rate in Hz; the rate reached (a rational multiple of the current one, see
+            :func:`railmodal.signal.preprocess.resample`) is stored.
+        """
         from railmodal.signal.preprocess import resample
 
         data, rate = resample(self.data, self.sample_rate_hz, sample_rate_hz)

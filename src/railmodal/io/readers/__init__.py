@@ -69,6 +69,16 @@ _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 def detect_format(path: str | Path) -> str:
     """Format name of a recording file, from its content first and its suffix second.
 
+    Parameters
+    ----------
+    path : str or Path
+        The file; its first 4 KiB are read.
+
+    Returns
+    -------
+    str
+        One of :data:`FORMATS`.
+
     Raises
     ------
     InputError

@@ -28,7 +28,7 @@ MAT73_SIGNATURE = b"MATLAB 7.3 MAT-file"
 
 
 def is_mat73(head: bytes) -> bool:
-    """True if the first bytes are those of a MATLAB v7.3 (HDF5) file."""
+    """True if ``head`` (the first ≥ 128 bytes of a file) is a MATLAB v7.3 (HDF5) header."""
     return head.startswith(MAT73_SIGNATURE) or (
         head.startswith(b"MATLAB")
         and len(head) >= 128

@@ -120,6 +120,13 @@ def _split_lines_until_delimiter(
 def iter_blocks(buf: bytes, source: str | Path) -> Iterator[UffBlock]:
     """Split a UFF file's bytes into :class:`UffBlock` objects.
 
+    Parameters
+    ----------
+    buf : bytes
+        The whole file.
+    source : str or Path
+        File name used in the messages.
+
     Raises
     ------
     InputError
@@ -237,6 +244,17 @@ def parse_numbers(
     lines: Sequence[bytes], first_line: int, source: str | Path, where: str
 ) -> tuple[np.ndarray, list[bytes]]:
     """Parse whitespace-separated (or touching) Fortran numbers; ``D`` exponents allowed.
+
+    Parameters
+    ----------
+    lines : sequence of bytes
+        Text lines holding only numbers.
+    first_line : int
+        1-based line number of ``lines[0]`` in the file (for messages).
+    source : str or Path
+        File name used in the messages.
+    where : str
+        Record description used as the error's field (``"record 3 (58)"``).
 
     Returns
     -------
@@ -403,6 +421,13 @@ def snap_rate(increment_s: float, digits: int) -> float:
 def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
     """Decode a 58/58b :class:`UffBlock`.
 
+    Parameters
+    ----------
+    block : UffBlock
+        A data set 58 split by :func:`iter_blocks`.
+    source : str or Path
+        File name used in the messages.
+
     Raises
     ------
     InputError
@@ -543,13 +568,18 @@ def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
 
 
 def read_uff_bytes(path: str | Path) -> bytes:
-    """The file's bytes (one read), with file-system errors as :class:`InputError`."""
+    """The bytes of the file at ``path`` (one read); file-system errors as :class:`InputError`."""
     with reading(path, "UFF"):
         return Path(path).read_bytes()
 
 
 def read_uff58_records(path: str | Path) -> tuple[list[Uff58Record], dict[int, int]]:
     """All 58/58b records of a UFF file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
 
     Returns
     -------

@@ -57,6 +57,15 @@ def _ints(line: bytes, line_no: int, source: Path, where: str) -> list[int]:
 def read_uff_model(path: str | Path) -> UffModel:
     """Read modes, nodes and trace lines of a universal file.
 
+    Parameters
+    ----------
+    path : str or Path
+        The file (other data sets are counted in :attr:`UffModel.datasets` and skipped).
+
+    Returns
+    -------
+    UffModel
+
     Raises
     ------
     InputError
