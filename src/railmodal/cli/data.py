@@ -19,6 +19,7 @@ import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar, state
 from railmodal.errors import InputError
+from railmodal.recording import Recording
 
 
 def _channels_option(text: str | None) -> list[str | int] | None:
@@ -51,7 +52,9 @@ def _segment_option(text: str | None) -> tuple[float | None, float | None] | Non
     return start, stop
 
 
-def _read(path: str, fmt: str | None, rate: float | None, channels: str | None, check: bool):
+def _read(
+    path: str, fmt: str | None, rate: float | None, channels: str | None, check: bool
+) -> Recording:
     from railmodal.io.readers import detect_format, read_recording
 
     fmt = fmt or detect_format(path)
@@ -167,7 +170,17 @@ def info(
     report.raise_if_fatal()
 
 
-def _prepare(recording, segment, unit, detrend, highpass, lowpass, decimate, resample):
+def _prepare(
+    recording: Recording,
+    segment: tuple[float | None, float | None] | None,
+    unit: str | None,
+    detrend: str | None,
+    highpass: float | None,
+    lowpass: float | None,
+    decimate: int | None,
+    resample: float | None,
+) -> Recording:
+    """Apply the convert options in their documented order."""
     if segment is not None:
         recording = recording.slice_time(*segment)
     if unit:

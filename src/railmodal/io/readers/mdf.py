@@ -93,7 +93,9 @@ def _check_group_sizes(mdf: Any, path: Path) -> None:
             )
 
 
-def _load_signals(mdf_class: Any, path: Path, channels: Sequence[str | int] | None):
+def _load_signals(
+    mdf_class: Any, path: Path, channels: Sequence[str | int] | None
+) -> tuple[list[tuple[str, int, int]], list[str], list[int], list[Any]]:
     """Open the file, list data channels, decode the selected ones, close the file."""
     mdf = mdf_class(path)
     try:
