@@ -114,6 +114,15 @@ def test_uff_mismatched_rates(tmp_path):
     assert_input_error(tmp_path / "rates.uff", "sampled at 1024 Hz", "512 Hz")
 
 
+def test_uff_records_not_synchronous(tmp_path):
+    write_recording(small_recording(1), tmp_path / "a.uff")
+    late = Recording(small_recording(1).data, 512.0, (Channel("late"),), start_time_s=2.0)
+    write_recording(late, tmp_path / "b.uff")
+    raw = (tmp_path / "a.uff").read_bytes() + (tmp_path / "b.uff").read_bytes()
+    (tmp_path / "async.uff").write_bytes(raw)
+    assert_input_error(tmp_path / "async.uff", "channel late", "starts at 2 s", "not synchronous")
+
+
 def test_uff_only_frf_records(tmp_path):
     # an FRF (function type 4) is no time history
     write_recording(small_recording(1), tmp_path / "a.uff", binary=False)

@@ -725,6 +725,14 @@ def read_uff(
                 )
             rates.append(float((x.size - 1) / (x[-1] - x[0])))
     rate = check_layout(names, [r.n_points for r in time_records], rates, path)
+    for name, r in zip(names, time_records, strict=True):
+        if abs(r.abscissa_min - time_records[0].abscissa_min) > 0.5 / rate:
+            raise InputError(
+                f"starts at {r.abscissa_min:.9g} s but channel {names[0]!r} at "
+                f"{time_records[0].abscissa_min:.9g} s (records not synchronous)",
+                source=path,
+                field=f"channel {name}",
+            )
     node_dirs = [_channel_fields(r) for r in time_records]
     written_by_us = all(r.id_lines[1].startswith("railmodal") for r in time_records)
     ours = [_railmodal_fields(r) if written_by_us else {} for r in time_records]
