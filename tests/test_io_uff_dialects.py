@@ -60,7 +60,7 @@ def test_crlf_d_exponents_and_touching_fields(tmp_path, recording):
     for k, line in enumerate(lines):
         if len(line) == 80 and line.count("E") == 4:  # a data line of 4E20.12
             # Fortran double exponents, and blanks removed so negative fields touch
-            lines[k] = line.replace("E", "D").replace("  -", "-")
+            lines[k] = line.replace("E", "D").replace(" -", "-")
     assert any(re.search(r"D[+-]\d\d-\d\.", line) for line in lines)  # fields do touch
     (tmp_path / "dialect.uff").write_bytes("\r\n".join(lines).encode() + b"\r\n")
     back = read_recording(tmp_path / "dialect.uff")
