@@ -124,6 +124,14 @@ def test_stationary_segment_finds_the_planted_window():
     assert result.rms.shape == (3, 100)
 
 
+def test_overlapping_windows_place_the_ends_finely():
+    # impact at 75.2 s: with 1 s windows every 0.1 s the segment ends between 74.2 and 75.2 s
+    result = stationary_segment(_run_with_segments(), FS, min_length_s=30.0, hop_s=0.1)
+    assert result.start_s == pytest.approx(20.0, abs=0.101)
+    assert 74.2 - 1e-9 <= result.stop_s <= 75.2 + 1e-9
+    assert result.window_start_s[1] == pytest.approx(0.1, abs=1 / FS)
+
+
 def test_stationary_segment_bounds_can_be_overridden():
     data = _run_with_segments()
     loose = stationary_segment(

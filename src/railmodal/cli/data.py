@@ -272,6 +272,13 @@ def convert(
     help="Length of the RMS/kurtosis windows in s.",
 )
 @click.option(
+    "--hop",
+    "hop_s",
+    type=float,
+    default=None,
+    help="Step between windows in s (default: --window).",
+)
+@click.option(
     "--rms-tolerance",
     type=float,
     default=0.5,
@@ -302,6 +309,7 @@ def segment(
     window: str | None,
     min_length: float,
     window_s: float,
+    hop_s: float | None,
     rms_tolerance: float,
     max_kurtosis: float,
     out: str | None,
@@ -327,6 +335,7 @@ def segment(
                 recording.sample_rate_hz,
                 min_length_s=min_length,
                 window_s=window_s,
+                hop_s=hop_s,
                 rms_tolerance=rms_tolerance,
                 max_excess_kurtosis=max_kurtosis,
             )

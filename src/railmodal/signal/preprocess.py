@@ -284,9 +284,9 @@ class StationarySegment:
 
 
 def window_statistics(
-    data: np.ndarray, sample_rate_hz: float, window_s: float
+    data: np.ndarray, sample_rate_hz: float, window_s: float, hop_s: float | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """RMS and excess kurtosis of consecutive non-overlapping windows.
+    """Running RMS and excess kurtosis over windows of ``window_s``, every ``hop_s``.
 
     Parameters
     ----------
@@ -296,6 +296,9 @@ def window_statistics(
         Sampling rate in Hz.
     window_s : float
         Window length in s (rounded to whole samples, ≥ 8 samples).
+    hop_s : float, optional
+        Step between window starts in s (rounded to whole samples); default ``window_s``
+        (consecutive, non-overlapping windows).
 
     Returns
     -------
@@ -308,31 +311,36 @@ def window_statistics(
     """
     array = np.atleast_2d(np.asarray(data))
     length = round(window_s * sample_rate_hz)
+    hop = length if hop_s is None else round(hop_s * sample_rate_hz)
     if length < 8:
         raise InputError(
             f"window of {window_s:g} s holds fewer than 8 samples at {sample_rate_hz:g} Hz",
             field="window_s",
         )
-    n_windows = array.shape[1] // length
-    if n_windows < 1:
+    if not 1 <= hop <= length:
+        raise InputError(
+            f"hop must be between one sample and the window ({window_s:g} s), got {hop_s!r} s",
+            field="hop_s",
+        )
+    if array.shape[1] < length:
         raise InputError(
             f"recording ({array.shape[1] / sample_rate_hz:g} s) is shorter than one window "
             f"({window_s:g} s)",
             field="window_s",
         )
+    n_windows = (array.shape[1] - length) // hop + 1
     rms = np.empty((array.shape[0], n_windows))
     kurt = np.empty((array.shape[0], n_windows))
     for row in range(array.shape[0]):
-        blocks = np.asarray(array[row, : n_windows * length], dtype=np.float64).reshape(
-            n_windows, length
-        )
+        x = np.asarray(array[row, : (n_windows - 1) * hop + length], dtype=np.float64)
+        blocks = np.lib.stride_tricks.sliding_window_view(x, length)[::hop]
         centred = blocks - blocks.mean(axis=1, keepdims=True)
         m2 = np.mean(centred**2, axis=1)
         m4 = np.mean(centred**4, axis=1)
         rms[row] = np.sqrt(m2)
         with np.errstate(divide="ignore", invalid="ignore"):
             kurt[row] = np.where(m2 > 0, m4 / np.where(m2 > 0, m2, 1.0) ** 2 - 3.0, 0.0)
-    starts = np.arange(n_windows) * length / sample_rate_hz
+    starts = np.arange(n_windows) * hop / sample_rate_hz
     return starts, rms, kurt
 
 
@@ -342,15 +350,16 @@ def stationary_segment(
     *,
     min_length_s: float = 30.0,
     window_s: float = 1.0,
+    hop_s: float | None = None,
     rms_tolerance: float = 0.5,
     max_excess_kurtosis: float = 1.5,
     reference_rms: np.ndarray | None = None,
 ) -> StationarySegment:
     """Longest run of windows whose running RMS and kurtosis stay within bounds.
 
-    The record is cut into non-overlapping windows of ``window_s``. A window is accepted
-    when, for every channel, its RMS lies within ``rms_tolerance`` (relative) of the
-    channel's reference RMS (default: the median over all windows) and its excess kurtosis
+    The record is cut into windows of ``window_s`` starting every ``hop_s``. A window is
+    accepted when, for every channel, its RMS lies within ``rms_tolerance`` (relative) of
+    the channel's reference RMS (default: the median over all windows) and its excess kurtosis
     is at most ``max_excess_kurtosis`` in magnitude (a Gaussian stationary response has
     0; impacts and transients raise it). The longest run of consecutive accepted windows is
     returned, with all per-window values so that the choice can be inspected and overridden.
@@ -365,6 +374,9 @@ def stationary_segment(
         Shortest acceptable segment in s.
     window_s : float
         Window length in s.
+    hop_s : float, optional
+        Step between windows in s (default ``window_s``: consecutive windows). A smaller
+        hop places the segment ends more finely.
     rms_tolerance : float
         Relative RMS bound (0.5: within ±50 % of the reference).
     max_excess_kurtosis : float
@@ -381,8 +393,9 @@ def stationary_segment(
     InputError
         If no run of at least ``min_length_s`` satisfies the bounds.
     """
-    starts, rms, kurt = window_statistics(data, sample_rate_hz, window_s)
+    starts, rms, kurt = window_statistics(data, sample_rate_hz, window_s, hop_s)
     length_s = round(window_s * sample_rate_hz) / sample_rate_hz
+    step_s = starts[1] - starts[0] if starts.size > 1 else length_s
     reference = np.median(rms, axis=1) if reference_rms is None else np.asarray(reference_rms)
     if reference.shape != (rms.shape[0],):
         raise InputError(
@@ -401,17 +414,18 @@ def stationary_segment(
             if index - run_start > best_len:
                 best_start, best_len = run_start, index - run_start
             run_start = None
-    needed = int(np.ceil(min_length_s / length_s - 1e-9))
-    if best_len < max(needed, 1):
+    # a run of k windows covers (k - 1) hops plus one window
+    covered_s = (best_len - 1) * step_s + length_s if best_len else 0.0
+    if best_len < 1 or covered_s < min_length_s - 1e-9:
         raise InputError(
             f"no stationary segment of {min_length_s:g} s: the longest run within the bounds "
             f"(RMS ±{rms_tolerance:.0%}, |excess kurtosis| ≤ {max_excess_kurtosis:g}) is "
-            f"{best_len * length_s:g} s",
+            f"{covered_s:g} s",
             field="segment",
         )
     return StationarySegment(
         start_s=float(starts[best_start]),
-        stop_s=float(starts[best_start] + best_len * length_s),
+        stop_s=float(starts[best_start] + covered_s),
         window_s=float(length_s),
         window_start_s=starts,
         rms=rms,
