@@ -142,10 +142,8 @@ def main() -> None:
             rows.append(json.loads(result.stdout.strip().splitlines()[-1]))
     print()
     print(
-        print(
-            f"{'method':<34s} {'time s':>8s} {'peak RSS MiB':>13s} {'× raw':>7s} "
-            f"{'traced MiB':>11s} {'× raw':>7s}"
-        )
+        f"{'method':<34s} {'time s':>8s} {'peak RSS MiB':>13s} {'× raw':>7s} "
+        f"{'traced MiB':>11s} {'× raw':>7s}"
     )
     for r in rows:
         label = r["method"] + (" (read + checks)" if r["method"] == "railmodal" else " (read only)")
