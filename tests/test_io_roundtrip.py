@@ -259,6 +259,16 @@ def test_mat_v73_written_as_matlab_does(tmp_path, recording):
     assert_same(recording, back)
 
 
+def test_mat_v73_written_by_hdf5storage(tmp_path, recording):
+    """An independent MATLAB 7.3 writer (hdf5storage, matlab_compatible=True)."""
+    hdf5storage = pytest.importorskip("hdf5storage")
+    variables = _matlab_layout(recording)
+    hdf5storage.savemat(str(tmp_path / "hs.mat"), variables, format="7.3", matlab_compatible=True)
+    back = read_recording(tmp_path / "hs.mat")
+    assert back.metadata["mat_version"] == "7.3"
+    assert_same(recording, back)
+
+
 def test_hdf5_one_dataset_per_channel(tmp_path, recording):
     h5py = pytest.importorskip("h5py")
     with h5py.File(tmp_path / "chan.h5", "w") as f:
