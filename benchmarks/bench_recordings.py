@@ -12,6 +12,9 @@ Methods compared in one run:
 - ``nptdms eager``: ``TdmsFile.read(path)`` then ``numpy.vstack`` of the channels, the usual
   way without railmodal (no checks).
 
+A second table times reading UFF files (18 channels × 120 s × 1024 Hz as 58b, and × 30 s as
+ASCII 58) with railmodal and with pyuff, the usual Python reader, on the same files.
+
 Usage::
 
     python benchmarks/bench_recordings.py [--seconds 600] [--channels 36] [--rate 1024]
@@ -111,6 +114,34 @@ def child(method: str, path: str) -> None:
     )
 
 
+def uff_comparison(folder: Path) -> list[tuple[str, float, float]]:
+    """Seconds to read the same UFF files with railmodal and with pyuff."""
+    import pyuff
+
+    from railmodal.io.readers import read_recording
+    from railmodal.io.writers import write_recording
+    from railmodal.recording import Recording
+
+    rng = np.random.default_rng(1)
+    out = []
+    for label, seconds, binary in (
+        ("UFF 58b, 18 ch × 120 s", 120, True),
+        ("UFF 58 ASCII, 18 ch × 30 s", 30, False),
+    ):
+        rec = Recording(rng.standard_normal((18, int(seconds * 1024))), 1024.0)
+        path = folder / f"bench_{int(binary)}.uff"
+        write_recording(rec, path, binary=binary)
+        t0 = time.perf_counter()
+        ours = read_recording(path)
+        t_ours = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        sets = pyuff.UFF(str(path)).read_sets()
+        t_pyuff = time.perf_counter() - t0
+        assert np.array_equal(ours.data[0], np.asarray(sets[0]["data"]))
+        out.append((label, t_ours, t_pyuff))
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=600.0)
@@ -152,6 +183,14 @@ def main() -> None:
             f"{r['peak_rss_above_baseline'] / raw:7.2f} {r['traced_peak'] / 2**20:11.1f} "
             f"{r['traced_peak'] / raw:7.2f}"
         )
+    print()
+    print(
+        f"{'UFF read (same files)':<34s} {'railmodal s':>12s} {'pyuff s':>9s}"
+        "  (railmodal incl. checks)"
+    )
+    with tempfile.TemporaryDirectory() as folder:
+        for label, t_ours, t_pyuff in uff_comparison(Path(folder)):
+            print(f"{label:<34s} {t_ours:12.2f} {t_pyuff:9.2f}")
     ours = rows[0]
     ratio = max(ours["peak_rss_above_baseline"], ours["traced_peak"]) / raw
     verdict = "met" if ratio <= 2.0 else "NOT met"
