@@ -86,7 +86,7 @@ def detect_format(path: str | Path) -> str:
     """
     path = Path(path)
     if not path.exists():
-        raise InputError("file not found", source=path)
+        raise InputError("file does not exist", source=path)
     if path.is_dir():
         raise InputError("is a folder, expected a file", source=path)
     try:
@@ -262,7 +262,7 @@ def _read_recording(
     if fmt not in FORMATS:
         raise InputError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}", field="format")
     if not path.exists():
-        raise InputError("file not found", source=path)
+        raise InputError("file does not exist", source=path)
     reader = _reader(fmt)
     kwargs: dict[str, Any] = dict(options)
     if fmt in ("npz", "csv", "hdf5", "mat", "tdms") and sample_rate_hz is not None:

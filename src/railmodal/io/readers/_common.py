@@ -37,7 +37,7 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
             source=path,
         ) from None
     except FileNotFoundError:
-        raise InputError("file not found", source=path) from None
+        raise InputError("file does not exist", source=path) from None
     except IsADirectoryError:
         raise InputError("is a folder, expected a file", source=path) from None
     except PermissionError:
