@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 
 import numpy as np
 import pytest
@@ -47,6 +48,7 @@ def assert_identified(result_modes, modes, f_tol=0.005, zeta_tol=0.10):
         assert abs(mode.damping_ratio / zeta - 1) < zeta_tol, (zeta, mode)
 
 
+MAX_EXAMPLES = int(os.environ.get("RAILMODAL_HYPOTHESIS_EXAMPLES", "12"))
 VEHICLE_LIKE = [(0.9, 0.25, 0.1), (1.2, 0.1, 0.1), (1.4, 0.2, 0.1), (7.0, 0.08, 1.0),
                 (9.0, 0.1, 1.0), (11.0, 0.05, 0.5), (13.0, 0.06, 0.5)]
 
@@ -97,12 +99,13 @@ def mode_sets(draw):
 
 
 @given(mode_sets())
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=MAX_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_random_mode_sets_are_recovered_within_the_issue_bar(case):
     modes, seed = case
     data, rate, _ = damped_sinusoids(modes, n_channels=8, noise=0.01, seed=seed)
     result = era_free_decay(data, rate, fmax_hz=20.0)
     assert_identified(result.modes, modes)
+    assert len(result.modes) == len(modes)  # and nothing spurious
 
 
 def _vehicle_bounce_model():

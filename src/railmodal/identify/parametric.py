@@ -31,12 +31,14 @@ are weak in accelerations next to 7–14 Hz bogie and equipment modes:
   ``stability_frequency_tol`` (relative) in frequency and ``stability_damping_tol``
   (relative) in damping — in at least ``min_stable_fraction`` of the orders; stable poles
   are clustered over the orders and each cluster gives one mode;
-- modes carrying less than ``min_energy_share`` of their band's signal energy are dropped;
+- modes carrying less than ``min_energy_share`` of their band's signal energy are dropped,
+  and modes of a lower band also if they carry less than 1 % of that of the whole signal
+  (so that noise left after the subtraction is not reported);
 - optionally (default) all poles of a band are refined together by a nonlinear
   least-squares fit of damped sinusoids to all channels (variable projection: the
   amplitudes are solved linearly for given poles), which also gives standard deviations
   of the frequencies and damping ratios. The refinement is rejected if a mode would move
-  further than five times the stability tolerances.
+  further than twice the stability tolerances.
 
 Conventions: a mode's shape is the complex residue of the (unscaled) free decay at the
 analysis start, ``y_c(t) = Re(shape_c · e^{s t})`` for ``t`` from the analysis start,
@@ -268,6 +270,7 @@ def era_free_decay(
         oversampling=oversampling,
     )
     top_time = np.arange(top.samples.shape[1]) / top.rate_hz
+    top_power = np.maximum(np.mean(top.samples**2, axis=1), np.finfo(float).tiny)
     remaining = top.samples.copy()
     # highest band first; each lower band analyses what the higher modes leave over
     for step, band_index in enumerate(reversed(range(len(bands)))):
@@ -280,6 +283,16 @@ def era_free_decay(
             analysed = _block_mean(remaining, factor)
             analysis_rate, fixed = top.rate_hz / factor, np.zeros(0, complex)
         band = _identify_band(analysed, analysis_rate, fixed, low, high, **options)
+        if step > 0:
+            # energy left for this band relative to the top band's (RMS-scaled channels):
+            # a mode of a lower band must also carry 1 % of min_energy_share of the whole
+            # signal, so that what is left after the subtraction (noise, small misfits)
+            # is not reported as modes
+            ratio = float(np.mean(np.mean(analysed**2, axis=1) / top_power))
+            band["modes"] = [
+                m for m in band["modes"]
+                if m["share"] * ratio >= 0.01 * options["min_energy_share"]
+            ]
         # residues referred to the top band's time base (block means scale them) ...
         gain = _block_mean_gain(band["poles"], factor, top.rate_hz)
         all_residues = band["residues"] / gain[None, :]
@@ -830,7 +843,7 @@ def _refine(
     ``J_k = −P⊥ (∂Φ/∂θ_k) Φ⁺ Y``, ``P⊥`` the projector onto the complement of ``Φ``'s
     range. Parameters are ``θ = [Re s_1 … Re s_n, Im s_1 … Im s_n]`` in 1/s and rad/s.
     The ``fixed`` poles (the anti-alias filter's) stay in the basis unchanged.
-    The refinement is accepted only if every ``checked`` pole stays within five times the
+    The refinement is accepted only if every ``checked`` pole stays within twice the
     stability tolerances of its ERA value and every pole stays stable and oscillating.
     """
     n = poles.size
@@ -887,8 +900,8 @@ def _refine(
         _, fd_old, zeta_old = pole_to_modal(complex(poles[m]))
         _, fd_new, zeta_new = pole_to_modal(complex(candidate[m]))
         accepted &= (
-            abs(fd_new - fd_old) <= 5 * tol_f * fd_old
-            and abs(zeta_new - zeta_old) <= 5 * tol_zeta * max(zeta_old, 1e-3)
+            abs(fd_new - fd_old) <= 2 * tol_f * fd_old
+            and abs(zeta_new - zeta_old) <= 2 * tol_zeta * max(zeta_old, 1e-3)
             and zeta_new < max_damping
         )
     if not accepted:
