@@ -42,6 +42,7 @@ from railmodal.dynamics.system import (
     linear_system,
     sampled_load,
 )
+from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
 
 InputHold = Literal["first-order", "zero-order"]
@@ -134,6 +135,7 @@ def discretize(
     )
 
 
+@single_threaded_blas
 def exact_response(
     mass: ArrayLike,
     damping: ArrayLike | None,

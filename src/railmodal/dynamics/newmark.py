@@ -43,6 +43,7 @@ from railmodal.dynamics.system import (
     linear_system,
     sampled_load,
 )
+from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
 
 
@@ -101,6 +102,7 @@ def newmark_step_map(
     return transition, load_next
 
 
+@single_threaded_blas
 def newmark(
     mass: ArrayLike,
     damping: ArrayLike | None,

@@ -23,8 +23,22 @@ import math
 
 import numpy as np
 
+from railmodal.dynamics.threads import blas_threads
+
 
 def propagate(
+    transition: np.ndarray,
+    initial_state: np.ndarray,
+    increments: np.ndarray,
+    block_length: int | None = None,
+) -> np.ndarray:
+    """States of ``z[k+1] = A z[k] + g[k]``; see :func:`_propagate` (single-threaded BLAS,
+    see :mod:`railmodal.dynamics.threads`)."""
+    with blas_threads(1):
+        return _propagate(transition, initial_state, increments, block_length)
+
+
+def _propagate(
     transition: np.ndarray,
     initial_state: np.ndarray,
     increments: np.ndarray,

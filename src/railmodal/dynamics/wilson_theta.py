@@ -44,6 +44,7 @@ from railmodal.dynamics.system import (
     linear_system,
     sampled_load,
 )
+from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
 
 THETA_STABILITY_LIMIT = (1.0 + math.sqrt(3.0)) / 2.0
@@ -112,6 +113,7 @@ def wilson_theta_step_map(
     return transition, load_current, load_next
 
 
+@single_threaded_blas
 def wilson_theta(
     mass: ArrayLike,
     damping: ArrayLike | None,

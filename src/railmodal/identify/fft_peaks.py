@@ -136,7 +136,7 @@ def amplitude_spectrum(
     sample_rate_hz: float,
     *,
     window: str = "decay",
-    zero_padding: int = 8,
+    zero_padding: int = 4,
     fmin_hz: float = 0.0,
     fmax_hz: float | None = None,
 ) -> Spectrum:
@@ -199,7 +199,7 @@ def fft_peak_frequencies(
     fmin_hz: float = 0.3,
     fmax_hz: float | None = None,
     window: str = "decay",
-    zero_padding: int = 8,
+    zero_padding: int = 4,
     interpolation: PeakInterpolation = "gaussian",
     min_relative_power: float = 0.01,
     max_peaks: int | None = None,
@@ -217,7 +217,7 @@ def fft_peak_frequencies(
     window : str
         Window, see :func:`amplitude_spectrum`.
     zero_padding : int
-        Zero-padding factor, default 8.
+        Zero-padding factor, default 4.
     interpolation : {"gaussian", "quadratic", "none"}
         Between-bin interpolation of the peak: parabola through three bins of the log
         power (exact for a Gaussian-shaped peak) or of the power, or the bin itself.

@@ -59,6 +59,7 @@ import scipy.optimize
 import scipy.signal
 from numpy.typing import ArrayLike
 
+from railmodal.dynamics.threads import blas_threads
 from railmodal.errors import InputError, NumericalError
 from railmodal.modal import Mode, ModeSet, pole_to_modal
 from railmodal.progress import ProgressCallback, report
@@ -175,6 +176,7 @@ def era_free_decay(
     data: ArrayLike,
     sample_rate_hz: float,
     *,
+    blas_thread_limit: int | None = 1,
     channel_names: Sequence[str] | None = None,
     start_s: float = 0.0,
     stop_s: float | None = None,
@@ -238,11 +240,49 @@ def era_free_decay(
         Refine by nonlinear least squares (default True).
     progress : ProgressCallback, optional
         Called as ``progress("ERA", done, total)`` once per band.
+    blas_thread_limit : int or None
+        BLAS threads during the call (default 1, faster for these small matrices; see
+        :mod:`railmodal.dynamics.threads`); None leaves the thread pools alone.
 
     Returns
     -------
     EraResult
     """
+    with blas_threads(blas_thread_limit):
+        return _era_free_decay(
+            data, sample_rate_hz, channel_names=channel_names, start_s=start_s,
+            stop_s=stop_s, fmin_hz=fmin_hz, fmax_hz=fmax_hz, bands_hz=bands_hz,
+            max_order=max_order, block_rows=block_rows, oversampling=oversampling,
+            max_damping_ratio=max_damping_ratio,
+            stability_frequency_tol=stability_frequency_tol,
+            stability_damping_tol=stability_damping_tol,
+            min_stable_fraction=min_stable_fraction, min_energy_share=min_energy_share,
+            refine=refine, progress=progress,
+        )
+
+
+def _era_free_decay(
+    data: ArrayLike,
+    sample_rate_hz: float,
+    *,
+    channel_names: Sequence[str] | None,
+    start_s: float,
+    stop_s: float | None,
+    fmin_hz: float,
+    fmax_hz: float,
+    bands_hz: Sequence[tuple[float, float]] | None,
+    max_order: int,
+    block_rows: int | None,
+    oversampling: float,
+    max_damping_ratio: float,
+    stability_frequency_tol: float,
+    stability_damping_tol: float,
+    min_stable_fraction: float,
+    min_energy_share: float,
+    refine: bool,
+    progress: ProgressCallback | None,
+) -> EraResult:
+    """Body of :func:`era_free_decay`."""
     samples = _as_channels(data)
     rate = _positive(sample_rate_hz, "sample_rate_hz")
     names = _channel_names(channel_names, samples.shape[0])
