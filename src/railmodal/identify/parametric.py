@@ -477,9 +477,15 @@ def _identify_band(
     refined = np.zeros(poles.size, dtype=bool)
     std_fd = np.full(poles.size, math.nan)
     std_zeta = np.full(poles.size, math.nan)
+    # the fit needs only the part of the record that still holds signal: drop a tail
+    # carrying less than 1e-10 of the energy (a noise-free decay that has died out)
+    tail = np.cumsum(np.sum(scaled[:, ::-1] ** 2, axis=0))[::-1]
+    n_fit = max(int(np.sum(tail > 1e-10 * tail[0])), min(n_samples, 4 * rows + 16))
+    fit_signal, fit_time = scaled[:, :n_fit], time[:n_fit]
     if refine and reportable.any():
         poles, refined, std_fd, std_zeta = _refine(
-            scaled, time, poles, fixed, reportable, tol_f, tol_zeta, max_damping_ratio
+            fit_signal, fit_time, poles, fixed, reportable, tol_f, tol_zeta,
+            max_damping_ratio,
         )
         heavy = np.array([-p.real / abs(p) >= max_damping_ratio for p in poles], dtype=bool)
         if not refined.any() and heavy.any():
@@ -488,7 +494,8 @@ def _identify_band(
             clusters = [c for c, k in zip(clusters, keep, strict=True) if k]
             poles, reportable = poles[keep], reportable[keep]
             poles, refined, std_fd, std_zeta = _refine(
-                scaled, time, poles, fixed, reportable, tol_f, tol_zeta, max_damping_ratio
+                fit_signal, fit_time, poles, fixed, reportable, tol_f, tol_zeta,
+                max_damping_ratio,
             )
     residues_scaled, fixed_scaled, residual = _fit_residues(scaled, time, poles, fixed)
     residues = np.zeros((n_channels, poles.size), dtype=complex)
@@ -930,7 +937,7 @@ def _refine(
     try:
         solution = scipy.optimize.least_squares(
             residual, start, jac=jacobian, method="lm", x_scale=np.abs(start),
-            xtol=1e-10, ftol=1e-12, max_nfev=30 * (2 * n + 1),
+            xtol=1e-8, ftol=1e-10, max_nfev=20 * (2 * n + 1),
         )
     except (ValueError, np.linalg.LinAlgError):
         return poles, np.zeros(n, bool), np.full(n, math.nan), np.full(n, math.nan)
