@@ -166,6 +166,21 @@ def test_simulated_free_decay_of_a_damped_vehicle_bounce_model():
     assert abs(carbody.parametric_error_percent) < 0.05
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_overdamped_components_are_fitted_but_not_reported(seed):
+    # two real decays (an overdamped bogie mode: s = −20 and −60 1/s) beside three modes
+    modes = [(1.0, 0.2, 1.0), (8.0, 0.05, 1.0), (11.0, 0.1, 0.5)]
+    data, rate, _ = damped_sinusoids(modes, n_channels=10, noise=0.01, seed=seed)
+    t = np.arange(data.shape[1]) / rate
+    rng = np.random.default_rng(seed)
+    data += np.outer(rng.standard_normal(10), 0.5 * np.exp(-20 * t) - 0.3 * np.exp(-60 * t))
+    result = era_free_decay(data, rate, fmax_hz=20.0)
+    assert len(result.modes) == 3
+    assert_identified(result.modes, modes)
+    assert result.stabilization.real.any()
+    assert all(m.extra["refined"] for m in result.modes)
+
+
 def test_start_time_skips_a_transient_before_the_free_decay():
     modes = [(1.1, 0.15, 1.0), (9.0, 0.04, 1.0)]
     decay, rate, _ = damped_sinusoids(modes, n_channels=6, noise=0.0, seed=4, duration=8.0)

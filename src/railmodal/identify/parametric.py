@@ -34,6 +34,8 @@ are weak in accelerations next to 7–14 Hz bogie and equipment modes:
 - modes carrying less than ``min_energy_share`` of their band's signal energy are dropped,
   and modes of a lower band also if they carry less than 1 % of that of the whole signal
   (so that noise left after the subtraction is not reported);
+- real (non-oscillating) poles — overdamped modes — are kept as nuisance terms of the
+  fit (never reported), with a looser stability tolerance;
 - optionally (default) all poles of a band are refined together by a nonlinear
   least-squares fit of damped sinusoids to all channels (variable projection: the
   amplitudes are solved linearly for given poles), which also gives standard deviations
@@ -83,6 +85,9 @@ class StabilizationData:
         Index of the identified mode the pole was assigned to, −1 if none, ``(n_poles,)``.
     band_index : numpy.ndarray
         Index of the analysis band of each pole, ``(n_poles,)``.
+    real : numpy.ndarray
+        Boolean, ``(n_poles,)``: a real (non-oscillating) decay; its ``frequency_hz``
+        is the pseudo-frequency ``−s/2π`` and its ``damping_ratio`` 1.
     """
 
     order: np.ndarray
@@ -91,6 +96,7 @@ class StabilizationData:
     stable: np.ndarray
     mode_index: np.ndarray
     band_index: np.ndarray
+    real: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -347,6 +353,11 @@ def _era_free_decay(
             remaining -= _contributions(top_time, band["poles"][above], all_residues[:, above])
             if fixed.size:
                 remaining -= _contributions(top_time, fixed, band["fixed_residues"])
+            # real decays (overdamped modes) too: they belong to no band
+            decays = band["decays"].astype(complex)
+            decay_gain = _block_mean_gain(decays, factor, top.rate_hz)
+            remaining -= _contributions(top_time, decays,
+                                        band["decay_amplitudes"] / decay_gain[None, :])
         stab = band["stabilization"]
         stab["band"] = np.full(stab["order"].size, band_index)
         diagnostics.append(stab)
@@ -416,6 +427,7 @@ def _era_free_decay(
             stable=stab_all["stable"],
             mode_index=mode_index,
             band_index=stab_all["band"],
+            real=stab_all["real"],
         ),
         analysis_rates_hz=tuple(rates),
         fit_residuals=tuple(residuals),
@@ -456,7 +468,8 @@ def _identify_band(
     )
     nyquist = analysis_rate / 2
     physical = [
-        p[(p["fd"] > 0) & (p["fd"] < 0.95 * nyquist) & (p["zeta"] > 0) & (p["zeta"] < 1)]
+        p[(p["fd"] > 0) & (p["fd"] < 0.95 * nyquist) & (p["zeta"] > 0)
+          & ((p["zeta"] < 1) | p["real"])]
         for p in poles_by_order
     ]
     clusters, stab = _stable_clusters(
@@ -465,6 +478,9 @@ def _identify_band(
     )
     time = np.arange(n_samples) / analysis_rate
     clusters = [c for c in clusters if not _matches_any(c["pole"], fixed, tol_f, tol_zeta)]
+    # real (overdamped or filter-transient) poles: fitted as nuisance terms, never reported
+    decays = np.array([c["pole"].real for c in clusters if c["real"]], dtype=float)
+    clusters = [c for c in clusters if not c["real"]]
     poles = np.array([c["pole"] for c in clusters], dtype=complex)
     reportable = np.array(
         [
@@ -483,8 +499,8 @@ def _identify_band(
     n_fit = max(int(np.sum(tail > 1e-10 * tail[0])), min(n_samples, 4 * rows + 16))
     fit_signal, fit_time = scaled[:, :n_fit], time[:n_fit]
     if refine and reportable.any():
-        poles, refined, std_fd, std_zeta = _refine(
-            fit_signal, fit_time, poles, fixed, reportable, tol_f, tol_zeta,
+        poles, decays, refined, std_fd, std_zeta = _refine(
+            fit_signal, fit_time, poles, decays, fixed, reportable, tol_f, tol_zeta,
             max_damping_ratio,
         )
         heavy = np.array([-p.real / abs(p) >= max_damping_ratio for p in poles], dtype=bool)
@@ -493,11 +509,15 @@ def _identify_band(
             keep = ~heavy
             clusters = [c for c, k in zip(clusters, keep, strict=True) if k]
             poles, reportable = poles[keep], reportable[keep]
-            poles, refined, std_fd, std_zeta = _refine(
-                fit_signal, fit_time, poles, fixed, reportable, tol_f, tol_zeta,
+            poles, decays, refined, std_fd, std_zeta = _refine(
+                fit_signal, fit_time, poles, decays, fixed, reportable, tol_f, tol_zeta,
                 max_damping_ratio,
             )
-    residues_scaled, fixed_scaled, residual = _fit_residues(scaled, time, poles, fixed)
+    residues_scaled, fixed_scaled, decay_scaled, residual = _fit_residues(
+        scaled, time, poles, fixed, decays
+    )
+    decay_amplitudes = np.zeros((n_channels, decays.size))
+    decay_amplitudes[live] = decay_scaled * scale[live, None]
     residues = np.zeros((n_channels, poles.size), dtype=complex)
     residues[live] = residues_scaled * scale[live, None]
     fixed_residues = np.zeros((n_channels, fixed.size), dtype=complex)
@@ -516,7 +536,8 @@ def _identify_band(
     ]
     return {
         "modes": modes, "poles": poles, "residues": residues,
-        "fixed_residues": fixed_residues, "stabilization": stab, "residual": residual,
+        "fixed_residues": fixed_residues, "decays": decays,
+        "decay_amplitudes": decay_amplitudes, "stabilization": stab, "residual": residual,
     }
 
 
@@ -742,10 +763,13 @@ def _poles_by_order(
     u: np.ndarray, sigma: np.ndarray, vt: np.ndarray, h1: np.ndarray, max_order: int,
     rate: float, n_samples: int,
 ) -> list[np.ndarray]:
+    """Poles of every order: oscillating ones (upper half plane) and real decaying ones
+    (``real`` set; their ``fd`` holds the pseudo-frequency ``−s/2π`` and ``zeta`` 1, so
+    that the stability check and the clustering treat both alike)."""
     projected = u.T @ (h1 @ vt.T)  # (max_order, max_order)
     out = []
     dtype = [("pole", complex), ("fd", float), ("zeta", float), ("energy", float),
-             ("order", int)]
+             ("order", int), ("real", bool)]
     for order in range(2, max_order + 1, 2):
         root = np.sqrt(sigma[:order])
         a = projected[:order, :order] / root[:, None] / root[None, :]
@@ -755,20 +779,27 @@ def _poles_by_order(
         with np.errstate(divide="ignore", invalid="ignore"):
             amplitudes = np.linalg.solve(vectors, x0)
             poles = np.log(eigenvalues.astype(complex)) * rate
-        upper = poles.imag > 0
-        poles, vectors, amplitudes = poles[upper], vectors[:, upper], amplitudes[upper]
-        eig = eigenvalues[upper]
+        real = (np.abs(eigenvalues.imag) <= 1e-12 * np.abs(eigenvalues)) & (
+            (eigenvalues.real > 0) & (eigenvalues.real < 1)
+        )
+        keep = (poles.imag > 0) | real
+        poles, vectors, amplitudes = poles[keep], vectors[:, keep], amplitudes[keep]
+        eig, real = eigenvalues[keep], real[keep]
+        poles = np.where(real, poles.real + 0j, poles)
         residue_norm = np.sum(np.abs(c @ vectors) ** 2, axis=0) * np.abs(amplitudes) ** 2
         decay = np.minimum(np.abs(eig) ** 2, 1.0 - 1e-12)  # growing poles: as if marginal
         sums = (1 - decay**n_samples) / (1 - decay)
         record = np.zeros(poles.size, dtype=dtype)
         record["pole"] = poles
         magnitude = np.abs(poles)
-        record["fd"] = poles.imag / (2 * np.pi)
-        record["zeta"] = np.where(magnitude > 0, -poles.real / np.where(magnitude > 0,
-                                                                        magnitude, 1), 0)
+        record["fd"] = np.where(real, -poles.real, poles.imag) / (2 * np.pi)
+        record["zeta"] = np.where(
+            real, 1.0, np.where(magnitude > 0, -poles.real / np.where(magnitude > 0,
+                                                                      magnitude, 1), 0)
+        )
         record["energy"] = residue_norm * sums
         record["order"] = order
+        record["real"] = real
         finite = np.isfinite(record["fd"]) & np.isfinite(record["zeta"])
         out.append(record[finite])
     return out
@@ -793,7 +824,11 @@ def _stable_clusters(
             dz = np.abs(poles["zeta"][:, None] - previous["zeta"][None, :]) / np.maximum(
                 poles["zeta"][:, None], 1e-3
             )
-            stable = np.any((df < tol_f) & (dz < tol_zeta), axis=1)
+            # real decays wander more between orders (nothing to lock a phase onto): a
+            # five times looser frequency tolerance; the fit refines them anyway
+            tol = np.where(poles["real"], 5 * tol_f, tol_f)[:, None]
+            same_kind = poles["real"][:, None] == previous["real"][None, :]
+            stable = np.any((df < tol) & (dz < tol_zeta) & same_kind, axis=1)
         share = poles["energy"] / max(signal_energy, np.finfo(float).tiny)
         flat.append((poles, stable, share))
     order = np.concatenate([p["order"] for p, _, _ in flat]) if flat else np.zeros(0, int)
@@ -802,6 +837,7 @@ def _stable_clusters(
     stable = np.concatenate([s for _, s, _ in flat]) if flat else np.zeros(0, bool)
     share = np.concatenate([s for _, _, s in flat]) if flat else np.zeros(0)
     pole = np.concatenate([p["pole"] for p, _, _ in flat]) if flat else np.zeros(0, complex)
+    real = np.concatenate([p["real"] for p, _, _ in flat]) if flat else np.zeros(0, bool)
     cluster_of = np.full(order.size, -1)
     n_orders = len(poles_by_order)
     # a pole first seen at order n is stable from n + 2 on: at most n_orders − 1 members
@@ -816,7 +852,9 @@ def _stable_clusters(
             continue
         near = candidates[
             ~assigned[candidates]
-            & (np.abs(fd[candidates] - fd[seed]) < 2 * tol_f * fd[seed])
+            & (real[candidates] == real[seed])
+            & (np.abs(fd[candidates] - fd[seed])
+               < 2 * tol_f * (5 if real[seed] else 1) * fd[seed])
             & (np.abs(zeta[candidates] - zeta[seed]) < 2 * tol_zeta * max(zeta[seed], 1e-3))
         ]
         # one pole per order: the one closest to the seed
@@ -831,9 +869,11 @@ def _stable_clusters(
         index = len(clusters)
         cluster_of[members] = index
         highest = members[np.argmax(order[members])]
-        clusters.append({"pole": pole[highest], "count": int(members.size), "index": index})
+        clusters.append({"pole": pole[highest], "count": int(members.size), "index": index,
+                         "real": bool(real[seed])})
     return clusters, {
         "order": order, "fd": fd, "zeta": zeta, "stable": stable, "cluster": cluster_of,
+        "real": real,
     }
 
 
@@ -844,26 +884,30 @@ def _basis(time: np.ndarray, poles: np.ndarray) -> np.ndarray:
 
 
 def _fit_residues(
-    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, fixed: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, float]:
+    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, fixed: np.ndarray,
+    decays: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Least-squares complex residues ``R`` with ``y_c(t) ≈ Re Σ R_cm e^{s_m t}``.
 
     ``fixed`` poles (the anti-alias filter's) are part of the model; their residues are
-    returned separately.
+    returned separately. ``decays`` are real poles (1/s), fitted with one real amplitude
+    per channel (returned third).
     """
     total = float(np.sqrt(np.mean(samples**2)))
     everything = np.concatenate([poles, fixed])
-    if everything.size == 0:
+    if everything.size == 0 and (decays is None or len(decays) == 0):
         empty = np.zeros((samples.shape[0], 0), dtype=complex)
-        return empty, empty, 1.0
-    basis = _basis(time, everything)
+        return empty, empty, np.zeros((samples.shape[0], 0)), 1.0
+    decays = np.zeros(0) if decays is None else np.asarray(decays, dtype=float)
+    basis = np.hstack([_basis(time, everything), np.exp(np.outer(time, decays))])
     coefficients, *_ = scipy.linalg.lstsq(basis, samples.T, lapack_driver="gelsy")
     n_all = everything.size
     # Re(R e^{st}) = Re R · Re e^{st} − Im R · Im e^{st}
-    residues = (coefficients[:n_all] - 1j * coefficients[n_all:]).T
+    residues = (coefficients[:n_all] - 1j * coefficients[n_all : 2 * n_all]).T
+    decay_amplitudes = coefficients[2 * n_all :].T  # (n_channels, n_decays)
     residual = samples.T - basis @ coefficients
     relative = float(np.sqrt(np.mean(residual**2)) / total) if total > 0 else 0.0
-    return residues[:, : poles.size], residues[:, poles.size :], relative
+    return residues[:, : poles.size], residues[:, poles.size :], decay_amplitudes, relative
 
 
 def _mode_energies(residues: np.ndarray, poles: np.ndarray, time: np.ndarray) -> np.ndarray:
@@ -879,21 +923,26 @@ def _mode_energies(residues: np.ndarray, poles: np.ndarray, time: np.ndarray) ->
 
 
 def _refine(
-    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, fixed: np.ndarray,
-    checked: np.ndarray,
-    tol_f: float, tol_zeta: float, max_damping: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, decays: np.ndarray,
+    fixed: np.ndarray, checked: np.ndarray, tol_f: float, tol_zeta: float,
+    max_damping: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Variable-projection least-squares refinement of the poles.
 
-    Minimises ``‖Y − Φ(s) Φ(s)⁺ Y‖²`` over the poles ``s`` (Golub & Pereyra), with the
-    amplitudes eliminated and Kaufman's approximation of the Jacobian
-    ``J_k = −P⊥ (∂Φ/∂θ_k) Φ⁺ Y``, ``P⊥`` the projector onto the complement of ``Φ``'s
-    range. Parameters are ``θ = [Re s_1 … Re s_n, Im s_1 … Im s_n]`` in 1/s and rad/s.
-    The ``fixed`` poles (the anti-alias filter's) stay in the basis unchanged.
-    The refinement is accepted only if every ``checked`` pole stays within twice the
-    stability tolerances of its ERA value and every pole stays stable and oscillating.
+    Minimises ``‖Y − Φ(θ) Φ(θ)⁺ Y‖²`` (Golub & Pereyra), with the amplitudes eliminated and
+    Kaufman's approximation of the Jacobian ``J_k = −P⊥ (∂Φ/∂θ_k) Φ⁺ Y``, ``P⊥`` the
+    projector onto the complement of ``Φ``'s range. Parameters
+    ``θ = [Re s_1 … Re s_n, Im s_1 … Im s_n, d_1 … d_m]`` (1/s, rad/s, 1/s): the
+    oscillating poles and the real ``decays``. The ``fixed`` poles (the anti-alias
+    filter's) stay in the basis unchanged. The refinement is accepted only if every
+    ``checked`` pole stays within twice the stability tolerances of its ERA value and
+    every pole stays stable (and the oscillating ones oscillating).
+
+    Returns
+    -------
+    poles, decays, refined, std_fd, std_zeta
     """
-    n = poles.size
+    n, m = poles.size, decays.size
     targets = samples.T  # (n_t, n_channels)
     n_channels = targets.shape[1]
     cache: dict[str, Any] = {}
@@ -902,15 +951,16 @@ def _refine(
     def project(params: np.ndarray) -> None:
         if cache.get("params") is not None and np.array_equal(cache["params"], params):
             return
-        trial = params[:n] + 1j * params[n:]
+        trial = params[:n] + 1j * params[n : 2 * n]
         exponent = np.outer(time, trial)
         # a growing trial pole must not overflow; such a solution is rejected below
         growth = np.exp(np.minimum(exponent.real, 300.0) + 1j * exponent.imag)
-        basis = np.hstack([growth.real, growth.imag, fixed_basis])
+        real_growth = np.exp(np.minimum(np.outer(time, params[2 * n :]), 300.0))
+        basis = np.hstack([growth.real, growth.imag, real_growth, fixed_basis])
         q, r = np.linalg.qr(basis)
         coefficients = np.linalg.lstsq(r, q.T @ targets, rcond=None)[0]
-        cache.update(params=params.copy(), growth=growth, q=q, coefficients=coefficients,
-                     residual=targets - basis @ coefficients)
+        cache.update(params=params.copy(), growth=growth, real_growth=real_growth, q=q,
+                     coefficients=coefficients, residual=targets - basis @ coefficients)
 
     def residual(params: np.ndarray) -> np.ndarray:
         project(params)
@@ -921,31 +971,37 @@ def _refine(
         growth, q, c = cache["growth"], cache["q"], cache["coefficients"]
         t_growth = time[:, None] * growth  # ∂e^{st}/∂σ = t e^{st}; ∂/∂ω = j t e^{st}
         c_re, c_im = c[:n], c[n : 2 * n]  # (n, n_channels): weights of Re and Im e^{st}
+        c_real = c[2 * n : 2 * n + m]  # weights of the real decays
         # basis columns Re g, Im g; ∂/∂σ: (Re tg, Im tg); ∂/∂ω: (−Im tg, Re tg)
         d_sigma = (t_growth.real[:, :, None] * c_re[None] + t_growth.imag[:, :, None]
                    * c_im[None])
         d_omega = (-t_growth.imag[:, :, None] * c_re[None] + t_growth.real[:, :, None]
                    * c_im[None])
-        derivative = np.concatenate([d_sigma, d_omega], axis=1)  # (n_t, 2n, n_channels)
-        flat = derivative.transpose(0, 2, 1).reshape(time.size * n_channels, 2 * n)
-        stacked = derivative.reshape(time.size, 2 * n * n_channels)
+        d_decay = (time[:, None] * cache["real_growth"])[:, :, None] * c_real[None]
+        derivative = np.concatenate([d_sigma, d_omega, d_decay], axis=1)  # (n_t, p, n_ch)
+        n_params = 2 * n + m
+        stacked = derivative.reshape(time.size, n_params * n_channels)
         projected = stacked - q @ (q.T @ stacked)
-        flat = -projected.reshape(time.size, 2 * n, n_channels).transpose(0, 2, 1)
-        return flat.reshape(time.size * n_channels, 2 * n)
+        flat = -projected.reshape(time.size, n_params, n_channels).transpose(0, 2, 1)
+        return flat.reshape(time.size * n_channels, n_params)
 
-    start = np.concatenate([poles.real, poles.imag])
+    start = np.concatenate([poles.real, poles.imag, decays])
+    failed = (poles, decays, np.zeros(n, bool), np.full(n, math.nan), np.full(n, math.nan))
     try:
         solution = scipy.optimize.least_squares(
             residual, start, jac=jacobian, method="lm", x_scale=np.abs(start),
-            xtol=1e-8, ftol=1e-10, max_nfev=20 * (2 * n + 1),
+            xtol=1e-8, ftol=1e-10, max_nfev=20 * (2 * n + m + 1),
         )
     except (ValueError, np.linalg.LinAlgError):
-        return poles, np.zeros(n, bool), np.full(n, math.nan), np.full(n, math.nan)
-    candidate = solution.x[:n] + 1j * solution.x[n:]
-    accepted = bool(np.all(candidate.imag > 0) and np.all(candidate.real < 0))
-    for m in np.flatnonzero(checked):
-        _, fd_old, zeta_old = pole_to_modal(complex(poles[m]))
-        _, fd_new, zeta_new = pole_to_modal(complex(candidate[m]))
+        return failed
+    candidate = solution.x[:n] + 1j * solution.x[n : 2 * n]
+    new_decays = solution.x[2 * n :]
+    accepted = bool(
+        np.all(candidate.imag > 0) and np.all(candidate.real < 0) and np.all(new_decays < 0)
+    )
+    for k in np.flatnonzero(checked):
+        _, fd_old, zeta_old = pole_to_modal(complex(poles[k]))
+        _, fd_new, zeta_new = pole_to_modal(complex(candidate[k]))
         accepted &= (
             abs(fd_new - fd_old) <= 2 * tol_f * fd_old
             and abs(zeta_new - zeta_old) <= 2 * tol_zeta * max(zeta_old, 1e-3)
@@ -953,9 +1009,9 @@ def _refine(
         )
     if not accepted:
         # one rejected pole changes the fit of the others: keep all ERA poles instead
-        return poles, np.zeros(n, bool), np.full(n, math.nan), np.full(n, math.nan)
+        return failed
     std_fd, std_zeta = _standard_deviations(solution, n, candidate)
-    return candidate, np.ones(n, dtype=bool), std_fd, std_zeta
+    return candidate, new_decays, np.ones(n, dtype=bool), std_fd, std_zeta
 
 
 def _standard_deviations(

@@ -168,7 +168,7 @@ def plot_stabilization(
     figure, axes = plt.subplots(1, len(bands), figsize=(5 * len(bands), 4.5), squeeze=False)
     for index, (low, high) in enumerate(bands):
         axis = axes[0, index]
-        sel = (stab.band_index == index) & (stab.frequency_hz <= high * 1.2)
+        sel = (stab.band_index == index) & (stab.frequency_hz <= high * 1.2) & ~stab.real
         unstable = sel & ~stab.stable
         stable = sel & stab.stable & (stab.mode_index < 0)
         chosen = sel & (stab.mode_index >= 0)
