@@ -45,6 +45,7 @@ def test_decay_writes_json_with_both_methods_and_plots(tmp_path):
     assert sorted(p.name for p in plots.iterdir()) == [
         "decay_spectrum.png", "decay_stabilization.png", "decay_time.png"
     ]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in plots.iterdir())
     assert "era" in result.output and "fft-peak" in result.output
 
 
