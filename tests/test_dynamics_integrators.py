@@ -293,3 +293,17 @@ def test_step_maps_and_discretization_have_expected_shapes():
         np.sort(np.abs(np.imag(np.linalg.eigvals(discrete.continuous_system)))) * 0.1,
         rtol=1e-10,
     )
+
+
+def test_non_symmetric_damping_uses_lu_and_still_converges():
+    # a gyroscopic-like skew damping term makes K̂ non-symmetric (LU instead of Cholesky)
+    mass = np.diag([1.0, 2.0])
+    stiffness = np.array([[40.0, -10.0], [-10.0, 30.0]])
+    damping = np.array([[0.2, 1.5], [-1.5, 0.3]])
+    dt, n = 0.002, 2000
+    load = np.tile([1.0, 0.0], (n + 1, 1))
+    exact = exact_response(mass, damping, stiffness, load, dt, u0=[0.01, 0.0])
+    for integrate in (wilson_theta, newmark):
+        response = integrate(mass, damping, stiffness, load, dt, u0=[0.01, 0.0])
+        scale = np.abs(exact.displacement).max()
+        assert np.abs(response.displacement - exact.displacement).max() < 2e-3 * scale
