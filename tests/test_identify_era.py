@@ -181,6 +181,17 @@ def test_overdamped_components_are_fitted_but_not_reported(seed):
     assert all(m.extra["refined"] for m in result.modes)
 
 
+def test_channels_at_round_off_level_are_ignored():
+    modes = [(1.0, 0.2, 1.0), (8.0, 0.05, 1.0)]
+    data, rate, _ = damped_sinusoids(modes, n_channels=6, noise=0.0, seed=3)
+    quiet = 1e-14 * np.random.default_rng(0).standard_normal(data.shape[1])
+    data = np.vstack([data, quiet, np.zeros(data.shape[1])])
+    result = era_free_decay(data, rate, fmax_hz=20.0)
+    assert len(result.modes) == 2
+    assert_identified(result.modes, modes, f_tol=1e-4, zeta_tol=1e-3)
+    assert np.all(result.modes.shapes[-2:] == 0)
+
+
 def test_start_time_skips_a_transient_before_the_free_decay():
     modes = [(1.1, 0.15, 1.0), (9.0, 0.04, 1.0)]
     decay, rate, _ = damped_sinusoids(modes, n_channels=6, noise=0.0, seed=4, duration=8.0)

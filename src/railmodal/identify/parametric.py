@@ -449,7 +449,8 @@ def _identify_band(
     """
     n_channels, n_samples = analysed.shape
     scale = np.sqrt(np.mean(analysed**2, axis=1))
-    live = scale > 1e-12 * max(float(scale.max()), np.finfo(float).tiny)
+    # channels at round-off level (e.g. a sensor on a node line) would only add noise
+    live = scale > 1e-8 * max(float(scale.max()), np.finfo(float).tiny)
     if not live.any():
         raise InputError("all channels are zero in the analysed window", field="data")
     scaled = analysed[live] / scale[live, None]
