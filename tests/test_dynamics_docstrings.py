@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import doctest
+import importlib
 
 import pytest
 
-import railmodal.dynamics.exact
-import railmodal.dynamics.newmark
-import railmodal.dynamics.wilson_theta
-
 
 @pytest.mark.parametrize(
-    "module",
-    [railmodal.dynamics.wilson_theta, railmodal.dynamics.newmark, railmodal.dynamics.exact],
+    "name",
+    ["railmodal.dynamics.wilson_theta", "railmodal.dynamics.newmark",
+     "railmodal.dynamics.exact"],
 )
-def test_docstring_examples(module):
+def test_docstring_examples(name):
+    module = importlib.import_module(name)  # the module, not the function of that name
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0
     assert result.failed == 0
