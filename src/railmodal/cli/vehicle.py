@@ -194,6 +194,7 @@ def droptest_command(
         write_json(json_out, study.to_dict())
         echo(f"wrote {json_out}")
     if plots_dir:
+        from railmodal.plots.decay import plot_spectrum_peaks
         from railmodal.plots.droptest import plot_energy_ratios, plot_time_histories
 
         for analysis in study.conditions:
@@ -201,4 +202,8 @@ def droptest_command(
             plot_time_histories(analysis.response, plots_dir / f"drop_{name}_time.png")
             plot_energy_ratios(analysis.energy, plots_dir / f"drop_{name}_energy.png",
                                title=f"Condition ({name}): motion-mode energy ratios")
+            if analysis.spectrum_peaks is not None:
+                plot_spectrum_peaks(plots_dir / f"drop_{name}_spectrum.png",
+                                    analysis.spectrum_peaks, analysis.era_modes,
+                                    title=f"Condition ({name}): free-decay spectrum")
         echo(f"wrote figures to {plots_dir}")

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from railmodal.identify.fft_peaks import SpectrumPeaks
 from railmodal.modal import Mode, ModeSet, mac_matrix
 from railmodal.progress import ProgressCallback, report
 from railmodal.vehicle.droptest import (
@@ -85,6 +86,8 @@ class ConditionAnalysis:
         For every excited mode, one row per method.
     era_modes : ModeSet or None
         All ERA modes (coordinates = sensor names).
+    spectrum_peaks : SpectrumPeaks or None
+        The FFT peak picking (combined spectrum and peaks).
     """
 
     condition: DropCondition
@@ -97,6 +100,7 @@ class ConditionAnalysis:
     dominant_decay: str
     identified: tuple[IdentifiedMode, ...]
     era_modes: ModeSet | None = field(default=None, repr=False)
+    spectrum_peaks: SpectrumPeaks | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no time histories)."""
@@ -184,12 +188,16 @@ def identify_condition(
     excited: Sequence[str],
     fmax_hz: float = 20.0,
     match_tolerance: float = 0.15,
-) -> tuple[tuple[IdentifiedMode, ...], ModeSet]:
+    refine: bool = False,
+) -> tuple[tuple[IdentifiedMode, ...], ModeSet, SpectrumPeaks]:
     """Identify the damped frequencies of ``excited`` modes from the sensor accelerations.
 
     Identified poles/peaks are paired with theoretical modes by damped frequency (within
     ``match_tolerance``, relative) and, for ERA, by MAC with the theoretical sensor shapes
-    (``S φ``); each identified pole is used at most once.
+    (``S φ``); each identified pole is used at most once. ``refine`` adds ERA's nonlinear
+    least-squares refinement; it is off by default because on near-repeated pairs (the two
+    bogies' bounce modes, 0.05 % apart) it can split the pair apart, while the plain ERA
+    poles are already at the integrator's own period error on simulated decays.
     """
     from railmodal.identify.fft_peaks import fft_peak_frequencies
     from railmodal.identify.parametric import era_free_decay
@@ -203,7 +211,7 @@ def identify_condition(
     sensors = sensor_matrix(model, list(response.sensors))
 
     era = era_free_decay(data, fs, channel_names=response.sensor_names, start_s=start,
-                         fmax_hz=fmax_hz).modes
+                         fmax_hz=fmax_hz, refine=refine).modes
     peaks = fft_peak_frequencies(data[:, first:], fs, fmax_hz=fmax_hz)
     rows: list[IdentifiedMode] = []
 
@@ -263,7 +271,7 @@ def identify_condition(
         ))
     order = {label: i for i, label in enumerate(excited)}
     rows.sort(key=lambda r: (order[r.label], r.method))
-    return tuple(rows), era
+    return tuple(rows), era, peaks
 
 
 def analyse_condition(
@@ -292,13 +300,13 @@ def analyse_condition(
     )
     dominant = max(decay, key=decay.get)
     identified: tuple[IdentifiedMode, ...] = ()
-    era = None
+    era, peaks = None, None
     if identify:
-        identified, era = identify_condition(response, modes, model, excited)
+        identified, era, peaks = identify_condition(response, modes, model, excited)
     return ConditionAnalysis(
         condition=condition, response=response, energy=energy, shares_initial=initial,
         shares_decay=decay, shares_total=total, excited=excited, dominant_decay=dominant,
-        identified=identified, era_modes=era,
+        identified=identified, era_modes=era, spectrum_peaks=peaks,
     )
 
 
