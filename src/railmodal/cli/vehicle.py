@@ -182,10 +182,10 @@ def droptest_command(
             ["mode", "method", "f_d theory (Hz)", "f_d identified (Hz)", "error %",
              "ζ theory", "ζ identified"],
             [
-                (row.label, row.method, row.theoretical_damped_frequency_hz,
-                 row.identified_damped_frequency_hz,
+                (row.label, row.method, _fixed(row.theoretical_damped_frequency_hz),
+                 _fixed(row.identified_damped_frequency_hz),
                  None if row.error_percent is None else f"{row.error_percent:+.3f}",
-                 row.theoretical_damping_ratio, row.identified_damping_ratio)
+                 _fixed(row.theoretical_damping_ratio), _fixed(row.identified_damping_ratio))
                 for row in analysis.identified
             ],
         )
@@ -207,3 +207,8 @@ def droptest_command(
                                     analysis.spectrum_peaks, analysis.era_modes,
                                     title=f"Condition ({name}): free-decay spectrum")
         echo(f"wrote figures to {plots_dir}")
+
+
+def _fixed(value: float | None, digits: int = 4) -> str:
+    """Fixed-point text for tables ("" for None)."""
+    return "" if value is None else f"{value:.{digits}f}"
