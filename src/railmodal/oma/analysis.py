@@ -1,0 +1,314 @@
+"""Operational modal analysis pipelines: record in, :class:`~railmodal.modal.ModeSet` out.
+
+``operational_modal_analysis`` runs one of three methods on a multi-channel acceleration
+record (a numpy array ``(n_channels, n_samples)`` or a :class:`~railmodal.recording.Recording`):
+
+* ``"polymax"`` — correlations with the references → positive power spectra (exponential
+  window) → PolyMAX poles for all orders → stabilization → automatic (or manual) selection
+  → LSFD shapes on all channels.
+* ``"ssi"`` — correlations → covariance-driven SSI for all orders → stabilization →
+  selection; shapes from the identified observation matrix.
+* ``"fdd"`` — Welch spectral matrix → FDD peaks → EFDD frequency and damping.
+
+The fitting band extends ``band_extension`` (1.5×) above the highest frequency of interest,
+and below the lowest by the same factor, so that modes near the edges of the band of interest
+are not biased; modes are reported only inside ``[fmin_hz, fmax_hz]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from railmodal.errors import InputError
+from railmodal.modal import Mode, ModeSet
+from railmodal.oma.fdd import efdd_modes
+from railmodal.oma.polymax import polymax_poles
+from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
+from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
+from railmodal.oma.ssi import ssi_cov_poles
+from railmodal.oma.stabilization import (
+    StabilizationCriteria,
+    StabilizationDiagram,
+    stabilization_diagram,
+)
+from railmodal.progress import ProgressCallback, report
+from railmodal.recording import Recording
+from railmodal.signal.spectra import (
+    CrossSpectra,
+    choose_references,
+    correlation_functions,
+    positive_power_spectra,
+    welch_cross_spectra,
+)
+
+Method = Literal["polymax", "ssi", "fdd"]
+
+
+@dataclass(frozen=True)
+class OmaSettings:
+    """Settings of :func:`operational_modal_analysis` (defaults suit 1 kHz bogie records).
+
+    Parameters
+    ----------
+    method : {"polymax", "ssi", "fdd"}
+        Identification method.
+    fmin_hz, fmax_hz : float, optional
+        Band of interest in Hz (default 0 … 0.4 · sample rate).
+    max_order : int
+        Highest model order (PolyMAX: polynomial order, 1–150; SSI: state dimension is
+        ``2 · max_order``... see ``ssi_max_states``).
+    references : sequence of int or str, optional
+        Reference channels (rows or names); chosen automatically when omitted.
+    n_references : int
+        Number of references chosen automatically.
+    n_lags : int, optional
+        Correlation lags (default :func:`default_lags`: 20 periods of ``fmin_hz``, 0.5–4 s).
+    window_end : float
+        Exponential window value at the last lag (PolyMAX half spectra).
+    band_extension : float
+        Fitting band = ``[fmin / band_extension, fmax · band_extension]`` (capped at 0.9 ·
+        Nyquist).
+    fit_band_hz : tuple of float, optional
+        Explicit fitting band in Hz (overrides ``band_extension``).
+    selection_max_order : int, optional
+        Pick modes from orders up to this one (PolyMAX default 32; lower orders fit less
+        noise). ``None`` uses all.
+    ssi_block_rows : int
+        Block rows of the SSI Hankel matrix.
+    ssi_max_states : int
+        Highest SSI model order (state dimension).
+    fdd_segment_s : float
+        Welch segment length for FDD in s.
+    frequencies_hz : sequence of float, optional
+        Manual selection: approximate frequencies of the wanted modes (Hz).
+    criteria : StabilizationCriteria
+        Stabilization thresholds and hard criteria.
+    selection : SelectionSettings
+        Clustering settings (``max_order`` is taken from ``selection_max_order``).
+    """
+
+    method: Method = "polymax"
+    fmin_hz: float | None = None
+    fmax_hz: float | None = None
+    max_order: int = 64
+    references: Sequence[int | str] | None = None
+    n_references: int = 3
+    n_lags: int | None = None
+    window_end: float = 0.1
+    band_extension: float = 2.3
+    fit_band_hz: tuple[float, float] | None = None
+    selection_max_order: int | None = 32
+    ssi_block_rows: int = 30
+    ssi_max_states: int = 80
+    fdd_segment_s: float = 2.0
+    frequencies_hz: Sequence[float] | None = None
+    criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
+    selection: SelectionSettings = field(default_factory=SelectionSettings)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready settings."""
+        out = asdict(self)
+        out["references"] = None if self.references is None else list(self.references)
+        return out
+
+
+@dataclass(frozen=True)
+class OmaResult:
+    """Result of an operational modal analysis.
+
+    Parameters
+    ----------
+    modes : ModeSet
+        Identified modes (sorted by frequency); ``extra`` holds ``frequency_std_hz``,
+        ``damping_std``, ``mpc``, ``mpd``, ``complexity``, ``n_orders``.
+    diagram : StabilizationDiagram or None
+        Stabilization diagram (None for FDD).
+    selection : Selection or None
+        Clusters behind the modes, with flagged harmonics.
+    references : tuple of int
+        Reference channel rows used.
+    spectra : CrossSpectra or None
+        The spectra the method fitted (half spectra for PolyMAX, Welch for FDD).
+    settings : OmaSettings
+        The settings used (with the resolved band and references).
+    """
+
+    modes: ModeSet
+    diagram: StabilizationDiagram | None
+    selection: Selection | None
+    references: tuple[int, ...]
+    spectra: CrossSpectra | None
+    settings: OmaSettings
+
+    def to_dict(self) -> dict[str, Any]:
+        """``ModeSet.to_dict(shape_layout="list")`` plus ``channels``, settings, harmonics."""
+        document = self.modes.to_dict(shape_layout="list")
+        document["channels"] = list(self.modes.coordinates)
+        document["method"] = self.settings.method
+        document["settings"] = self.settings.to_dict()
+        document["reference_channels"] = [self.modes.coordinates[i] for i in self.references]
+        document["harmonics_hz"] = (
+            [h.frequency_hz for h in self.selection.harmonics] if self.selection else []
+        )
+        return document
+
+
+def default_lags(sample_rate_hz: float, fmin_hz: float) -> int:
+    """Default number of correlation lags: 20 periods of ``fmin_hz`` within 0.5–4 s."""
+    span_s = 1.0 if fmin_hz <= 0 else min(4.0, max(0.5, 20.0 / fmin_hz))
+    return max(64, round(span_s * sample_rate_hz))
+
+
+def _unpack(record: Recording | np.ndarray, sample_rate_hz: float | None,
+            channel_names: Sequence[str] | None) -> tuple[np.ndarray, float, list[str]]:
+    if isinstance(record, Recording):
+        return record.data, record.sample_rate_hz, record.channel_names
+    if sample_rate_hz is None:
+        raise InputError("a sample rate is needed for a bare array", field="sample_rate_hz")
+    data = np.asarray(record, dtype=float)
+    if data.ndim != 2:
+        raise InputError("expected samples as (channels × samples)", field="data")
+    names = list(channel_names) if channel_names else [f"ch{i + 1}" for i in range(len(data))]
+    if len(names) != data.shape[0]:
+        raise InputError(f"{len(names)} names for {data.shape[0]} channels", field="channels")
+    return data, float(sample_rate_hz), names
+
+
+def _resolve_references(refs: Sequence[int | str] | None, names: list[str]) -> tuple[int, ...]:
+    rows = []
+    for item in refs or ():
+        if isinstance(item, int | np.integer):
+            if not 0 <= int(item) < len(names):
+                raise InputError(f"reference index {item} outside 0..{len(names) - 1}",
+                                 field="references")
+            rows.append(int(item))
+        elif item in names:
+            rows.append(names.index(item))
+        elif isinstance(item, str) and item.isdigit() and int(item) < len(names):
+            rows.append(int(item))
+        else:
+            raise InputError(f"no channel named {item!r}", field="references")
+    return tuple(rows)
+
+
+def operational_modal_analysis(
+    record: Recording | np.ndarray,
+    sample_rate_hz: float | None = None,
+    settings: OmaSettings | None = None,
+    channel_names: Sequence[str] | None = None,
+    progress: ProgressCallback | None = None,
+) -> OmaResult:
+    """Identify modes from output-only accelerations.
+
+    Parameters
+    ----------
+    record : Recording or numpy.ndarray
+        Accelerations ``(n_channels, n_samples)`` (any consistent unit, e.g. m/s²).
+    sample_rate_hz : float, optional
+        Sampling rate in Hz (taken from the Recording when given one).
+    settings : OmaSettings, optional
+        Method and settings.
+    channel_names : sequence of str, optional
+        Names for a bare array's channels.
+    progress : ProgressCallback, optional
+        Progress hook.
+
+    Returns
+    -------
+    OmaResult
+    """
+    settings = settings or OmaSettings()
+    data, fs, names = _unpack(record, sample_rate_hz, channel_names)
+    nyquist = fs / 2
+    fmin = 0.0 if settings.fmin_hz is None else float(settings.fmin_hz)
+    fmax = 0.8 * nyquist if settings.fmax_hz is None else float(settings.fmax_hz)
+    if not 0 <= fmin < fmax <= nyquist:
+        raise InputError(f"band must satisfy 0 ≤ fmin < fmax ≤ {nyquist:g} Hz",
+                         field="fmax_hz")
+    fit_lo = fmin / settings.band_extension
+    fit_hi = min(fmax * settings.band_extension, 0.9 * nyquist)
+    if settings.fit_band_hz is not None:
+        fit_lo, fit_hi = (float(v) for v in settings.fit_band_hz)
+        if not 0 <= fit_lo < fit_hi <= nyquist:
+            raise InputError(f"must satisfy 0 ≤ low < high ≤ {nyquist:g} Hz",
+                             field="fit_band_hz")
+    refs = _resolve_references(settings.references, names)
+    welch = None
+    if not refs or settings.method == "fdd":
+        segment = max(64, round(settings.fdd_segment_s * fs)) if settings.method == "fdd" \
+            else max(64, round(fs / 2))
+        segment = min(segment, data.shape[1])
+        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+        if not refs:
+            refs = choose_references(welch, min(settings.n_references, len(names)), fmin, fmax)
+    resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
+                              "references": list(refs)})
+    if settings.method == "fdd":
+        modes = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
+                          metadata={"method": "efdd"})
+        return OmaResult(modeset, None, None, refs, welch, resolved)
+
+    n_lags = settings.n_lags or default_lags(fs, fmin)
+    if settings.method == "ssi":
+        n_lags = max(n_lags if settings.n_lags else 0, 2 * settings.ssi_block_rows + 1)
+    correlations = correlation_functions(data, fs, n_lags, refs, progress=progress)
+    if settings.method == "polymax":
+        spectra = positive_power_spectra(correlations, settings.window_end)
+        poles = polymax_poles(spectra, settings.max_order, fit_lo, fit_hi, progress=progress)
+        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
+        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
+    elif settings.method == "ssi":
+        spectra = positive_power_spectra(correlations, settings.window_end)
+        poles = ssi_cov_poles(correlations, settings.ssi_block_rows, settings.ssi_max_states,
+                              fit_lo, fit_hi, progress=progress)
+        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
+        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
+    else:
+        raise InputError(f"unknown method {settings.method!r} (polymax, ssi, fdd)",
+                         field="method")
+    diagram = stabilization_diagram(poles, settings.criteria, spectrum_f, spectrum)
+    report(progress, "selection", 0, 1)
+    if settings.frequencies_hz:
+        selection = select_near(diagram, settings.frequencies_hz)
+    else:
+        top = settings.selection_max_order if settings.method == "polymax" else None
+        sel_settings = SelectionSettings(**{**settings.selection.__dict__, "max_order": top})
+        selection = select_modes(diagram, sel_settings, fmin, fmax)
+    report(progress, "selection", 1, 1)
+    if settings.method == "polymax" and selection.modes:
+        band_lo = max(fit_lo, 0.8 * min(m.frequency_hz for m in selection.modes))
+        band_hi = min(fit_hi, 1.2 * max(m.frequency_hz for m in selection.modes))
+        fit = lsfd_shapes(
+            spectra,
+            [m.pole for m in selection.modes],
+            np.array([m.participation for m in selection.modes]),
+            band_lo,
+            band_hi,
+        )
+        shapes = [fit.shapes[:, i] for i in range(len(selection.modes))]
+        metadata = {"lsfd_relative_residual": fit.relative_residual}
+    else:
+        shapes = [normalize_shape(m.shape) for m in selection.modes]
+        metadata = {}
+    modes = []
+    for selected, shape in zip(selection.modes, shapes, strict=True):
+        extra = {
+            "frequency_std_hz": selected.frequency_std_hz,
+            "damping_std": selected.damping_std,
+            **shape_indicators(shape),
+            "n_orders": selected.n_orders,
+        }
+        modes.append(Mode(selected.frequency_hz, selected.damping_ratio, shape, extra=extra))
+    metadata.update({
+        "method": settings.method,
+        "fit_band_hz": [fit_lo, fit_hi],
+        "window_decay_per_s": spectra.window_decay_per_s,
+        "n_lags": n_lags,
+    })
+    modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
+    return OmaResult(modeset, diagram, selection, refs, spectra, resolved)

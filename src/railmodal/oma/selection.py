@@ -1,0 +1,286 @@
+"""Automatic and manual selection of physical modes from a stabilization diagram.
+
+Automatic selection clusters the stable poles that pass the hard criteria. The distance
+between two poles ``i, j`` is
+
+    d_ij = |f_i − f_j| / (f̄ · frequency_scale) + damping_weight · |ζ_i − ζ_j| / max(ζ_i, ζ_j)
+           + (1 − MAC(ψ_i, ψ_j))
+
+(``ψ`` the quick shapes), and the poles are grouped by average-linkage hierarchical
+clustering cut at ``distance_threshold``. A cluster becomes a mode when it holds poles
+from at least ``min_order_fraction`` of the orders considered; its frequency and damping
+are the mean over its poles (one per order — the one nearest the cluster median — after
+rejecting outliers beyond 3 scaled median absolute deviations) and their standard
+deviations are the spread.
+
+A cluster is flagged as a *harmonic* (a deterministic sinusoid, not a mode) when its median
+damping is below ``harmonic_max_damping`` and it is present at ``≥ harmonic_min_fraction``
+of the orders; when a spectrum is available the peak must also be sharp — its half-power
+width below ``harmonic_max_width_lines`` lines — for the flag (a lightly damped mode is
+wider than a line). Harmonics are returned separately and never reported as modes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.cluster import hierarchy
+from scipy.spatial.distance import squareform
+
+from railmodal.errors import InputError
+from railmodal.modal import mac_matrix
+from railmodal.oma.stabilization import STABLE, StabilizationDiagram
+
+
+@dataclass(frozen=True)
+class SelectionSettings:
+    """Settings of :func:`select_modes`.
+
+    Parameters
+    ----------
+    max_order : int, optional
+        Use poles up to this order only (lower orders fit less noise; default: all).
+    min_order : int
+        Lowest order used.
+    frequency_scale : float
+        Relative frequency difference that counts as distance 1 (0.01 = 1 %).
+    damping_weight : float
+        Weight of the relative damping difference in the distance.
+    distance_threshold : float
+        Cut level of the cluster tree.
+    min_order_fraction : float
+        Minimum fraction of the considered orders a cluster must appear in.
+    min_status : int
+        Lowest stability status code accepted (4 = stable in frequency, damping and vector).
+    harmonic_max_damping : float
+        Damping ratio below which a persistent cluster is a harmonic candidate.
+    harmonic_min_fraction : float
+        Fraction of orders a harmonic candidate must appear in.
+    harmonic_max_width_lines : float
+        Maximum half-power width, in spectral lines, of a harmonic's spectral peak.
+    """
+
+    max_order: int | None = None
+    min_order: int = 1
+    frequency_scale: float = 0.01
+    damping_weight: float = 0.5
+    distance_threshold: float = 1.0
+    min_order_fraction: float = 0.4
+    min_status: int = STABLE
+    harmonic_max_damping: float = 0.002
+    harmonic_min_fraction: float = 0.6
+    harmonic_max_width_lines: float = 3.0
+
+
+@dataclass(frozen=True)
+class SelectedMode:
+    """A physical mode chosen from the diagram.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        Mean undamped natural frequency over the cluster in Hz.
+    damping_ratio : float
+        Mean damping ratio over the cluster.
+    frequency_std_hz : float
+        Standard deviation of the cluster's frequencies in Hz.
+    damping_std : float
+        Standard deviation of the cluster's damping ratios.
+    pole : complex
+        Representative continuous pole ``σ + jω_d`` in rad/s (from the mean values).
+    participation : numpy.ndarray
+        Participation vector of the cluster member nearest the mean (unit norm).
+    shape : numpy.ndarray
+        Quick shape of that member (unit norm).
+    members : numpy.ndarray
+        Indices of the cluster's poles in the diagram's pole set.
+    n_orders : int
+        Number of distinct orders in the cluster.
+    """
+
+    frequency_hz: float
+    damping_ratio: float
+    frequency_std_hz: float
+    damping_std: float
+    pole: complex
+    participation: np.ndarray
+    shape: np.ndarray
+    members: np.ndarray
+    n_orders: int
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Result of a selection: modes (sorted by frequency) and flagged harmonics."""
+
+    modes: tuple[SelectedMode, ...]
+    harmonics: tuple[SelectedMode, ...]
+    settings: SelectionSettings
+
+
+def _pole_from(frequency_hz: float, damping_ratio: float) -> complex:
+    wn = 2 * np.pi * frequency_hz
+    return complex(-damping_ratio * wn, wn * np.sqrt(max(0.0, 1 - damping_ratio**2)))
+
+
+def _summarise(diagram: StabilizationDiagram, members: np.ndarray) -> SelectedMode:
+    poles = diagram.poles
+    freq = poles.frequencies_hz[members]
+    damp = poles.damping_ratios[members]
+    orders = poles.orders[members]
+    median_f = np.median(freq)
+    mad = 1.4826 * np.median(np.abs(freq - median_f)) + 1e-12 * median_f
+    keep = np.abs(freq - median_f) <= 3 * mad
+    median_d = np.median(damp[keep])
+    mad_d = 1.4826 * np.median(np.abs(damp[keep] - median_d)) + 1e-12
+    keep &= np.abs(damp - median_d) <= 3 * mad_d
+    members, freq, damp, orders = members[keep], freq[keep], damp[keep], orders[keep]
+    # one pole per order: the one nearest the median frequency
+    distance = np.abs(freq - np.median(freq))
+    order_sort = np.lexsort((distance, orders))
+    _, first = np.unique(orders[order_sort], return_index=True)
+    chosen = order_sort[first]
+    members, freq, damp = members[chosen], freq[chosen], damp[chosen]
+    f_mean, d_mean = float(np.mean(freq)), float(np.mean(damp))
+    f_std = float(np.std(freq, ddof=1)) if freq.size > 1 else 0.0
+    d_std = float(np.std(damp, ddof=1)) if damp.size > 1 else 0.0
+    nearest = members[int(np.argmin(np.abs(freq - f_mean) / f_mean + np.abs(damp - d_mean)))]
+    return SelectedMode(
+        f_mean, d_mean, f_std, d_std, _pole_from(f_mean, d_mean),
+        poles.participation[nearest], poles.shapes[nearest], members, int(freq.size),
+    )
+
+
+def _half_power_width_lines(diagram: StabilizationDiagram, frequency_hz: float) -> float:
+    freqs, spec = diagram.spectrum_frequencies_hz, diagram.spectrum
+    if freqs.size < 8 or not freqs[0] <= frequency_hz <= freqs[-1]:
+        return np.inf
+    centre = int(np.argmin(np.abs(freqs - frequency_hz)))
+    lo, hi = max(0, centre - 3), min(freqs.size, centre + 4)
+    centre = lo + int(np.argmax(spec[lo:hi]))
+    half = spec[centre] / 2
+    left = centre
+    while left > 0 and spec[left] > half:
+        left -= 1
+    right = centre
+    while right < spec.size - 1 and spec[right] > half:
+        right += 1
+    return float(right - left - 1)
+
+
+def select_modes(
+    diagram: StabilizationDiagram,
+    settings: SelectionSettings | None = None,
+    fmin_hz: float = 0.0,
+    fmax_hz: float = np.inf,
+) -> Selection:
+    """Automatic selection of physical modes by clustering stable poles.
+
+    Parameters
+    ----------
+    diagram : StabilizationDiagram
+        Classified poles.
+    settings : SelectionSettings, optional
+        Clustering and rejection settings.
+    fmin_hz, fmax_hz : float
+        Report only modes within this band (Hz).
+
+    Returns
+    -------
+    Selection
+        Modes sorted by frequency, and flagged harmonics.
+    """
+    settings = settings or SelectionSettings()
+    poles = diagram.poles
+    top = poles.max_order if settings.max_order is None else settings.max_order
+    in_orders = (poles.orders >= settings.min_order) & (poles.orders <= top)
+    n_orders = max(1, np.unique(poles.orders[in_orders]).size)
+    candidates = np.flatnonzero(
+        in_orders & diagram.hard_ok & (diagram.status >= settings.min_status)
+        & (poles.frequencies_hz >= fmin_hz) & (poles.frequencies_hz <= fmax_hz)
+    )
+    if candidates.size == 0:
+        return Selection((), (), settings)
+    if candidates.size == 1:
+        labels = np.ones(1, dtype=int)
+    else:
+        freq = poles.frequencies_hz[candidates]
+        damp = np.abs(poles.damping_ratios[candidates])
+        mean_f = 0.5 * (freq[:, None] + freq[None, :])
+        dist = np.abs(freq[:, None] - freq[None, :]) / (mean_f * settings.frequency_scale)
+        dist += settings.damping_weight * np.abs(damp[:, None] - damp[None, :]) / np.maximum(
+            np.maximum(damp[:, None], damp[None, :]), 1e-12
+        )
+        dist += 1.0 - mac_matrix(poles.shapes[candidates].T)
+        np.fill_diagonal(dist, 0.0)
+        dist = 0.5 * (dist + dist.T)
+        tree = hierarchy.linkage(squareform(dist, checks=False), method="average")
+        labels = hierarchy.fcluster(tree, settings.distance_threshold, criterion="distance")
+    modes, harmonics = [], []
+    for label in np.unique(labels):
+        members = candidates[labels == label]
+        present = np.unique(poles.orders[members]).size / n_orders
+        if present < settings.min_order_fraction:
+            continue
+        summary = _summarise(diagram, members)
+        if summary.n_orders < 2:
+            continue
+        harmonic_like = (
+            abs(float(np.median(poles.damping_ratios[members])))
+            < settings.harmonic_max_damping
+            and present >= settings.harmonic_min_fraction
+        )
+        if harmonic_like and diagram.spectrum.size:
+            width = _half_power_width_lines(diagram, summary.frequency_hz)
+            harmonic_like = width <= settings.harmonic_max_width_lines
+        (harmonics if harmonic_like else modes).append(summary)
+    modes.sort(key=lambda m: m.frequency_hz)
+    harmonics.sort(key=lambda m: m.frequency_hz)
+    return Selection(tuple(modes), tuple(harmonics), settings)
+
+
+def select_near(
+    diagram: StabilizationDiagram,
+    frequencies_hz: Sequence[float],
+    tolerance: float = 0.02,
+    min_status: int = STABLE,
+) -> Selection:
+    """Manual selection: for each approximate frequency, the stable poles within tolerance.
+
+    Parameters
+    ----------
+    diagram : StabilizationDiagram
+        Classified poles.
+    frequencies_hz : sequence of float
+        Approximate mode frequencies in Hz.
+    tolerance : float
+        Relative half-width of the search window around each frequency.
+    min_status : int
+        Lowest status code accepted.
+
+    Returns
+    -------
+    Selection
+        One mode per given frequency (in the given order).
+
+    Raises
+    ------
+    InputError
+        If no acceptable pole lies near one of the frequencies.
+    """
+    poles = diagram.poles
+    modes = []
+    for target in frequencies_hz:
+        near = np.flatnonzero(
+            (np.abs(poles.frequencies_hz - target) <= tolerance * target)
+            & (diagram.status >= min_status) & diagram.hard_ok
+        )
+        if near.size == 0:
+            raise InputError(
+                f"no stable pole within {100 * tolerance:g} % of {target:g} Hz",
+                field="frequencies_hz",
+            )
+        modes.append(_summarise(diagram, near))
+    return Selection(tuple(modes), (), SelectionSettings())
