@@ -135,7 +135,7 @@ def efdd_modes(
         peaks = fdd_peaks(spectra, fmin_hz, fmax_hz)
     n_fft = 2 * (f.size - 1) if f[-1] >= 0.49 * spectra.sample_rate_hz else None
     if n_fft is None:
-        n_fft = int(round(spectra.sample_rate_hz / (f[1] - f[0])))
+        n_fft = round(spectra.sample_rate_hz / (f[1] - f[0]))
     modes = []
     for line, k in peaks:
         ref = u[line, :, k]

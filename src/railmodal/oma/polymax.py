@@ -44,6 +44,10 @@ from railmodal.signal.spectra import CrossSpectra
 MAX_SUPPORTED_ORDER = 150
 """Highest model order accepted by :func:`polymax_poles`."""
 
+UNDAMPED_MARGIN = 0.01
+"""Poles with damping ratio down to −1 % are kept (after the window correction an undamped
+harmonic scatters around ζ = 0); the hard damping range removes them from the modes."""
+
 
 def _band_sums(coefficients: np.ndarray, line_index: np.ndarray, n_grid: int,
                max_lag: int) -> np.ndarray:
@@ -90,8 +94,8 @@ def polymax_poles(
     Returns
     -------
     PoleSet
-        Stable poles (``Re s < 0`` after the window correction) with ``Im s > 0`` and
-        frequency inside the band, for every order ``min_order … max_order``.
+        Poles with ``Im s > 0``, damping ratio above ``−UNDAMPED_MARGIN`` (after the window
+        correction) and frequency inside the band, for every order ``min_order … max_order``.
     """
     max_order = int(max_order)
     if not 1 <= max_order <= MAX_SUPPORTED_ORDER:
@@ -105,8 +109,11 @@ def polymax_poles(
     band = spectra.band(fmin_hz, fmax_hz)
     line_spacing = float(freqs[1] - freqs[0])
     line_index = np.rint(band.frequencies_hz / line_spacing).astype(int)
-    n_grid = max(round(2 * basis_margin * band.frequencies_hz[-1] / line_spacing), 2 * max_order + 2,
-                 int(line_index[-1]) + 1)
+    n_grid = max(
+        round(2 * basis_margin * band.frequencies_hz[-1] / line_spacing),
+        2 * max_order + 2,
+        int(line_index[-1]) + 1,
+    )
     dt_basis = 1.0 / (n_grid * line_spacing)
 
     h = band.values  # lines × outputs × refs
@@ -121,7 +128,7 @@ def polymax_poles(
     # One set of weighted frequency sums for every block of every order (FFT over lines).
     f_r = _band_sums(np.ones(line_index.size), line_index, n_grid, n).real  # (2n+1,)
     f_s = _band_sums(np.moveaxis(hw, 0, -1), line_index, n_grid, n)  # out × ref × (2n+1)
-    t_coeff = np.einsum("foa,fob->abf", hw.conj(), hw, optimize=True)
+    t_coeff = np.moveaxis(hw.conj().transpose(0, 2, 1) @ hw, 0, -1)  # ref × ref × lines
     f_t = _band_sums(t_coeff, line_index, n_grid, n)  # ref × ref × (2n+1)
 
     r_idx = np.arange(n + 1)
@@ -164,14 +171,14 @@ def polymax_poles(
         if order > 1:
             companion[: k - m, m:] = np.eye(k - m)
         companion[k - m :, :] = -head.T  # last block row: [−α_0ᵀ, …, −α_{n−1}ᵀ]
-        z = linalg.eigvals(companion, check_finite=False, overwrite_a=True)
+        z = np.linalg.eigvals(companion)
         with np.errstate(divide="ignore", invalid="ignore"):
             s = -np.log(z) / dt_basis
         s = s + alpha_shift
         keep = (
             (np.abs(z) > 1.0)
             & (s.imag > 0)
-            & (s.real < 0)
+            & (s.real < UNDAMPED_MARGIN * np.abs(s))
             & (np.abs(s) >= 2 * math.pi * fmin_hz)
             & (np.abs(s) <= 2 * math.pi * fmax_hz)
         )
@@ -186,7 +193,7 @@ def polymax_poles(
         right_null = vh[:, -1, :].conj()  # A(z) v = 0
         left_null = u[:, :, -1].conj()  # wᵀ A(z) = 0  → participation
         # β_o = −R⁻¹ S_o α  (order-n′ leading blocks; R⁻¹ = L⁻ᵀ L⁻¹)
-        gamma = np.einsum("iok,kb->iob", g[: order + 1, :, :size], alpha)
+        gamma = g[: order + 1, :, :size] @ alpha  # (order+1) × outputs × m
         beta = -linalg.solve_triangular(
             chol[: order + 1, : order + 1].T, gamma.reshape(order + 1, -1), lower=False
         ).reshape(order + 1, n_out, m)

@@ -91,9 +91,10 @@ class SelectedMode:
     pole : complex
         Representative continuous pole ``σ + jω_d`` in rad/s (from the mean values).
     participation : numpy.ndarray
-        Participation vector of the cluster member nearest the mean (unit norm).
+        Phase-invariant average of the members' participation vectors (unit norm).
     shape : numpy.ndarray
-        Quick shape of that member (unit norm).
+        Phase-invariant average of the members' quick shapes (unit norm): the dominant
+        singular vector of the stacked member shapes.
     members : numpy.ndarray
         Indices of the cluster's poles in the diagram's pole set.
     n_orders : int
@@ -146,11 +147,19 @@ def _summarise(diagram: StabilizationDiagram, members: np.ndarray) -> SelectedMo
     f_mean, d_mean = float(np.mean(freq)), float(np.mean(damp))
     f_std = float(np.std(freq, ddof=1)) if freq.size > 1 else 0.0
     d_std = float(np.std(damp, ddof=1)) if damp.size > 1 else 0.0
-    nearest = members[int(np.argmin(np.abs(freq - f_mean) / f_mean + np.abs(damp - d_mean)))]
     return SelectedMode(
         f_mean, d_mean, f_std, d_std, _pole_from(f_mean, d_mean),
-        poles.participation[nearest], poles.shapes[nearest], members, int(freq.size),
+        _principal_vector(poles.participation[members]),
+        _principal_vector(poles.shapes[members]), members, int(freq.size),
     )
+
+
+def _principal_vector(rows: np.ndarray) -> np.ndarray:
+    """Phase-invariant average of complex row vectors: the dominant right singular vector."""
+    if rows.shape[1] == 0:
+        return np.zeros(0, dtype=complex)
+    _, _, vh = np.linalg.svd(rows, full_matrices=False)
+    return vh[0]  # each row ≈ σ u_k · vh[0]
 
 
 def _half_power_width_lines(diagram: StabilizationDiagram, frequency_hz: float) -> float:
@@ -197,10 +206,13 @@ def select_modes(
     top = poles.max_order if settings.max_order is None else settings.max_order
     in_orders = (poles.orders >= settings.min_order) & (poles.orders <= top)
     n_orders = max(1, np.unique(poles.orders[in_orders]).size)
-    candidates = np.flatnonzero(
-        in_orders & diagram.hard_ok & (diagram.status >= settings.min_status)
-        & (poles.frequencies_hz >= fmin_hz) & (poles.frequencies_hz <= fmax_hz)
+    in_band = (poles.frequencies_hz >= fmin_hz) & (poles.frequencies_hz <= fmax_hz)
+    physical = diagram.hard_ok & (diagram.status >= settings.min_status)
+    # a harmonic's damping is ~0 and jitters in relative terms: frequency+vector suffices
+    undamped = (np.abs(poles.damping_ratios) < settings.harmonic_max_damping) & (
+        diagram.status >= 3
     )
+    candidates = np.flatnonzero(in_orders & in_band & (physical | undamped))
     if candidates.size == 0:
         return Selection((), (), settings)
     if candidates.size == 1:
@@ -235,7 +247,12 @@ def select_modes(
         if harmonic_like and diagram.spectrum.size:
             width = _half_power_width_lines(diagram, summary.frequency_hz)
             harmonic_like = width <= settings.harmonic_max_width_lines
-        (harmonics if harmonic_like else modes).append(summary)
+        if harmonic_like:
+            harmonics.append(summary)
+            continue
+        low, high = diagram.criteria.damping_range
+        if low <= summary.damping_ratio <= high:
+            modes.append(summary)
     modes.sort(key=lambda m: m.frequency_hz)
     harmonics.sort(key=lambda m: m.frequency_hz)
     return Selection(tuple(modes), tuple(harmonics), settings)

@@ -28,6 +28,7 @@ from scipy import linalg
 
 from railmodal.errors import InputError
 from railmodal.oma.poles import PoleSet, unit_rows
+from railmodal.oma.polymax import UNDAMPED_MARGIN
 from railmodal.progress import ProgressCallback, report
 from railmodal.signal.spectra import Correlations
 
@@ -89,8 +90,8 @@ def ssi_cov_poles(
     Returns
     -------
     PoleSet
-        Stable poles (``Re s < 0``, ``Im s > 0``) within the band; ``orders`` is the state
-        dimension; ``participation`` is empty.
+        Poles with ``Im s > 0`` and damping ratio above ``−UNDAMPED_MARGIN`` within the band;
+        ``orders`` is the state dimension; ``participation`` is empty.
     """
     fs = correlations.sample_rate_hz
     fmax_hz = 0.95 * fs / 2 if fmax_hz is None else float(fmax_hz)
@@ -118,7 +119,7 @@ def ssi_cov_poles(
         with np.errstate(divide="ignore", invalid="ignore"):
             s = np.log(mu) * fs
         keep = (
-            (s.imag > 0) & (s.real < 0)
+            (s.imag > 0) & (s.real < UNDAMPED_MARGIN * np.abs(s))
             & (np.abs(s) >= 2 * math.pi * fmin_hz) & (np.abs(s) <= 2 * math.pi * fmax_hz)
         )
         if np.any(keep):

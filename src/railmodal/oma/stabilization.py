@@ -107,10 +107,38 @@ class StabilizationDiagram:
 
 
 def shape_quality(shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """MPC (0–1) and MPD (degrees) of each row of ``shapes`` ``(n, n_channels)``."""
-    mpc = np.array([modal_phase_collinearity(s) for s in shapes])
-    mpd = np.array([mean_phase_deviation(s) for s in shapes])
-    return mpc, mpd
+    """MPC (0–1) and MPD (degrees) of each row of ``shapes`` ``(n, n_channels)``.
+
+    Vectorised forms of :func:`railmodal.modal.modal_phase_collinearity` and
+    :func:`railmodal.modal.mean_phase_deviation` (same definitions; the tests check that
+    they agree).
+    """
+    shapes = np.asarray(shapes, dtype=complex)
+    if shapes.shape[0] == 0:
+        return np.zeros(0), np.zeros(0)
+    re, im = shapes.real, shapes.imag
+    sxx = np.sum(re * re, axis=1)
+    syy = np.sum(im * im, axis=1)
+    sxy = np.sum(re * im, axis=1)
+    total = sxx + syy
+    spread = (sxx - syy) ** 2 + 4 * sxy**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mpc = np.where(total > 0, spread / np.where(total > 0, total, 1.0) ** 2, 0.0)
+    # principal direction of the points (re, im): eigenvector of the larger eigenvalue
+    angle = 0.5 * np.arctan2(2 * sxy, sxx - syy)
+    line = np.exp(1j * angle)
+    rotated = shapes * np.conj(line)[:, None]
+    deviation = np.abs(np.arctan2(rotated.imag, rotated.real))
+    deviation = np.minimum(deviation, np.pi - deviation)
+    weights = np.abs(shapes)
+    wsum = weights.sum(axis=1)
+    mpd = np.degrees(np.sum(weights * deviation, axis=1) / np.where(wsum > 0, wsum, 1.0))
+    return np.clip(mpc, 0.0, 1.0), mpd
+
+
+def _reference_quality(shape: np.ndarray) -> tuple[float, float]:
+    """Scalar MPC and MPD from :mod:`railmodal.modal` (used to check the vector forms)."""
+    return modal_phase_collinearity(shape), mean_phase_deviation(shape)
 
 
 def stabilization_diagram(

@@ -244,7 +244,9 @@ def ambient_accelerations(
     )
 
 
-def bogie_frame_model(n_channels: int = 18, rng: np.random.Generator | int | None = 0) -> ModalModel:
+def bogie_frame_model(
+    n_channels: int = 18, rng: np.random.Generator | int | None = 0
+) -> ModalModel:
     """The six-mode test model of the OMA benchmark (REFERENCES §5).
 
     Modes at 43.8, 62.0, 82.8, 84.2, 102.6 and 118.0 Hz with damping 1.2, 0.8, 1.5, 1.0,

@@ -213,12 +213,11 @@ def correlation_functions(
             start = (first + b) * block
             stop = min(n_samples, start + block + n_lags - 1)
             padded[:, b, : stop - start] = y[:, start:stop]
-        spectra_out = sp_fft.rfft(padded[:, :count], axis=-1)
-        reference_part = padded[ref_rows, :count].copy()
-        reference_part[:, :, block:] = 0.0
-        spectra_ref = sp_fft.rfft(reference_part, axis=-1)
+        spectra_out = sp_fft.rfft(padded[:, :count], axis=-1)  # ch × blocks × lines
+        spectra_ref = sp_fft.rfft(padded[ref_rows, :count, :block], n=n_fft, axis=-1)
         # Σ_blocks X_i(f) conj(X_j(f)) → lines × channels × references
-        accumulated += np.einsum("ibf,jbf->fij", spectra_out, spectra_ref.conj(), optimize=True)
+        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(spectra_ref, 2, 0).conj(
+        ).transpose(0, 2, 1)
         report(progress, "correlations", min(first + count, n_blocks), n_blocks)
     sums = sp_fft.irfft(accumulated, n=n_fft, axis=0)[:n_lags]
     counts = (n_samples - np.arange(n_lags)).astype(float)
@@ -333,7 +332,11 @@ def welch_cross_spectra(
     starts = np.arange(0, n_samples - segment_length + 1, step)
     window = sp_signal.get_window("hann", segment_length)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
-    n_keep = frequencies.size if fmax_hz is None else int(np.searchsorted(frequencies, fmax_hz, "right"))
+    n_keep = (
+        frequencies.size
+        if fmax_hz is None
+        else int(np.searchsorted(frequencies, fmax_hz, "right"))
+    )
     frequencies = frequencies[:n_keep]
     per_chunk = max(1, _CHUNK_ELEMENTS // (n_channels * segment_length))
     ref_rows = np.asarray(refs)

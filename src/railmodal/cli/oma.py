@@ -1,0 +1,233 @@
+"""``railmodal oma``: operational modal analysis of a recording, and comparison of conditions.
+
+Two forms share the group::
+
+    railmodal oma RECORDING [--method polymax|ssi|fdd] [--fmin HZ] [--fmax HZ] ...
+    railmodal oma compare A.json B.json [C.json ...] [--names AW0,AW3,...]
+
+The first argument selects the form: ``compare`` runs the comparison, anything else is a
+recording analysed by the hidden default sub-command ``run``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from railmodal.cli._common import echo, print_table, progress_bar
+from railmodal.errors import InputError
+
+
+class _RecordingOrCommandGroup(click.Group):
+    """A group whose unknown first argument is a recording for the default ``run``."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        if args and args[0] not in self.commands and args[0] not in ("-h", "--help"):
+            args = ["run", *args]
+        return super().parse_args(ctx, args)
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return ["compare"]
+
+
+@click.group(cls=_RecordingOrCommandGroup)
+def oma() -> None:
+    """Operational modal analysis (PolyMAX, SSI-cov, FDD) of ambient vibration records.
+
+    \b
+    railmodal oma RECORDING [options]     identify modes (see `railmodal oma run --help`)
+    railmodal oma compare A.json B.json   pair modes across conditions, % change table
+    """
+
+
+def _read_recording(path: Path) -> Any:
+    """Read a recording with the project's readers, or an NPZ file if they are absent.
+
+    NPZ layout: ``data`` (channels × samples), ``fs`` (Hz), optional ``channels`` (names).
+    """
+    try:
+        from railmodal.io.readers import read_recording  # type: ignore[import-not-found]
+    except ImportError:
+        read_recording = None
+    if read_recording is not None:
+        return read_recording(path)
+    from railmodal.recording import Channel, Recording
+
+    if not path.exists():
+        raise InputError("file does not exist", source=path)
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"not a readable NPZ file ({exc})", source=path) from None
+    with archive:
+        if "data" not in archive.files:
+            raise InputError("missing array 'data' (channels × samples)", source=path,
+                             field="data")
+        if "fs" not in archive.files:
+            raise InputError("missing sampling rate 'fs' in Hz", source=path, field="fs")
+        data = np.asarray(archive["data"], dtype=float)
+        try:
+            fs = float(np.asarray(archive["fs"]).reshape(-1)[0])
+        except (TypeError, ValueError, IndexError):
+            raise InputError("'fs' must be a number in Hz", source=path, field="fs") from None
+        names = [str(n) for n in archive["channels"]] if "channels" in archive.files else None
+    if data.ndim != 2 or data.shape[1] < 64:
+        raise InputError(f"expected channels × samples (≥ 64 samples), got shape {data.shape}",
+                         source=path, field="data")
+    if not math.isfinite(fs) or fs <= 0:
+        raise InputError(f"sampling rate must be > 0 Hz, got {fs!r}", source=path, field="fs")
+    channels = tuple(Channel(n) for n in names) if names else ()
+    try:
+        return Recording(data=data, sample_rate_hz=fs, channels=channels,
+                         metadata={"source_file": str(path)})
+    except InputError as exc:
+        raise InputError(exc.detail, source=path, field=exc.field) from None
+
+
+def _csv_list(value: str | None, kind: type, name: str) -> list[Any] | None:
+    if not value:
+        return None
+    try:
+        return [kind(item.strip()) for item in value.split(",") if item.strip()]
+    except ValueError:
+        raise InputError(f"expected a comma-separated list, got {value!r}",
+                         field=name) from None
+
+
+@oma.command("run", hidden=True)
+@click.argument("recording", type=click.Path(path_type=Path))
+@click.option("--method", type=click.Choice(["polymax", "ssi", "fdd"]), default="polymax",
+              show_default=True, help="Identification method.")
+@click.option("--fmin", "fmin_hz", type=float, default=None,
+              help="Lowest frequency of interest [Hz].")
+@click.option("--fmax", "fmax_hz", type=float, default=None,
+              help="Highest frequency of interest [Hz] (default 0.4 × sample rate).")
+@click.option("--max-order", type=int, default=64, show_default=True,
+              help="Highest PolyMAX order (1–150).")
+@click.option("--refs", default=None, help="Reference channels, names or 0-based rows: CH,…")
+@click.option("--n-refs", type=int, default=3, show_default=True,
+              help="Number of automatically chosen references.")
+@click.option("--freqs", default=None,
+              help="Manual selection: approximate mode frequencies [Hz], comma-separated.")
+@click.option("--cross-check", is_flag=True,
+              help="Also run the other methods and print a MAC table between methods.")
+@click.option("--json", "json_out", type=click.Path(path_type=Path), default=None,
+              help="Write the modes as JSON.")
+@click.option("--stabilization", "png_out", type=click.Path(path_type=Path), default=None,
+              help="Write the stabilization diagram as PNG.")
+def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | None,
+        max_order: int, refs: str | None, n_refs: int, freqs: str | None, cross_check: bool,
+        json_out: Path | None, png_out: Path | None) -> None:
+    """Identify modes of RECORDING (NPZ: data channels × samples, fs [Hz], channels)."""
+    from railmodal.io.results import write_json
+    from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
+
+    record = _read_recording(recording)
+    if fmax_hz is None:
+        fmax_hz = 0.4 * record.sample_rate_hz
+    references = _csv_list(refs, str, "refs")
+    settings = OmaSettings(
+        method=method,  # type: ignore[arg-type]
+        fmin_hz=fmin_hz,
+        fmax_hz=fmax_hz,
+        max_order=max_order,
+        references=references,
+        n_references=n_refs,
+        frequencies_hz=_csv_list(freqs, float, "freqs"),
+    )
+    with progress_bar() as progress:
+        result = operational_modal_analysis(record, settings=settings, progress=progress)
+    modes = result.modes
+    rows = [
+        [i + 1, m.frequency_hz, m.extra.get("frequency_std_hz"), 100 * m.damping_ratio,
+         None if m.extra.get("damping_std") is None else 100 * m.extra["damping_std"],
+         m.extra.get("mpc"), m.extra.get("mpd"), m.extra.get("n_orders")]
+        for i, m in enumerate(modes)
+    ]
+    ref_names = ", ".join(modes.coordinates[i] for i in result.references)
+    print_table(
+        f"{method}: {len(modes)} modes, {record.n_channels} channels, references {ref_names}",
+        ["#", "f [Hz]", "σf [Hz]", "ζ [%]", "σζ [%]", "MPC", "MPD [°]", "orders"],
+        rows,
+    )
+    if result.selection and result.selection.harmonics:
+        echo("harmonics (flagged, not modes): " + ", ".join(
+            f"{h.frequency_hz:.2f} Hz" for h in result.selection.harmonics))
+    if cross_check:
+        _cross_check(record, settings, result)
+    if json_out is not None:
+        document = result.to_dict()
+        document["recording"] = str(recording)
+        write_json(json_out, document)
+        echo(f"wrote {json_out}")
+    if png_out is not None:
+        if result.diagram is None:
+            raise InputError("FDD has no stabilization diagram; use --method polymax or ssi",
+                             field="--stabilization")
+        from railmodal.plots.stabilization import plot_stabilization
+
+        plot_stabilization(result.diagram, png_out, result.selection,
+                           title=f"{recording.name}: {method}",
+                           fmin_hz=settings.fmin_hz, fmax_hz=fmax_hz)
+        echo(f"wrote {png_out}")
+
+
+def _cross_check(record: Any, settings: Any, result: Any) -> None:
+    from dataclasses import replace
+
+    from railmodal.oma.analysis import operational_modal_analysis
+    from railmodal.oma.compare import pair_modes
+
+    others = [m for m in ("polymax", "ssi", "fdd") if m != settings.method]
+    columns = ["#", f"f {settings.method} [Hz]"]
+    lookups = []
+    for name in others:
+        other = operational_modal_analysis(
+            record, settings=replace(settings, method=name, references=list(result.references))
+        )
+        lookups.append({p.index_a: p for p in pair_modes(result.modes, other.modes)})
+        columns += [f"f {name} [Hz]", f"Δf {name} [%]", f"MAC {name}"]
+    rows = []
+    for index, mode in enumerate(result.modes):
+        row: list[Any] = [index + 1, mode.frequency_hz]
+        for lookup in lookups:
+            pair = lookup.get(index)
+            row += [pair.frequency_b_hz, pair.frequency_change_percent, pair.mac] if pair \
+                else [None, None, None]
+        rows.append(row)
+    print_table("cross-check between methods", columns, rows)
+
+
+@oma.command("compare")
+@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--names", default=None,
+              help="Condition names, comma-separated (default: file stems).")
+@click.option("--min-mac", type=float, default=0.6, show_default=True,
+              help="Minimum MAC for a pair.")
+@click.option("--max-change", type=float, default=20.0, show_default=True,
+              help="Maximum frequency change for a pair [%].")
+@click.option("--json", "json_out", type=click.Path(path_type=Path), default=None,
+              help="Write the table as JSON.")
+def compare(files: tuple[Path, ...], names: str | None, min_mac: float, max_change: float,
+            json_out: Path | None) -> None:
+    """Pair the modes of FILES (OMA JSON results) with the first and tabulate % changes."""
+    from railmodal.io.results import read_modeset, write_json
+    from railmodal.oma.compare import comparison_table
+
+    if len(files) < 2:
+        raise InputError("give at least two result files (baseline first)", field="FILES")
+    labels = _csv_list(names, str, "names") or [f.stem for f in files]
+    if len(labels) != len(files):
+        raise InputError(f"{len(labels)} names for {len(files)} files", field="--names")
+    sets = [read_modeset(f) for f in files]
+    columns, rows = comparison_table(sets, labels, min_mac=min_mac,
+                                     max_frequency_change=max_change / 100)
+    print_table(f"modes of {labels[0]} across conditions", columns, rows)
+    if json_out is not None:
+        write_json(json_out, {"conditions": labels, "files": [str(f) for f in files],
+                              "columns": columns, "rows": rows})
+        echo(f"wrote {json_out}")
