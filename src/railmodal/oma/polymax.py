@@ -32,6 +32,8 @@ Per order only the small reduced system and its companion eigenvalue problem rem
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import linalg
@@ -60,6 +62,145 @@ def _band_sums(coefficients: np.ndarray, line_index: np.ndarray, n_grid: int,
     spectrum = np.fft.fft(grid, axis=-1)
     lags = np.arange(-max_lag, max_lag + 1) % n_grid
     return spectrum[..., lags]
+
+
+@dataclass(frozen=True)
+class NormalEquations:
+    """The normal-equation blocks of the highest order, built once.
+
+    Parameters
+    ----------
+    r_matrix : numpy.ndarray
+        ``R`` ``(n+1) × (n+1)`` (Toeplitz, common to all outputs after weighting).
+    s_matrices : numpy.ndarray
+        ``S_o`` for every output, ``(n_out, n+1, (n+1)·m)``; column index ``s·m + b``.
+    t_matrix : numpy.ndarray
+        ``T = Σ_o T_o`` ``((n+1)·m) × ((n+1)·m)``; row index ``r·m + a``.
+    cholesky : numpy.ndarray
+        Lower Cholesky factor ``L`` of ``R``.
+    g_rows : numpy.ndarray
+        ``G_o = L⁻¹ S_o`` stacked as ``(n+1, n_out, (n+1)·m)`` (row ``i`` of every output).
+    weights : numpy.ndarray
+        Output weights ``W_o`` (1 / units²·s).
+    dt_basis_s : float
+        Basis time step ``Δt′`` in s.
+    max_order : int
+        Highest order ``n``.
+    """
+
+    r_matrix: np.ndarray
+    s_matrices: np.ndarray
+    t_matrix: np.ndarray
+    cholesky: np.ndarray
+    g_rows: np.ndarray
+    weights: np.ndarray
+    dt_basis_s: float
+    max_order: int
+
+    @property
+    def n_references(self) -> int:
+        """Number of references ``m``."""
+        return self.t_matrix.shape[0] // (self.max_order + 1)
+
+
+def normal_equations(
+    spectra: CrossSpectra,
+    max_order: int,
+    fmin_hz: float,
+    fmax_hz: float,
+    basis_margin: float = 1.1,
+) -> NormalEquations:
+    """Build ``R``, ``S_o``, ``T`` of the highest order from one set of FFT band sums.
+
+    Parameters
+    ----------
+    spectra : CrossSpectra
+        Spectra ``(n_lines, n_out, m)`` on equally spaced lines ``k · δf``.
+    max_order : int
+        Highest order ``n``.
+    fmin_hz, fmax_hz : float
+        Fitting band in Hz.
+    basis_margin : float
+        ``Δt′ ≈ 1 / (2 · basis_margin · f_high)``.
+
+    Returns
+    -------
+    NormalEquations
+    """
+    freqs = spectra.frequencies_hz
+    band = spectra.band(fmin_hz, fmax_hz)
+    line_spacing = float(freqs[1] - freqs[0])
+    line_index = np.rint(band.frequencies_hz / line_spacing).astype(int)
+    n_grid = max(
+        round(2 * basis_margin * band.frequencies_hz[-1] / line_spacing),
+        2 * max_order + 2,
+        int(line_index[-1]) + 1,
+    )
+    dt_basis = 1.0 / (n_grid * line_spacing)
+
+    h = band.values  # lines × outputs × refs
+    n_out, m = h.shape[1], h.shape[2]
+    with np.errstate(divide="ignore"):
+        weights = 1.0 / np.sqrt(np.mean(np.sum(np.abs(h) ** 2, axis=2), axis=0))
+    if not np.all(np.isfinite(weights)):
+        raise InputError("a channel's spectrum is zero in the fitting band", field="spectra")
+    hw = h * weights[None, :, None]
+    n = int(max_order)
+
+    # One set of weighted frequency sums for every block of every order (FFT over lines).
+    f_r = _band_sums(np.ones(line_index.size), line_index, n_grid, n).real  # (2n+1,)
+    f_s = _band_sums(np.moveaxis(hw, 0, -1), line_index, n_grid, n)  # out × ref × (2n+1)
+    t_coeff = np.moveaxis(hw.conj().transpose(0, 2, 1) @ hw, 0, -1)  # ref × ref × lines
+    f_t = _band_sums(t_coeff, line_index, n_grid, n)  # ref × ref × (2n+1)
+
+    r_idx = np.arange(n + 1)
+    diff = r_idx[None, :] - r_idx[:, None] + n  # (s − r) + n, rows r, cols s
+    r_mat = f_r[diff]
+    # S_o[r, s·m + b] = −Re F_s[o, b, s − r]
+    s_mat = -f_s.real[:, :, diff]  # out × ref(b) × r × s
+    s_mat = s_mat.transpose(0, 2, 3, 1).reshape(n_out, n + 1, (n + 1) * m)
+    # T[r·m + a, s·m + b] = Re F_t[a, b, s − r]
+    t_mat = f_t.real[:, :, diff].transpose(2, 0, 3, 1).reshape((n + 1) * m, (n + 1) * m)
+    try:
+        chol = linalg.cholesky(r_mat, lower=True)
+    except linalg.LinAlgError:
+        raise NumericalError(
+            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
+            "the band"
+        ) from None
+    g = linalg.solve_triangular(chol, s_mat.transpose(1, 0, 2).reshape(n + 1, -1), lower=True)
+    g = g.reshape(n + 1, n_out, (n + 1) * m)
+    return NormalEquations(r_mat, s_mat, t_mat, chol, g, weights, dt_basis, n)
+
+
+def reduced_matrices(
+    equations: NormalEquations, min_order: int = 1
+) -> Iterator[tuple[int, np.ndarray]]:
+    """Reduced normal matrices ``M_n′ = T_n′ − Σ_o S_o,n′ᵀ R_n′⁻¹ S_o,n′`` of every order.
+
+    Uses ``S_oᵀ R⁻¹ S_o = G_oᵀ G_o`` restricted to the leading blocks, accumulated as a
+    running sum of the rows ``D_i`` of all ``G_o``: one ``n_out × (n+1)m`` product per order.
+
+    Yields
+    ------
+    order : int
+        ``n′ = min_order … max_order``.
+    reduced : numpy.ndarray
+        ``M_n′`` of size ``m(n′+1)`` (a view into a work array: copy to keep it).
+    """
+    m = equations.n_references
+    n = equations.max_order
+    running = np.zeros(((n + 1) * m, (n + 1) * m))
+    reduced = np.empty_like(running)
+    for order in range(0, n + 1):
+        d_i = equations.g_rows[order]
+        running += d_i.T @ d_i
+        if order < min_order:
+            continue
+        size = m * (order + 1)
+        np.subtract(equations.t_matrix[:size, :size], running[:size, :size],
+                    out=reduced[:size, :size])
+        yield order, reduced[:size, :size]
 
 
 def polymax_poles(
@@ -106,61 +247,16 @@ def polymax_poles(
     freqs = spectra.frequencies_hz
     fmin_hz = float(freqs[0]) if fmin_hz is None else float(fmin_hz)
     fmax_hz = float(freqs[-1]) if fmax_hz is None else float(fmax_hz)
-    band = spectra.band(fmin_hz, fmax_hz)
-    line_spacing = float(freqs[1] - freqs[0])
-    line_index = np.rint(band.frequencies_hz / line_spacing).astype(int)
-    n_grid = max(
-        round(2 * basis_margin * band.frequencies_hz[-1] / line_spacing),
-        2 * max_order + 2,
-        int(line_index[-1]) + 1,
-    )
-    dt_basis = 1.0 / (n_grid * line_spacing)
-
-    h = band.values  # lines × outputs × refs
-    n_out, n_ref = h.shape[1], h.shape[2]
-    weights = 1.0 / np.sqrt(np.mean(np.sum(np.abs(h) ** 2, axis=2), axis=0))  # per output
-    if not np.all(np.isfinite(weights)):
-        raise InputError("a channel's spectrum is zero in the fitting band", field="spectra")
-    hw = h * weights[None, :, None]
-    n = max_order
-    m = n_ref
-
-    # One set of weighted frequency sums for every block of every order (FFT over lines).
-    f_r = _band_sums(np.ones(line_index.size), line_index, n_grid, n).real  # (2n+1,)
-    f_s = _band_sums(np.moveaxis(hw, 0, -1), line_index, n_grid, n)  # out × ref × (2n+1)
-    t_coeff = np.moveaxis(hw.conj().transpose(0, 2, 1) @ hw, 0, -1)  # ref × ref × lines
-    f_t = _band_sums(t_coeff, line_index, n_grid, n)  # ref × ref × (2n+1)
-
-    r_idx = np.arange(n + 1)
-    diff = r_idx[None, :] - r_idx[:, None] + n  # (s − r) + n, rows r, cols s
-    r_mat = f_r[diff]
-    # S_o[r, s·m + b] = −Re F_s[o, b, s − r]
-    s_mat = -f_s.real[:, :, diff]  # out × ref(b) × r × s
-    s_mat = s_mat.transpose(0, 2, 3, 1).reshape(n_out, n + 1, (n + 1) * m)
-    # T[r·m + a, s·m + b] = Re F_t[a, b, s − r]
-    t_mat = f_t.real[:, :, diff].transpose(2, 0, 3, 1).reshape((n + 1) * m, (n + 1) * m)
-
-    try:
-        chol = linalg.cholesky(r_mat, lower=True)
-    except linalg.LinAlgError:
-        raise NumericalError(
-            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
-            "the band"
-        ) from None
-    g = linalg.solve_triangular(chol, s_mat.transpose(1, 0, 2).reshape(n + 1, -1), lower=True)
-    g = g.reshape(n + 1, n_out, (n + 1) * m)  # row i of every G_o
+    equations = normal_equations(spectra, max_order, fmin_hz, fmax_hz, basis_margin)
+    chol, g, weights = equations.cholesky, equations.g_rows, equations.weights
+    dt_basis = equations.dt_basis_s
+    n_out, m = g.shape[1], equations.n_references
 
     alpha_shift = spectra.window_decay_per_s
     orders_out, poles_out, part_out, shape_out = [], [], [], []
-    running = np.zeros(((n + 1) * m, (n + 1) * m))
     total = max_order - min_order + 1
-    for order in range(0, max_order + 1):
-        d_i = g[order]
-        running += d_i.T @ d_i
-        if order < min_order:
-            continue
+    for order, reduced in reduced_matrices(equations, min_order):
         size = m * (order + 1)
-        reduced = t_mat[:size, :size] - running[:size, :size]
         k = m * order
         try:
             head = linalg.solve(reduced[:k, :k], -reduced[:k, k:], assume_a="sym")
