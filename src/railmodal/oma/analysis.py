@@ -10,9 +10,10 @@ record (a numpy array ``(n_channels, n_samples)`` or a :class:`~railmodal.record
   selection; shapes from the identified observation matrix.
 * ``"fdd"`` — Welch spectral matrix → FDD peaks → EFDD frequency and damping.
 
-The fitting band extends ``band_extension`` (1.5×) above the highest frequency of interest,
+The fitting band extends ``band_extension`` (2.3×) above the highest frequency of interest
 and below the lowest by the same factor, so that modes near the edges of the band of interest
-are not biased; modes are reported only inside ``[fmin_hz, fmax_hz]``.
+are not biased (on the six-mode benchmark a 1.5× extension left +0.2 … +0.4 % on the top two
+modes; 2.3× removed it); modes are reported only inside ``[fmin_hz, fmax_hz]``.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ class OmaSettings:
     n_references : int
         Number of references chosen automatically.
     n_lags : int, optional
-        Correlation lags (default :func:`default_lags`: 20 periods of ``fmin_hz``, 0.5–4 s).
+        Correlation lags (default :func:`default_lags`: 15 periods of ``fmin_hz``, 0.5–4 s).
     window_end : float
         Exponential window value at the last lag (PolyMAX half spectra).
     band_extension : float
@@ -98,7 +99,7 @@ class OmaSettings:
     references: Sequence[int | str] | None = None
     n_references: int = 3
     n_lags: int | None = None
-    window_end: float = 0.1
+    window_end: float = 0.05
     band_extension: float = 2.3
     fit_band_hz: tuple[float, float] | None = None
     selection_max_order: int | None = 32
@@ -158,8 +159,8 @@ class OmaResult:
 
 
 def default_lags(sample_rate_hz: float, fmin_hz: float) -> int:
-    """Default number of correlation lags: 20 periods of ``fmin_hz`` within 0.5–4 s."""
-    span_s = 1.0 if fmin_hz <= 0 else min(4.0, max(0.5, 20.0 / fmin_hz))
+    """Default number of correlation lags: 15 periods of ``fmin_hz`` within 0.5–4 s."""
+    span_s = 1.0 if fmin_hz <= 0 else min(4.0, max(0.5, 15.0 / fmin_hz))
     return max(64, round(span_s * sample_rate_hz))
 
 

@@ -259,8 +259,8 @@ def polymax_poles(
         size = m * (order + 1)
         k = m * order
         try:
-            head = linalg.solve(reduced[:k, :k], -reduced[:k, k:], assume_a="sym")
-        except (linalg.LinAlgError, ValueError):
+            head = np.linalg.solve(reduced[:k, :k], -reduced[:k, k:])
+        except np.linalg.LinAlgError:
             continue
         alpha = np.vstack([head, np.eye(m)])  # (order+1)·m × m, α_r = alpha[r·m:(r+1)·m]
         companion = np.zeros((k, k))
