@@ -7,7 +7,8 @@ Peaks are picked automatically: local maxima of the first singular value that st
 first one's (close modes with orthogonal shapes show up there).
 
 EFDD isolates the single-degree-of-freedom "bell" around each peak — the singular values,
-of either of the first two, whose vectors have ``MAC ≥ bell_mac`` with the peak vector — and
+of either of the first two, whose vectors have ``MAC ≥ bell_mac`` with the peak vector, within
+four half-power widths of the peak — and
 transforms it back to a correlation function. The damped frequency follows from a linear fit
 of its zero-crossing times, the damping from the logarithmic decrement of its extrema
 between 90 % and 10 % of the initial value: ``ζ = δ / sqrt(4π² + δ²)``.
@@ -81,7 +82,9 @@ def _sdof_parameters(bell: np.ndarray, n_fft: int, sample_rate_hz: float) -> tup
     if crossings.size < 4 or use.size < 3:
         raise InputError("EFDD bell too short to estimate the decay", field="efdd")
     # linear interpolation of the crossing times (samples)
-    c0 = crossings[: max(4, min(crossings.size, 2 * use.size + 4))]
+    c0 = crossings[(crossings >= use[0]) & (crossings <= use[-1])]
+    if c0.size < 4:
+        c0 = crossings[: max(4, min(crossings.size, 2 * use.size + 4))]
     times = c0 + corr[c0] / (corr[c0] - corr[c0 + 1])
     slope = np.polyfit(np.arange(times.size), times, 1)[0]  # samples per half period
     fd = sample_rate_hz / (2 * slope)
@@ -142,12 +145,21 @@ def efdd_modes(
         macs = np.stack([mac_matrix(u[:, :, j].T, ref)[:, 0] for j in range(2)], axis=1)
         best = np.argmax(macs, axis=1)
         good = macs[np.arange(f.size), best] >= bell_mac
+        # half-power half-width of the peak (lines) limits the bell to ±4 widths
+        half = s[line, k] / 2
+        left = line
+        while left > 0 and s[left - 1, k] > half:
+            left -= 1
+        right = line
+        while right < f.size - 1 and s[right + 1, k] > half:
+            right += 1
+        reach = 4 * max(2, (right - left) // 2 + 1)
         # keep the contiguous run of good lines around the peak
         lo = line
-        while lo > 0 and good[lo - 1]:
+        while lo > max(0, line - reach) and good[lo - 1]:
             lo -= 1
         hi = line
-        while hi < f.size - 1 and good[hi + 1]:
+        while hi < min(f.size - 1, line + reach) and good[hi + 1]:
             hi += 1
         bell = np.zeros(n_fft // 2 + 1)
         rows = np.arange(lo, hi + 1)
