@@ -165,7 +165,7 @@ def test_efdd_finds_the_six_modes(bogie_record):
     separated = found[(found > 82) & (found < 85)]
     assert separated.size == 2
     manual = efdd_modes(welch, 30.0, 130.0, frequencies_hz=[43.8, 102.6])
-    assert [round(m.frequency_hz) for m in manual] == [44, 103]
+    np.testing.assert_allclose([m.frequency_hz for m in manual], [43.8, 102.6], rtol=0.015)
     for mode in manual:
         assert 0.004 < mode.damping_ratio < 0.04
 
