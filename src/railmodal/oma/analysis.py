@@ -243,7 +243,11 @@ def operational_modal_analysis(
         segment = max(64, round(settings.fdd_segment_s * fs)) if settings.method == "fdd" \
             else max(64, round(fs / 2))
         segment = min(segment, data.shape[1])
-        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+        if settings.method == "fdd":
+            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+        else:  # only to choose references: the band of interest suffices
+            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
+                                        progress=progress)
         if not refs:
             refs = choose_references(welch, min(settings.n_references, len(names)), fmin, fmax)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,

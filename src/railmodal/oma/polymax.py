@@ -78,6 +78,8 @@ class NormalEquations:
         ``T = Σ_o T_o`` ``((n+1)·m) × ((n+1)·m)``; row index ``r·m + a``.
     cholesky : numpy.ndarray
         Lower Cholesky factor ``L`` of ``R``.
+    cholesky_inverse : numpy.ndarray
+        ``L⁻¹`` (lower triangular); its leading blocks invert the leading blocks of ``L``.
     g_rows : numpy.ndarray
         ``G_o = L⁻¹ S_o`` stacked as ``(n+1, n_out, (n+1)·m)`` (row ``i`` of every output).
     weights : numpy.ndarray
@@ -92,6 +94,7 @@ class NormalEquations:
     s_matrices: np.ndarray
     t_matrix: np.ndarray
     cholesky: np.ndarray
+    cholesky_inverse: np.ndarray
     g_rows: np.ndarray
     weights: np.ndarray
     dt_basis_s: float
@@ -168,9 +171,12 @@ def normal_equations(
             "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
             "the band"
         ) from None
-    g = linalg.solve_triangular(chol, s_mat.transpose(1, 0, 2).reshape(n + 1, -1), lower=True)
-    g = g.reshape(n + 1, n_out, (n + 1) * m)
-    return NormalEquations(r_mat, s_mat, t_mat, chol, g, weights, dt_basis, n)
+    chol_inv, info = linalg.lapack.dtrtri(chol, lower=1)
+    if info != 0:
+        raise NumericalError("singular Cholesky factor of the basis Toeplitz matrix")
+    chol_inv = np.tril(chol_inv)
+    g = (chol_inv @ s_mat.transpose(1, 0, 2).reshape(n + 1, -1)).reshape(n + 1, n_out, -1)
+    return NormalEquations(r_mat, s_mat, t_mat, chol, chol_inv, g, weights, dt_basis, n)
 
 
 def reduced_matrices(
@@ -248,7 +254,8 @@ def polymax_poles(
     fmin_hz = float(freqs[0]) if fmin_hz is None else float(fmin_hz)
     fmax_hz = float(freqs[-1]) if fmax_hz is None else float(fmax_hz)
     equations = normal_equations(spectra, max_order, fmin_hz, fmax_hz, basis_margin)
-    chol, g, weights = equations.cholesky, equations.g_rows, equations.weights
+    g, weights = equations.g_rows, equations.weights
+    chol_inv = equations.cholesky_inverse
     dt_basis = equations.dt_basis_s
     n_out, m = g.shape[1], equations.n_references
 
@@ -290,9 +297,9 @@ def polymax_poles(
         left_null = u[:, :, -1].conj()  # wᵀ A(z) = 0  → participation
         # β_o = −R⁻¹ S_o α  (order-n′ leading blocks; R⁻¹ = L⁻ᵀ L⁻¹)
         gamma = g[: order + 1, :, :size] @ alpha  # (order+1) × outputs × m
-        beta = -linalg.solve_triangular(
-            chol[: order + 1, : order + 1].T, gamma.reshape(order + 1, -1), lower=False
-        ).reshape(order + 1, n_out, m)
+        beta = -(chol_inv[: order + 1, : order + 1].T @ gamma.reshape(order + 1, -1)).reshape(
+            order + 1, n_out, m
+        )
         b_of_z = np.einsum("pr,rob->pob", powers, beta)
         shapes = np.einsum("pob,pb->po", b_of_z, right_null) / weights[None, :]
         orders_out.append(np.full(zk.size, order))

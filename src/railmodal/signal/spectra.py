@@ -289,6 +289,7 @@ def welch_cross_spectra(
     overlap: float = 0.5,
     fmax_hz: float | None = None,
     progress: ProgressCallback | None = None,
+    fmin_hz: float = 0.0,
 ) -> CrossSpectra:
     """Welch cross-power spectra ``S_ij = E[X_i X_j*] / (fs Σw²)`` with a Hann window.
 
@@ -309,6 +310,8 @@ def welch_cross_spectra(
         Fractional overlap of consecutive segments (0 ≤ overlap < 1).
     fmax_hz : float, optional
         Keep only lines up to this frequency (saves memory and time).
+    fmin_hz : float
+        Keep only lines from this frequency on.
     progress : ProgressCallback, optional
         Called as ``progress("spectra", done, total)``.
 
@@ -337,15 +340,16 @@ def welch_cross_spectra(
         if fmax_hz is None
         else int(np.searchsorted(frequencies, fmax_hz, "right"))
     )
-    frequencies = frequencies[:n_keep]
+    n_first = int(np.searchsorted(frequencies, fmin_hz, "left"))
+    frequencies = frequencies[n_first:n_keep]
     per_chunk = max(1, _CHUNK_ELEMENTS // (n_channels * segment_length))
     ref_rows = np.asarray(refs)
-    total = np.zeros((n_keep, n_channels, len(refs)), dtype=complex)
+    total = np.zeros((frequencies.size, n_channels, len(refs)), dtype=complex)
     for first in range(0, starts.size, per_chunk):
         chunk = starts[first : first + per_chunk]
         index = chunk[:, None] + np.arange(segment_length)[None, :]
         segments = y[:, index] * window
-        spectra = sp_fft.rfft(segments, axis=-1)[..., :n_keep]  # channels × seg × lines
+        spectra = sp_fft.rfft(segments, axis=-1)[..., n_first:n_keep]  # ch × seg × lines
         spectra_t = np.ascontiguousarray(spectra.transpose(2, 0, 1))  # lines × ch × seg
         total += spectra_t @ spectra_t[:, ref_rows].conj().transpose(0, 2, 1)
         report(progress, "spectra", min(first + per_chunk, starts.size), starts.size)
