@@ -12,7 +12,7 @@ during the run. pyOMA2 (PyPI ``pyoma-2``, optional) is given the true frequencie
 manual pole extraction (``mpe(sel_freq=...)``), which favours it; railmodal selects
 automatically.
 
-Reported per tool: wall time, peak memory growth, modes found (within 1 % of a true mode),
+Reported per tool: wall and CPU time, peak memory growth, modes found (within 1 % of a true mode),
 whether 82.8/84.2 Hz are separated, RMS frequency error (%), RMS damping error (% relative)
 and the smallest MAC with the true shapes over the found modes.
 """
@@ -96,7 +96,7 @@ def _railmodal(record, method: str, model):
     def run():
         return operational_modal_analysis(record, settings=settings)
 
-    seconds, memory, result = _measure(run, repeats=3)
+    seconds, memory, result = _measure(run, repeats=5)
     modes = result.modes
     score = _score(modes.frequencies_hz, modes.damping_ratios, modes.shapes, model)
     return seconds, memory, score
@@ -117,9 +117,10 @@ def _pyoma2(record, algorithm: str, model, order: int):
             alg = SSI(name="ssi", br=30, ordmax=order, method="cov")
         setup.add_algorithms(alg)
         setup.run_by_name(alg.name)
-        setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order_in="find_min") \
-            if algorithm == "ssi" else setup.mpe(alg.name, sel_freq=list(model.frequencies_hz),
-                                                 order="find_min")
+        if algorithm == "ssi":
+            setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order_in="find_min")
+        else:  # "find_min" finds no stable pole on this record; take the poles of order 30
+            setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order=order)
         return alg.result
 
     seconds, memory, result = _measure(run, repeats=1)
@@ -200,16 +201,17 @@ def main() -> None:
     ratio = rows["rm_polymax_300"][0][1] / c_pm
     print(f"  300 s / 30 s CPU cost ratio {ratio:.2f} (target < 3): "
           f"{'met' if ratio < 3 else 'NOT met'}")
-    if "py_plscf" in rows:
-        speedup = rows["py_plscf"][0][0] / t_pm
-        print(f"  wall-time speed-up vs pyOMA2 pLSCF order 30: {speedup:.1f}× (target ≥ 30×): "
-              f"{'met' if speedup >= 30 else 'NOT met'}")
-    if "py_ssi" in rows:
-        speedup = rows["py_ssi"][0][0] / t_pm
-        print(f"  wall-time speed-up vs pyOMA2 SSI-cov: {speedup:.1f}× (target > 1×): "
-              f"{'met' if speedup > 1 else 'NOT met'}")
-    print("Note: the machine's 2 cores are shared with other jobs; times are wall-clock "
-          "best-of-3 (railmodal) or single runs (pyOMA2) and vary with the load.")
+    for key, name, target in (("py_plscf", "pLSCF order 30", 30.0), ("py_ssi", "SSI-cov", 1.0)):
+        if key in rows:
+            wall = rows[key][0][0] / t_pm
+            cpu = rows[key][0][1] / c_pm
+            print(f"  speed-up vs pyOMA2 {name}: wall {wall:.1f}×, CPU {cpu:.1f}× "
+                  f"(target {'≥' if target > 1 else '>'} {target:g}×): "
+                  f"wall {'met' if wall >= target else 'NOT met'}, "
+                  f"CPU {'met' if cpu >= target else 'NOT met'}")
+    print("Note: on a machine shared with other jobs, wall time includes waiting for a core;")
+    print("CPU time (time.process_time, one BLAS thread) is the work done. railmodal: best of")
+    print("5 runs; pyOMA2: one run each (its pLSCF takes tens of seconds).")
 
 
 if __name__ == "__main__":
