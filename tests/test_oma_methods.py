@@ -216,3 +216,33 @@ def test_correlations_from_generator_match_theory():
                           block_rows=20, max_states=2)
     assert poles.frequencies_hz[0] == pytest.approx(10.0, rel=0.005)
     assert poles.damping_ratios[0] == pytest.approx(0.05, rel=0.1)
+
+
+def test_recording_and_array_inputs_agree_and_progress_is_reported(bogie_record):
+    calls = []
+    settings = OmaSettings(fmin_hz=30, fmax_hz=130, max_order=24, references=[14, 11, 7])
+    with threadpool_limits(1):
+        from_record = operational_modal_analysis(
+            bogie_record, settings=settings, progress=lambda *a: calls.append(a)
+        )
+        from_array = operational_modal_analysis(bogie_record.data, 1024.0, settings)
+    np.testing.assert_allclose(from_record.modes.frequencies_hz, from_array.modes.frequencies_hz)
+    assert from_record.modes.coordinates == tuple(bogie_record.channel_names)
+    tasks = {c[0] for c in calls}
+    assert {"correlations", "polymax orders", "selection"} <= tasks
+    assert ("polymax orders", 24, 24) in calls
+    with pytest.raises(InputError):
+        operational_modal_analysis(bogie_record.data, None, settings)
+
+
+def test_stabilization_plot_is_a_png(bogie_record, tmp_path):
+    from railmodal.plots.stabilization import plot_stabilization
+
+    with threadpool_limits(1):
+        result = operational_modal_analysis(
+            bogie_record, settings=OmaSettings(fmin_hz=30, fmax_hz=130, max_order=20)
+        )
+    out = tmp_path / "diagram.png"
+    plot_stabilization(result.diagram, out, result.selection, fmin_hz=30, fmax_hz=130)
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    assert not list(tmp_path.glob(".diagram*"))  # no temporary file left behind
