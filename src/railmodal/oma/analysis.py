@@ -248,12 +248,16 @@ def operational_modal_analysis(
         else:  # only to choose references: the band of interest suffices
             welch = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
                                         progress=progress)
-        if not refs:
+        if not refs and settings.method != "fdd":  # FDD uses the full matrix, no references
             refs = choose_references(welch, min(settings.n_references, len(names)), fmin, fmax)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
                               "references": list(refs)})
     if settings.method == "fdd":
-        modes = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        modes = [
+            Mode(m.frequency_hz, m.damping_ratio, m.shape,
+                 extra={"frequency_std_hz": None, "damping_std": None, **m.extra})
+            for m in efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        ]  # EFDD gives no spread over model orders: the keys are kept, as null
         modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
                           metadata={"method": "efdd"})
         return OmaResult(modeset, None, None, refs, welch, resolved)
