@@ -115,3 +115,21 @@ def test_order_limits():
         polymax_poles(spectra, 0)
     with pytest.raises(InputError):
         polymax_poles(spectra, 151)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), m=st.integers(1, 4), top=st.integers(10, 40))
+def test_aberth_roots_equal_companion_eigenvalues(seed, m, top):
+    from railmodal.oma.polymax import companion_matrix, matrix_polynomial_roots
+
+    rng = np.random.default_rng(seed)
+    previous = None
+    for n in range(1, top + 1):
+        blocks = 0.3 * rng.standard_normal((n + 1, m, m))
+        blocks[n] = np.eye(m)
+        roots = matrix_polynomial_roots(blocks, previous)
+        reference = np.linalg.eigvals(companion_matrix(blocks))
+        assert roots.size == n * m
+        for value in reference:  # every eigenvalue is found (no duplicates, none missed)
+            assert np.min(np.abs(roots - value)) <= 1e-8 * max(1.0, abs(value))
+        previous = roots

@@ -20,7 +20,9 @@ spectra ``H_o(ω)`` (one row of ``n_references`` entries per output ``o``):
   ``n′`` is the leading block of ``T − Σ_{i ≤ n′} D_iᵀ D_i`` where ``D_i`` stacks row ``i``
   of all ``G_o`` — a running sum over the orders.
 * With ``α_n = I``, ``[α_0 … α_{n−1}]`` solves the reduced system; the poles are the
-  eigenvalues ``z_i`` of the companion matrix of ``P(z) = Σ_r z^r α_rᵀ`` (Eq. 5) and
+  eigenvalues ``z_i`` of the companion matrix of ``P(z) = Σ_r z^r α_rᵀ`` (Eq. 5) —
+  computed as the roots of ``det P`` by Aberth–Ehrlich iteration warm-started from the
+  previous order (:func:`matrix_polynomial_roots`, same values, several times cheaper) — and
   ``s_i = −ln(z_i) / Δt′`` (Eq. 6). Stable poles lie outside the unit circle. The
   participation vector ``l_i`` spans the null space of ``P(z_i)`` (left null space of
   ``A(z_i)``), the quick shape is ``B(z_i) v_i`` with ``A(z_i) v_i = 0``.
@@ -209,6 +211,108 @@ def reduced_matrices(
         yield order, reduced[:size, :size]
 
 
+def companion_matrix(coefficients: np.ndarray) -> np.ndarray:
+    """Block companion matrix of the monic ``P(z) = Σ_r z^r C_r`` (``C_n = I``), Eq. (5).
+
+    Parameters
+    ----------
+    coefficients : numpy.ndarray
+        ``(n + 1, m, m)`` blocks ``C_0 … C_n``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n·m, n·m)``: shift blocks above, last block row ``[−C_0, …, −C_{n−1}]``; its
+        eigenvalues are the roots of ``det P(z)``.
+    """
+    n = coefficients.shape[0] - 1
+    m = coefficients.shape[1]
+    k = n * m
+    companion = np.zeros((k, k), dtype=coefficients.dtype)
+    if n > 1:
+        companion[: k - m, m:] = np.eye(k - m)
+    companion[k - m :, :] = -np.concatenate(list(coefficients[:n]), axis=1)
+    return companion
+
+
+_ABERTH_MIN_STATES = 24
+"""Below this state dimension the companion eigenvalue problem is solved directly."""
+
+
+def _aberth_ehrlich(coefficients: np.ndarray, initial: np.ndarray, tol: float = 1e-12,
+                    max_sweeps: int = 60) -> np.ndarray | None:
+    """Simultaneous Aberth–Ehrlich iteration on ``det P(z)``; None if it does not converge.
+
+    The Newton correction of ``det P`` is ``1 / tr(P(z)⁻¹ P′(z))`` (Jacobi's formula), so the
+    determinant is never formed; each sweep costs two ``N × (n+1)`` by ``(n+1) × m²``
+    products, ``N`` batched ``m × m`` solves and the ``N²`` repulsion sum.
+    """
+    n = coefficients.shape[0] - 1
+    m = coefficients.shape[1]
+    flat = coefficients.reshape(n + 1, m * m).astype(complex)
+    dflat = np.arange(1, n + 1)[:, None] * flat[1:]
+    z = np.array(initial, dtype=complex)
+    active = np.ones(z.size, dtype=bool)
+    exponents = np.arange(n + 1)
+    for _ in range(max_sweeps):
+        index = np.flatnonzero(active)
+        za = z[index]
+        with np.errstate(all="ignore"):
+            powers = np.exp(np.log(za)[:, None] * exponents[None, :])
+            p_val = (powers @ flat).reshape(-1, m, m)
+            dp_val = (powers[:, :n] @ dflat).reshape(-1, m, m)
+            try:
+                newton = np.trace(np.linalg.solve(p_val, dp_val), axis1=1, axis2=2)
+            except np.linalg.LinAlgError:
+                return None
+            diff = za[:, None] - z[None, :]
+            diff[np.arange(index.size), index] = np.inf
+            step = 1.0 / (newton - np.sum(1.0 / diff, axis=1))
+        if not np.all(np.isfinite(step)):
+            return None
+        z[index] = za - step
+        active[index[np.abs(step) <= tol * np.abs(za)]] = False
+        if not active.any():
+            return z
+    return None
+
+
+def matrix_polynomial_roots(
+    coefficients: np.ndarray, previous: np.ndarray | None = None
+) -> np.ndarray:
+    """Roots of ``det P(z)`` for the monic ``P(z) = Σ_r z^r C_r`` (eigenvalues of Eq. 5).
+
+    Equal to the eigenvalues of :func:`companion_matrix` (to ~1e-12 relative). For state
+    dimensions ≥ 24 the roots are found by Aberth–Ehrlich iteration warm-started from the
+    roots of the previous model order (``previous``, plus ``m`` new starting points), which
+    is several times cheaper than the dense eigenvalue problem; if the iteration does not
+    converge, or two roots coincide, the companion eigenvalue problem is solved instead.
+
+    Parameters
+    ----------
+    coefficients : numpy.ndarray
+        ``(n + 1, m, m)`` blocks ``C_0 … C_n`` with ``C_n = I``.
+    previous : numpy.ndarray, optional
+        Roots of the order ``n − 1`` polynomial (``(n − 1)·m`` values).
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``n·m`` complex roots.
+    """
+    n = coefficients.shape[0] - 1
+    m = coefficients.shape[1]
+    k = n * m
+    if k >= _ABERTH_MIN_STATES and previous is not None and previous.size == k - m:
+        fresh = 1.05 * np.exp(1j * (2 * np.pi * (np.arange(m) + 0.5) / m + 0.1 * n))
+        roots = _aberth_ehrlich(coefficients, np.concatenate([previous, fresh]))
+        if roots is not None:
+            gaps = np.abs(roots[:, None] - roots[None, :]) + np.diag(np.full(k, np.inf))
+            if np.all(gaps.min(axis=1) > 1e-9 * np.abs(roots)):
+                return roots
+    return np.linalg.eigvals(companion_matrix(coefficients))
+
+
 def polymax_poles(
     spectra: CrossSpectra,
     max_order: int = 64,
@@ -260,6 +364,7 @@ def polymax_poles(
     n_out, m = g.shape[1], equations.n_references
 
     alpha_shift = spectra.window_decay_per_s
+    previous_roots: np.ndarray | None = None
     orders_out, poles_out, part_out, shape_out = [], [], [], []
     total = max_order - min_order + 1
     for order, reduced in reduced_matrices(equations, min_order):
@@ -270,11 +375,9 @@ def polymax_poles(
         except np.linalg.LinAlgError:
             continue
         alpha = np.vstack([head, np.eye(m)])  # (order+1)·m × m, α_r = alpha[r·m:(r+1)·m]
-        companion = np.zeros((k, k))
-        if order > 1:
-            companion[: k - m, m:] = np.eye(k - m)
-        companion[k - m :, :] = -head.T  # last block row: [−α_0ᵀ, …, −α_{n−1}ᵀ]
-        z = np.linalg.eigvals(companion)
+        alpha_t = alpha.reshape(order + 1, m, m).transpose(0, 2, 1)  # α_rᵀ
+        z = matrix_polynomial_roots(alpha_t, previous_roots)
+        previous_roots = z
         with np.errstate(divide="ignore", invalid="ignore"):
             s = -np.log(z) / dt_basis
         s = s + alpha_shift
