@@ -106,6 +106,10 @@ def _pyoma2(record, algorithm: str, model, order: int):
     from pyoma2.algorithms import SSI, pLSCF
     from pyoma2.setup import SingleSetup
 
+    for name in list(logging.root.manager.loggerDict):
+        if name.startswith("pyoma2"):
+            logging.getLogger(name).setLevel(logging.WARNING)
+
     data = np.ascontiguousarray(record.data.T)
     fs = record.sample_rate_hz
 
@@ -119,11 +123,17 @@ def _pyoma2(record, algorithm: str, model, order: int):
         setup.run_by_name(alg.name)
         if algorithm == "ssi":
             setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order_in="find_min")
-        else:  # "find_min" finds no stable pole on this record; take the poles of order 30
-            setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order=order)
+        else:  # "find_min" finds no stable pole on this record; take the highest order's
+            # poles (pyOMA2 stores orders 0 … ordmax − 1)
+            try:
+                setup.mpe(alg.name, sel_freq=list(model.frequencies_hz), order=order - 1)
+            except (IndexError, ValueError):
+                pass
         return alg.result
 
     seconds, memory, result = _measure(run, repeats=1)
+    if getattr(result, "Fn", None) is None:
+        return seconds, memory, _score([], [], None, model)
     freqs = np.atleast_1d(np.asarray(result.Fn if result.Fn is not None else [], float))
     damping = np.atleast_1d(np.asarray(result.Xi if result.Xi is not None else [], float))
     shapes = np.asarray(result.Phi) if result.Phi is not None else np.zeros((0, 0))
