@@ -60,8 +60,8 @@ class OmaSettings:
     fmin_hz, fmax_hz : float, optional
         Band of interest in Hz (default 0 … 0.4 · sample rate).
     max_order : int
-        Highest model order (PolyMAX: polynomial order, 1–150; SSI: state dimension is
-        ``2 · max_order``... see ``ssi_max_states``).
+        Highest PolyMAX model order (matrix-polynomial degree, 1–150); the state dimension
+        at order ``n`` is ``n · n_references``. SSI uses ``ssi_max_states`` instead.
     references : sequence of int or str, optional
         Reference channels (rows or names); chosen automatically when omitted.
     n_references : int

@@ -114,7 +114,17 @@ class SelectedMode:
 
 @dataclass(frozen=True)
 class Selection:
-    """Result of a selection: modes (sorted by frequency) and flagged harmonics."""
+    """Result of a selection.
+
+    Parameters
+    ----------
+    modes : tuple of SelectedMode
+        Physical modes, sorted by frequency (manual selection: in the requested order).
+    harmonics : tuple of SelectedMode
+        Clusters flagged as harmonics (not modes), sorted by frequency.
+    settings : SelectionSettings
+        Settings used.
+    """
 
     modes: tuple[SelectedMode, ...]
     harmonics: tuple[SelectedMode, ...]
