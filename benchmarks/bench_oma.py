@@ -22,14 +22,17 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from railmodal.cli.oma import _read_recording
 from railmodal.modal import mac_matrix
 from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
 from railmodal.oma.synthetic import AmbientSettings, ambient_accelerations, bogie_frame_model
@@ -164,7 +167,12 @@ def main() -> None:
     logging.getLogger("pyoma2").setLevel(logging.WARNING)
     os.environ.setdefault("TQDM_DISABLE", "1")
     model = bogie_frame_model(18, rng=0)
-    record = ambient_accelerations(model, AmbientSettings(duration_s=30.0), rng=100)
+    generated = ambient_accelerations(model, AmbientSettings(duration_s=30.0), rng=100)
+    with tempfile.TemporaryDirectory() as folder:  # both tools read the same NPZ file
+        path = Path(folder) / "bogie_30s.npz"
+        np.savez(path, data=generated.data, fs=generated.sample_rate_hz,
+                 channels=np.array(generated.channel_names))
+        record = _read_recording(path)
     long_record = ambient_accelerations(model, AmbientSettings(duration_s=300.0), rng=100)
     model72 = bogie_frame_model(72, rng=0)
     record72 = ambient_accelerations(model72, AmbientSettings(duration_s=30.0), rng=100)
