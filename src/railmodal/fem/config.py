@@ -1,0 +1,198 @@
+"""Schema of the FE modal configuration file (YAML/TOML), validated with pydantic.
+
+Example (``railmodal fem template`` prints a commented one)::
+
+    mesh: frame.inp            # or: frame: {parameters of the built-in frame}
+    material: {youngs_modulus_pa: 2.06e11, poisson_ratio: 0.3, density_kg_m3: 7850}
+    supports: [{select: {box: [[x0, y0, z0], [x1, y1, z1]]}, fix: [x, y, z]}]
+    springs:  [{select: {surface: air_spring_left}, stiffness_n_per_m: [kx, ky, kz]}]
+    masses:   [{mass_kg: 600, inertia_kg_m2: [ix, iy, iz], position_m: [x, y, z],
+                attach: {surface: motor_mount}}]
+    n_modes: 20
+
+Units are SI and named in the keys. A spring's stiffness is either one triple
+(``stiffness_n_per_m``) or one triple per load condition (``stiffness_by_load_n_per_m:
+{AW0: [...], AW3: [...]}``).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "FEConfig",
+    "FrameConfig",
+    "MassConfig",
+    "MaterialConfig",
+    "SelectConfig",
+    "SensorConfig",
+    "SolverConfig",
+    "SpringConfig",
+    "SupportConfig",
+]
+
+Vec3 = tuple[float, float, float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class SelectConfig(_Strict):
+    """Exactly one of ``surface``, ``node_set``, ``box`` ([[x0, y0, z0], [x1, y1, z1]], m)."""
+
+    surface: str | None = None
+    node_set: str | None = None
+    box: tuple[Vec3, Vec3] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> SelectConfig:
+        given = [k for k in ("surface", "node_set", "box") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of surface, node_set, box")
+        return self
+
+
+class MaterialConfig(_Strict):
+    """Isotropic material (Pa, -, kg/m³)."""
+
+    youngs_modulus_pa: float = Field(gt=0)
+    poisson_ratio: float = Field(gt=-1, lt=0.5)
+    density_kg_m3: float = Field(gt=0)
+
+
+class SupportConfig(_Strict):
+    """Fixed DOFs on a selection."""
+
+    name: str | None = None
+    select: SelectConfig
+    fix: list[Literal["x", "y", "z"]] = Field(min_length=1)
+
+
+def _nonneg(v: Vec3, what: str) -> Vec3:
+    if any(c < 0 for c in v):
+        raise ValueError(f"{what} must be ≥ 0")
+    return v
+
+
+class SpringConfig(_Strict):
+    """Grounded springs distributed over a seat; total stiffness per direction (N/m)."""
+
+    name: str | None = None
+    select: SelectConfig
+    stiffness_n_per_m: Vec3 | None = None
+    stiffness_by_load_n_per_m: dict[str, Vec3] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> SpringConfig:
+        if (self.stiffness_n_per_m is None) == (self.stiffness_by_load_n_per_m is None):
+            raise ValueError("give exactly one of stiffness_n_per_m, stiffness_by_load_n_per_m")
+        if self.stiffness_n_per_m is not None:
+            _nonneg(self.stiffness_n_per_m, "stiffness")
+        else:
+            if not self.stiffness_by_load_n_per_m:
+                raise ValueError("stiffness_by_load_n_per_m is empty")
+            for v in self.stiffness_by_load_n_per_m.values():
+                _nonneg(v, "stiffness")
+        return self
+
+
+class MassConfig(_Strict):
+    """Lumped mass with rotary inertia (about its centre, global axes), RBE3-coupled."""
+
+    name: str | None = None
+    mass_kg: float = Field(gt=0)
+    inertia_kg_m2: Vec3 = (0.0, 0.0, 0.0)
+    position_m: Vec3
+    attach: SelectConfig
+
+    @model_validator(mode="after")
+    def _check(self) -> MassConfig:
+        _nonneg(self.inertia_kg_m2, "inertia")
+        return self
+
+
+class SensorConfig(_Strict):
+    """A sensor point (m) and its measured directions."""
+
+    name: str = Field(min_length=1)
+    position_m: Vec3
+    directions: list[Literal["x", "y", "z"]] = Field(default=["x", "y", "z"], min_length=1)
+
+
+class SolverConfig(_Strict):
+    """Eigensolver settings."""
+
+    factorization: Literal["auto", "cholmod", "pardiso", "scipy"] = "auto"
+    threads: int | None = Field(default=None, ge=1)
+    shift_hz: float | None = Field(default=None, gt=0)
+    assembly: Literal["native", "skfem"] = "native"
+
+
+class FrameConfig(_Strict):
+    """Parameters of the built-in frame (see :class:`railmodal.fem.geometry.FrameParameters`)."""
+
+    side_beam_length_m: float = Field(default=2.9, gt=0)
+    side_beam_width_m: float = Field(default=0.22, gt=0)
+    side_beam_height_m: float = Field(default=0.32, gt=0)
+    side_beam_wall_m: float = Field(default=0.016, gt=0)
+    side_beam_spacing_m: float = Field(default=2.0, gt=0)
+    cross_beam_spacing_m: float = Field(default=0.7, gt=0)
+    cross_beam_diameter_m: float = Field(default=0.2, gt=0)
+    cross_beam_wall_m: float = Field(default=0.014, gt=0)
+    air_spring_seat_diameter_m: float = Field(default=0.2, gt=0)
+    primary_seat_diameter_m: float = Field(default=0.16, gt=0)
+    seat_thickness_m: float = Field(default=0.025, gt=0)
+    primary_seat_inset_m: float = Field(default=0.15, gt=0)
+    mount_plate_thickness_m: float = Field(default=0.025, gt=0)
+    mount_plate_length_m: float = Field(default=0.18, gt=0)
+    mount_plate_height_m: float = Field(default=0.2, gt=0)
+    motor_mount_y_m: float = 0.35
+    gearbox_mount_y_m: float = 0.45
+    mesh_size_m: float = Field(default=0.07, gt=0)
+    joint_mesh_size_m: float = Field(default=0.035, gt=0)
+    element_order: Literal[1, 2] = 2
+
+
+class FEConfig(_Strict):
+    """The whole FE modal configuration."""
+
+    mesh: str | None = None
+    frame: FrameConfig | None = None
+    material: MaterialConfig
+    supports: list[SupportConfig] = []
+    springs: list[SpringConfig] = []
+    masses: list[MassConfig] = []
+    sensors: list[SensorConfig] = []
+    n_modes: int = Field(default=20, ge=1, le=500)
+    band_hz: tuple[float, float] | None = None
+    load_conditions: list[str] | None = None
+    solver: SolverConfig = SolverConfig()
+
+    @model_validator(mode="after")
+    def _check(self) -> FEConfig:
+        if (self.mesh is None) == (self.frame is None):
+            raise ValueError("give exactly one of mesh (a file) and frame (built-in frame)")
+        if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1]:
+            raise ValueError("band_hz must be [f_lo, f_hi] with 0 ≤ f_lo < f_hi")
+        loads = self.loads()
+        for i, s in enumerate(self.springs):
+            if s.stiffness_by_load_n_per_m is not None:
+                missing = set(loads) - set(s.stiffness_by_load_n_per_m)
+                if missing:
+                    raise ValueError(f"springs[{i}] has no stiffness for load condition(s) "
+                                     f"{sorted(missing)}")
+        return self
+
+    def loads(self) -> list[str]:
+        """Load conditions: the declared list, else those named by the springs."""
+        if self.load_conditions:
+            return list(self.load_conditions)
+        seen: list[str] = []
+        for s in self.springs:
+            for k in s.stiffness_by_load_n_per_m or {}:
+                if k not in seen:
+                    seen.append(k)
+        return seen

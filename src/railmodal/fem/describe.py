@@ -1,0 +1,193 @@
+"""Describing FE modes: effective modal masses, pattern labels, sensor shapes, VTU fields.
+
+Conventions: axes x longitudinal, y lateral (left = +y), z vertical (the frame of
+:mod:`railmodal.fem.geometry`; imported meshes should follow it for the labels to mean
+what they say). Mode shapes are mass-normalised (φᵀ M φ = 1, units kg^-1/2).
+
+Effective modal mass of mode j in direction d: ``m_eff = (φ_jᵀ M r_d)²`` with r_d the
+unit rigid-body motion (translations x, y, z in kg; rotations about the axes through the
+structure's mass centre in kg·m²). Summed over all modes they give the total mass and the
+mass moments of inertia.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from railmodal.fem.mesh import SolidMesh
+
+__all__ = [
+    "PATTERNS",
+    "Sensor",
+    "effective_masses",
+    "label_modes",
+    "pattern_scores",
+    "rigid_body_vectors",
+    "sensor_shapes",
+    "vtu_point_data",
+]
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """A measurement point.
+
+    Attributes
+    ----------
+    name : str
+        Sensor name (e.g. ``S01``); coordinates are ``"S01.z"``.
+    position_m : 3-tuple
+        Location (m); the nearest mesh node is used.
+    directions : tuple of str
+        Measured directions among ``x``, ``y``, ``z`` (positive along the global axis).
+    """
+
+    name: str
+    position_m: tuple[float, float, float]
+    directions: tuple[str, ...] = ("x", "y", "z")
+
+
+def rigid_body_vectors(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Six unit rigid-body motions (n_dof, 6): translations x, y, z; rotations about x, y, z
+    through ``centre`` (m)."""
+    n = points.shape[0]
+    r = points - centre
+    rb = np.zeros((n, 3, 6))
+    rb[:, 0, 0] = rb[:, 1, 1] = rb[:, 2, 2] = 1.0
+    # θ × r
+    rb[:, 1, 3], rb[:, 2, 3] = -r[:, 2], r[:, 1]
+    rb[:, 0, 4], rb[:, 2, 4] = r[:, 2], -r[:, 0]
+    rb[:, 0, 5], rb[:, 1, 5] = -r[:, 1], r[:, 0]
+    return rb.reshape(3 * n, 6)
+
+
+def mass_centre(points: np.ndarray, mass: sp.spmatrix) -> np.ndarray:
+    """Centre of mass (m) of the system ``mass`` on nodes ``points``."""
+    rb = rigid_body_vectors(points, np.zeros(3))[:, :3]
+    mt = rb.T @ (mass @ rb)
+    total = np.trace(mt) / 3
+    m_nodes = mass @ rb  # (n_dof, 3): mass of the system moving with each unit translation
+    first = np.array([np.dot(points[:, d], m_nodes[d::3, d]) for d in range(3)])
+    return first / total
+
+
+def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Effective modal masses (n_modes, 6) and the totals (6,) they add up to.
+
+    Translations in kg, rotations in kg·m² about the axes through the mass centre.
+    """
+    centre = mass_centre(points, mass)
+    rb = rigid_body_vectors(points, centre)
+    mr = mass @ rb
+    gamma = vectors.T @ mr  # (n_modes, 6)
+    totals = np.einsum("ij,ij->j", rb, mr)
+    return gamma**2, totals
+
+
+# Pattern library: name -> function (x, y, z normalised to [-1, 1]) -> (u, v, w)
+def _side(y):
+    return np.sign(y)
+
+
+PATTERNS: Mapping[str, object] = {
+    "frame torsion": lambda x, y, z: (0 * x, 0 * x, x * y),
+    "vertical bending, side beams in phase": lambda x, y, z: (0 * x, 0 * x, x**2),
+    "vertical bending, side beams in anti-phase": lambda x, y, z: (0 * x, 0 * x,
+                                                                   x**2 * _side(y)),
+    "lateral bending, side beams in phase": lambda x, y, z: (0 * x, x**2, 0 * x),
+    "lateral bending, side beams in anti-phase": lambda x, y, z: (0 * x, x**2 * _side(y),
+                                                                  0 * x),
+    "racking (horizontal shear)": lambda x, y, z: (y, x, 0 * x),
+    "cross-beam vertical bending": lambda x, y, z: (0 * x, 0 * x, y**2),
+    "cross-beam longitudinal bending": lambda x, y, z: (y**2, 0 * x, 0 * x),
+    "side-beam 2nd vertical bending": lambda x, y, z: (0 * x, 0 * x, x**3),
+    "side-beam 2nd vertical bending, anti-phase": lambda x, y, z: (0 * x, 0 * x,
+                                                                   x**3 * _side(y)),
+    "side-beam 2nd lateral bending": lambda x, y, z: (0 * x, x**3, 0 * x),
+    "side-beam 2nd lateral bending, anti-phase": lambda x, y, z: (0 * x, x**3 * _side(y),
+                                                                  0 * x),
+    "side-beam longitudinal, anti-phase (racking of the ends)": lambda x, y, z: (
+        _side(y) * 1.0, 0 * x, 0 * x),
+    "frame torsion, 2nd order": lambda x, y, z: (0 * x, 0 * x, x**3 * y),
+}
+
+
+def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
+                   patterns: Mapping[str, object] | None = None) -> tuple[list[str], np.ndarray]:
+    """Mass-weighted MAC of each mode with each deformation pattern.
+
+    Patterns are evaluated on the structure's nodes (coordinates normalised by the bounding
+    box half-extents, origin at the box centre), their rigid-body part is removed, then
+    ``MAC = (pᵀ M φ)² / ((pᵀ M p)(φᵀ M φ))``. Returns pattern names and scores
+    (n_modes, n_patterns).
+    """
+    patterns = patterns or PATTERNS
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    c, h = (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-12)
+    xn = (points - c) / h
+    names = list(patterns)
+    pm = np.zeros((points.shape[0] * 3, len(names)))
+    for j, name in enumerate(names):
+        u, v, w = patterns[name](xn[:, 0], xn[:, 1], xn[:, 2])
+        pm[:, j] = np.stack([u, v, w], axis=1).ravel()
+    rb = rigid_body_vectors(points, mass_centre(points, mass))
+    mrb = mass @ rb
+    coef = np.linalg.solve(rb.T @ mrb, mrb.T @ pm)
+    pm = pm - rb @ coef
+    mp = mass @ pm
+    num = (vectors.T @ mp) ** 2
+    den = np.outer(np.einsum("ij,ij->j", vectors, mass @ vectors), np.einsum("ij,ij->j", pm, mp))
+    return names, num / np.maximum(den, 1e-300)
+
+
+def label_modes(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
+                threshold: float = 0.3) -> list[str]:
+    """A label per mode: the best-matching pattern, or ``"local / higher order"`` (with the
+    closest pattern) when no pattern scores above ``threshold``."""
+    names, scores = pattern_scores(points, mass, vectors)
+    labels = []
+    for row in scores:
+        best = int(np.argmax(row))
+        if row[best] >= threshold:
+            labels.append(names[best])
+        else:
+            labels.append(f"local / higher order (closest: {names[best]}, {row[best]:.2f})")
+    return labels
+
+
+def sensor_nodes(mesh: SolidMesh, sensors: Sequence[Sensor]) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest node of each sensor and its distance (m)."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(mesh.points)
+    pos = np.array([s.position_m for s in sensors], dtype=float).reshape(-1, 3)
+    dist, nodes = tree.query(pos)
+    return np.asarray(nodes, dtype=np.int64), np.asarray(dist, dtype=float)
+
+
+def sensor_shapes(mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarray
+                  ) -> tuple[tuple[str, ...], np.ndarray]:
+    """Mode shapes at the sensors: coordinate names (``"S01.z"``) and values
+    (n_coordinates, n_modes), sampled at the nearest node of each sensor."""
+    nodes, _ = sensor_nodes(mesh, sensors)
+    names, rows = [], []
+    axis = {"x": 0, "y": 1, "z": 2}
+    for s, node in zip(sensors, nodes, strict=True):
+        for d in s.directions:
+            names.append(f"{s.name}.{d}")
+            rows.append(3 * node + axis[d])
+    return tuple(names), vectors[np.array(rows, dtype=np.int64)] if rows else np.zeros(
+        (0, vectors.shape[1]))
+
+
+def vtu_point_data(vectors: np.ndarray, frequencies_hz: Sequence[float]) -> dict[str, np.ndarray]:
+    """Point-data arrays ``mode_01_36.92Hz`` (n_nodes, 3) of mode shapes for ParaView."""
+    out = {}
+    for j, f in enumerate(frequencies_hz):
+        out[f"mode_{j + 1:02d}_{f:.2f}Hz"] = vectors[:, j].reshape(-1, 3)
+    return out

@@ -1,0 +1,379 @@
+"""Solid meshes: the :class:`SolidMesh` container, meshing with gmsh, import with meshio.
+
+Node order inside every element is the VTK/meshio order documented in
+:mod:`railmodal.fem.elements` (identical to Abaqus/CalculiX). Readers convert:
+
+* gmsh ``.msh`` and the gmsh API: ``tetra10`` nodes 8 and 9 are swapped, ``hexahedron20``
+  mid-edge nodes are permuted (meshio's reader and :func:`mesh_from_gmsh` both convert);
+* Nastran ``CTETRA``/``CHEXA``: ``CHEXA`` (20 nodes) lists the four vertical mid-edge
+  nodes before the top ones (meshio converts);
+* Abaqus/CalculiX ``.inp`` and VTK: already in this order.
+
+After reading, :func:`check_node_order` verifies each quadratic element geometrically
+(each mid-edge node must lie near the middle of its edge) and repairs elements whose mid
+nodes are permuted; inverted tetrahedra are re-oriented. Coordinates are in metres.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from railmodal.errors import InputError
+from railmodal.fem.elements import FACE_TYPE, face_local_nodes, reference_element
+
+__all__ = [
+    "SUPPORTED_CELLS",
+    "SolidMesh",
+    "boundary_faces",
+    "check_node_order",
+    "mesh_from_gmsh",
+    "read_mesh",
+    "write_mesh",
+]
+
+#: Volume cell types the assembly supports (meshio names).
+SUPPORTED_CELLS = ("tetra", "tetra10", "hexahedron", "hexahedron20")
+
+# gmsh element type numbers and the permutation gmsh → VTK order.
+_GMSH_TYPES = {4: "tetra", 11: "tetra10", 5: "hexahedron", 17: "hexahedron20",
+               2: "triangle", 9: "triangle6", 3: "quad", 16: "quad8"}
+_GMSH_TO_VTK = {
+    "tetra10": [0, 1, 2, 3, 4, 5, 6, 7, 9, 8],
+    "hexahedron20": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15],
+    "quad8": [0, 1, 2, 3, 4, 5, 6, 7],
+}
+_EDGES = {
+    "tetra10": [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)],
+    "hexahedron20": [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
+                     (0, 4), (1, 5), (2, 6), (3, 7)],
+}
+_N_VERTS = {"tetra": 4, "tetra10": 4, "hexahedron": 8, "hexahedron20": 8}
+
+
+@dataclass(frozen=True)
+class SolidMesh:
+    """A solid mesh of one element type.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m).
+    cell_type : str
+        meshio cell type, one of :data:`SUPPORTED_CELLS`.
+    cells : ndarray, shape (n_cells, n_cell_nodes)
+        Node indices of each element, VTK node order.
+    surfaces : mapping of str to ndarray
+        Named surface patches: boundary faces (n_faces, n_face_nodes) as node indices, face
+        type ``FACE_TYPE[cell_type]``.
+    node_sets : mapping of str to ndarray
+        Named node sets (node indices).
+    source : str
+        Where the mesh came from (file name or ``"gmsh"``).
+    """
+
+    points: np.ndarray
+    cell_type: str
+    cells: np.ndarray
+    surfaces: Mapping[str, np.ndarray] = field(default_factory=dict)
+    node_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return int(self.points.shape[0])
+
+    @property
+    def n_cells(self) -> int:
+        """Number of volume elements."""
+        return int(self.cells.shape[0])
+
+    @property
+    def n_dof(self) -> int:
+        """Number of displacement degrees of freedom (3 per node)."""
+        return 3 * self.n_nodes
+
+    @property
+    def face_type(self) -> str:
+        """meshio type of the boundary faces."""
+        return FACE_TYPE[self.cell_type]
+
+
+def boundary_faces(mesh: SolidMesh) -> np.ndarray:
+    """Faces that belong to exactly one element, shape (n_faces, n_face_nodes)."""
+    local = face_local_nodes(mesh.cell_type)
+    faces = mesh.cells[:, local].reshape(-1, local.shape[1])
+    nv = 3 if mesh.face_type.startswith("tri") else 4
+    key = np.sort(faces[:, :nv], axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    return faces[counts[inverse.ravel()] == 1]
+
+
+def _element_jacobian_det(mesh: SolidMesh, cells: np.ndarray) -> np.ndarray:
+    ref = reference_element(mesh.cell_type)
+    centre = ref.nodes[: _N_VERTS[mesh.cell_type]].mean(axis=0, keepdims=True)
+    grad = ref.gradients(centre)[0]  # (n_nodes, 3)
+    jac = np.einsum("end,nk->edk", mesh.points[cells], grad)
+    return np.linalg.det(jac)
+
+
+def check_node_order(mesh: SolidMesh) -> SolidMesh:
+    """Verify (and where possible repair) the element node order of ``mesh``.
+
+    Quadratic elements: every mid-edge node must lie within 30 % of the edge length of the
+    edge's midpoint; elements whose mid nodes are merely permuted are repaired by matching
+    each edge with the nearest mid node. Tetrahedra with negative Jacobian are re-oriented;
+    inverted hexahedra are an input error.
+
+    Raises
+    ------
+    InputError
+        Mid nodes far from every edge midpoint, or inverted hexahedra.
+    """
+    cells = mesh.cells.copy()
+    ct = mesh.cell_type
+    if ct in _EDGES:
+        nv = _N_VERTS[ct]
+        edges = np.array(_EDGES[ct])
+        pts = mesh.points
+        mids_expected = 0.5 * (pts[cells[:, edges[:, 0]]] + pts[cells[:, edges[:, 1]]])
+        length = np.linalg.norm(pts[cells[:, edges[:, 0]]] - pts[cells[:, edges[:, 1]]], axis=2)
+        actual = pts[cells[:, nv:]]
+        err = np.linalg.norm(actual - mids_expected, axis=2) / np.maximum(length, 1e-300)
+        bad = np.nonzero(err.max(axis=1) > 0.3)[0]
+        if bad.size:
+            # elements whose mid nodes look permuted: match each edge with the nearest mid node
+            d = np.linalg.norm(
+                mids_expected[bad][:, :, None, :] - actual[bad][:, None, :, :], axis=3
+            ) / np.maximum(length[bad][:, :, None], 1e-300)
+            choice = d.argmin(axis=2)
+            is_perm = (np.sort(choice, axis=1) == np.arange(edges.shape[0])).all(axis=1)
+            best_err = np.take_along_axis(d, choice[:, :, None], axis=2)[:, :, 0].max(axis=1)
+            better = is_perm & (best_err < 0.5 * err[bad].max(axis=1)) & (best_err <= 0.3)
+            fix = bad[better]
+            cells[fix, nv:] = np.take_along_axis(cells[fix, nv:], choice[better], axis=1)
+            still = bad.size - fix.size
+            # curved elements on thin walls may legitimately exceed the tolerance; a
+            # wrong node order shows up in (nearly) every element
+            if still > 0.05 * cells.shape[0]:
+                raise InputError(
+                    f"{still} of {cells.shape[0]} {ct} elements have mid-edge nodes far from "
+                    f"their edges (first: element {int(bad[~better][0])}); unsupported node "
+                    "order or badly distorted elements",
+                    source=mesh.source or None,
+                )
+    det = _element_jacobian_det(mesh, cells)
+    if (det <= 0).any():
+        neg = det <= 0
+        if ct.startswith("tetra"):
+            perm = [0, 2, 1, 3, 6, 5, 4, 7, 9, 8][: cells.shape[1]]
+            cells[neg] = cells[neg][:, perm]
+        else:
+            raise InputError(
+                f"{int(neg.sum())} inverted {ct} elements (first: element "
+                f"{int(np.nonzero(neg)[0][0])})", source=mesh.source or None)
+    return SolidMesh(points=mesh.points, cell_type=ct, cells=cells, surfaces=mesh.surfaces,
+                     node_sets=mesh.node_sets, source=mesh.source)
+
+
+def _compact(points: np.ndarray, cells: np.ndarray, surfaces: dict, node_sets: dict):
+    used = np.unique(cells)
+    if used.size == points.shape[0]:
+        return points, cells, surfaces, node_sets
+    new = -np.ones(points.shape[0], dtype=np.int64)
+    new[used] = np.arange(used.size)
+    surfaces = {k: new[v] for k, v in surfaces.items()}
+    surfaces = {k: v[(v >= 0).all(axis=1)] for k, v in surfaces.items()}
+    node_sets = {k: new[v][new[v] >= 0] for k, v in node_sets.items()}
+    return points[used], new[cells], surfaces, node_sets
+
+
+def read_mesh(path: str | os.PathLike[str]) -> SolidMesh:
+    """Read a solid mesh with meshio (``.inp``, ``.bdf``/``.nas``, ``.msh``, ``.vtk``/``.vtu``).
+
+    The volume elements must be of one type among :data:`SUPPORTED_CELLS`. Named surface
+    patches come from named face cell sets (gmsh physical surfaces); node sets from the
+    file's point sets (Abaqus ``*NSET``).
+
+    Raises
+    ------
+    InputError
+        File missing or unreadable, no supported volume cells, or mixed volume types.
+    """
+    import meshio
+
+    source = Path(path)
+    if not source.is_file():
+        raise InputError("mesh file does not exist", source=source)
+    try:
+        m = meshio.read(source)
+    except Exception as exc:  # meshio raises many types for malformed files
+        raise InputError(f"cannot read mesh: {exc}", source=source) from None
+    vol_types = {b.type for b in m.cells if b.type in SUPPORTED_CELLS}
+    other_vol = {b.type for b in m.cells if b.dim == 3} - vol_types
+    if not vol_types:
+        raise InputError(
+            f"no supported volume elements (found {sorted({b.type for b in m.cells})}; "
+            f"expected one of {list(SUPPORTED_CELLS)})", source=source)
+    if len(vol_types) > 1 or other_vol:
+        raise InputError(
+            f"mixed volume element types {sorted(vol_types | other_vol)}; one type expected",
+            source=source)
+    ct = vol_types.pop()
+    cells = np.vstack([b.data for b in m.cells if b.type == ct]).astype(np.int64)
+    points = np.asarray(m.points, dtype=float)
+    if points.shape[1] != 3:
+        raise InputError("points must have three coordinates", source=source)
+    ft = FACE_TYPE[ct]
+    surfaces: dict[str, np.ndarray] = {}
+    for name, per_block in (m.cell_sets or {}).items():
+        if name.startswith("gmsh:"):
+            continue
+        faces = [m.cells[i].data[idx] for i, idx in enumerate(per_block)
+                 if idx is not None and len(idx) and m.cells[i].type == ft]
+        if faces:
+            surfaces[name] = np.vstack(faces).astype(np.int64)
+    node_sets = {name: np.asarray(v, dtype=np.int64).ravel()
+                 for name, v in (m.point_sets or {}).items()}
+    points, cells, surfaces, node_sets = _compact(points, cells, surfaces, node_sets)
+    mesh = SolidMesh(points=points, cell_type=ct, cells=cells, surfaces=surfaces,
+                     node_sets=node_sets, source=str(source))
+    return check_node_order(mesh)
+
+
+def mesh_from_gmsh(source: str = "gmsh") -> SolidMesh:
+    """Build a :class:`SolidMesh` from the current gmsh model (after ``generate(3)``).
+
+    Physical surfaces (dimension 2) become named surface patches, physical points and
+    curves become node sets. gmsh must be initialised by the caller.
+    """
+    import gmsh
+
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    tag_to_idx = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    tag_to_idx[tags.astype(np.int64)] = np.arange(tags.size)
+    points = coords.reshape(-1, 3)
+    types, _, node_tags = gmsh.model.mesh.getElements(dim=3)
+    blocks = [(int(t), nt) for t, nt in zip(types, node_tags, strict=True)]
+    kinds = {_GMSH_TYPES.get(t, f"gmsh type {t}") for t, _ in blocks}
+    if len(kinds) != 1 or next(iter(kinds)) not in SUPPORTED_CELLS:
+        raise InputError(f"gmsh produced volume elements {sorted(kinds)}; one supported type "
+                         "expected")
+    ct = kinds.pop()
+    nn = reference_element(ct).n_nodes
+    cells = np.vstack([tag_to_idx[nt.astype(np.int64)].reshape(-1, nn) for _, nt in blocks])
+    if ct in _GMSH_TO_VTK:
+        cells = cells[:, _GMSH_TO_VTK[ct]]
+    surfaces: dict[str, np.ndarray] = {}
+    node_sets: dict[str, np.ndarray] = {}
+    for dim, ptag in gmsh.model.getPhysicalGroups():
+        name = gmsh.model.getPhysicalName(dim, ptag) or f"physical_{dim}_{ptag}"
+        if dim == 2:
+            faces = []
+            for ent in gmsh.model.getEntitiesForPhysicalGroup(dim, ptag):
+                ftypes, _, fnodes = gmsh.model.mesh.getElements(2, int(ent))
+                for ft, fn in zip(ftypes, fnodes, strict=True):
+                    kind = _GMSH_TYPES.get(int(ft))
+                    if kind != FACE_TYPE[ct]:
+                        continue
+                    f = tag_to_idx[fn.astype(np.int64)].reshape(-1, reference_element(kind).n_nodes)
+                    faces.append(f[:, _GMSH_TO_VTK[kind]] if kind in _GMSH_TO_VTK else f)
+            if faces:
+                surfaces[name] = np.vstack(faces)
+        elif dim in (0, 1):
+            ntags, _ = gmsh.model.mesh.getNodesForPhysicalGroup(dim, ptag)
+            node_sets[name] = tag_to_idx[ntags.astype(np.int64)]
+    points, cells, surfaces, node_sets = _compact(points, cells, surfaces, node_sets)
+    mesh = SolidMesh(points=points, cell_type=ct, cells=cells, surfaces=surfaces,
+                     node_sets=node_sets, source=source)
+    return check_node_order(mesh)
+
+
+def write_mesh(mesh: SolidMesh, path: str | os.PathLike[str],
+               point_data: Mapping[str, np.ndarray] | None = None) -> None:
+    """Write ``mesh`` (volume cells and named surfaces) with meshio, atomically.
+
+    The format follows the suffix (``.msh``, ``.vtu``, ``.inp``...). Named surfaces are
+    written as face cell blocks with cell sets; ``point_data`` arrays (n_nodes, ...) are
+    attached to the nodes (VTU only keeps them all).
+    """
+    import meshio
+
+    from railmodal.io.atomic import atomic_path
+
+    cells = [(mesh.cell_type, mesh.cells)]
+    cell_sets = {}
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".vtu", ".vtk"):
+        offset = mesh.n_cells
+        for name, faces in mesh.surfaces.items():
+            cells.append((mesh.face_type, faces))
+            cell_sets[name] = [np.array([], dtype=np.int64)] * (len(cells) - 1) + [
+                np.arange(faces.shape[0])]
+            offset += faces.shape[0]
+        n_blocks = len(cells)
+        cell_sets = {k: v + [np.array([], dtype=np.int64)] * (n_blocks - len(v))
+                     for k, v in cell_sets.items()}
+    out = meshio.Mesh(mesh.points, cells, point_data=dict(point_data or {}),
+                      cell_sets=cell_sets or None)
+    file_format = {".msh": "gmsh22"}.get(suffix)
+    with atomic_path(path, suffix=suffix) as tmp:
+        if file_format:
+            out.write(tmp, file_format=file_format)
+        else:
+            out.write(tmp)
+
+
+def generate_mesh(order: int = 2, high_order_optimize: int = 2) -> None:
+    """Mesh the current gmsh model in 3-D with elements of ``order`` (1 or 2).
+
+    ``high_order_optimize`` is gmsh's ``Mesh.HighOrderOptimize`` (2 = elastic + optimisation),
+    which untangles curved quadratic elements on thin walls.
+    """
+    import gmsh
+
+    gmsh.option.setNumber("Mesh.ElementOrder", order)
+    gmsh.option.setNumber("Mesh.HighOrderOptimize", high_order_optimize if order > 1 else 0)
+    gmsh.option.setNumber("Mesh.SecondOrderLinear", 0)
+    gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 10)
+    gmsh.model.mesh.generate(3)
+
+
+def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | None = None
+               ) -> SolidMesh:
+    """Build, mesh and return the parametric bogie frame (:mod:`railmodal.fem.geometry`).
+
+    Parameters
+    ----------
+    params : FrameParameters, optional
+        Frame dimensions and mesh sizes (defaults: :class:`FrameParameters`).
+    order : int
+        Element order: 2 (``tetra10``, default) or 1 (``tetra``).
+    write_to : path, optional
+        Also write gmsh's own ``.msh`` (with physical groups) there, atomically.
+    """
+    import gmsh
+
+    from railmodal.fem.geometry import build_frame
+    from railmodal.io.atomic import atomic_path
+
+    started = gmsh.isInitialized()
+    if not started:
+        gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build_frame(params)
+        generate_mesh(order=order)
+        if write_to is not None:
+            with atomic_path(write_to, suffix=Path(write_to).suffix or ".msh") as tmp:
+                gmsh.write(str(tmp))
+        return mesh_from_gmsh(source="built-in frame")
+    finally:
+        if not started:
+            gmsh.finalize()
