@@ -105,14 +105,16 @@ class FEModel:
 
 
 def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
-                source: str | None = None, progress: ProgressCallback | None = None
-                ) -> FEModel:
+                source: str | None = None, progress: ProgressCallback | None = None,
+                mesh: SolidMesh | None = None) -> FEModel:
     """Mesh (or read), assemble and prepare the boundary conditions of ``cfg``.
 
     Relative mesh paths are resolved against ``base_dir``; ``source`` (the config file
-    name) prefixes error messages.
+    name) prefixes error messages. A ready ``mesh`` replaces the config's mesh/frame.
     """
-    if cfg.mesh is not None:
+    if mesh is not None:
+        pass
+    elif cfg.mesh is not None:
         path = Path(cfg.mesh)
         if not path.is_absolute():
             path = Path(base_dir) / path

@@ -30,7 +30,10 @@ __all__ = [
     "SUPPORTED_CELLS",
     "SolidMesh",
     "boundary_faces",
+    "box_mesh",
     "check_node_order",
+    "frame_mesh",
+    "generate_mesh",
     "mesh_from_gmsh",
     "read_mesh",
     "write_mesh",
@@ -377,3 +380,38 @@ def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | N
     finally:
         if not started:
             gmsh.finalize()
+
+
+def box_mesh(lengths_m, divisions, cell_type: str = "hexahedron20",
+             origin_m=(0.0, 0.0, 0.0)) -> SolidMesh:
+    """Structured mesh of a rectangular block (hexahedron or hexahedron20).
+
+    Parameters
+    ----------
+    lengths_m : 3 floats
+        Edge lengths in x, y, z (m).
+    divisions : 3 ints
+        Elements along x, y, z.
+    cell_type : {"hexahedron", "hexahedron20"}
+        Element type.
+    origin_m : 3 floats
+        Corner with the smallest coordinates (m).
+    """
+    if cell_type not in ("hexahedron", "hexahedron20"):
+        raise ValueError("box_mesh makes hexahedron or hexahedron20 elements")
+    nx, ny, nz = (int(d) for d in divisions)
+    step = 2 if cell_type == "hexahedron20" else 1
+    gx, gy, gz = step * nx + 1, step * ny + 1, step * nz + 1
+    ii, jj, kk = np.meshgrid(np.arange(gx), np.arange(gy), np.arange(gz), indexing="ij")
+    lx, ly, lz = lengths_m
+    pts = np.stack([ii.ravel() * lx / (gx - 1), jj.ravel() * ly / (gy - 1),
+                    kk.ravel() * lz / (gz - 1)], axis=1) + np.asarray(origin_m, dtype=float)
+    gid = np.arange(gx * gy * gz).reshape(gx, gy, gz)
+    ref = reference_element(cell_type).nodes  # in [-1, 1]
+    off = ((ref + 1) / 2 * step).astype(np.int64)  # (nn, 3) offsets in the fine grid
+    ex, ey, ez = np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nz), indexing="ij")
+    base = np.stack([ex.ravel(), ey.ravel(), ez.ravel()], axis=1) * step
+    idx = base[:, None, :] + off[None, :, :]
+    cells = gid[idx[..., 0], idx[..., 1], idx[..., 2]]
+    points, cells, _, _ = _compact(pts, cells, {}, {})
+    return SolidMesh(points=points, cell_type=cell_type, cells=cells, source="box")
