@@ -148,7 +148,10 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
         length = np.linalg.norm(pts[cells[:, edges[:, 0]]] - pts[cells[:, edges[:, 1]]], axis=2)
         actual = pts[cells[:, nv:]]
         err = np.linalg.norm(actual - mids_expected, axis=2) / np.maximum(length, 1e-300)
-        bad = np.nonzero(err.max(axis=1) > 0.3)[0]
+        # candidates: elements whose nearest-midpoint matching differs from the given order
+        dist_all = np.linalg.norm(mids_expected[:, :, None, :] - actual[:, None, :, :], axis=3)
+        bad = np.nonzero((dist_all.argmin(axis=2) != np.arange(edges.shape[0])).any(axis=1)
+                         | (err.max(axis=1) > 0.3))[0]
         if bad.size:
             # elements whose mid nodes look permuted: match each edge with the nearest mid node
             d = np.linalg.norm(
@@ -160,7 +163,7 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
             better = is_perm & (best_err < 0.5 * err[bad].max(axis=1)) & (best_err <= 0.3)
             fix = bad[better]
             cells[fix, nv:] = np.take_along_axis(cells[fix, nv:], choice[better], axis=1)
-            still = bad.size - fix.size
+            still = int((err[bad[~better]].max(axis=1) > 0.3).sum())
             # curved elements on thin walls may legitimately exceed the tolerance; a
             # wrong node order shows up in (nearly) every element
             if still > 0.05 * cells.shape[0]:
