@@ -359,7 +359,8 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     n_modes = n_modes or model.config.n_modes
     m0 = model.system.mass
     free = solve_state(model, "free", n_modes=n_modes, progress=progress)
-    extra = n_modes + 4  # the constrained states may reorder modes
+    # coupled masses add local modes (a mass rocking on its mount) below the frame modes
+    extra = n_modes + 3 * len(model.masses) + 4
     freqs = {"free": free.frequencies_hz.copy()}
     macs = {"free": np.ones(free.frequencies_hz.size)}
     masses = solve_state(model, "free", n_modes=extra, masses=True, progress=progress)

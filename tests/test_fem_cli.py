@@ -1,0 +1,111 @@
+"""The ``railmodal fem`` commands: template, modes (JSON/VTU), frame, and bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from railmodal.cli import cli, main
+from railmodal.fem.config import FEConfig
+from railmodal.fem.mesh import box_mesh, write_mesh
+
+
+def _block_config(tmp_path, **extra):
+    mesh = box_mesh((0.4, 0.4, 0.2), (2, 2, 1), "hexahedron20", origin_m=(-0.2, -0.2, 0))
+    write_mesh(mesh, tmp_path / "block.inp")
+    cfg = {
+        "mesh": "block.inp",
+        "material": {"youngs_modulus_pa": 2e14, "poisson_ratio": 0.3, "density_kg_m3": 1000},
+        "springs": [{"name": "seat", "select": {"box": [[-1, -1, -1e-9], [1, 1, 1e-9]]},
+                     "stiffness_by_load_n_per_m": {"AW0": [2e5, 3e5, 1e6],
+                                                   "AW3": [2e5, 3e5, 4e6]}}],
+        "masses": [{"mass_kg": 100, "inertia_kg_m2": [4, 6, 5], "position_m": [0, 0, 0.5],
+                    "attach": {"box": [[-1, -1, 0.2 - 1e-9], [1, 1, 0.2 + 1e-9]]}}],
+        "sensors": [{"name": "S01", "position_m": [0.2, 0.2, 0.2], "directions": ["x", "z"]}],
+        "n_modes": 3,
+    }
+    cfg.update(extra)
+    path = tmp_path / "block.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_template_is_a_valid_configuration():
+    result = CliRunner().invoke(cli, ["fem", "template"])
+    assert result.exit_code == 0
+    cfg = FEConfig.model_validate(yaml.safe_load(result.output))
+    assert cfg.frame is not None and cfg.loads() == ["AW0", "AW3"]
+    assert "# " in result.output  # commented
+
+
+def test_modes_free_block_json_and_vtu(tmp_path):
+    import meshio
+
+    path = _block_config(tmp_path)
+    out, vtu = tmp_path / "modes.json", tmp_path / "modes.vtu"
+    result = CliRunner().invoke(cli, ["fem", "modes", str(path), "--state", "free",
+                                      "--n-modes", "4", "--json", str(out), "--vtu", str(vtu)])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(out.read_text())
+    assert doc["n_dof"] == 3 * 51 and len(doc["rigid_body_modes"]) == 6
+    assert len(doc["modes"]) == 4 and len(doc["modes"][0]["effective_mass_kg"]) == 6
+    assert doc["sensor_modes"]["coordinates"] == ["S01.x", "S01.z"]
+    fields = meshio.read(vtu).point_data
+    assert len(fields) == 4
+
+
+def test_modes_constrained_bounce_at_aw3(tmp_path):
+    path = _block_config(tmp_path, n_modes=1)
+    out = tmp_path / "c.json"
+    result = CliRunner().invoke(cli, ["fem", "modes", str(path), "--load", "AW3",
+                                      "--json", str(out)])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(out.read_text())
+    # every mode of a rigid block on springs is a suspension mode
+    bounce = np.sqrt(4e6 / (1000 * 0.032 + 100)) / (2 * np.pi)
+    assert np.min(np.abs(np.array(doc["suspension_modes_hz"]) - bounce)) < 1e-3 * bounce
+    assert doc["load"] == "AW3"
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"n_modez": 3}, "n_modez"),
+    ({"springs": [{"select": {"surface": "nope"}, "stiffness_n_per_m": [1, 1, 1]}]},
+     "no surface 'nope'"),
+    ({"material": {"youngs_modulus_pa": -1, "poisson_ratio": 0.3, "density_kg_m3": 1}},
+     "youngs_modulus_pa"),
+])
+def test_bad_config_exits_2_with_one_line(tmp_path, capsys, change, message):
+    path = _block_config(tmp_path, **change)
+    with pytest.raises(SystemExit) as exc:
+        main(["fem", "modes", str(path), "--state", "constrained", "--load", "AW0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_unknown_load_condition_is_an_input_error(tmp_path, capsys):
+    path = _block_config(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["fem", "modes", str(path), "--load", "AW9"])
+    assert exc.value.code == 2
+    assert "AW9" in capsys.readouterr().err
+
+
+def test_frame_mesh_only_writes_msh_with_named_seats(tmp_path):
+    from railmodal.fem.mesh import read_mesh
+
+    out = tmp_path / "frame.msh"
+    cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
+    cfg["frame"].update(mesh_size_m=0.16, joint_mesh_size_m=0.09, element_order=1)
+    (tmp_path / "f.yaml").write_text(yaml.safe_dump(cfg))
+    result = CliRunner().invoke(cli, ["fem", "frame", "--config", str(tmp_path / "f.yaml"),
+                                      "--out", str(out), "--mesh-only"])
+    assert result.exit_code == 0, result.output
+    mesh = read_mesh(out)
+    for name in ("air_spring_left", "primary_spring_rr", "motor_mount_front",
+                 "gearbox_mount_rear"):
+        assert name in mesh.surfaces
