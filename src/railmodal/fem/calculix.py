@@ -37,12 +37,15 @@ def write_deck(mesh: SolidMesh, material: Material, n_modes: int, path: str | os
                fixed: np.ndarray | None = None, shift_hz: float | None = None) -> None:
     """Write a CalculiX input deck with one ``*FREQUENCY`` step for ``n_modes`` modes.
 
+    Coordinates are written with 13 significant digits (CalculiX reads at most 20
+    characters per number).
+
     ``fixed`` are global DOF indices (``3 * node + direction``) held at zero. With
     ``shift_hz`` the eigenvalues are sought near that frequency (CalculiX's lower bound).
     """
     lines = ["*HEADING", "railmodal cross-check", "*NODE"]
     ids = np.arange(1, mesh.n_nodes + 1)
-    lines += [f"{i},{x:.17g},{y:.17g},{z:.17g}" for i, (x, y, z) in zip(ids, mesh.points,
+    lines += [f"{i},{x:.12e},{y:.12e},{z:.12e}" for i, (x, y, z) in zip(ids, mesh.points,
                                                                       strict=True)]
     lines.append(f"*ELEMENT, TYPE={_CCX_TYPES[mesh.cell_type]}, ELSET=EALL")
     conn = mesh.cells + 1
@@ -59,8 +62,8 @@ def write_deck(mesh: SolidMesh, material: Material, n_modes: int, path: str | os
             node, d = divmod(int(dof), 3)
             lines.append(f"{node + 1},{d + 1},{d + 1}")
     lines += ["*MATERIAL, NAME=MAT", "*ELASTIC",
-              f"{material.youngs_modulus_pa:.17g},{material.poisson_ratio:.17g}",
-              "*DENSITY", f"{material.density_kg_m3:.17g}",
+              f"{material.youngs_modulus_pa:.12e},{material.poisson_ratio:.12e}",
+              "*DENSITY", f"{material.density_kg_m3:.12e}",
               "*SOLID SECTION, ELSET=EALL, MATERIAL=MAT", "*STEP", "*FREQUENCY",
               f"{n_modes}" + (f",{shift_hz:.6g}" if shift_hz is not None else ""),
               "*END STEP", ""]
@@ -108,8 +111,8 @@ class CalculixRun:
 
 _WRAPPER = (
     "import resource, subprocess, sys\n"
-    "r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)\n"
-    "sys.stderr.write(r.stderr.decode(errors='replace')[-2000:])\n"
+    "r = subprocess.run(sys.argv[1:], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)\n"
+    "sys.stderr.write(r.stdout.decode(errors='replace')[-2000:])\n"
     "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"
     "sys.exit(r.returncode)\n"
 )
