@@ -46,8 +46,9 @@ sm = assemble(mesh, Material(2.06e11, 0.3, 7850.0), backend=sys.argv[3])
 t2 = time.perf_counter()
 sol = solve_modes(sm.stiffness, sm.mass, 20, n_rigid_expected=6, threads=int(sys.argv[2]))
 t3 = time.perf_counter()
-print(json.dumps({"freqs": sol.frequencies_hz.tolist(), "read": t1 - t0, "assemble": t2 - t1,
-                  "factorize": sol.timings_s["factorize"], "eigensolve": sol.timings_s["eigensolve"],
+print(json.dumps({"freqs": sol.frequencies_hz.tolist(), "read": t1 - t0,
+                  "assemble": t2 - t1, "factorize": sol.timings_s["factorize"],
+                  "eigensolve": sol.timings_s["eigensolve"],
                   "factorization": sol.factorization, "n_dof": mesh.n_dof,
                   "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
 """

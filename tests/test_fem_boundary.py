@@ -58,7 +58,7 @@ def test_block_on_springs_bounce_and_yaw(divisions):
 def test_distributed_springs_do_not_depend_on_the_mesh():
     freqs = []
     for div in [(2, 2, 1), (4, 3, 1), (6, 6, 2)]:
-        mesh, sm, ks, mm = _system(div)
+        _mesh, sm, ks, mm = _system(div)
         freqs.append(solve_modes(sm.stiffness + ks, sm.mass + mm, 6,
                                  rigid_tol_hz=0.0).frequencies_hz)
     np.testing.assert_allclose(freqs[0], freqs[1], rtol=1e-5)

@@ -119,27 +119,30 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     with progress_bar() as progress:
         model = build_model(cfg, base_dir=base, source=source, progress=progress, mesh=mesh)
         cmp = compare_states(model, n_modes=n_modes, progress=progress)
+    from railmodal.fem.describe import short_label
+
     loads = cmp.loads
     f = cmp.frequencies_hz
-    columns = ["#", "free mode", "free", "masses"]
-    for load in loads:
-        columns += [f"springs {load}", f"constr. {load}"]
-    columns += [f"Δ springs {loads[0]}", "Δ masses", "Δ interact."]
+    columns = ["#", "free mode", "free", "+mass", f"+spr {loads[0]}"]
+    columns += [f"con {load}" for load in loads]
+    columns += ["Δspr", "Δmass", "Δint"]
     if len(loads) > 1:
-        columns += [f"{loads[-1]} − {loads[0]}"]
+        columns += [f"{loads[-1]}-{loads[0]}"]
     contrib = cmp.contributions(loads[0])
     rows = []
     for j, label in enumerate(cmp.labels):
-        row = [j + 1, label, f["free"][j], f["masses"][j]]
-        for load in loads:
-            row += [f[f"springs {load}"][j], f[f"constrained {load}"][j]]
+        row = [j + 1, short_label(label), f["free"][j], f["masses"][j],
+               f[f"springs {loads[0]}"][j]]
+        row += [f[f"constrained {load}"][j] for load in loads]
         row += [contrib["springs"][j], contrib["masses"][j], contrib["interaction"][j]]
         if len(loads) > 1:
             row += [f[f"constrained {loads[-1]}"][j] - f[f"constrained {loads[0]}"][j]]
         rows.append([_fmt_hz(v) if isinstance(v, float) else v for v in row])
-    print_table("elastic modes of the frame (Hz): free vs constrained", columns, rows)
-    echo("Δ columns: shift from the free mode (Hz) caused by the springs alone, the masses "
-         "alone, and their interaction; '-' = no mode with MAC ≥ 0.5 in that state.")
+    print_table("frame modes (Hz): free vs constrained", columns, rows)
+    echo(f"+mass / +spr: masses only / springs only ({loads[0]}); con: springs and masses. "
+         f"Δspr, Δmass, Δint: the free → con {loads[0]} shift (Hz) split into the springs "
+         f"alone, the masses alone and their interaction (negative = lowers the mode). "
+         f"'-': no mode with MAC ≥ 0.5. SB/CB: side/cross beams.")
     echo(f"{time.perf_counter() - started:.1f} s")
 
 

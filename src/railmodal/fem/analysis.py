@@ -25,8 +25,7 @@ import scipy.sparse as sp
 
 from railmodal.errors import InputError
 from railmodal.fem.assembly import Material, SystemMatrices, assemble
-from railmodal.fem.boundary import fixed_dofs, mass_matrix, select_faces, spring_matrix
-from railmodal.fem.boundary import Selection
+from railmodal.fem.boundary import Selection, fixed_dofs, mass_matrix, select_faces, spring_matrix
 from railmodal.fem.config import FEConfig, SelectConfig
 from railmodal.fem.describe import Sensor, effective_masses, label_modes, sensor_shapes
 from railmodal.fem.mesh import SolidMesh, frame_mesh, read_mesh
@@ -34,8 +33,14 @@ from railmodal.fem.solve import solve_modes
 from railmodal.modal import Mode, ModeSet
 from railmodal.progress import ProgressCallback
 
-__all__ = ["FEModel", "FEModeResult", "StateComparison", "build_model", "compare_states",
-           "solve_state"]
+__all__ = [
+    "FEModeResult",
+    "FEModel",
+    "StateComparison",
+    "build_model",
+    "compare_states",
+    "solve_state",
+]
 
 
 def _selection(cfg: SelectConfig) -> Selection:

@@ -165,8 +165,15 @@ def _native(mesh: SolidMesh, material: Material, chunk: int,
 def _skfem(mesh: SolidMesh, material: Material) -> SystemMatrices:
     import meshio
     from scipy.spatial import cKDTree
-    from skfem import Basis, BilinearForm, ElementHex1, ElementTetP1, ElementTetP2
-    from skfem import ElementVector, asm
+    from skfem import (
+        Basis,
+        BilinearForm,
+        ElementHex1,
+        ElementTetP1,
+        ElementTetP2,
+        ElementVector,
+        asm,
+    )
     from skfem.helpers import dot
     from skfem.io.meshio import from_meshio
     from skfem.models.elasticity import linear_elasticity

@@ -179,7 +179,7 @@ def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[flo
     local = local.reshape(faces.shape)
     r = pts - np.asarray(position_m, dtype=float)  # (f, q, 3)
     # S(x) = [I, -[r]x]; rigid displacement = S q
-    s = np.zeros(r.shape[:2] + (3, 6))
+    s = np.zeros((*r.shape[:2], 3, 6))
     s[..., 0, 0] = s[..., 1, 1] = s[..., 2, 2] = 1.0
     s[..., 0, 4], s[..., 0, 5] = r[..., 2], -r[..., 1]
     s[..., 1, 3], s[..., 1, 5] = -r[..., 2], r[..., 0]

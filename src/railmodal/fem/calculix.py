@@ -118,8 +118,9 @@ _WRAPPER = (
 )
 
 
-def run_frequency(mesh: SolidMesh, material: Material, n_modes: int, workdir: str | os.PathLike[str],
-                  fixed: np.ndarray | None = None, threads: int | None = None,
+def run_frequency(mesh: SolidMesh, material: Material, n_modes: int,
+                  workdir: str | os.PathLike[str], fixed: np.ndarray | None = None,
+                  threads: int | None = None,
                   shift_hz: float | None = None) -> CalculixRun:
     """Write the deck, run ``ccx`` in ``workdir`` and read its frequencies.
 

@@ -28,6 +28,7 @@ __all__ = [
     "pattern_scores",
     "rigid_body_vectors",
     "sensor_shapes",
+    "short_label",
     "vtu_point_data",
 ]
 
@@ -115,6 +116,34 @@ PATTERNS: Mapping[str, object] = {
         _side(y) * 1.0, 0 * x, 0 * x),
     "frame torsion, 2nd order": lambda x, y, z: (0 * x, 0 * x, x**3 * y),
 }
+
+
+#: Short forms of the pattern labels for narrow tables.
+SHORT_LABELS: Mapping[str, str] = {
+    "frame torsion": "torsion",
+    "vertical bending, side beams in phase": "SB vert. bend.",
+    "vertical bending, side beams in anti-phase": "SB vert. bend. anti",
+    "lateral bending, side beams in phase": "SB lat. bend.",
+    "lateral bending, side beams in anti-phase": "SB lat. bend. anti",
+    "racking (horizontal shear)": "racking",
+    "cross-beam vertical bending": "CB vert. bend.",
+    "cross-beam longitudinal bending": "CB long. bend.",
+    "side-beam 2nd vertical bending": "SB 2nd vert.",
+    "side-beam 2nd vertical bending, anti-phase": "SB 2nd vert. anti",
+    "side-beam 2nd lateral bending": "SB 2nd lat.",
+    "side-beam 2nd lateral bending, anti-phase": "SB 2nd lat. anti",
+    "side-beam longitudinal, anti-phase (racking of the ends)": "SB long. anti",
+    "frame torsion, 2nd order": "torsion 2nd",
+}
+
+
+def short_label(label: str) -> str:
+    """Compact form of a label (``SB`` = side beams, ``CB`` = cross beams)."""
+    if label.startswith("local / higher order"):
+        return "local/higher"
+    if " on its mount" in label:
+        return label.split(" on its mount")[0] + " on mount"
+    return SHORT_LABELS.get(label, label)
 
 
 def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
