@@ -32,7 +32,17 @@ from pathlib import Path
 import numpy as np
 
 # frame element sizes (m) that give about these DOF counts with tetra10
-SIZES = {"70k": (0.11, 0.055), "200k": (0.062, 0.04), "600k": (0.036, 0.026)}
+SIZES = {"70k": (0.11, 0.055), "200k": (0.05, 0.033), "600k": (0.032, 0.024)}
+
+_MESH = r"""
+import sys
+from railmodal.fem.geometry import FrameParameters
+from railmodal.fem.mesh import frame_mesh
+p = FrameParameters(mesh_size_m=float(sys.argv[2]), joint_mesh_size_m=float(sys.argv[3]))
+m = frame_mesh(p,
+               write_to=sys.argv[1])
+print(m.n_dof)
+"""
 
 _CHILD = r"""
 import json, resource, sys, time
@@ -77,8 +87,7 @@ def main() -> None:
 
     from railmodal.fem.assembly import Material
     from railmodal.fem.calculix import ccx_executable, run_frequency
-    from railmodal.fem.geometry import FrameParameters
-    from railmodal.fem.mesh import frame_mesh
+    from railmodal.fem.mesh import read_mesh
 
     load = os.getloadavg()[0]
     print(f"machine: {os.cpu_count()} cores, load average {load:.1f} at start "
@@ -89,9 +98,14 @@ def main() -> None:
         with tempfile.TemporaryDirectory(prefix="bench_fem_") as tmp:
             msh = Path(tmp) / "frame.msh"
             t0 = time.perf_counter()
-            mesh = frame_mesh(FrameParameters(mesh_size_m=h, joint_mesh_size_m=hj),
-                              write_to=msh)
+            # meshing in a child: gmsh aborts the process if curving fails
+            proc = subprocess.run([sys.executable, "-c", _MESH, str(msh), str(h), str(hj)],
+                                  capture_output=True, text=True)
             t_mesh = time.perf_counter() - t0
+            if proc.returncode != 0:
+                print(f"\n{size}: gmsh failed to mesh the frame ({proc.stderr.strip()[-200:]})")
+                continue
+            mesh = read_mesh(msh)
             ours = _run_railmodal(msh, args.threads)
             row = {"size": size, "n_dof": mesh.n_dof, "mesh_s": t_mesh, "ours": ours}
             if args.assembly:

@@ -137,13 +137,24 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
         row += [contrib["springs"][j], contrib["masses"][j], contrib["interaction"][j]]
         if len(loads) > 1:
             row += [f[f"constrained {loads[-1]}"][j] - f[f"constrained {loads[0]}"][j]]
-        rows.append([_fmt_hz(v) if isinstance(v, float) else v for v in row])
-    print_table("frame modes (Hz): free vs constrained", columns, rows)
+        rows.append([_fmt_hz(v) if isinstance(v, float) else str(v) for v in row])
+    _plain_table("frame modes (Hz): free vs constrained", columns, rows)
     echo(f"+mass / +spr: masses only / springs only ({loads[0]}); con: springs and masses. "
          f"Δspr, Δmass, Δint: the free → con {loads[0]} shift (Hz) split into the springs "
          f"alone, the masses alone and their interaction (negative = lowers the mode). "
          f"'-': no mode with MAC ≥ 0.5. SB/CB: side/cross beams.")
     echo(f"{time.perf_counter() - started:.1f} s")
+
+
+def _plain_table(title: str, columns: list[str], rows: list[list[str]]) -> None:
+    """Fixed-width text table (fits wide rows on narrow or piped terminals)."""
+    widths = [max(len(c), *(len(r[i]) for r in rows)) for i, c in enumerate(columns)]
+    echo(title)
+    echo("  ".join(c.rjust(w) if i != 1 else c.ljust(w)
+                   for i, (c, w) in enumerate(zip(columns, widths, strict=True))))
+    for r in rows:
+        echo("  ".join(v.rjust(w) if i != 1 else v.ljust(w)
+                       for i, (v, w) in enumerate(zip(r, widths, strict=True))))
 
 
 def _fmt_hz(value: float) -> str:
