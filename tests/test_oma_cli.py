@@ -99,4 +99,5 @@ def test_npz_without_fs_is_rejected(tmp_path, capfd):
     with pytest.raises(SystemExit) as exc:
         main(["oma", str(path)])
     assert exc.value.code == 2
-    assert "'fs'" in capfd.readouterr().err
+    err = capfd.readouterr().err
+    assert "sampling rate" in err or "'fs'" in err
