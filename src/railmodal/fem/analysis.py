@@ -320,12 +320,16 @@ class StateComparison:
         Mass-weighted MAC of each match.
     loads : list of str
         Load conditions compared.
+    results : dict of str to FEModeResult
+        The solved states behind the columns (``free``, ``masses``, ``springs AW0``,
+        ``constrained AW0``...), with their own mode order and sensor mode sets.
     """
 
     labels: list[str]
     frequencies_hz: dict[str, np.ndarray]
     mac: dict[str, np.ndarray]
     loads: list[str]
+    results: dict[str, FEModeResult] = field(default_factory=dict)
 
     def contributions(self, load: str) -> dict[str, np.ndarray]:
         """Shift (Hz) from free to constrained at ``load`` split into springs alone, masses
@@ -368,7 +372,9 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     extra = n_modes + 3 * len(model.masses) + 4
     freqs = {"free": free.frequencies_hz.copy()}
     macs = {"free": np.ones(free.frequencies_hz.size)}
+    results = {"free": free}
     masses = solve_state(model, "free", n_modes=extra, masses=True, progress=progress)
+    results["masses"] = masses
     freqs["masses"], macs["masses"] = _match(free, masses, m0)
     for load in loads:
         tag = load or "-"
@@ -377,5 +383,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         freqs[f"springs {tag}"], macs[f"springs {tag}"] = _match(free, sp_only, m0)
         con = solve_state(model, "constrained", load=load, n_modes=extra, progress=progress)
         freqs[f"constrained {tag}"], macs[f"constrained {tag}"] = _match(free, con, m0)
+        results[f"springs {tag}"] = sp_only
+        results[f"constrained {tag}"] = con
     return StateComparison(labels=free.labels, frequencies_hz=freqs, mac=macs,
-                           loads=[load or "-" for load in loads])
+                           loads=[load or "-" for load in loads], results=results)
