@@ -38,13 +38,13 @@ def test_free_frame(model):
 
 
 def test_comparison_splits_the_shift(model):
-    cmp = compare_states(model, n_modes=2, loads=["AW0"])
+    cmp = compare_states(model, n_modes=1, loads=["AW0"])
     f = cmp.frequencies_hz
     torsion = 0
     # grounded springs can only raise a mode (Rayleigh: K grows, M unchanged), and the
     # stiffer AW3 air springs raise it further
     assert f["springs AW0"][torsion] >= f["free"][torsion]
-    aw3 = solve_state(model, "free", load="AW3", springs=True, n_modes=2)
+    aw3 = solve_state(model, "free", load="AW3", springs=True, n_modes=1)
     assert aw3.frequencies_hz[0] >= f["springs AW0"][torsion] - 1e-6
     parts = cmp.contributions("AW0")
     total = parts["springs"] + parts["masses"] + parts["interaction"]

@@ -36,7 +36,7 @@ def tet10_mesh(tmp_path_factory):
         top = [t for _, t in gmsh.model.getEntitiesInBoundingBox(-1, -1, 0.099, 1, 1, 0.101, 2)]
         gmsh.model.addPhysicalGroup(2, top, name="top")
         gmsh.model.addPhysicalGroup(3, [1], name="solid")
-        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.03)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.045)
         generate_mesh(order=2)
         mesh = mesh_from_gmsh()
         gmsh.option.setNumber("Mesh.SaveAll", 0)
@@ -46,22 +46,27 @@ def tet10_mesh(tmp_path_factory):
     return mesh, path
 
 
-def test_gmsh_file_and_api_give_the_same_tet10_mesh(tet10_mesh):
-    mesh, path = tet10_mesh
+@pytest.fixture(scope="module")
+def tet10_freqs(tet10_mesh):
+    return _freqs(tet10_mesh[0])
+
+
+def test_gmsh_file_and_api_give_the_same_tet10_mesh(tet10_mesh, tet10_freqs):
+    _, path = tet10_mesh
     from_file = read_mesh(path)
     assert from_file.cell_type == "tetra10"
     assert "top" in from_file.surfaces
-    np.testing.assert_allclose(_freqs(from_file), _freqs(mesh), rtol=1e-8)
+    np.testing.assert_allclose(_freqs(from_file), tet10_freqs, rtol=1e-8)
 
 
 @pytest.mark.parametrize("suffix", [".inp", ".vtu", ".msh", ".bdf"])
-def test_formats_round_trip_tet10(tet10_mesh, tmp_path, suffix):
+def test_formats_round_trip_tet10(tet10_mesh, tet10_freqs, tmp_path, suffix):
     mesh, _ = tet10_mesh
     path = tmp_path / f"m{suffix}"
     write_mesh(mesh, path)
     back = read_mesh(path)
     assert back.cell_type == "tetra10"
-    np.testing.assert_allclose(_freqs(back), _freqs(mesh), rtol=1e-8)
+    np.testing.assert_allclose(_freqs(back), tet10_freqs, rtol=1e-8)
 
 
 @pytest.mark.parametrize("suffix", [".inp", ".vtu", ".msh", ".bdf", ".vtk"])
