@@ -284,6 +284,10 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
             if shares[i, j] > 0.5:
                 labels[j] = (f"{model.masses[i][0]} on its mount "
                              f"({100 * shares[i, j]:.0f} % of kinetic energy)")
+            elif shares[:, j].sum() > 0.5:
+                top = np.argsort(shares[:, j])[::-1][:2]
+                parts = ", ".join(f"{model.masses[t][0]} {100 * shares[t, j]:.0f} %" for t in top)
+                labels[j] = f"masses on their mounts ({parts} of kinetic energy)"
     eff, totals = effective_masses(model.mesh.points, m, v_el)
     coords, shapes = sensor_shapes(model.mesh, model.sensors, v_el)
     name = state if springs is None and masses is None else (

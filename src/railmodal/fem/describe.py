@@ -143,6 +143,8 @@ def short_label(label: str) -> str:
         return "local/higher"
     if " on its mount" in label:
         return label.split(" on its mount")[0] + " on mount"
+    if label.startswith("masses on their mounts"):
+        return "masses on mounts"
     return SHORT_LABELS.get(label, label)
 
 
