@@ -132,10 +132,13 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
         mesh = frame_mesh(FrameParameters(**params), order=order)
     mat = cfg.material
     material = Material(mat.youngs_modulus_pa, mat.poisson_ratio, mat.density_kg_m3)
-    system = assemble(mesh, material, backend=cfg.solver.assembly, progress=progress)
     fixed = [np.zeros(0, dtype=np.int64)]
     for i, s in enumerate(cfg.supports):
-        fixed.append(fixed_dofs(mesh, _selection(s.select), s.fix, field=f"supports[{i}]"))
+        where = f"supports[{i}].select"
+        try:
+            fixed.append(fixed_dofs(mesh, _selection(s.select), s.fix, field=where))
+        except InputError as exc:
+            raise InputError(exc.detail, source=source, field=where) from None
     springs = []
     for i, s in enumerate(cfg.springs):
         where = f"springs[{i}].select"
@@ -158,6 +161,8 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
         masses.append((name, mass_matrix(mesh, faces, mcfg.mass_kg, mcfg.inertia_kg_m2,
                                          mcfg.position_m)))
     sensors = [Sensor(s.name, tuple(s.position_m), tuple(s.directions)) for s in cfg.sensors]
+    # assemble last: selections are checked before the expensive part
+    system = assemble(mesh, material, backend=cfg.solver.assembly, progress=progress)
     return FEModel(mesh=mesh, system=system, fixed=np.unique(np.concatenate(fixed)),
                    springs=springs, masses=masses, sensors=sensors, config=cfg)
 
