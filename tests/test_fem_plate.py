@@ -68,3 +68,14 @@ def test_rigid_body_modes_of_free_block_are_six_zeros(cell_type):
     assert sol.rigid_body_frequencies_hz.size == 6
     assert np.all(sol.rigid_body_frequencies_hz < 1e-2)
     assert sol.frequencies_hz[0] > 100
+
+
+def test_all_modes_in_a_band():
+    mesh = box_mesh((10, 10, 1), (8, 8, 2), "hexahedron20")
+    sm = assemble(mesh, STEEL)
+    fixed = _hard_support(mesh.points)
+    lowest = solve_modes(sm.stiffness, sm.mass, 8, fixed=fixed).frequencies_hz
+    band = solve_modes(sm.stiffness, sm.mass, 2, fixed=fixed, band_hz=(100.0, 160.0))
+    expected = lowest[(lowest >= 100) & (lowest <= 160)]
+    assert expected.size == 4  # the 110 Hz bending pair and the 155 Hz in-plane pair
+    np.testing.assert_allclose(band.frequencies_hz, expected, rtol=1e-8)
