@@ -15,7 +15,7 @@ _DIRS = ["x (kg)", "y (kg)", "z (kg)"]
 
 
 def _template_text() -> str:
-    return resources.files("railmodal.data").joinpath("fem/frame.yaml").read_text("utf-8")
+    return resources.files("railmodal").joinpath("data/fem/frame.yaml").read_text("utf-8")
 
 
 def _load(config: str | None):
