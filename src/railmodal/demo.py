@@ -63,6 +63,7 @@ class DemoResult:
     files: list[Path] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
+    cpu_s: dict[str, float] = field(default_factory=dict)
     report_path: Path | None = None
 
 
@@ -91,11 +92,15 @@ class _Run:
         self.result.files.append(target)
         return target
 
-    def stage(self, name: str, work: Callable[[], Any]) -> Any:
+    def stage(self, name: str, work: Callable[[], Any], blas_threads: int | None = 1) -> Any:
+        from threadpoolctl import threadpool_limits
+
         report(self.progress, "demo", self.done, self.n_stages)
-        start = time.perf_counter()
-        value = work()
+        start, cpu = time.perf_counter(), time.process_time()
+        with threadpool_limits(blas_threads):
+            value = work()
         self.result.timings_s[name] = time.perf_counter() - start
+        self.result.cpu_s[name] = time.process_time() - cpu
         self.done += 1
         report(self.progress, "demo", self.done, self.n_stages)
         return value
@@ -195,14 +200,45 @@ def _fem(run: _Run, quick: bool):
     for name, result in results.items():
         write_json(run.path(f"fem/{name.replace(' ', '_')}.json"), result.to_dict())
     loads = model.loads
+    frames = {"free": _labelled(results["free"])}
+    for load in loads:
+        frames[f"constrained {load}"] = _frame_modes(model, results["free"],
+                                                     results[f"constrained {load}"])
+        write_modeset_json(run.path(f"fem/frame_modes_constrained_{load}.json"),
+                           frames[f"constrained {load}"])
     run.result.summary["fem"] = {
         "n_dof": model.mesh.n_dof,
         "free_hz": [round(float(f), 2) for f in results["free"].frequencies_hz[:4]],
         **{f"constrained_{load}_hz": [round(float(f), 2) for f in
-                                      results[f"constrained {load}"].frequencies_hz[:4]]
+                                      frames[f"constrained {load}"].frequencies_hz[:4]]
            for load in loads},
     }
-    return model, comparison, results
+    return model, comparison, results, frames
+
+
+def _labelled(result) -> ModeSet:
+    """The sensor mode set of an FE result with the deformation labels."""
+    modes = [m.with_label(label) for m, label in zip(result.modeset, result.labels, strict=True)]
+    return ModeSet(modes=tuple(modes), coordinates=result.modeset.coordinates,
+                   source=f"FE {result.state}" + (f" {result.load}" if result.load else ""),
+                   metadata=result.modeset.metadata)
+
+
+def _frame_modes(model, free, constrained) -> ModeSet:
+    """The constrained modes that continue the free frame's elastic modes (best mass-weighted
+    MAC ≥ 0.5), labelled like them; local modes of the coupled masses are left out."""
+    from railmodal.fem.analysis import matched_modes
+
+    index, _ = matched_modes(free, constrained, model.system.mass)
+    chosen: dict[int, str] = {}
+    for i, j in enumerate(index):
+        if j >= 0 and j not in chosen:
+            chosen[int(j)] = free.labels[i]
+    modes = [constrained.modeset[j].with_label(label) for j, label in sorted(chosen.items())]
+    modes.sort(key=lambda m: m.frequency_hz)
+    return ModeSet(modes=tuple(modes), coordinates=constrained.modeset.coordinates,
+                   source=f"FE constrained {constrained.load} (frame modes)",
+                   metadata=constrained.modeset.metadata)
 
 
 # -- 4: synthetic ambient recordings + PolyMAX -------------------------------------------------
@@ -212,7 +248,7 @@ def _band_modes(modeset: ModeSet, fmin: float, fmax: float, count: int) -> ModeS
                    metadata=modeset.metadata)
 
 
-def _oma(run: _Run, fe_results: dict, quick: bool, seed: int = 2024):
+def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024):
     from railmodal.io.writers import write_recording
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
     from railmodal.oma.compare import comparison_table
@@ -226,7 +262,7 @@ def _oma(run: _Run, fe_results: dict, quick: bool, seed: int = 2024):
     results, truths = {}, {}
     for name in CONDITIONS:
         load = name.split()[0]
-        fe = fe_results[f"constrained {load}"].modeset.restrict(ACCELEROMETERS)
+        fe = fe_frames[f"constrained {load}"].restrict(ACCELEROMETERS)
         truth = _band_modes(fe, fmin, fmax / 1.1, len(SYNTHETIC_DAMPING))
         shapes = np.real(truth.shapes)
         shapes = shapes / np.abs(shapes).max(axis=0, keepdims=True)
@@ -278,13 +314,13 @@ def _oma(run: _Run, fe_results: dict, quick: bool, seed: int = 2024):
 
 
 # -- 5: correlation ----------------------------------------------------------------------------
-def _correlation(run: _Run, oma_results: dict, fe_results: dict):
+def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
     from railmodal.correlate import correlate_modes
 
     test = oma_results[CONDITIONS[0]].modes
     correlations = {}
     for state in ("free", "constrained AW0"):
-        fe = fe_results[state].modeset.restrict(ACCELEROMETERS)
+        fe = fe_frames[state].restrict(ACCELEROMETERS)
         correlation = correlate_modes(test, fe, method="mac")
         correlations[state] = correlation
         write_json(run.path(f"correlation/{state.replace(' ', '_')}.json"), correlation.to_dict())
@@ -328,8 +364,7 @@ def _plan(run: _Run, oma_results: dict):
 
 # -- report --------------------------------------------------------------------------------------
 def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
-    from railmodal.report import Report
-    from railmodal.report import sections
+    from railmodal.report import Report, sections
 
     doc = Report(title="railmodal demo: vehicle system modes and bogie-frame modes",
                  subtitle="Both papers end to end on the embedded defaults"
@@ -372,19 +407,27 @@ def run_demo(out_dir: str | Path = "railmodal-demo", quick: bool = False,
     -------
     DemoResult
     """
+    from railmodal.errors import InputError
+
+    try:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder: {exc.strerror}",
+                         source=out_dir) from None
     run = _Run(Path(out_dir), progress, 7 if report_html else 6)
     parts: dict[str, Any] = {}
     parts["vehicle_model"], parts["drop_study"] = run.stage("vehicle and drop tests",
                                                             lambda: _vehicle(run, quick))
-    parts["fem_model"], parts["fem_comparison"], parts["fem_results"] = run.stage(
-        "FE modes", lambda: _fem(run, quick))
+    (parts["fem_model"], parts["fem_comparison"], parts["fem_results"],
+     parts["fem_frames"]) = run.stage("FE modes", lambda: _fem(run, quick), blas_threads=None)
     parts["oma"], parts["oma_truth"] = run.stage(
-        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["fem_results"], quick))
+        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["fem_frames"], quick))
     parts["correlation"] = run.stage(
-        "test-FE correlation", lambda: _correlation(run, parts["oma"], parts["fem_results"]))
+        "test-FE correlation", lambda: _correlation(run, parts["oma"], parts["fem_frames"]))
     parts["plan"] = run.stage("frequency plan", lambda: _plan(run, parts["oma"]))
     if report_html:
         run.result.report_path = run.stage("report", lambda: _report(run, parts, quick))
     run.result.summary["timings_s"] = {k: round(v, 2) for k, v in run.result.timings_s.items()}
+    run.result.summary["cpu_s"] = {k: round(v, 2) for k, v in run.result.cpu_s.items()}
     write_json(run.path("summary.json"), run.result.summary)
     return run.result

@@ -350,19 +350,34 @@ class StateComparison:
         return {"springs": ds, "masses": dm, "interaction": total - ds - dm, "total": total}
 
 
-def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix):
+def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
+                  min_mac: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """For each mode of ``ref``, the mode of ``other`` with the best mass-weighted MAC
+    (``φ_aᵀ M φ_b`` over the bare structure's mass ``mass``, kg).
+
+    Returns
+    -------
+    index : ndarray of int
+        Column of ``other`` per ``ref`` mode, -1 where the best MAC is below ``min_mac``.
+    mac : ndarray
+        That best MAC (0–1).
+    """
+    n = ref.vectors.shape[1]
     if other.vectors.shape[1] == 0:
-        n = ref.vectors.shape[1]
-        return np.full(n, np.nan), np.zeros(n)
-    cross = ref.vectors.T @ (m0 @ other.vectors)
-    na = np.einsum("ij,ij->j", ref.vectors, m0 @ ref.vectors)
-    nb = np.einsum("ij,ij->j", other.vectors, m0 @ other.vectors)
+        return np.full(n, -1), np.zeros(n)
+    cross = ref.vectors.T @ (mass @ other.vectors)
+    na = np.einsum("ij,ij->j", ref.vectors, mass @ ref.vectors)
+    nb = np.einsum("ij,ij->j", other.vectors, mass @ other.vectors)
     mac = cross**2 / np.outer(na, nb)
     best = mac.argmax(axis=1)
-    score = mac[np.arange(mac.shape[0]), best]
-    freq = other.frequencies_hz[best].astype(float)
-    freq[score < 0.5] = np.nan
-    return freq, score
+    score = mac[np.arange(n), best]
+    return np.where(score >= min_mac, best, -1), score
+
+
+def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix):
+    index, score = matched_modes(ref, other, m0)
+    freq = np.where(index >= 0, other.frequencies_hz[np.maximum(index, 0)], np.nan)
+    return freq.astype(float), score
 
 
 def compare_states(model: FEModel, n_modes: int | None = None,

@@ -1,0 +1,75 @@
+"""The main job end to end (quick form): every stage runs and its numbers hold together.
+
+The synthetic recordings are generated from the constrained FE frame modes, so PolyMAX
+must give those frequencies back, and the test–FE correlation must show a small
+constrained and a large free deviation.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from railmodal.cli import main
+from railmodal.demo import ACCELEROMETERS, CONDITIONS, run_demo
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    return run_demo(out, quick=True, report_html=False)
+
+
+def test_outputs_written(demo):
+    names = {p.relative_to(demo.out_dir).as_posix() for p in demo.files}
+    for required in ("vehicle/modes.json", "vehicle/droptest.json",
+                     "vehicle/table3_identification.csv", "fem/free.json", "oma/conditions.csv",
+                     "correlation/free.json", "plan/plan.json", "plan/campbell.png",
+                     "summary.json"):
+        assert required in names
+    for path in demo.files:
+        assert path.exists() and path.stat().st_size > 0, path
+    assert not list(demo.out_dir.rglob("*.tmp"))
+
+
+def test_polymax_recovers_the_fe_modes_it_was_generated_from(demo):
+    for name in CONDITIONS:
+        slug = name.replace(" ", "_")
+        doc = json.loads((demo.out_dir / f"oma/{slug}.json").read_text())
+        found = np.array([m["frequency_hz"] for m in doc["modes"]])
+        assert doc["channels"] == list(ACCELEROMETERS)
+        load = name.split()[0]
+        truth = json.loads(
+            (demo.out_dir / f"fem/frame_modes_constrained_{load}.json").read_text())
+        in_band = [m["frequency_hz"] for m in truth["modes"] if 20 <= m["frequency_hz"] <= 118]
+        for f in in_band[:4]:
+            assert np.min(np.abs(found / f - 1)) < 0.01, (name, f, found)
+
+
+def test_correlation_free_versus_constrained(demo):
+    summary = demo.summary["correlation"]
+    assert summary["constrained AW0"]["mean_abs_deviation_percent"] < 1.0
+    assert summary["free"]["mean_abs_deviation_percent"] > 5.0
+
+
+def test_drop_identification_and_plan(demo):
+    vehicle = demo.summary["vehicle"]
+    assert vehicle["drop_worst_era_error_percent"] < 0.5
+    assert vehicle["dominant_after_drop_a"] == "carbody bounce"
+    plan = json.loads((demo.out_dir / "plan/plan.json").read_text())
+    row = plan["checks"][0]
+    assert set(row) >= {"excitation", "order", "speed_kmh", "diameter_m", "frequency_hz",
+                        "component", "mode_frequency_hz", "criterion", "ratio", "passed",
+                        "margin_percent"}
+    assert {c["speed_kmh"] for c in plan["checks"]} <= set(np.linspace(100, 120, 41).tolist())
+
+
+def test_demo_cli_bad_output_folder(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--quiet", "demo", "--quick", "--no-report", "--out", str(blocker / "sub")])
+    assert exit_info.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
