@@ -43,7 +43,12 @@ from railmodal.progress import ProgressCallback, report
 #: The 18 accelerometers: vertical on both side beams at six sections, lateral at three.
 ACCELEROMETERS: tuple[str, ...] = (
     *(f"S{i:02d}.z" for i in range(1, 13)),
-    "S01.y", "S03.y", "S06.y", "S07.y", "S09.y", "S12.y",
+    "S01.y",
+    "S03.y",
+    "S06.y",
+    "S07.y",
+    "S09.y",
+    "S12.y",
 )
 
 #: Assumed modal damping ratios of the frame modes used for the synthetic recordings.
@@ -51,8 +56,12 @@ SYNTHETIC_DAMPING: tuple[float, ...] = (0.012, 0.018, 0.010, 0.022, 0.015, 0.009
 
 SPEED_RANGE_KMH = (100.0, 120.0)
 WHEEL_DIAMETER_M = 0.84
-CONDITIONS = ("AW0 before reprofiling", "AW0 after reprofiling",
-              "AW3 before reprofiling", "AW3 after reprofiling")
+CONDITIONS = (
+    "AW0 before reprofiling",
+    "AW0 after reprofiling",
+    "AW3 before reprofiling",
+    "AW3 after reprofiling",
+)
 
 
 @dataclass
@@ -117,30 +126,45 @@ def _vehicle(run: _Run, quick: bool):
     from railmodal.vehicle.presets import DEFAULT_PRESET, load_preset
 
     model = build_model(load_preset(DEFAULT_PRESET))
-    study = drop_study(model, list(DROPS.values()),
-                       DropSettings(duration_s=6.0 if quick else 10.0))
+    study = drop_study(model, list(DROPS.values()), DropSettings(duration_s=6.0 if quick else 10.0))
     modes = study.modes
-    write_modeset_json(run.path("vehicle/modes.json"), modes.damped,
-                       vehicle=model.parameters.name, dof_order=list(model.dof_names))
+    write_modeset_json(
+        run.path("vehicle/modes.json"),
+        modes.damped,
+        vehicle=model.parameters.name,
+        dof_order=list(model.dof_names),
+    )
     write_modeset_csv(run.path("vehicle/modes.csv"), modes.damped)
     write_json(run.path("vehicle/droptest.json"), study.to_dict())
     rows = []
     for analysis in study.conditions:
         name = analysis.condition.name
         for row in analysis.identified:
-            rows.append({"condition": name, "mode": row.label, "method": row.method,
-                         "theoretical_damped_frequency_hz": row.theoretical_damped_frequency_hz,
-                         "identified_damped_frequency_hz": row.identified_damped_frequency_hz,
-                         "error_percent": row.error_percent,
-                         "theoretical_damping_ratio": row.theoretical_damping_ratio,
-                         "identified_damping_ratio": row.identified_damping_ratio})
+            rows.append(
+                {
+                    "condition": name,
+                    "mode": row.label,
+                    "method": row.method,
+                    "theoretical_damped_frequency_hz": row.theoretical_damped_frequency_hz,
+                    "identified_damped_frequency_hz": row.identified_damped_frequency_hz,
+                    "error_percent": row.error_percent,
+                    "theoretical_damping_ratio": row.theoretical_damping_ratio,
+                    "identified_damping_ratio": row.identified_damping_ratio,
+                }
+            )
         plot_time_histories(analysis.response, run.path(f"vehicle/drop_{name}_time.png"))
-        plot_energy_ratios(analysis.energy, run.path(f"vehicle/drop_{name}_energy.png"),
-                           title=f"Condition ({name}): motion-mode energy ratios")
+        plot_energy_ratios(
+            analysis.energy,
+            run.path(f"vehicle/drop_{name}_energy.png"),
+            title=f"Condition ({name}): motion-mode energy ratios",
+        )
         if analysis.spectrum_peaks is not None:
-            plot_spectrum_peaks(run.path(f"vehicle/drop_{name}_spectrum.png"),
-                                analysis.spectrum_peaks, analysis.era_modes,
-                                title=f"Condition ({name}): free-decay spectrum")
+            plot_spectrum_peaks(
+                run.path(f"vehicle/drop_{name}_spectrum.png"),
+                analysis.spectrum_peaks,
+                analysis.era_modes,
+                title=f"Condition ({name}): free-decay spectrum",
+            )
     atomic_write_text(run.path("vehicle/table3_identification.csv"), _csv_text(rows))
     era = [r for r in rows if r["method"] == "era" and r["error_percent"] is not None]
     fft = [r for r in rows if r["method"] == "fft" and r["error_percent"] is not None]
@@ -182,8 +206,9 @@ def _fem(run: _Run, quick: bool):
     if quick:
         results = {"free": solve_state(model, "free", n_modes=n_modes)}
         for load in model.loads:
-            results[f"constrained {load}"] = solve_state(model, "constrained", load=load,
-                                                         n_modes=n_modes + 16)
+            results[f"constrained {load}"] = solve_state(
+                model, "constrained", load=load, n_modes=n_modes + 16
+            )
     else:
         comparison = compare_states(model, n_modes=n_modes)
         results = comparison.results
@@ -202,16 +227,21 @@ def _fem(run: _Run, quick: bool):
     loads = model.loads
     frames = {"free": _labelled(results["free"])}
     for load in loads:
-        frames[f"constrained {load}"] = _frame_modes(model, results["free"],
-                                                     results[f"constrained {load}"])
-        write_modeset_json(run.path(f"fem/frame_modes_constrained_{load}.json"),
-                           frames[f"constrained {load}"])
+        frames[f"constrained {load}"] = _frame_modes(
+            model, results["free"], results[f"constrained {load}"]
+        )
+        write_modeset_json(
+            run.path(f"fem/frame_modes_constrained_{load}.json"), frames[f"constrained {load}"]
+        )
     run.result.summary["fem"] = {
         "n_dof": model.mesh.n_dof,
         "free_hz": [round(float(f), 2) for f in results["free"].frequencies_hz[:4]],
-        **{f"constrained_{load}_hz": [round(float(f), 2) for f in
-                                      frames[f"constrained {load}"].frequencies_hz[:4]]
-           for load in loads},
+        **{
+            f"constrained_{load}_hz": [
+                round(float(f), 2) for f in frames[f"constrained {load}"].frequencies_hz[:4]
+            ]
+            for load in loads
+        },
     }
     return model, comparison, results, frames
 
@@ -219,9 +249,12 @@ def _fem(run: _Run, quick: bool):
 def _labelled(result) -> ModeSet:
     """The sensor mode set of an FE result with the deformation labels."""
     modes = [m.with_label(label) for m, label in zip(result.modeset, result.labels, strict=True)]
-    return ModeSet(modes=tuple(modes), coordinates=result.modeset.coordinates,
-                   source=f"FE {result.state}" + (f" {result.load}" if result.load else ""),
-                   metadata=result.modeset.metadata)
+    return ModeSet(
+        modes=tuple(modes),
+        coordinates=result.modeset.coordinates,
+        source=f"FE {result.state}" + (f" {result.load}" if result.load else ""),
+        metadata=result.modeset.metadata,
+    )
 
 
 def _frame_modes(model, free, constrained) -> ModeSet:
@@ -236,16 +269,23 @@ def _frame_modes(model, free, constrained) -> ModeSet:
             chosen[int(j)] = free.labels[i]
     modes = [constrained.modeset[j].with_label(label) for j, label in sorted(chosen.items())]
     modes.sort(key=lambda m: m.frequency_hz)
-    return ModeSet(modes=tuple(modes), coordinates=constrained.modeset.coordinates,
-                   source=f"FE constrained {constrained.load} (frame modes)",
-                   metadata=constrained.modeset.metadata)
+    return ModeSet(
+        modes=tuple(modes),
+        coordinates=constrained.modeset.coordinates,
+        source=f"FE constrained {constrained.load} (frame modes)",
+        metadata=constrained.modeset.metadata,
+    )
 
 
 # -- 4: synthetic ambient recordings + PolyMAX -------------------------------------------------
 def _band_modes(modeset: ModeSet, fmin: float, fmax: float, count: int) -> ModeSet:
     keep = [m for m in modeset if fmin <= m.frequency_hz <= fmax][:count]
-    return ModeSet(modes=tuple(keep), coordinates=modeset.coordinates, source=modeset.source,
-                   metadata=modeset.metadata)
+    return ModeSet(
+        modes=tuple(keep),
+        coordinates=modeset.coordinates,
+        source=modeset.source,
+        metadata=modeset.metadata,
+    )
 
 
 def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024):
@@ -266,36 +306,62 @@ def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024
         truth = _band_modes(fe, fmin, fmax / 1.1, len(SYNTHETIC_DAMPING))
         shapes = np.real(truth.shapes)
         shapes = shapes / np.abs(shapes).max(axis=0, keepdims=True)
-        model = ModalModel(frequencies_hz=truth.frequencies_hz,
-                           damping_ratios=np.array(SYNTHETIC_DAMPING[: len(truth)]),
-                           shapes=shapes)
+        model = ModalModel(
+            frequencies_hz=truth.frequencies_hz,
+            damping_ratios=np.array(SYNTHETIC_DAMPING[: len(truth)]),
+            shapes=shapes,
+        )
         harmonics = []
         if "before" in name:
             # Worn wheels: polygon orders at 100 km/h on 0.84 m wheels, inside the band.
             polygon = wheel_polygon(range(1, 21))
-            lines = polygon.frequencies_hz(np.array([SPEED_RANGE_KMH[0]]),
-                                           np.array([WHEEL_DIAMETER_M]))
+            lines = polygon.frequencies_hz(
+                np.array([SPEED_RANGE_KMH[0]]), np.array([WHEEL_DIAMETER_M])
+            )
             for frequency in np.ravel(lines):
-                if fmin < frequency < fmax and min(abs(frequency / truth.frequencies_hz - 1)) > 0.03:
-                    harmonics.append(Harmonic(float(frequency),
-                                              0.15 * rng.uniform(0.5, 1.0, len(ACCELEROMETERS)),
-                                              float(rng.uniform(0, 2 * np.pi))))
+                if (
+                    fmin < frequency < fmax
+                    and min(abs(frequency / truth.frequencies_hz - 1)) > 0.03
+                ):
+                    harmonics.append(
+                        Harmonic(
+                            float(frequency),
+                            0.15 * rng.uniform(0.5, 1.0, len(ACCELEROMETERS)),
+                            float(rng.uniform(0, 2 * np.pi)),
+                        )
+                    )
         record = ambient_accelerations(
-            model, AmbientSettings(sample_rate_hz=1024.0, duration_s=duration, noise_ratio=0.05,
-                                   harmonics=tuple(harmonics)),
-            rng=rng, channel_names=list(ACCELEROMETERS))
+            model,
+            AmbientSettings(
+                sample_rate_hz=1024.0,
+                duration_s=duration,
+                noise_ratio=0.05,
+                harmonics=tuple(harmonics),
+            ),
+            rng=rng,
+            channel_names=list(ACCELEROMETERS),
+        )
         slug = name.replace(" ", "_")
         write_recording(record, run.path(f"oma/{slug}.npz"))
-        result = operational_modal_analysis(record, settings=OmaSettings(fmin_hz=fmin, fmax_hz=fmax))
+        result = operational_modal_analysis(
+            record, settings=OmaSettings(fmin_hz=fmin, fmax_hz=fmax)
+        )
         write_json(run.path(f"oma/{slug}.json"), result.to_dict())
         if result.diagram is not None:
-            plot_stabilization(result.diagram, run.path(f"oma/{slug}_stabilization.png"),
-                               selection=result.selection, title=f"PolyMAX — {name}",
-                               fmin_hz=fmin, fmax_hz=fmax)
+            plot_stabilization(
+                result.diagram,
+                run.path(f"oma/{slug}_stabilization.png"),
+                selection=result.selection,
+                title=f"PolyMAX — {name}",
+                fmin_hz=fmin,
+                fmax_hz=fmax,
+            )
         results[name], truths[name] = result, truth
     columns, rows = comparison_table([results[n].modes for n in CONDITIONS], list(CONDITIONS))
-    atomic_write_text(run.path("oma/conditions.csv"),
-                      _csv_text([dict(zip(columns, row, strict=True)) for row in rows]))
+    atomic_write_text(
+        run.path("oma/conditions.csv"),
+        _csv_text([dict(zip(columns, row, strict=True)) for row in rows]),
+    )
     errors = []
     for name in CONDITIONS:
         found = results[name].modes
@@ -325,9 +391,11 @@ def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
         correlations[state] = correlation
         write_json(run.path(f"correlation/{state.replace(' ', '_')}.json"), correlation.to_dict())
     run.result.summary["correlation"] = {
-        state: {"mean_abs_deviation_percent": round(c.mean_abs_deviation_percent, 2),
-                "max_abs_deviation_percent": round(c.max_abs_deviation_percent, 2),
-                "pairs": len(c.pairs)}
+        state: {
+            "mean_abs_deviation_percent": round(c.mean_abs_deviation_percent, 2),
+            "max_abs_deviation_percent": round(c.max_abs_deviation_percent, 2),
+            "pairs": len(c.pairs),
+        }
         for state, c in correlations.items()
     }
     return correlations
@@ -344,21 +412,32 @@ def _plan(run: _Run, oma_results: dict):
     cases = []
     for load in ("AW0", "AW3"):
         modes = oma_results[f"{load} after reprofiling"].modes
-        cases.append(PlanCase(component="bogie frame", condition=load,
-                              frequencies_hz=modes.frequencies_hz,
-                              criteria=(criteria["eq10"], criteria["eq11"], criteria["eq14"]),
-                              labels=tuple(f"mode {i + 1}" for i in range(len(modes))),
-                              source="PolyMAX (synthetic)"))
-    plan = FrequencyPlan(excitations=(wheel_polygon(range(1, 21)),), cases=tuple(cases),
-                         speeds_kmh=np.linspace(*SPEED_RANGE_KMH, 41),
-                         diameters_m=np.array([WHEEL_DIAMETER_M]),
-                         title="Bogie frame vs wheel polygon, 100–120 km/h")
+        cases.append(
+            PlanCase(
+                component="bogie frame",
+                condition=load,
+                frequencies_hz=modes.frequencies_hz,
+                criteria=(criteria["eq10"], criteria["eq11"], criteria["eq14"]),
+                labels=tuple(f"mode {i + 1}" for i in range(len(modes))),
+                source="PolyMAX (synthetic)",
+            )
+        )
+    plan = FrequencyPlan(
+        excitations=(wheel_polygon(range(1, 21)),),
+        cases=tuple(cases),
+        speeds_kmh=np.linspace(*SPEED_RANGE_KMH, 41),
+        diameters_m=np.array([WHEEL_DIAMETER_M]),
+        title="Bogie frame vs wheel polygon, 100–120 km/h",
+    )
     result = plan.evaluate()
     write_json(run.path("plan/plan.json"), result.to_dict())
     atomic_write_text(run.path("plan/conflicts.csv"), _csv_text(result.conflict_rows()))
     save_campbell_chart(result, run.path("plan/campbell.png"), criterion="eq11")
-    run.result.summary["plan"] = {"checks": result.n_checks, "failed": result.n_failed,
-                                  "conflicts": len(result.conflict_rows())}
+    run.result.summary["plan"] = {
+        "checks": result.n_checks,
+        "failed": result.n_failed,
+        "conflicts": len(result.conflict_rows()),
+    }
     return result
 
 
@@ -366,18 +445,27 @@ def _plan(run: _Run, oma_results: dict):
 def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
     from railmodal.report import Report, sections
 
-    doc = Report(title="railmodal demo: vehicle system modes and bogie-frame modes",
-                 subtitle="Both papers end to end on the embedded defaults"
-                          + (" (quick run)" if quick else ""),
-                 settings={"quick": quick, "vehicle preset": "metro",
-                           "accelerometers": ", ".join(ACCELEROMETERS),
-                           "synthetic damping (assumed)": list(SYNTHETIC_DAMPING),
-                           "speed range km/h": list(SPEED_RANGE_KMH),
-                           "wheel diameter m": WHEEL_DIAMETER_M})
+    doc = Report(
+        title="railmodal demo: vehicle system modes and bogie-frame modes",
+        subtitle="Both papers end to end on the embedded defaults"
+        + (" (quick run)" if quick else ""),
+        settings={
+            "quick": quick,
+            "vehicle preset": "metro",
+            "accelerometers": ", ".join(ACCELEROMETERS),
+            "synthetic damping (assumed)": list(SYNTHETIC_DAMPING),
+            "speed range km/h": list(SPEED_RANGE_KMH),
+            "wheel diameter m": WHEEL_DIAMETER_M,
+        },
+    )
     sections.vehicle_modes_section(doc, parts["vehicle_model"], parts["drop_study"].modes)
     sections.drop_study_section(doc, parts["drop_study"])
-    sections.fem_section(doc, comparison=parts["fem_comparison"],
-                         results=tuple(parts["fem_results"].values()), model=parts["fem_model"])
+    sections.fem_section(
+        doc,
+        comparison=parts["fem_comparison"],
+        results=tuple(parts["fem_results"].values()),
+        model=parts["fem_model"],
+    )
     for name, result in parts["oma"].items():
         sections.oma_section(doc, result, title=f"Operational modal analysis — {name}")
     sections.oma_comparison_section(doc, parts["oma"])
@@ -388,8 +476,12 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
     return path
 
 
-def run_demo(out_dir: str | Path = "railmodal-demo", quick: bool = False,
-             progress: ProgressCallback | None = None, report_html: bool = True) -> DemoResult:
+def run_demo(
+    out_dir: str | Path = "railmodal-demo",
+    quick: bool = False,
+    progress: ProgressCallback | None = None,
+    report_html: bool = True,
+) -> DemoResult:
     """Run the whole demo and write its outputs.
 
     Parameters
@@ -412,18 +504,23 @@ def run_demo(out_dir: str | Path = "railmodal-demo", quick: bool = False,
     try:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(f"cannot create the output folder: {exc.strerror}",
-                         source=out_dir) from None
+        raise InputError(
+            f"cannot create the output folder: {exc.strerror}", source=out_dir
+        ) from None
     run = _Run(Path(out_dir), progress, 7 if report_html else 6)
     parts: dict[str, Any] = {}
-    parts["vehicle_model"], parts["drop_study"] = run.stage("vehicle and drop tests",
-                                                            lambda: _vehicle(run, quick))
-    (parts["fem_model"], parts["fem_comparison"], parts["fem_results"],
-     parts["fem_frames"]) = run.stage("FE modes", lambda: _fem(run, quick), blas_threads=None)
+    parts["vehicle_model"], parts["drop_study"] = run.stage(
+        "vehicle and drop tests", lambda: _vehicle(run, quick)
+    )
+    (parts["fem_model"], parts["fem_comparison"], parts["fem_results"], parts["fem_frames"]) = (
+        run.stage("FE modes", lambda: _fem(run, quick), blas_threads=None)
+    )
     parts["oma"], parts["oma_truth"] = run.stage(
-        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["fem_frames"], quick))
+        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["fem_frames"], quick)
+    )
     parts["correlation"] = run.stage(
-        "test-FE correlation", lambda: _correlation(run, parts["oma"], parts["fem_frames"]))
+        "test-FE correlation", lambda: _correlation(run, parts["oma"], parts["fem_frames"])
+    )
     parts["plan"] = run.stage("frequency plan", lambda: _plan(run, parts["oma"]))
     if report_html:
         run.result.report_path = run.stage("report", lambda: _report(run, parts, quick))
