@@ -1,0 +1,232 @@
+"""The batch configuration file ``oma.yaml``: OMA settings, windowing, tracking and alarms.
+
+Layout (every section optional; units in the key names)::
+
+    channels: [ch1, ch2, ch3, ch4]   # channels used (default: all)
+    oma:                             # railmodal.oma.analysis.OmaSettings
+      method: polymax
+      fmin_hz: 30
+      fmax_hz: 130
+      max_order: 10
+      stabilization: {frequency_tolerance: 0.01}   # StabilizationCriteria
+      selection: {min_order_fraction: 0.4}          # SelectionSettings
+    windows:
+      length_s: 30
+      overlap: 0.5                   # fraction of the length shared by neighbours
+    tracking:
+      frequency_tolerance: 0.05      # |Δf| / f allowed between a mode and its track
+      min_mac: 0.8
+    alarms:
+      avoid_bands_hz: [[48, 52]]
+      plan: plan.yaml                # excitations and criteria of a railmodal plan file
+      warn_margin_percent: 5
+      max_drift_percent: 3
+
+The *configuration hash* (:meth:`BatchConfig.config_hash`) covers only what changes a
+window's result (``channels``, ``oma``, ``windows``): changing alarm thresholds or tracking
+tolerances does not re-run the identification.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from railmodal.errors import InputError
+from railmodal.io.config import load_config_file, validate_model
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class OmaConfig(_Strict):
+    """OMA settings per window (see :class:`railmodal.oma.analysis.OmaSettings`).
+
+    ``stabilization`` and ``selection`` are passed as keyword arguments to
+    ``StabilizationCriteria`` and ``SelectionSettings``.
+    """
+
+    method: Literal["polymax", "ssi", "fdd"] = "polymax"
+    fmin_hz: float | None = Field(default=None, ge=0)
+    fmax_hz: float | None = Field(default=None, gt=0)
+    max_order: int = Field(default=32, ge=2, le=150)
+    references: list[int | str] | None = None
+    n_references: int = Field(default=3, ge=1)
+    n_lags: int | None = Field(default=None, ge=16)
+    window_end: float = Field(default=0.1, gt=0, le=1)
+    band_extension: float = Field(default=2.3, ge=1)
+    fit_band_hz: tuple[float, float] | None = None
+    selection_max_order: int | None = Field(default=32, ge=1)
+    ssi_block_rows: int = Field(default=30, ge=2)
+    ssi_max_states: int = Field(default=80, ge=2)
+    fdd_segment_s: float = Field(default=2.0, gt=0)
+    frequencies_hz: list[float] | None = None
+    stabilization: dict[str, Any] = Field(default_factory=dict)
+    selection: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _band(self) -> OmaConfig:
+        if self.fmin_hz is not None and self.fmax_hz is not None and self.fmin_hz >= self.fmax_hz:
+            raise ValueError("fmin_hz must be below fmax_hz")
+        return self
+
+    def to_settings(self):
+        """Build the :class:`~railmodal.oma.analysis.OmaSettings` (imports the OMA package).
+
+        Raises
+        ------
+        InputError
+            An unknown or invalid key in ``stabilization`` or ``selection``.
+        """
+        from railmodal.oma.analysis import OmaSettings
+        from railmodal.oma.selection import SelectionSettings
+        from railmodal.oma.stabilization import StabilizationCriteria
+
+        values = self.model_dump(exclude={"stabilization", "selection"})
+        for key in ("stabilization", "selection"):
+            cls = StabilizationCriteria if key == "stabilization" else SelectionSettings
+            raw = getattr(self, key)
+            try:
+                values["criteria" if key == "stabilization" else key] = cls(**raw)
+            except TypeError as exc:
+                raise InputError(f"invalid settings: {exc}", field=f"oma.{key}") from None
+            except InputError as exc:
+                raise InputError(exc.detail, field=f"oma.{key}") from None
+        if values["fit_band_hz"] is not None:
+            values["fit_band_hz"] = tuple(values["fit_band_hz"])
+        return OmaSettings(**values)
+
+
+class WindowConfig(_Strict):
+    """How recordings are cut into analysis windows.
+
+    Attributes
+    ----------
+    length_s : float
+        Window length in s.
+    overlap : float
+        Fraction of a window shared with the next one (0 ≤ overlap < 1); the hop is
+        ``length_s · (1 − overlap)``.
+    min_length_fraction : float
+        A trailing partial window is kept when it is at least this fraction of
+        ``length_s`` long (default 1: full windows only).
+    """
+
+    length_s: float = Field(default=30.0, gt=0)
+    overlap: float = Field(default=0.0, ge=0, lt=1)
+    min_length_fraction: float = Field(default=1.0, gt=0, le=1)
+
+
+class TrackingConfig(_Strict):
+    """Pairing of modes across windows (see :mod:`railmodal.batch.tracking`).
+
+    Attributes
+    ----------
+    frequency_tolerance : float
+        Largest relative frequency difference ``|f − f_track| / f_track`` of a pair.
+    min_mac : float
+        Smallest MAC between a mode's shape and its track's reference shape.
+    reference_windows : int
+        Number of the latest members whose median frequency and mean shape the track
+        follows (so that slow drift is followed).
+    min_track_fraction : float
+        Tracks present in fewer than this fraction of a group's windows are dropped.
+    reference_frequencies_hz : list of float, optional
+        Seed tracks at these frequencies (Hz) instead of from the first window.
+    baseline_windows : int
+        Windows whose median is the baseline (first ones) and the latest value (last ones)
+        of a drift.
+    """
+
+    frequency_tolerance: float = Field(default=0.05, gt=0, lt=1)
+    min_mac: float = Field(default=0.8, ge=0, le=1)
+    reference_windows: int = Field(default=5, ge=1)
+    min_track_fraction: float = Field(default=0.3, ge=0, le=1)
+    reference_frequencies_hz: list[float] | None = None
+    baseline_windows: int = Field(default=10, ge=1)
+
+
+class AlarmConfig(_Strict):
+    """Drift alarms.
+
+    Attributes
+    ----------
+    avoid_bands_hz : list of (float, float)
+        Fixed excitation bands (Hz) a mode must stay out of.
+    plan : str, optional
+        A railmodal plan file (``railmodal plan template``): its excitations, wheel diameters
+        and criteria give speed-dependent forbidden bands around each mode. Relative paths
+        are resolved against the configuration file's folder.
+    criteria : list of str, optional
+        Names of the plan's criteria to use (default: every criterion of the plan).
+    warn_margin_percent : float
+        A mode closer than this (percent of its frequency) to a band raises a warning.
+    max_drift_percent : float
+        A drift of the latest from the baseline frequency beyond this raises an alarm.
+    """
+
+    avoid_bands_hz: list[tuple[float, float]] = Field(default_factory=list)
+    plan: str | None = None
+    criteria: list[str] | None = None
+    warn_margin_percent: float = Field(default=5.0, ge=0)
+    max_drift_percent: float = Field(default=3.0, gt=0)
+
+    @field_validator("avoid_bands_hz")
+    @classmethod
+    def _ordered(cls, bands: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        for lo, hi in bands:
+            if not 0 <= lo < hi:
+                raise ValueError(f"band ({lo}, {hi}) must satisfy 0 ≤ low < high")
+        return bands
+
+
+class BatchConfig(_Strict):
+    """The whole ``oma.yaml``."""
+
+    channels: list[str] | None = None
+    oma: OmaConfig = Field(default_factory=OmaConfig)
+    windows: WindowConfig = Field(default_factory=WindowConfig)
+    tracking: TrackingConfig = Field(default_factory=TrackingConfig)
+    alarms: AlarmConfig = Field(default_factory=AlarmConfig)
+    base_dir: str = Field(default=".", exclude=True)
+
+    def analysis_document(self) -> dict[str, Any]:
+        """The part of the configuration that determines a window's result (JSON-ready)."""
+        return self.model_dump(mode="json", include={"channels", "oma", "windows"})
+
+    def config_hash(self) -> str:
+        """SHA-256 (hex) of the canonical JSON of :meth:`analysis_document`."""
+        text = json.dumps(self.analysis_document(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def plan_path(self) -> Path | None:
+        """Absolute path of ``alarms.plan`` (None when not given)."""
+        if self.alarms.plan is None:
+            return None
+        path = Path(self.alarms.plan)
+        return path if path.is_absolute() else Path(self.base_dir) / path
+
+
+def load_batch_config(path: str | os.PathLike[str]) -> BatchConfig:
+    """Read and validate an ``oma.yaml`` (or ``.toml``).
+
+    Raises
+    ------
+    InputError
+        One line naming the file and the dotted field.
+    """
+    source = Path(path)
+    data = load_config_file(source)
+    config = validate_model(BatchConfig, data, source=source)
+    config = config.model_copy(update={"base_dir": str(source.resolve().parent)})
+    try:
+        config.oma.to_settings()
+    except InputError as exc:
+        raise InputError(exc.detail, source=source, field=exc.field) from None
+    return config

@@ -1,0 +1,560 @@
+"""The results store of a batch: a job catalogue and per-window modes (SQLAlchemy), plus the
+per-window mode shapes in Parquet files beside it.
+
+Where
+-----
+* A path (``fleet.db``) or ``sqlite:///…`` URL: one SQLite file in WAL mode
+  (``synchronous=NORMAL``: a commit survives a killed process), shapes in ``fleet_shapes/``
+  beside it.
+* ``postgresql://…`` (driver psycopg 3): several writers; the shapes folder is given when
+  the store is created (``shapes_dir``) and remembered in the store's ``settings`` table.
+
+Tables
+------
+``recordings``  one row per file (unique path) with vehicle, bogie, condition (AW0…AW3),
+                speed (km/h), timestamp, wheel state and diameter, sample rate, length.
+``windows``     the job catalogue: one row per (recording, config hash, window index),
+                unique; ``status`` is ``pending``, ``done`` or ``failed``, with the code
+                version, run time and the Parquet file holding its shapes.
+``modes``       identified modes per window, primary key (window, mode index), sorted by
+                frequency: frequency (Hz), damping ratio, their standard deviations over
+                the stable orders, MPC, MPD (deg), complexity, number of orders.
+``runs``        one row per ``batch run`` (config hash, code version, start/end time).
+``configs``     the analysis part of each configuration by hash.
+
+Guarantees
+----------
+Windows are inserted as ``pending`` with ``INSERT … ON CONFLICT DO NOTHING``, so planning
+twice creates nothing twice. A block of windows is committed by :meth:`ResultStore.commit_block`
+in **one transaction**: its old mode rows are deleted, the new ones inserted and the
+windows set to ``done``/``failed``. The block's shapes are written to their Parquet file
+atomically (temporary file, fsync, rename) *before* that transaction: a kill in between
+leaves the windows pending (the file is overwritten on the re-run with the same content) and
+a kill before leaves no file. Parquet files that no ``done`` window references are removed
+by :meth:`ResultStore.remove_orphan_shapes` at the end of a run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import sqlalchemy as sa
+from sqlalchemy.engine import Engine
+
+from railmodal.batch.manifest import ManifestEntry
+from railmodal.errors import InputError
+
+STATUSES = ("pending", "done", "failed")
+"""Window statuses of the job catalogue."""
+
+MODE_COLUMNS = ("frequency_std_hz", "damping_std", "mpc", "mpd", "complexity", "n_orders")
+"""Optional per-mode quality columns (taken from ``Mode.extra``)."""
+
+metadata = sa.MetaData()
+
+settings_table = sa.Table(
+    "settings", metadata,
+    sa.Column("key", sa.String(64), primary_key=True),
+    sa.Column("value", sa.Text, nullable=False),
+)
+
+configs_table = sa.Table(
+    "configs", metadata,
+    sa.Column("config_hash", sa.String(64), primary_key=True),
+    sa.Column("config_json", sa.Text, nullable=False),
+    sa.Column("created_at", sa.String(40), nullable=False),
+)
+
+runs_table = sa.Table(
+    "runs", metadata,
+    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
+    sa.Column("config_hash", sa.String(64), nullable=False),
+    sa.Column("code_version", sa.String(40), nullable=False),
+    sa.Column("source", sa.Text, nullable=False),
+    sa.Column("started_at", sa.String(40), nullable=False),
+    sa.Column("finished_at", sa.String(40)),
+    sa.Column("n_windows", sa.Integer, nullable=False, default=0),
+    sa.Column("n_processed", sa.Integer),
+)
+
+recordings_table = sa.Table(
+    "recordings", metadata,
+    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
+    sa.Column("path", sa.Text, nullable=False, unique=True),
+    sa.Column("vehicle", sa.String(100), nullable=False, default=""),
+    sa.Column("bogie", sa.String(100), nullable=False, default=""),
+    sa.Column("condition", sa.String(8), nullable=False, default=""),
+    sa.Column("speed_kmh", sa.Float),
+    sa.Column("timestamp", sa.String(40), nullable=False, default=""),
+    sa.Column("wheel_state", sa.String(100), nullable=False, default=""),
+    sa.Column("wheel_diameter_m", sa.Float),
+    sa.Column("sample_rate_hz", sa.Float, nullable=False),
+    sa.Column("n_samples", sa.BigInteger, nullable=False),
+    sa.Column("channels_json", sa.Text, nullable=False),
+)
+
+windows_table = sa.Table(
+    "windows", metadata,
+    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
+    sa.Column("recording_id", sa.Integer, sa.ForeignKey("recordings.id"), nullable=False),
+    sa.Column("config_hash", sa.String(64), nullable=False),
+    sa.Column("window_index", sa.Integer, nullable=False),
+    sa.Column("start_sample", sa.BigInteger, nullable=False),
+    sa.Column("stop_sample", sa.BigInteger, nullable=False),
+    sa.Column("status", sa.String(10), nullable=False, default="pending"),
+    sa.Column("code_version", sa.String(40)),
+    sa.Column("error", sa.Text),
+    sa.Column("n_modes", sa.Integer),
+    sa.Column("shapes_file", sa.Text),
+    sa.Column("elapsed_s", sa.Float),
+    sa.Column("updated_at", sa.String(40)),
+    sa.UniqueConstraint("recording_id", "config_hash", "window_index", name="uq_window"),
+    sa.CheckConstraint("status IN ('pending', 'done', 'failed')", name="ck_status"),
+)
+sa.Index("ix_windows_status", windows_table.c.config_hash, windows_table.c.status)
+
+modes_table = sa.Table(
+    "modes", metadata,
+    sa.Column("window_id", sa.Integer, sa.ForeignKey("windows.id"), primary_key=True),
+    sa.Column("mode_index", sa.Integer, primary_key=True),
+    sa.Column("frequency_hz", sa.Float, nullable=False),
+    sa.Column("damping_ratio", sa.Float, nullable=False),
+    *(sa.Column(name, sa.Float) for name in MODE_COLUMNS),
+)
+
+
+@dataclass(frozen=True)
+class WindowJob:
+    """A window to process: its catalogue id, recording, index and sample range."""
+
+    window_id: int
+    recording_id: int
+    path: str
+    window_index: int
+    start_sample: int
+    stop_sample: int
+
+
+@dataclass(frozen=True)
+class WindowResult:
+    """What a worker returns for one window.
+
+    Attributes
+    ----------
+    window_id : int
+        Catalogue id of the window.
+    status : {"done", "failed"}
+        ``failed`` when the identification raised (message in ``error``).
+    frequencies_hz, damping_ratios : numpy.ndarray
+        Identified modes sorted by frequency, ``(n_modes,)`` (Hz, dimensionless).
+    quality : dict of str to numpy.ndarray
+        Optional per-mode columns of :data:`MODE_COLUMNS`, each ``(n_modes,)``.
+    shapes : numpy.ndarray
+        Complex shapes ``(n_channels, n_modes)`` (unit-normalised as the OMA returns them).
+    channels : tuple of str
+        Channel names of the shape rows.
+    elapsed_s : float
+        Identification time in s on the worker.
+    error : str
+        Error message of a failed window.
+    """
+
+    window_id: int
+    status: str
+    frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    quality: dict[str, np.ndarray] = field(default_factory=dict)
+    shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), complex))
+    channels: tuple[str, ...] = ()
+    elapsed_s: float = 0.0
+    error: str = ""
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
+
+
+def store_url(location: str | os.PathLike[str]) -> str:
+    """SQLAlchemy URL of a store given as a path or URL (``postgresql://`` → psycopg 3)."""
+    text = str(location)
+    if "://" not in text:
+        return f"sqlite:///{Path(text).expanduser().resolve()}"
+    if text.startswith(("postgresql://", "postgres://")):
+        return "postgresql+psycopg://" + text.split("://", 1)[1]
+    return text
+
+
+def _on_sqlite_connect(dbapi_connection: Any, _record: Any) -> None:
+    cursor = dbapi_connection.cursor()
+    cursor.execute("PRAGMA journal_mode=WAL")
+    cursor.execute("PRAGMA synchronous=NORMAL")
+    cursor.execute("PRAGMA busy_timeout=60000")
+    cursor.execute("PRAGMA foreign_keys=ON")
+    cursor.close()
+
+
+class ResultStore:
+    """Job catalogue, modes and shapes of batch runs.
+
+    Parameters
+    ----------
+    location : str or path-like
+        SQLite file path, ``sqlite:///`` URL or ``postgresql://`` URL.
+    shapes_dir : str or path-like, optional
+        Folder of the Parquet shape files. SQLite: default ``<db stem>_shapes`` beside the
+        file. Other databases: required when the store is new, then remembered.
+    create : bool
+        Create the tables when missing (False: the store must exist).
+    """
+
+    def __init__(self, location: str | os.PathLike[str], shapes_dir: str | os.PathLike[str]
+                 | None = None, create: bool = True) -> None:
+        self.url = store_url(location)
+        self.location = str(location)
+        url = sa.engine.make_url(self.url)
+        self.is_sqlite = url.get_backend_name() == "sqlite"
+        if self.is_sqlite:
+            db_path = Path(url.database or "")
+            if not create and not db_path.is_file():
+                raise InputError("no store at this path (run `railmodal batch run` first)",
+                                 source=db_path)
+            db_path.parent.mkdir(parents=True, exist_ok=True)
+            self.engine: Engine = sa.create_engine(self.url)
+            sa.event.listen(self.engine, "connect", _on_sqlite_connect)
+        else:
+            try:
+                self.engine = sa.create_engine(self.url, pool_pre_ping=True)
+            except (sa.exc.ArgumentError, ImportError) as exc:
+                raise InputError(f"cannot use this database URL: {exc}",
+                                 source=self.location) from None
+        try:
+            if create:
+                metadata.create_all(self.engine)
+            elif not sa.inspect(self.engine).has_table("windows"):
+                raise InputError("not a railmodal batch store", source=self.location)
+        except sa.exc.OperationalError as exc:
+            raise InputError(f"cannot open the store: {exc.orig}", source=self.location) \
+                from None
+        self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path if self.is_sqlite
+                                                   else None)
+
+    # -- set-up --------------------------------------------------------------------------
+    def _resolve_shapes_dir(self, given: str | os.PathLike[str] | None,
+                            db_path: Path | None) -> Path:
+        with self.engine.begin() as conn:
+            row = conn.execute(sa.select(settings_table.c.value).where(
+                settings_table.c.key == "shapes_dir")).first()
+            if row is not None and given is None:
+                stored = Path(row[0])
+                if db_path is not None and not stored.is_absolute():
+                    return db_path.parent / stored
+                return stored
+            if given is not None:
+                folder = Path(given).expanduser().resolve()
+            elif db_path is not None:
+                folder = db_path.parent / f"{db_path.stem}_shapes"
+            else:
+                raise InputError("a PostgreSQL store needs --shapes-dir (a folder for the "
+                                 "Parquet shape files) when it is created", field="shapes_dir")
+            value = (os.path.relpath(folder, db_path.parent) if db_path is not None
+                     else str(folder))
+            if row is None:
+                conn.execute(self._insert_ignore(settings_table, ["key"]),
+                             [{"key": "shapes_dir", "value": value}])
+            elif given is not None and Path(row[0]) != Path(value):
+                conn.execute(settings_table.update().where(
+                    settings_table.c.key == "shapes_dir").values(value=value))
+        return folder
+
+    def _insert_ignore(self, table: sa.Table, keys: Sequence[str]) -> Any:
+        if self.is_sqlite:
+            from sqlalchemy.dialects.sqlite import insert
+        else:
+            from sqlalchemy.dialects.postgresql import insert
+        return insert(table).on_conflict_do_nothing(index_elements=list(keys))
+
+    def dispose(self) -> None:
+        """Close the connections."""
+        self.engine.dispose()
+
+    # -- planning ------------------------------------------------------------------------
+    def register_config(self, config_hash: str, document: dict[str, Any]) -> None:
+        """Remember the analysis configuration of a hash (idempotent)."""
+        with self.engine.begin() as conn:
+            conn.execute(self._insert_ignore(configs_table, ["config_hash"]), [{
+                "config_hash": config_hash,
+                "config_json": json.dumps(document, sort_keys=True),
+                "created_at": _now(),
+            }])
+
+    def known_recordings(self) -> dict[str, dict[str, Any]]:
+        """Rows of ``recordings`` by path."""
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(recordings_table)).mappings().all()
+        return {row["path"]: dict(row) for row in rows}
+
+    def add_recordings(self, rows: Iterable[tuple[ManifestEntry, float, int, Sequence[str]]]
+                       ) -> dict[str, int]:
+        """Insert recordings (entry, sample rate Hz, samples, channels) if new; ids by path.
+
+        An existing row keeps its values (the catalogue identifies a file by its path).
+        """
+        values = [{**entry.to_dict(), "sample_rate_hz": float(fs), "n_samples": int(n),
+                   "channels_json": json.dumps(list(channels))}
+                  for entry, fs, n, channels in rows]
+        with self.engine.begin() as conn:
+            for chunk in _chunks(values, 500):
+                conn.execute(self._insert_ignore(recordings_table, ["path"]), chunk)
+            result = conn.execute(sa.select(recordings_table.c.path, recordings_table.c.id))
+            return {path: rid for path, rid in result}
+
+    def add_windows(self, config_hash: str,
+                    windows: Iterable[tuple[int, int, int, int]]) -> int:
+        """Insert ``(recording id, index, start sample, stop sample)`` as pending if new.
+
+        Returns
+        -------
+        int
+            Number of rows now in the catalogue for this hash.
+        """
+        values = [{"recording_id": rid, "config_hash": config_hash, "window_index": index,
+                   "start_sample": start, "stop_sample": stop, "status": "pending",
+                   "updated_at": _now()} for rid, index, start, stop in windows]
+        keys = ["recording_id", "config_hash", "window_index"]
+        with self.engine.begin() as conn:
+            for chunk in _chunks(values, 500):
+                conn.execute(self._insert_ignore(windows_table, keys), chunk)
+            return int(conn.execute(sa.select(sa.func.count()).select_from(windows_table)
+                                    .where(windows_table.c.config_hash == config_hash))
+                       .scalar_one())
+
+    def pending_jobs(self, config_hash: str, recording_ids: Iterable[int] | None = None,
+                     retry_failed: bool = False) -> list[WindowJob]:
+        """Windows of this hash still to process, ordered by recording and index."""
+        w, r = windows_table, recordings_table
+        statuses = ["pending", "failed"] if retry_failed else ["pending"]
+        query = (sa.select(w.c.id, w.c.recording_id, r.c.path, w.c.window_index,
+                           w.c.start_sample, w.c.stop_sample)
+                 .join(r, r.c.id == w.c.recording_id)
+                 .where(w.c.config_hash == config_hash, w.c.status.in_(statuses))
+                 .order_by(w.c.recording_id, w.c.window_index))
+        if recording_ids is not None:
+            ids = list(recording_ids)
+            query = query.where(w.c.recording_id.in_(ids))
+        with self.engine.connect() as conn:
+            return [WindowJob(*row) for row in conn.execute(query)]
+
+    def count_windows(self, config_hash: str, recording_ids: Iterable[int]) -> int:
+        """Catalogue rows of this hash for these recordings."""
+        w = windows_table
+        with self.engine.connect() as conn:
+            return int(conn.execute(
+                sa.select(sa.func.count()).select_from(w)
+                .where(w.c.config_hash == config_hash,
+                       w.c.recording_id.in_(list(recording_ids)))).scalar_one())
+
+    # -- results -------------------------------------------------------------------------
+    def shapes_path(self, config_hash: str, recording_id: int,
+                    window_indices: Sequence[int]) -> str:
+        """Relative Parquet path of a block: the windows it holds name it uniquely."""
+        first, last = min(window_indices), max(window_indices)
+        key = f"{first:06d}-{last:06d}-{len(window_indices)}"
+        if len(window_indices) != last - first + 1:
+            import hashlib
+
+            digest = hashlib.sha1(",".join(map(str, sorted(window_indices))).encode())
+            key += "-" + digest.hexdigest()[:10]
+        return f"{config_hash[:16]}/rec{recording_id:06d}/{key}.parquet"
+
+    def commit_block(self, config_hash: str, code_version: str, recording_id: int,
+                     window_indices: dict[int, int], results: Sequence[WindowResult]) -> None:
+        """Store the results of a block of windows of one recording.
+
+        The shapes go to one Parquet file (atomic write); then, in one transaction, the
+        windows' modes are replaced and their status set.
+
+        Parameters
+        ----------
+        config_hash, code_version : str
+            Configuration hash and railmodal version of the results.
+        recording_id : int
+            Recording of the block.
+        window_indices : dict of int to int
+            Window index of each window id in ``results``.
+        results : sequence of WindowResult
+            One per window.
+        """
+        if not results:
+            return
+        from railmodal.batch.shapes import write_shapes
+
+        done = [r for r in results if r.status == "done"]
+        relative = self.shapes_path(config_hash, recording_id,
+                                    [window_indices[r.window_id] for r in results])
+        if done:
+            write_shapes(self.shapes_dir / relative,
+                         [(window_indices[r.window_id], r.shapes, r.channels) for r in done])
+        mode_rows = []
+        for result in done:
+            for k in range(len(result.frequencies_hz)):
+                row = {"window_id": result.window_id, "mode_index": k,
+                       "frequency_hz": float(result.frequencies_hz[k]),
+                       "damping_ratio": float(result.damping_ratios[k])}
+                for name in MODE_COLUMNS:
+                    values = result.quality.get(name)
+                    row[name] = None if values is None else _finite(values[k])
+                mode_rows.append(row)
+        now = _now()
+        ids = [r.window_id for r in results]
+        with self.engine.begin() as conn:
+            conn.execute(modes_table.delete().where(modes_table.c.window_id.in_(ids)))
+            if mode_rows:
+                conn.execute(modes_table.insert(), mode_rows)
+            for result in results:
+                conn.execute(
+                    windows_table.update().where(windows_table.c.id == result.window_id)
+                    .values(status=result.status, code_version=code_version,
+                            error=result.error or None,
+                            n_modes=len(result.frequencies_hz) if result.status == "done"
+                            else None,
+                            shapes_file=relative if result.status == "done" else None,
+                            elapsed_s=float(result.elapsed_s), updated_at=now))
+
+    def start_run(self, config_hash: str, code_version: str, source: str,
+                  n_windows: int) -> int:
+        """Record the start of a run; returns its id."""
+        with self.engine.begin() as conn:
+            result = conn.execute(runs_table.insert().values(
+                config_hash=config_hash, code_version=code_version, source=source,
+                started_at=_now(), n_windows=n_windows))
+            return int(result.inserted_primary_key[0])
+
+    def finish_run(self, run_id: int, n_processed: int) -> None:
+        """Record the end of a run."""
+        with self.engine.begin() as conn:
+            conn.execute(runs_table.update().where(runs_table.c.id == run_id)
+                         .values(finished_at=_now(), n_processed=n_processed))
+
+    def remove_orphan_shapes(self, min_age_s: float = 600.0) -> int:
+        """Delete Parquet files (and stray temporary files) no stored window refers to.
+
+        Parameters
+        ----------
+        min_age_s : float
+            Only files older than this (s) are removed, so that a block another writer has
+            just written but not yet committed survives.
+        """
+        import time
+
+        cutoff = time.time() - min_age_s
+        with self.engine.connect() as conn:
+            used = {row[0] for row in conn.execute(
+                sa.select(windows_table.c.shapes_file).distinct()
+                .where(windows_table.c.shapes_file.is_not(None)))}
+        removed = 0
+        if not self.shapes_dir.is_dir():
+            return 0
+        for path in self.shapes_dir.rglob("*"):
+            if not path.is_file():
+                continue
+            relative = path.relative_to(self.shapes_dir).as_posix()
+            if relative not in used and path.stat().st_mtime <= cutoff:
+                path.unlink(missing_ok=True)
+                removed += 1
+        return removed
+
+    # -- queries -------------------------------------------------------------------------
+    def config_hashes(self) -> list[str]:
+        """Hashes with windows, most recently run first."""
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(runs_table.c.config_hash, sa.func.max(runs_table.c.id))
+                                .group_by(runs_table.c.config_hash)
+                                .order_by(sa.func.max(runs_table.c.id).desc())).all()
+        return [row[0] for row in rows]
+
+    def status_counts(self, config_hash: str | None = None) -> list[dict[str, Any]]:
+        """Window counts per config hash, vehicle, condition and status."""
+        w, r = windows_table, recordings_table
+        query = (sa.select(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status,
+                           sa.func.count().label("n"))
+                 .join(r, r.c.id == w.c.recording_id)
+                 .group_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status)
+                 .order_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status))
+        if config_hash:
+            query = query.where(w.c.config_hash == config_hash)
+        with self.engine.connect() as conn:
+            return [dict(row) for row in conn.execute(query).mappings()]
+
+    def runs(self) -> list[dict[str, Any]]:
+        """All runs, oldest first."""
+        with self.engine.connect() as conn:
+            return [dict(row) for row in conn.execute(
+                sa.select(runs_table).order_by(runs_table.c.id)).mappings()]
+
+    def failures(self, config_hash: str, limit: int = 20) -> list[dict[str, Any]]:
+        """Failed windows with their error message."""
+        w, r = windows_table, recordings_table
+        query = (sa.select(r.c.path, w.c.window_index, w.c.error)
+                 .join(r, r.c.id == w.c.recording_id)
+                 .where(w.c.config_hash == config_hash, w.c.status == "failed")
+                 .order_by(r.c.path, w.c.window_index).limit(limit))
+        with self.engine.connect() as conn:
+            return [dict(row) for row in conn.execute(query).mappings()]
+
+    def window_table(self, config_hash: str) -> list[dict[str, Any]]:
+        """Every window of a hash with its recording's context, ordered by time."""
+        w, r = windows_table, recordings_table
+        query = (sa.select(w.c.id.label("window_id"), w.c.window_index, w.c.start_sample,
+                           w.c.stop_sample, w.c.status, w.c.n_modes, w.c.shapes_file,
+                           w.c.code_version, w.c.error, r.c.id.label("recording_id"),
+                           r.c.path, r.c.vehicle, r.c.bogie, r.c.condition, r.c.speed_kmh,
+                           r.c.timestamp, r.c.wheel_state, r.c.wheel_diameter_m,
+                           r.c.sample_rate_hz)
+                 .join(r, r.c.id == w.c.recording_id)
+                 .where(w.c.config_hash == config_hash)
+                 .order_by(r.c.timestamp, r.c.path, w.c.window_index))
+        with self.engine.connect() as conn:
+            return [dict(row) for row in conn.execute(query).mappings()]
+
+    def mode_rows(self, config_hash: str) -> list[dict[str, Any]]:
+        """Every stored mode of a hash: window id, mode index, frequency, damping, quality."""
+        m, w = modes_table, windows_table
+        query = (sa.select(m).join(w, w.c.id == m.c.window_id)
+                 .where(w.c.config_hash == config_hash)
+                 .order_by(m.c.window_id, m.c.mode_index))
+        with self.engine.connect() as conn:
+            return [dict(row) for row in conn.execute(query).mappings()]
+
+    def latest_config_hash(self) -> str:
+        """Hash of the most recent run (InputError when the store has none)."""
+        hashes = self.config_hashes()
+        if not hashes:
+            raise InputError("the store holds no run yet", source=self.location)
+        return hashes[0]
+
+    def resolve_config_hash(self, prefix: str | None) -> str:
+        """The full hash starting with ``prefix`` (latest run's when None)."""
+        if prefix is None:
+            return self.latest_config_hash()
+        matches = [h for h in self.config_hashes() if h.startswith(prefix)]
+        if len(matches) != 1:
+            raise InputError(f"{len(matches)} configurations match {prefix!r}",
+                             field="config_hash")
+        return matches[0]
+
+
+def _finite(value: Any) -> float | None:
+    number = float(value)
+    return number if np.isfinite(number) else None
+
+
+def _chunks(values: list[dict[str, Any]], size: int) -> Iterable[list[dict[str, Any]]]:
+    for start in range(0, len(values), size):
+        yield values[start:start + size]
