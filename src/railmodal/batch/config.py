@@ -230,3 +230,25 @@ def load_batch_config(path: str | os.PathLike[str]) -> BatchConfig:
     except InputError as exc:
         raise InputError(exc.detail, source=source, field=exc.field) from None
     return config
+
+
+def load_alarm_plan(config: BatchConfig):
+    """The :class:`~railmodal.planning.plan.FrequencyPlan` named by ``alarms.plan`` (or None).
+
+    Raises
+    ------
+    InputError
+        The plan file is invalid, or names a criterion the plan does not have.
+    """
+    path = config.plan_path()
+    if path is None:
+        return None
+    from railmodal.planning.schema import load_plan_file
+
+    plan = load_plan_file(path)
+    names = {c.name for case in plan.cases for c in case.criteria}
+    unknown = sorted(set(config.alarms.criteria or ()) - names)
+    if unknown:
+        raise InputError(f"criteria {unknown} are not in the plan (have {sorted(names)})",
+                         source=path, field="alarms.criteria")
+    return plan

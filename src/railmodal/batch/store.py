@@ -40,7 +40,7 @@ import json
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +49,7 @@ import sqlalchemy as sa
 from sqlalchemy.engine import Engine
 
 from railmodal.batch.manifest import ManifestEntry
+from railmodal.batch.tracking import WindowModes
 from railmodal.errors import InputError
 
 STATUSES = ("pending", "done", "failed")
@@ -531,6 +532,42 @@ class ResultStore:
                  .order_by(m.c.window_id, m.c.mode_index))
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(query).mappings()]
+
+    def window_modes(self, config_hash: str, vehicle: str | None = None) -> list[WindowModes]:
+        """The done windows of a hash with their modes and shapes (optionally one vehicle).
+
+        The window time is the recording's timestamp plus the window's offset; shapes are
+        read from the Parquet files.
+        """
+        from railmodal.batch.shapes import read_shapes
+
+        windows = [w for w in self.window_table(config_hash)
+                   if w["status"] == "done" and (vehicle is None or w["vehicle"] == vehicle)]
+        wanted = {w["window_id"] for w in windows}
+        modes: dict[int, list[dict[str, Any]]] = {}
+        for row in self.mode_rows(config_hash):
+            if row["window_id"] in wanted:
+                modes.setdefault(row["window_id"], []).append(row)
+        files: dict[str, dict[int, tuple[np.ndarray, tuple[str, ...]]]] = {}
+        out = []
+        for w in windows:
+            rows = sorted(modes.get(w["window_id"], []), key=lambda r: r["mode_index"])
+            shapes, names = np.zeros((0, len(rows)), complex), ()
+            if rows and w["shapes_file"]:
+                if w["shapes_file"] not in files:
+                    path = self.shapes_dir / w["shapes_file"]
+                    files[w["shapes_file"]] = read_shapes(path) if path.is_file() else {}
+                shapes, names = files[w["shapes_file"]].get(w["window_index"], (shapes, ()))
+            time = None
+            if w["timestamp"]:
+                time = datetime.fromisoformat(w["timestamp"]) + timedelta(
+                    seconds=w["start_sample"] / w["sample_rate_hz"])
+            out.append(WindowModes(
+                w["window_id"], w["path"], w["window_index"], w["vehicle"], w["bogie"],
+                w["condition"], w["wheel_state"], w["speed_kmh"], w["wheel_diameter_m"], time,
+                np.array([r["frequency_hz"] for r in rows]),
+                np.array([r["damping_ratio"] for r in rows]), shapes, tuple(names)))
+        return out
 
     def latest_config_hash(self) -> str:
         """Hash of the most recent run (InputError when the store has none)."""
