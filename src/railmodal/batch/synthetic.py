@@ -151,3 +151,36 @@ def write_fleet(spec: FleetSpec, folder: str | os.PathLike[str]) -> Path:
     manifest = out / "manifest.csv"
     atomic_write_text(manifest, text.getvalue())
     return manifest
+
+
+FAST_CONFIG_YAML = """\
+# Fast settings for small synthetic windows (4 channels, 400 Hz, a few seconds):
+# a low PolyMAX order and few lags keep one window near 0.1-0.2 s on one core.
+oma:
+  method: polymax
+  fmin_hz: 30
+  fmax_hz: 130
+  max_order: 10
+  selection_max_order: 10
+  n_lags: 64
+  n_references: 2
+  band_extension: 1.1
+windows:
+  length_s: {length_s}
+  overlap: 0
+tracking:
+  frequency_tolerance: 0.05
+  min_mac: 0.8
+  baseline_windows: {baseline_windows}
+alarms:
+  avoid_bands_hz: [[40.0, 42.5]]
+  warn_margin_percent: 5
+  max_drift_percent: 1.5
+"""
+"""A batch configuration for :class:`FleetSpec` fleets (format with ``length_s`` and
+``baseline_windows``)."""
+
+
+def fast_config_text(length_s: float = 4.0, baseline_windows: int = 10) -> str:
+    """:data:`FAST_CONFIG_YAML` for windows of ``length_s`` s."""
+    return FAST_CONFIG_YAML.format(length_s=length_s, baseline_windows=baseline_windows)
