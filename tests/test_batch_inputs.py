@@ -43,7 +43,7 @@ def test_trailing_partial_window_kept_above_fraction():
 
 
 def test_too_short_window_is_an_input_error():
-    with pytest.raises(InputError, match="windows.length_s"):
+    with pytest.raises(InputError, match=r"windows\.length_s"):
         plan_windows(1000, 10.0, WindowConfig(length_s=1.0))
 
 

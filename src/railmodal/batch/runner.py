@@ -159,8 +159,15 @@ class _PoolEngine:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        return ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_init_worker)
+        if "forkserver" in multiprocessing.get_all_start_methods():
+            # Workers fork from a server that has imported the OMA once: a pool restarted
+            # after a killed worker starts in milliseconds, and no worker inherits the
+            # driver's database connections.
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(["railmodal.batch.runner", "railmodal.oma.analysis"])
+        else:
+            context = multiprocessing.get_context("spawn")
+        return ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker)
 
     def run(self, blocks: list[Block], document: dict[str, Any]
             ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
@@ -413,6 +420,8 @@ def run_batch(
     if jobs:
         size = block_size or default_block_size(len(jobs), workers)
         blocks = make_blocks(jobs, size)
+        import pyarrow.parquet  # noqa: F401  (imported before the first result arrives)
+
         engine: Any = _PoolEngine(workers) if scheduler is None else \
             _DaskEngine(scheduler, workers)
         engine_name = engine.description

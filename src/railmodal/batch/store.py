@@ -42,15 +42,17 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sqlalchemy as sa
 from sqlalchemy.engine import Engine
 
 from railmodal.batch.manifest import ManifestEntry
-from railmodal.batch.tracking import WindowModes
 from railmodal.errors import InputError
+
+if TYPE_CHECKING:
+    from railmodal.batch.tracking import WindowModes
 
 STATUSES = ("pending", "done", "failed")
 """Window statuses of the job catalogue."""
@@ -540,6 +542,7 @@ class ResultStore:
         read from the Parquet files.
         """
         from railmodal.batch.shapes import read_shapes
+        from railmodal.batch.tracking import WindowModes
 
         windows = [w for w in self.window_table(config_hash)
                    if w["status"] == "done" and (vehicle is None or w["vehicle"] == vehicle)]

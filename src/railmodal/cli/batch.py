@@ -132,7 +132,7 @@ def status_command(store_location: str, config_hash: str | None) -> None:
 
 def _analysis(store_location: str, config_path: Path | None, vehicle: str | None,
               config_hash: str | None):
-    from railmodal.batch.config import BatchConfig, load_batch_config, load_alarm_plan
+    from railmodal.batch.config import BatchConfig, load_alarm_plan, load_batch_config
     from railmodal.batch.tracking import track_modes
 
     config = load_batch_config(config_path) if config_path else BatchConfig()
