@@ -169,6 +169,9 @@ class AlarmConfig(_Strict):
         A mode closer than this (percent of its frequency) to a band raises a warning.
     max_drift_percent : float
         A drift of the latest from the baseline frequency beyond this raises an alarm.
+    closing_percent : float
+        A warning needs the margin to have shrunk by at least this many percentage points
+        since the baseline (so that scatter around a steady frequency does not warn).
     """
 
     avoid_bands_hz: list[tuple[float, float]] = Field(default_factory=list)
@@ -176,6 +179,7 @@ class AlarmConfig(_Strict):
     criteria: list[str] | None = None
     warn_margin_percent: float = Field(default=5.0, ge=0)
     max_drift_percent: float = Field(default=3.0, gt=0)
+    closing_percent: float = Field(default=0.5, ge=0)
 
     @field_validator("avoid_bands_hz")
     @classmethod

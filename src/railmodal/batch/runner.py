@@ -113,7 +113,7 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
     names = tuple(recording.channel_names)
     results = []
     for job in jobs:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             segment = recording.data[:, job.start_sample:job.stop_sample]
             oma = operational_modal_analysis(segment, recording.sample_rate_hz, settings,
@@ -131,7 +131,7 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
         results.append(WindowResult(
             job.window_id, "done", modes.frequencies_hz, modes.damping_ratios, quality,
             np.asarray(shapes, dtype=complex), tuple(modes.coordinates),
-            time.perf_counter() - start,
+            time.perf_counter() - start, time.process_time() - cpu,
         ))
     return results
 

@@ -15,7 +15,7 @@ Tables
                 speed (km/h), timestamp, wheel state and diameter, sample rate, length.
 ``windows``     the job catalogue: one row per (recording, config hash, window index),
                 unique; ``status`` is ``pending``, ``done`` or ``failed``, with the code
-                version, run time and the Parquet file holding its shapes.
+                version, wall and CPU time (s) and the Parquet file holding its shapes.
 ``modes``       identified modes per window, primary key (window, mode index), sorted by
                 frequency: frequency (Hz), damping ratio, their standard deviations over
                 the stable orders, MPC, MPD (deg), complexity, number of orders.
@@ -117,6 +117,7 @@ windows_table = sa.Table(
     sa.Column("n_modes", sa.Integer),
     sa.Column("shapes_file", sa.Text),
     sa.Column("elapsed_s", sa.Float),
+    sa.Column("cpu_s", sa.Float),
     sa.Column("updated_at", sa.String(40)),
     sa.UniqueConstraint("recording_id", "config_hash", "window_index", name="uq_window"),
     sa.CheckConstraint("status IN ('pending', 'done', 'failed')", name="ck_status"),
@@ -164,7 +165,10 @@ class WindowResult:
     channels : tuple of str
         Channel names of the shape rows.
     elapsed_s : float
-        Identification time in s on the worker.
+        Identification wall time in s on the worker.
+    cpu_s : float
+        CPU time of the worker process for the identification, in s (below ``elapsed_s``
+        when the worker had to share its core).
     error : str
         Error message of a failed window.
     """
@@ -177,6 +181,7 @@ class WindowResult:
     shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), complex))
     channels: tuple[str, ...] = ()
     elapsed_s: float = 0.0
+    cpu_s: float = 0.0
     error: str = ""
 
 
@@ -428,7 +433,8 @@ class ResultStore:
                             n_modes=len(result.frequencies_hz) if result.status == "done"
                             else None,
                             shapes_file=relative if result.status == "done" else None,
-                            elapsed_s=float(result.elapsed_s), updated_at=now))
+                            elapsed_s=float(result.elapsed_s), cpu_s=float(result.cpu_s),
+                            updated_at=now))
 
     def start_run(self, config_hash: str, code_version: str, source: str,
                   n_windows: int) -> int:

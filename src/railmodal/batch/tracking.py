@@ -29,8 +29,8 @@ at the recording's speed and wheel diameter). The *margin* of a mode at ``f`` is
 level is ``alarm`` when its latest frequency (median of the last ``baseline_windows``
 windows) is inside a band or has drifted by ``max_drift_percent`` or more from its baseline
 (median of the first ``baseline_windows``); ``warning`` when its margin is below
-``warn_margin_percent`` and smaller than at the baseline (it drifts toward the band); else
-``ok``.
+``warn_margin_percent`` and has shrunk by at least ``closing_percent`` percentage points
+since the baseline (it drifts toward the band); else ``ok``.
 """
 
 from __future__ import annotations
@@ -475,7 +475,8 @@ def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
         reasons.append(f"drift {drift:+.2f} % ≥ {alarms.max_drift_percent:g} %")
     if reasons:
         level = "alarm"
-    elif margin < alarms.warn_margin_percent and margin < base_margin:
+    elif margin < alarms.warn_margin_percent and \
+            base_margin - margin >= alarms.closing_percent:
         level = "warning"
         reasons.append(f"{margin:.2f} % from {label}, closing (baseline {base_margin:.2f} %)")
     return DriftStatus(*track.group, track.number, len(track.points), baseline, latest, drift,
