@@ -93,20 +93,46 @@ def main() -> int:
           f"({1e3 * np.mean(cpu_times):.1f} ms CPU), median {1e3 * np.median(times):.1f} ms "
           f"over {len(times)} windows")
 
+    # -- worker-side overhead of one block, in-process (CPU time) ------------------------
+    from railmodal.batch.runner import process_block
+    from railmodal.batch.store import WindowJob
+
+    n = round(spec.window_length_s * spec.sample_rate_hz)
+    jobs = [WindowJob(k, 1, entries[0].path, k, k * n, (k + 1) * n)
+            for k in range(min(16, per_recording))]
+    document = config.analysis_document()
+    process_block(jobs[:1], document)  # warm the settings and recording caches
+    from railmodal.batch import runner as runner_module
+
+    runner_module._WORKER_STATE.pop("recording", None)  # count the read of the recording
+    c0 = time.process_time()
+    block = process_block(jobs, document)
+    block_cpu = time.process_time() - c0
+    block_oma = sum(r.cpu_s for r in block)
+    worker_overhead = block_cpu / block_oma - 1
+    print(f"worker side, one block of {len(jobs)} windows in-process: "
+          f"{1e3 * block_cpu / len(jobs):.1f} ms CPU per window, of which OMA "
+          f"{1e3 * block_oma / len(jobs):.1f} ms (read, slice, pack: "
+          f"{100 * worker_overhead:.1f} %)")
+
     # -- batches -----------------------------------------------------------------------------
-    results = {}
+    results, cpu_use, oma_cpu = {}, {}, {}
     for workers in (1, 2):
         store = ResultStore(folder / f"w{workers}.db")
+        driver_cpu = time.process_time()
         summary = run_batch(entries, config, store, workers=workers)
+        driver_cpu = time.process_time() - driver_cpu
         if summary.n_done + summary.n_failed != spec.n_windows:
             print(f"ERROR: {workers} worker(s) processed {summary.n_done + summary.n_failed} "
                   f"of {spec.n_windows} windows", file=sys.stderr)
             return 1
         results[workers] = (summary, store)
+        cpu_use[workers] = driver_cpu
         per_window = summary.elapsed_s / spec.n_windows
         with store.engine.connect() as conn:
             busy, cpu = conn.execute(sa.select(sa.func.sum(windows_table.c.elapsed_s),
                                                sa.func.sum(windows_table.c.cpu_s))).one()
+        oma_cpu[workers] = cpu
         print(f"{workers} worker(s): {summary.elapsed_s:.1f} s wall, "
               f"{summary.throughput_per_s:.2f} windows/s, {1e3 * per_window:.1f} ms/window "
               f"(× workers: {1e3 * per_window * workers:.1f} ms), "
@@ -118,6 +144,12 @@ def main() -> int:
     overhead = s1.elapsed_s / spec.n_windows / t_single - 1
     speedup = s1.elapsed_s / s2.elapsed_s
     overhead2 = 2 * s2.elapsed_s / spec.n_windows / t_single - 1
+    # contention-independent figures from CPU times: the driver's share of the work and
+    # the speed-up 2 cores would give if nobody else used them (driver on the same cores)
+    work = oma_cpu[2] * (1 + worker_overhead)
+    driver_share = cpu_use[2] / oma_cpu[2]
+    cpu_overhead = (cpu_use[1] + oma_cpu[1] * worker_overhead) / oma_cpu[1]
+    bound = 2 * work / (work + cpu_use[2])
 
     # -- same results, known drift --------------------------------------------------------
     a = results[1][1].mode_rows(s1.config_hash)
@@ -144,6 +176,12 @@ def main() -> int:
     print(f"per-window overhead (1 w) {100 * overhead:8.1f} %   < 10 %   "
           f"{'met' if overhead < 0.10 else 'NOT met'}")
     print(f"per-window overhead (2 w) {100 * overhead2:8.1f} %   (2 × wall / n vs single)")
+    print("from CPU times (independent of other load on the machine):")
+    print(f"driver CPU per window     {1e3 * cpu_use[2] / spec.n_windows:8.2f} ms  "
+          f"({100 * driver_share:.1f} % of the OMA CPU)")
+    print(f"per-window overhead (CPU) {100 * cpu_overhead:8.1f} %   < 10 %   "
+          f"{'met' if cpu_overhead < 0.10 else 'NOT met'}  (driver + worker-side vs OMA)")
+    print(f"speed-up on 2 free cores  {bound:8.2f}×   (2·W / (W + driver), W = worker CPU)")
     print(f"stores of both runs identical: {identical}")
     return 0
 

@@ -46,7 +46,7 @@ def write_shapes(path: Path, blocks: Sequence[tuple[int, np.ndarray, Sequence[st
     table = pa.table({
         "window_index": pa.array(cat(window, np.int32)),
         "mode_index": pa.array(cat(mode, np.int16)),
-        "channel": pa.array(channel, type=pa.string()).dictionary_encode(),
+        "channel": pa.array(channel, type=pa.string()),
         "real": pa.array(cat(real, np.float64)),
         "imag": pa.array(cat(imag, np.float64)),
     })

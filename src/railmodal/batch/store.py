@@ -134,6 +134,15 @@ modes_table = sa.Table(
 )
 
 
+_UPDATE_WINDOW = (
+    windows_table.update().where(windows_table.c.id == sa.bindparam("wid")).values(
+        status=sa.bindparam("new_status"), code_version=sa.bindparam("version"),
+        error=sa.bindparam("message"), n_modes=sa.bindparam("count"),
+        shapes_file=sa.bindparam("file"), elapsed_s=sa.bindparam("wall"),
+        cpu_s=sa.bindparam("cpu"), updated_at=sa.bindparam("now"))
+)
+
+
 @dataclass(frozen=True)
 class WindowJob:
     """A window to process: its catalogue id, recording, index and sample range."""
@@ -421,20 +430,18 @@ class ResultStore:
                 mode_rows.append(row)
         now = _now()
         ids = [r.window_id for r in results]
+        updates = [{
+            "wid": r.window_id, "new_status": r.status, "version": code_version,
+            "message": r.error or None,
+            "count": len(r.frequencies_hz) if r.status == "done" else None,
+            "file": relative if r.status == "done" else None,
+            "wall": float(r.elapsed_s), "cpu": float(r.cpu_s), "now": now,
+        } for r in results]
         with self.engine.begin() as conn:
             conn.execute(modes_table.delete().where(modes_table.c.window_id.in_(ids)))
             if mode_rows:
                 conn.execute(modes_table.insert(), mode_rows)
-            for result in results:
-                conn.execute(
-                    windows_table.update().where(windows_table.c.id == result.window_id)
-                    .values(status=result.status, code_version=code_version,
-                            error=result.error or None,
-                            n_modes=len(result.frequencies_hz) if result.status == "done"
-                            else None,
-                            shapes_file=relative if result.status == "done" else None,
-                            elapsed_s=float(result.elapsed_s), cpu_s=float(result.cpu_s),
-                            updated_at=now))
+            conn.execute(_UPDATE_WINDOW, updates)
 
     def start_run(self, config_hash: str, code_version: str, source: str,
                   n_windows: int) -> int:
