@@ -127,5 +127,5 @@ def test_alarm_levels():
     into = [_window(k, [44.0 - k / 4, 90.0], SHAPES[:, :2]) for k in range(11)]
     (track, _) = track_group(into, tracking)
     status = drift_status(track, tracking, alarms)
-    assert status.level == "alarm" and any("inside" in r for r in status.reasons)
+    assert status.level == "alarm" and any(r.startswith("in band") for r in status.reasons)
     assert any("drift" in r for r in status.reasons)

@@ -390,7 +390,7 @@ def forbidden_bands(alarms: AlarmConfig, plan: object | None, mode_number: int,
                     if e > 0:
                         bands.append(ForbiddenBand(
                             float(e / criterion.upper_factor), float(e / criterion.lower_factor),
-                            f"{excitation.name} {order} ({e:.1f} Hz) {criterion.name}"))
+                            f"{excitation.name} {order} {e:.1f} Hz {criterion.name}"))
     return bands
 
 
@@ -470,15 +470,15 @@ def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
     reasons = []
     level = "ok"
     if margin <= 0:
-        reasons.append(f"inside {label}")
+        reasons.append(f"in {label}")
     if abs(drift) >= alarms.max_drift_percent:
-        reasons.append(f"drift {drift:+.2f} % ≥ {alarms.max_drift_percent:g} %")
+        reasons.append(f"drift {drift:+.2f} %")
     if reasons:
         level = "alarm"
     elif margin < alarms.warn_margin_percent and \
             base_margin - margin >= alarms.closing_percent:
         level = "warning"
-        reasons.append(f"{margin:.2f} % from {label}, closing (baseline {base_margin:.2f} %)")
+        reasons.append(f"closing on {label}")
     return DriftStatus(*track.group, track.number, len(track.points), baseline, latest, drift,
                        slope_hz_per_day(track), base_margin, margin, label, level,
                        tuple(reasons))

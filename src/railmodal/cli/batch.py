@@ -212,11 +212,12 @@ def trends_command(store_location: str, vehicle: str, mode_number: int,
 
 
 def _print_statuses(title: str, statuses) -> None:
-    print_table(title, ["vehicle", "bogie", "condition", "mode", "windows", "baseline Hz",
-                        "latest Hz", "drift %", "Hz/day", "margin %", "level", "why"],
-                [[s.vehicle, s.bogie, s.condition, s.mode, s.n_windows, s.baseline_hz,
-                  s.latest_hz, s.drift_percent, s.slope_hz_per_day,
-                  "" if s.margin_percent == float("inf") else s.margin_percent,
+    print_table(title, ["vehicle", "bogie", "cond.", "mode", "n", "base Hz", "latest Hz",
+                        "drift %", "Hz/day", "margin %", "level", "why"],
+                [[s.vehicle, s.bogie, s.condition, s.mode, s.n_windows, f"{s.baseline_hz:.2f}",
+                  f"{s.latest_hz:.2f}", f"{s.drift_percent:+.2f}",
+                  f"{s.slope_hz_per_day:+.3f}",
+                  "" if s.margin_percent == float("inf") else f"{s.margin_percent:.2f}",
                   s.level, "; ".join(s.reasons)] for s in statuses])
 
 
