@@ -9,9 +9,13 @@ It prints, measured in one run:
 
 * the in-process time of one window's OMA (BLAS pinned to one thread, the same settings and
   windows as the batch), mean over a sample of windows;
-* the batch wall time, throughput and per-window overhead with 1 worker
-  (``overhead = wall / n_windows / t_single − 1``; it includes pool start-up, reading,
-  result transfer and the store's transactions) and with 2 workers;
+* the batch wall time, throughput and per-window overhead with 1 and 2 workers:
+  ``overhead = workers · wall / n_windows / t_window − 1`` where ``t_window`` is the mean
+  OMA wall time per window that the workers measured in the same run (so that other load
+  on the machine affects both alike); it includes pool start-up, reading, result transfer
+  and the store's transactions. The overhead against the in-process window is printed too;
+  the overhead from CPU times (driver CPU and worker-side CPU outside the OMA, against the
+  OMA CPU) does not depend on other load at all;
 * the speed-up 2 workers vs 1 and the identity of the two stores;
 * the drift of mode 1 recovered by the tracking against the known truth.
 
@@ -116,7 +120,7 @@ def main() -> int:
           f"{100 * worker_overhead:.1f} %)")
 
     # -- batches -----------------------------------------------------------------------------
-    results, cpu_use, oma_cpu = {}, {}, {}
+    results, cpu_use, oma_cpu, oma_wall = {}, {}, {}, {}
     for workers in (1, 2):
         store = ResultStore(folder / f"w{workers}.db")
         driver_cpu = time.process_time()
@@ -133,6 +137,7 @@ def main() -> int:
             busy, cpu = conn.execute(sa.select(sa.func.sum(windows_table.c.elapsed_s),
                                                sa.func.sum(windows_table.c.cpu_s))).one()
         oma_cpu[workers] = cpu
+        oma_wall[workers] = busy
         print(f"{workers} worker(s): {summary.elapsed_s:.1f} s wall, "
               f"{summary.throughput_per_s:.2f} windows/s, {1e3 * per_window:.1f} ms/window "
               f"(× workers: {1e3 * per_window * workers:.1f} ms), "
@@ -142,6 +147,9 @@ def main() -> int:
               f"{100 * cpu / (summary.elapsed_s * workers):.0f} % of a core")
     s1, s2 = results[1][0], results[2][0]
     overhead = s1.elapsed_s / spec.n_windows / t_single - 1
+    # the same comparison against the OMA wall time the workers measured during the run,
+    # i.e. under the same load from other processes
+    same_run = {w: w * results[w][0].elapsed_s / oma_wall[w] - 1 for w in (1, 2)}
     speedup = s1.elapsed_s / s2.elapsed_s
     overhead2 = 2 * s2.elapsed_s / spec.n_windows / t_single - 1
     # contention-independent figures from CPU times: the driver's share of the work and
@@ -173,9 +181,12 @@ def main() -> int:
     print("\n                          measured     target")
     print(f"speed-up 2 vs 1 workers   {speedup:8.2f}×   ≥ 1.80×  "
           f"{'met' if speedup >= 1.8 else 'NOT met'}")
-    print(f"per-window overhead (1 w) {100 * overhead:8.1f} %   < 10 %   "
-          f"{'met' if overhead < 0.10 else 'NOT met'}")
-    print(f"per-window overhead (2 w) {100 * overhead2:8.1f} %   (2 × wall / n vs single)")
+    print(f"per-window overhead (1 w) {100 * same_run[1]:8.1f} %   < 10 %   "
+          f"{'met' if same_run[1] < 0.10 else 'NOT met'}  (wall / n vs the workers' OMA wall)")
+    print(f"per-window overhead (2 w) {100 * same_run[2]:8.1f} %   < 10 %   "
+          f"{'met' if same_run[2] < 0.10 else 'NOT met'}  (2·wall / n vs the workers' OMA wall)")
+    print(f"  vs the in-process window: {100 * overhead:.1f} % (1 w), {100 * overhead2:.1f} % "
+          "(2 w) — measured at another moment, so other load on the machine enters")
     print("from CPU times (independent of other load on the machine):")
     print(f"driver CPU per window     {1e3 * cpu_use[2] / spec.n_windows:8.2f} ms  "
           f"({100 * driver_share:.1f} % of the OMA CPU)")

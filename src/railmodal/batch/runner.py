@@ -196,6 +196,11 @@ class _PoolEngine:
                             outcome = exc
                         remaining.remove(index)
                         yield blocks[index], outcome
+                # results that arrived before the pool broke are kept, not recomputed
+                for future in pending:
+                    if future.done() and not future.cancelled() and future.exception() is None:
+                        remaining.remove(futures[future])
+                        yield blocks[futures[future]], future.result()
             finally:
                 pool.shutdown(wait=False, cancel_futures=True)
             if remaining:
