@@ -144,3 +144,39 @@ def test_sqlite_store_is_wal_and_missing_store_is_input_error(tmp_path):
     assert (tmp_path / "w_shapes").name == store.shapes_dir.name
     with pytest.raises(InputError, match="no store"):
         ResultStore(tmp_path / "missing.db", create=False)
+
+
+def test_cli_run_and_resume_on_postgresql(tmp_path, capsys):
+    """The whole `batch run` → `status` → `trends` path against the PostgreSQL server."""
+    if not POSTGRES_URL:
+        pytest.skip("RAILMODAL_TEST_POSTGRES_URL is not set")
+    from railmodal.batch.synthetic import FleetSpec, fast_config_text, write_fleet
+    from railmodal.cli import main
+
+    engine = sa.create_engine(store_url(POSTGRES_URL))
+    metadata.drop_all(engine)
+    engine.dispose()
+    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=2, windows_per_recording=3)
+    manifest = write_fleet(spec, tmp_path / "data")
+    config = tmp_path / "oma.yaml"
+    config.write_text(fast_config_text(length_s=spec.window_length_s, baseline_windows=2))
+    run = ["batch", "run", str(manifest), "--config", str(config), "--store", POSTGRES_URL,
+           "--workers", "1"]
+    for args, expected in [([*run, "--shapes-dir", str(tmp_path / "shapes")], "6 done"),
+                           (run, "6 already stored, 0 done"),
+                           (["batch", "status", "--store", POSTGRES_URL], "6 done, 0 failed")]:
+        with pytest.raises(SystemExit) as info:
+            main(args)
+        assert info.value.code == 0
+        assert expected in capsys.readouterr().out
+    store = ResultStore(POSTGRES_URL)
+    try:
+        assert store.shapes_dir == (tmp_path / "shapes").resolve()
+        windows = store.window_modes(store.latest_config_hash())
+    finally:
+        store.dispose()
+    assert len(windows) == 6
+    for window in windows:
+        truth = spec.true_frequencies_hz("V1", "AW0", 0)
+        assert all(np.min(np.abs(truth - f) / truth) < 0.02 for f in window.frequencies_hz)
+        assert window.shapes.shape == (4, len(window.frequencies_hz))
