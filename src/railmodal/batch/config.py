@@ -23,8 +23,9 @@ Layout (every section optional; units in the key names)::
       max_drift_percent: 3
 
 The *configuration hash* (:meth:`BatchConfig.config_hash`) covers only what changes a
-window's result (``channels``, ``oma``, ``windows``): changing alarm thresholds or tracking
-tolerances does not re-run the identification.
+window's result (``channels``, ``windows`` and the resolved OMA settings, defaults
+included): changing alarm thresholds or tracking tolerances does not re-run the
+identification, a new default of the OMA does.
 """
 
 from __future__ import annotations
@@ -48,24 +49,26 @@ class _Strict(BaseModel):
 class OmaConfig(_Strict):
     """OMA settings per window (see :class:`railmodal.oma.analysis.OmaSettings`).
 
-    ``stabilization`` and ``selection`` are passed as keyword arguments to
+    Every key is optional: a key left out takes the ``OmaSettings`` default of the installed
+    railmodal (``null`` is passed on as ``None``, e.g. ``selection_max_order: null`` = all
+    orders). ``stabilization`` and ``selection`` are keyword arguments of
     ``StabilizationCriteria`` and ``SelectionSettings``.
     """
 
-    method: Literal["polymax", "ssi", "fdd"] = "polymax"
+    method: Literal["polymax", "ssi", "fdd"] | None = None
     fmin_hz: float | None = Field(default=None, ge=0)
     fmax_hz: float | None = Field(default=None, gt=0)
-    max_order: int = Field(default=32, ge=2, le=150)
+    max_order: int | None = Field(default=None, ge=2, le=150)
     references: list[int | str] | None = None
-    n_references: int = Field(default=3, ge=1)
+    n_references: int | None = Field(default=None, ge=1)
     n_lags: int | None = Field(default=None, ge=16)
-    window_end: float = Field(default=0.1, gt=0, le=1)
-    band_extension: float = Field(default=2.3, ge=1)
+    window_end: float | None = Field(default=None, gt=0, le=1)
+    band_extension: float | None = Field(default=None, ge=1)
     fit_band_hz: tuple[float, float] | None = None
-    selection_max_order: int | None = Field(default=32, ge=1)
-    ssi_block_rows: int = Field(default=30, ge=2)
-    ssi_max_states: int = Field(default=80, ge=2)
-    fdd_segment_s: float = Field(default=2.0, gt=0)
+    selection_max_order: int | None = Field(default=None, ge=1)
+    ssi_block_rows: int | None = Field(default=None, ge=2)
+    ssi_max_states: int | None = Field(default=None, ge=2)
+    fdd_segment_s: float | None = Field(default=None, gt=0)
     frequencies_hz: list[float] | None = None
     stabilization: dict[str, Any] = Field(default_factory=dict)
     selection: dict[str, Any] = Field(default_factory=dict)
@@ -88,19 +91,25 @@ class OmaConfig(_Strict):
         from railmodal.oma.selection import SelectionSettings
         from railmodal.oma.stabilization import StabilizationCriteria
 
-        values = self.model_dump(exclude={"stabilization", "selection"})
-        for key in ("stabilization", "selection"):
-            cls = StabilizationCriteria if key == "stabilization" else SelectionSettings
+        values = self.model_dump(exclude_unset=True, exclude={"stabilization", "selection"})
+        for key, cls, target in (("stabilization", StabilizationCriteria, "criteria"),
+                                 ("selection", SelectionSettings, "selection")):
             raw = getattr(self, key)
+            if not raw:
+                continue
             try:
-                values["criteria" if key == "stabilization" else key] = cls(**raw)
+                values[target] = cls(**raw)
             except TypeError as exc:
                 raise InputError(f"invalid settings: {exc}", field=f"oma.{key}") from None
             except InputError as exc:
                 raise InputError(exc.detail, field=f"oma.{key}") from None
-        if values["fit_band_hz"] is not None:
+        if values.get("fit_band_hz") is not None:
             values["fit_band_hz"] = tuple(values["fit_band_hz"])
-        return OmaSettings(**values)
+        try:
+            return OmaSettings(**values)
+        except TypeError as exc:
+            raise InputError(f"not accepted by this railmodal's OMA: {exc}", field="oma") \
+                from None
 
 
 class WindowConfig(_Strict):
@@ -201,12 +210,27 @@ class BatchConfig(_Strict):
     base_dir: str = Field(default=".", exclude=True)
 
     def analysis_document(self) -> dict[str, Any]:
-        """The part of the configuration that determines a window's result (JSON-ready)."""
-        return self.model_dump(mode="json", include={"channels", "oma", "windows"})
+        """The configuration's analysis part as given (JSON-ready; what the workers get)."""
+        return {
+            "channels": self.channels,
+            "oma": self.oma.model_dump(mode="json", exclude_unset=True),
+            "windows": self.windows.model_dump(mode="json"),
+        }
+
+    def hash_document(self) -> dict[str, Any]:
+        """What determines a window's result: channels, windows and the *resolved*
+        ``OmaSettings`` (defaults of the installed OMA included), JSON-ready."""
+        from railmodal.modal import jsonable
+
+        return {
+            "channels": self.channels,
+            "windows": self.windows.model_dump(mode="json"),
+            "oma_settings": jsonable(self.oma.to_settings().to_dict()),
+        }
 
     def config_hash(self) -> str:
-        """SHA-256 (hex) of the canonical JSON of :meth:`analysis_document`."""
-        text = json.dumps(self.analysis_document(), sort_keys=True, separators=(",", ":"))
+        """SHA-256 (hex) of the canonical JSON of :meth:`hash_document`."""
+        text = json.dumps(self.hash_document(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
     def plan_path(self) -> Path | None:

@@ -325,7 +325,7 @@ def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
         Catalogue ids of the entries.
     """
     config_hash = config.config_hash()
-    store.register_config(config_hash, config.analysis_document())
+    store.register_config(config_hash, config.hash_document())
     known = store.known_recordings()
     new_rows = []
     for entry in entries:
