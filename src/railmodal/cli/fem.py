@@ -47,8 +47,10 @@ def fem() -> None:
               help="Write modes, effective masses and sensor shapes as JSON.")
 @click.option("--vtu", "vtu_out", type=click.Path(dir_okay=False), default=None,
               help="Write full-field mode shapes as VTU for ParaView.")
+@click.option("--report", "report_out", type=click.Path(dir_okay=False), default=None,
+              help="Write an interactive, offline HTML report.")
 def modes(config: str, state: str, load: str | None, n_modes: int | None,
-          json_out: str | None, vtu_out: str | None) -> None:
+          json_out: str | None, vtu_out: str | None, report_out: str | None) -> None:
     """Compute the elastic modes of the structure in CONFIG (YAML or TOML)."""
     from railmodal.fem.analysis import build_model, solve_state
     from railmodal.fem.describe import vtu_point_data
@@ -79,6 +81,8 @@ def modes(config: str, state: str, load: str | None, n_modes: int | None,
         write_mesh(model.mesh, vtu_out,
                    point_data=vtu_point_data(result.vectors, result.frequencies_hz))
         echo(f"wrote {vtu_out}")
+    if report_out:
+        _report(report_out, "railmodal fem modes", cfg, source, model, results=[result])
 
 
 @fem.command()
@@ -89,7 +93,11 @@ def modes(config: str, state: str, load: str | None, n_modes: int | None,
 @click.option("--n-modes", type=click.IntRange(1, 100), default=None,
               help="Elastic modes compared (default: the config's n_modes).")
 @click.option("--mesh-only", is_flag=True, help="Only mesh (and write) the frame.")
-def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: bool) -> None:
+@click.option("--report", "report_out", type=click.Path(dir_okay=False), default=None,
+              help="Write an interactive, offline HTML report (with the free and the "
+                   "constrained modes of the first load animated).")
+def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: bool,
+          report_out: str | None) -> None:
     """Mesh the parametric bogie frame and compare its modes free vs constrained.
 
     For each elastic mode of the free frame the table gives the matched mode with the
@@ -144,6 +152,26 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
          f"alone, the masses alone and their interaction (negative = lowers the mode). "
          f"'-': no mode with MAC ≥ 0.5. SB/CB: side/cross beams.")
     echo(f"{time.perf_counter() - started:.1f} s")
+    if report_out:
+        from railmodal.fem.analysis import solve_state
+
+        shown = [solve_state(model, "free", n_modes=n_modes),
+                 solve_state(model, "constrained", n_modes=n_modes)]
+        _report(report_out, "railmodal fem frame", cfg, source, model, comparison=cmp,
+                results=shown)
+
+
+def _report(path, title, cfg, source, model, comparison=None, results=()) -> None:
+    """Write the FE report (:func:`railmodal.report.sections.fem_section`)."""
+    from railmodal.report import Report
+    from railmodal.report.sections import fem_section
+
+    report = Report(title, subtitle=str(source or "built-in frame"),
+                    settings={"config": str(source or "built-in frame.yaml")})
+    fem_section(report, comparison, results, model)
+    report.sections[-1].add_settings(cfg.model_dump(mode="json"), title="FE configuration")
+    report.render(path)
+    echo(f"wrote {path}")
 
 
 def _plain_table(title: str, columns: list[str], rows: list[list[str]]) -> None:

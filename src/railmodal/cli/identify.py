@@ -33,6 +33,8 @@ def identify() -> None:
               help="Channels to use, by name (comma-separated or repeated). Default: all.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
               help="Write PNG figures (time histories, spectrum, stabilization) here.")
+@click.option("--report", "report_out", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Write an interactive, offline HTML report.")
 def decay(
     recording: Path,
     json_out: Path | None,
@@ -42,6 +44,7 @@ def decay(
     fmax_hz: float,
     channels: tuple[str, ...],
     plots_dir: Path | None,
+    report_out: Path | None,
 ) -> None:
     """Identify damped frequencies and damping ratios from a free decay RECORDING.
 
@@ -101,6 +104,16 @@ def decay(
             plot_stabilization(plots_dir / "decay_stabilization.png", result.era),
         ]
         echo("wrote " + ", ".join(str(p) for p in written))
+    if report_out is not None:
+        from railmodal.report import Report
+        from railmodal.report.sections import decay_section
+
+        report = Report("railmodal identify decay", subtitle=str(recording), settings={
+            "recording": str(recording), "start_s": start_s, "stop_s": stop_s,
+            "fmin_hz": fmin_hz, "fmax_hz": fmax_hz, "channels": names or "all"})
+        decay_section(report, result, source=recording.name)
+        report.render(report_out)
+        echo(f"wrote {report_out}")
 
 
 def load_recording(path: Path) -> Recording:

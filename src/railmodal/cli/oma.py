@@ -119,9 +119,11 @@ def _csv_list(value: str | None, kind: type, name: str) -> list[Any] | None:
               help="Write the modes as JSON.")
 @click.option("--stabilization", "png_out", type=click.Path(path_type=Path), default=None,
               help="Write the stabilization diagram as PNG.")
+@click.option("--report", "report_out", type=click.Path(path_type=Path), default=None,
+              help="Write an interactive, offline HTML report.")
 def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | None,
         max_order: int, refs: str | None, n_refs: int, freqs: str | None, cross_check: bool,
-        json_out: Path | None, png_out: Path | None) -> None:
+        json_out: Path | None, png_out: Path | None, report_out: Path | None) -> None:
     """Identify modes of RECORDING (NPZ: data channels × samples, fs [Hz], channels)."""
     from railmodal.io.results import write_json
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
@@ -174,6 +176,16 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
                            title=f"{recording.name}: {method}",
                            fmin_hz=settings.fmin_hz, fmax_hz=fmax_hz)
         echo(f"wrote {png_out}")
+    if report_out is not None:
+        from railmodal.report import Report
+        from railmodal.report.sections import oma_section
+
+        report = Report("railmodal oma", subtitle=str(recording), settings={
+            "recording": str(recording), "channels": record.n_channels,
+            "sample_rate_hz": record.sample_rate_hz})
+        oma_section(report, result, title=f"Operational modal analysis: {recording.name}")
+        report.render(report_out)
+        echo(f"wrote {report_out}")
 
 
 def _cross_check(record: Any, settings: Any, result: Any) -> None:

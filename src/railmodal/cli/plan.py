@@ -182,10 +182,12 @@ def _compact_table(title, columns, rows, collapsible) -> None:
               help="Quick form: component name.")
 @click.option("--all-checks", is_flag=True, help="Print every check, not only verdicts.")
 @click.option("--fail-on-conflict", is_flag=True, help="Exit with code 1 if any check fails.")
+@click.option("--report", "report_out", type=_PATH,
+              help="Write an interactive, offline HTML report (Campbell charts, verdicts).")
 def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diameter, modes,
          mode_files,
          max_modes, speed, diameters, orders, criteria, component, all_checks,
-         fail_on_conflict):
+         fail_on_conflict, report_out):
     """Check modes against wheel-polygon and other excitations (Eq. 9–15).
 
     PLAN.yaml evaluates a plan file; the word `template` prints a commented plan file
@@ -234,6 +236,17 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diamete
 
         write_json(json_out, result.to_dict())
         echo(f"plan result written to {json_out}")
+    if report_out is not None:
+        from railmodal.report import Report
+        from railmodal.report.sections import plan_section
+
+        report = Report("railmodal plan", subtitle=str(plan_file or "quick form"), settings={
+            "plan_file": str(plan_file) if plan_file else None, "speed_kmh": speed,
+            "diameter_m": list(diameters) or None, "orders": None if plan_file else orders,
+            "criteria": list(criteria) or None})
+        plan_section(report, result, criterion=chart_criterion, diameter_m=chart_diameter)
+        report.render(report_out)
+        echo(f"report written to {report_out}")
     if fail_on_conflict and result.n_failed:
         raise click.ClickException(
             f"{result.n_failed} of {result.n_checks} checks failed (--fail-on-conflict)"
@@ -269,8 +282,10 @@ def _override_grid(frequency_plan, speed, diameters):
               help="Largest |frequency deviation| of a pair, in %.")
 @click.option("--min-frequency", type=click.FloatRange(min=0), default=0.1, show_default=True,
               metavar="HZ", help="Ignore modes below this frequency (rigid-body modes).")
+@click.option("--report", "report_out", type=_PATH,
+              help="Write an interactive, offline HTML report (pairs, MAC, CoMAC).")
 def correlate(test_file, fe_file, json_out, csv_out, method, min_mac, max_deviation,
-              min_frequency):
+              min_frequency, report_out):
     """Pair test and FE modes; frequency deviation, MAC, AutoMAC and CoMAC.
 
     Deviation = 100·(f_FE − f_test)/f_test. Mode sets are ModeSet JSON files (written by
@@ -325,3 +340,15 @@ def correlate(test_file, fe_file, json_out, csv_out, method, min_mac, max_deviat
 
         write_json(json_out, result.to_dict())
         echo(f"correlation written to {json_out}")
+    if report_out is not None:
+        from railmodal.report import Report
+        from railmodal.report.sections import correlation_section
+
+        report = Report("railmodal correlate", subtitle=f"{test_file.name} × {fe_file.name}",
+                        settings={"test_file": str(test_file), "fe_file": str(fe_file),
+                                  "method": method, "min_mac": min_mac,
+                                  "max_deviation_percent": max_deviation,
+                                  "min_frequency_hz": min_frequency})
+        correlation_section(report, {fe_file.stem: result})
+        report.render(report_out)
+        echo(f"report written to {report_out}")

@@ -11,6 +11,10 @@ from railmodal.cli._common import echo, print_table
 PRESET_OPTION = click.option(
     "--preset", default=None, help="Shipped parameter set (see `railmodal vehicle presets`)."
 )
+REPORT_OPTION = click.option(
+    "--report", "report_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+    help="Write an interactive, offline HTML report.",
+)
 VEHICLE_OPTION = click.option(
     "--vehicle",
     "vehicle_file",
@@ -32,11 +36,13 @@ def vehicle() -> None:
               help="Write the damped modes as JSON.")
 @click.option("--csv", "csv_out", type=click.Path(dir_okay=False, path_type=Path),
               help="Write the damped modes as CSV.")
+@REPORT_OPTION
 def modes_command(
     preset: str | None,
     vehicle_file: Path | None,
     json_out: Path | None,
     csv_out: Path | None,
+    report_out: Path | None,
 ) -> None:
     """Eigen analysis of the vehicle model: f_n, f_d, damping ratio and labels."""
     from railmodal.io.results import write_modeset_csv, write_modeset_json
@@ -77,6 +83,17 @@ def modes_command(
     if csv_out:
         write_modeset_csv(csv_out, result.damped)
         echo(f"wrote {csv_out}")
+    if report_out:
+        from railmodal.report import Report
+        from railmodal.report.sections import vehicle_modes_section
+
+        report = Report("railmodal vehicle modes", subtitle=parameters.name, settings={
+            "preset": preset, "vehicle_file": str(vehicle_file) if vehicle_file else None})
+        vehicle_modes_section(report, model, result)
+        report.add_section("Vehicle parameters").add_settings(
+            parameters.model_dump(mode="json"), title="Parameters (SI units)")
+        report.render(report_out)
+        echo(f"wrote {report_out}")
 
 
 @vehicle.command("presets")
@@ -128,6 +145,7 @@ def template_command(preset: str | None) -> None:
               help="Write energy shares and identified modes as JSON.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
               help="Folder for PNG figures (time histories, energy ratios, spectra).")
+@REPORT_OPTION
 def droptest_command(
     preset: str | None,
     vehicle_file: Path | None,
@@ -143,6 +161,7 @@ def droptest_command(
     initial_window_s: float,
     json_out: Path | None,
     plots_dir: Path | None,
+    report_out: Path | None,
 ) -> None:
     """Simulate wedge drop tests, split the energy over the modes (MEM) and identify
     the damped natural frequencies from the free decay (FFT peaks and ERA)."""
@@ -207,6 +226,18 @@ def droptest_command(
                                     analysis.spectrum_peaks, analysis.era_modes,
                                     title=f"Condition ({name}): free-decay spectrum")
         echo(f"wrote figures to {plots_dir}")
+    if report_out:
+        from dataclasses import asdict
+
+        from railmodal.report import Report
+        from railmodal.report.sections import drop_study_section
+
+        report = Report("railmodal vehicle droptest", subtitle=parameters.name, settings={
+            "preset": preset, "vehicle_file": str(vehicle_file) if vehicle_file else None,
+            "condition": condition, **asdict(settings), "initial_window_s": initial_window_s})
+        drop_study_section(report, study)
+        report.render(report_out)
+        echo(f"wrote {report_out}")
 
 
 def _fixed(value: float | None, digits: int = 4) -> str:

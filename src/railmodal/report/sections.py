@@ -1,0 +1,879 @@
+"""Report sections for every railmodal workflow.
+
+Each ``*_section`` function appends one section (or a few) for a workflow's result object to
+a :class:`~railmodal.report.Report` and returns the report. They only reshape results into
+the figure and table builders of :mod:`railmodal.report.figures`: no file I/O and no
+numerical work beyond picking, slicing and relabelling arrays.
+
+Conventions: frequencies in Hz, damping ratios as fractions (tables show them in %),
+deviations ``100 · (f_other − f_ref) / f_ref`` in %, speeds in km/h, masses in kg.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from railmodal.modal import ModeSet
+from railmodal.report.document import Report
+from railmodal.report.figures import (
+    Wireframe,
+    automac_heatmap,
+    campbell_chart,
+    energy_share_curves,
+    mac_heatmap,
+    mode_shape_animation,
+    mode_shape_animations,
+    spectra_with_peaks,
+    stabilization_diagram,
+    surface_mode_animation,
+    table,
+    verdict_table,
+)
+
+__all__ = [
+    "correlation_section",
+    "decay_section",
+    "drop_study_section",
+    "fem_section",
+    "oma_comparison_section",
+    "oma_section",
+    "plan_section",
+    "vehicle_modes_section",
+    "vehicle_wireframe",
+]
+
+#: Most samples kept of a time history drawn in a report (every k-th sample beyond that).
+MAX_CURVE_SAMPLES = 600
+
+# Drawing heights of the vehicle wireframe (m above the rail): only for the picture; the
+# model itself is vertical-only and has no heights.
+_BOGIE_Z_M = 0.7
+_FLOOR_Z_M = 1.3
+_ROOF_Z_M = 3.7
+_EQUIPMENT_TOP_M = 1.15
+_EQUIPMENT_BOTTOM_M = 0.85
+
+
+def _stride(n: int, limit: int = MAX_CURVE_SAMPLES) -> int:
+    return max(1, int(np.ceil(n / limit)))
+
+
+def _fmt_hz(value: float | None) -> str:
+    return "—" if value is None or not np.isfinite(value) else f"{value:.4g} Hz"
+
+
+# -- vehicle model -------------------------------------------------------------------------
+def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, float]]]:
+    """Wireframe of the vehicle model and the body-fixed point behind every node.
+
+    Carbody: a box (floor and roof corners) of half-length ``l_b + l_w + 1.5 m`` and
+    half-width ``d_s + 0.4 m``; bogie frames: the rectangle ``(±l_w, ±d_p)`` about each
+    bogie centre with the cross beam between the air-spring seats ``(0, ±d_s)``; the air
+    springs as lines from those seats to the carbody floor at ``(±l_b, ±d_s)``; the
+    equipment box (mount rectangle ``(±a, ±b)`` enlarged by 0.2 m) at its position.
+
+    Parameters
+    ----------
+    model : railmodal.vehicle.model.VehicleModel
+        The vehicle model (``parameters`` and ``bodies``).
+
+    Returns
+    -------
+    wireframe : Wireframe
+        Nodes in m: x forward from the carbody centre, y left, z up (drawing heights).
+    points : list of (str, float, float)
+        For every node the body and the point ``(x, y)`` about that body's centre of
+        gravity (m), for :meth:`VehicleModel.point_row`.
+    """
+    p = model.parameters
+    g = p.geometry
+    lb, lw = g.bogie_semi_distance_m, g.semi_wheelbase_m
+    dp, ds = g.primary_lateral_semi_span_m, g.secondary_lateral_semi_span_m
+    half_length, half_width = lb + lw + 1.5, ds + 0.4
+    names: list[str] = []
+    xyz: list[tuple[float, float, float]] = []
+    points: list[tuple[str, float, float]] = []
+    lines: list[tuple[int, int]] = []
+
+    def node(name: str, body: str, x: float, y: float, z: float, x0: float = 0.0,
+             y0: float = 0.0) -> int:
+        names.append(name)
+        xyz.append((x, y, z))
+        points.append((body, x - x0, y - y0))
+        return len(names) - 1
+
+    def ring(indices: list[int]) -> None:
+        lines.extend(zip(indices, indices[1:] + indices[:1], strict=True))
+
+    corners = [(1, 1), (1, -1), (-1, -1), (-1, 1)]
+    floor = [node(f"carbody floor {i + 1}", "carbody", sx * half_length, sy * half_width,
+                  _FLOOR_Z_M) for i, (sx, sy) in enumerate(corners)]
+    roof = [node(f"carbody roof {i + 1}", "carbody", sx * half_length, sy * half_width,
+                 _ROOF_Z_M) for i, (sx, sy) in enumerate(corners)]
+    ring(floor)
+    ring(roof)
+    lines.extend(zip(floor, roof, strict=True))
+    for body, xc in (("front_bogie", lb), ("rear_bogie", -lb)):
+        frame = [node(f"{body} corner {i + 1}", body, xc + sx * lw, sy * dp, _BOGIE_Z_M, xc)
+                 for i, (sx, sy) in enumerate(corners)]
+        ring(frame)
+        seats = [node(f"{body} air spring {side}", body, xc, sy * ds, _BOGIE_Z_M, xc)
+                 for side, sy in (("left", 1.0), ("right", -1.0))]
+        lines.append((seats[0], seats[1]))
+        for seat, (side, sy) in zip(seats, (("left", 1.0), ("right", -1.0)), strict=True):
+            top = node(f"carbody over {body} {side}", "carbody", xc, sy * ds, _FLOOR_Z_M)
+            lines.append((seat, top))
+    if p.equipment is not None and "equipment" in model.bodies:
+        e = p.equipment
+        ex, ey = e.position_x_m, e.position_y_m
+        a, b = e.mount_semi_length_m + 0.2, e.mount_semi_width_m + 0.2
+        low = [node(f"equipment bottom {i + 1}", "equipment", ex + sx * a, ey + sy * b,
+                    _EQUIPMENT_BOTTOM_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
+        high = [node(f"equipment top {i + 1}", "equipment", ex + sx * a, ey + sy * b,
+                     _EQUIPMENT_TOP_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
+        ring(low)
+        ring(high)
+        lines.extend(zip(low, high, strict=True))
+    return Wireframe(tuple(names), np.array(xyz), tuple(lines)), points
+
+
+def vehicle_node_displacements(model: Any, points: Sequence[tuple[str, float, float]],
+                               shape: Sequence[complex]) -> np.ndarray:
+    """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The model (:meth:`point_row` maps the DOF vector to a point's vertical motion).
+    points : sequence of (str, float, float)
+        Body and body-fixed point (m) of each node (from :func:`vehicle_wireframe`).
+    shape : sequence of complex
+        Mode shape over the model's DOFs (m, rad), in ``dof_names`` order.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex ``(n_nodes, 3)``; x and y are 0 (the model is vertical-only).
+    """
+    q = np.asarray(shape, dtype=complex).reshape(-1)
+    rows = np.array([model.point_row(body, x, y) for body, x, y in points])
+    out = np.zeros((len(points), 3), dtype=complex)
+    out[:, 2] = rows @ q
+    return out
+
+
+def vehicle_modes_section(report: Report, model: Any, modes: Any,
+                          title: str = "Vehicle system modes") -> Report:
+    """Mode table, animated mode shapes on the vehicle wireframe and AutoMAC.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    model : railmodal.vehicle.model.VehicleModel
+        The vehicle model.
+    modes : railmodal.vehicle.modes.VehicleModes
+        Its modes (the damped set is shown).
+    title : str
+        Section title.
+
+    Returns
+    -------
+    Report
+        ``report``, with one section added.
+    """
+    damped: ModeSet = modes.damped
+    section = report.add_section(
+        title,
+        f"{model.parameters.name}: {model.n_dof} DOF "
+        f"({', '.join(model.bodies)}; bounce, pitch, roll). Damped modes of the state-space "
+        "form; the dominant share is the largest fraction of the mode's energy in one DOF.",
+    )
+    rows = damped.table_rows()
+    for row, mode in zip(rows, damped, strict=True):
+        row["undamped_frequency_hz"] = mode.extra.get("undamped_frequency_hz")
+        if mode.overdamped:
+            row["damped_frequency_hz"] = None
+    section.add_table(table(
+        [("mode", "#"), ("label", "mode"), ("frequency_hz", "f_n (Hz)"),
+         ("damped_frequency_hz", "f_d (Hz)"), ("damping_ratio", "ζ (%)"),
+         ("undamped_frequency_hz", "f undamped (Hz)"), ("dominant_share", "dominant share (%)"),
+         ("overdamped", "overdamped")],
+        rows,
+        caption=f"Damped modes: {damped.source or model.parameters.name}",
+        digits={"frequency_hz": 5, "damped_frequency_hz": 5, "undamped_frequency_hz": 5,
+                "damping_ratio": 3, "dominant_share": 3},
+        percent=("damping_ratio", "dominant_share"),
+    ))
+    wireframe, points = vehicle_wireframe(model)
+    figures, labels = [], []
+    for number, mode in enumerate(damped, start=1):
+        if mode.overdamped:
+            continue
+        disp = vehicle_node_displacements(model, points, mode.shape)
+        figures.append(mode_shape_animation(
+            wireframe, disp,
+            title=f"mode {number}: {mode.label}, f_d = {mode.damped_frequency_hz:.4g} Hz, "
+                  f"ζ = {100 * mode.damping_ratio:.3g} %"))
+        labels.append(f"{number}: {mode.label} ({mode.damped_frequency_hz:.4g} Hz)")
+    if figures:
+        section.add_gallery(figures, labels, caption="Mode shapes on the vehicle (vertical "
+                            "motion of the rigid bodies; press play).")
+    section.add_figure(automac_heatmap(damped, title="AutoMAC of the damped modes"))
+    return report
+
+
+# -- drop tests ----------------------------------------------------------------------------
+def _energy_figure(analysis: Any, max_time_s: float) -> dict[str, Any]:
+    energy = analysis.energy
+    t = np.asarray(energy.time_s)
+    keep = np.nonzero(t <= t[0] + max_time_s)[0]
+    keep = keep[:: _stride(keep.size)]
+    return energy_share_curves(
+        t[keep], np.asarray(energy.ratio)[:, keep], list(energy.labels),
+        title=f"Condition ({analysis.condition.name}): modal energy shares (MEM)",
+        y_title="share of the modal energy",
+    )
+
+
+def _decay_spectrum_figure(peaks: Any, era_modes: ModeSet | None, title: str,
+                           fmin_hz: float | None = None,
+                           fmax_hz: float | None = None) -> dict[str, Any]:
+    spectrum = peaks.spectrum
+    f = np.asarray(spectrum.frequency_hz)
+    low = fmin_hz if fmin_hz is not None else peaks.settings.get("fmin_hz", 0.0)
+    high = fmax_hz if fmax_hz is not None else peaks.settings.get("fmax_hz", float(f[-1]))
+    band = np.nonzero((f >= low) & (f <= high))[0]
+    power = np.asarray(spectrum.combined_power)
+    figure = spectra_with_peaks(
+        f[band], power[band][None, :], ["combined normalised power"],
+        peaks_hz=[[float(x) for x in peaks.frequency_hz]],
+        peak_labels=[[f"{x:.3f} Hz" for x in peaks.frequency_hz]],
+        title=title, y_title="power (per-channel normalised, summed)",
+    )
+    if era_modes is not None and len(era_modes):
+        era = [float(m.damped_frequency_hz) for m in era_modes
+               if m.damped_frequency_hz is not None]
+        figure["data"].append({
+            "type": "scatter",
+            "mode": "markers",
+            "name": "ERA damped frequencies",
+            "x": era,
+            "y": np.interp(era, f, power).tolist(),
+            "marker": {"symbol": "line-ns-open", "size": 18, "color": "#2ca02c",
+                       "line": {"width": 2}},
+            "meta": {"role": "era"},
+            "hovertemplate": "ERA %{x:.4g} Hz<extra></extra>",
+        })
+    return figure
+
+
+_IDENTIFICATION_COLUMNS = [
+    ("label", "mode"), ("method", "method"),
+    ("theoretical_damped_frequency_hz", "f_d theory (Hz)"),
+    ("identified_damped_frequency_hz", "f_d identified (Hz)"),
+    ("error_percent", "error (%)"),
+    ("theoretical_damping_ratio", "ζ theory (%)"),
+    ("identified_damping_ratio", "ζ identified (%)"),
+]
+
+
+def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> Report:
+    """Drop tests: a summary table (Table 3 style) and one section per condition.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    study : railmodal.vehicle.drop_analysis.DropStudy
+        The drop-test study.
+    max_time_s : float
+        Length (s) of the energy-share curves from the start of the simulation.
+
+    Returns
+    -------
+    Report
+        ``report``, with a summary section and one section per condition.
+    """
+    conditions = study.conditions
+    summary = report.add_section(
+        "Drop tests: identified damped natural frequencies",
+        "Theoretical damped natural frequencies of the model against those identified from "
+        "the simulated free decays (FFT peaks and ERA) for every drop condition; error = "
+        "100·(identified − theory)/theory.",
+    )
+    labels: list[str] = []
+    theory: dict[str, float] = {}
+    for analysis in conditions:
+        for row in analysis.identified:
+            if row.label not in theory:
+                labels.append(row.label)
+                theory[row.label] = row.theoretical_damped_frequency_hz
+    columns: list[tuple[str, str]] = [("label", "mode"), ("theory", "f_d theory (Hz)")]
+    rows: list[dict[str, Any]] = [{"label": lab, "theory": theory[lab]} for lab in labels]
+    index = {lab: i for i, lab in enumerate(labels)}
+    for analysis in conditions:
+        name = analysis.condition.name
+        columns += [(f"f_{name}", f"({name}) f_d (Hz)"), (f"e_{name}", f"({name}) error (%)"),
+                    (f"m_{name}", f"({name}) method")]
+        for row in analysis.identified:
+            target = rows[index[row.label]]
+            target[f"f_{name}"] = row.identified_damped_frequency_hz
+            target[f"e_{name}"] = row.error_percent
+            target[f"m_{name}"] = row.method
+    summary.add_table(table(columns, rows, caption="Theory vs identification per condition",
+                            digits={key: 5 for key, _ in columns if key.startswith("f_")}
+                            | {"theory": 5}))
+    summary.add_settings(
+        {"integrator": study.settings.integrator, "duration_s": study.settings.duration_s,
+         "dt_s": study.settings.dt_s, "height_m": study.settings.height_m,
+         "profile": study.settings.profile, "timing": study.settings.timing,
+         "initial_window_s": study.initial_window_s,
+         "excitation_threshold": study.excitation_threshold},
+        title="Drop-test settings",
+    )
+    for analysis in conditions:
+        c = analysis.condition
+        section = report.add_section(
+            f"Drop test ({c.name}): {c.description}",
+            f"Excited modes (share ≥ {100 * study.excitation_threshold:g} % in the first "
+            f"{study.initial_window_s:g} s): {', '.join(analysis.excited) or 'none'}; "
+            f"dominant after that: {analysis.dominant_decay}.",
+        )
+        section.add_figure(_energy_figure(analysis, max_time_s))
+        share_rows = [
+            {"label": lab, "initial": analysis.shares_initial[lab],
+             "decay": analysis.shares_decay[lab], "total": analysis.shares_total[lab],
+             "excited": lab in analysis.excited}
+            for lab in analysis.energy.labels
+        ]
+        section.add_table(table(
+            [("label", "mode"), ("initial", f"first {study.initial_window_s:g} s (%)"),
+             ("decay", "after (%)"), ("total", "whole record (%)"), ("excited", "excited")],
+            share_rows, caption="Energy shares", percent=("initial", "decay", "total"),
+            digits={"initial": 3, "decay": 3, "total": 3},
+        ))
+        if analysis.spectrum_peaks is not None:
+            section.add_figure(_decay_spectrum_figure(
+                analysis.spectrum_peaks, analysis.era_modes,
+                f"Condition ({c.name}): free-decay spectrum, FFT peaks and ERA"))
+        section.add_table(table(
+            _IDENTIFICATION_COLUMNS,
+            [{key: getattr(row, key) for key, _ in _IDENTIFICATION_COLUMNS}
+             for row in analysis.identified],
+            caption="Identification", percent=("theoretical_damping_ratio",
+                                               "identified_damping_ratio"),
+            digits={"theoretical_damped_frequency_hz": 5, "identified_damped_frequency_hz": 5,
+                    "error_percent": 3, "theoretical_damping_ratio": 3,
+                    "identified_damping_ratio": 3},
+        ))
+    return report
+
+
+def decay_section(report: Report, result: Any, title: str = "Free-decay identification",
+                  source: str = "") -> Report:
+    """Spectrum with FFT peaks and ERA frequencies, and the identified-mode table.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    result : railmodal.identify.free_decay.FreeDecayIdentification
+        Result of :func:`railmodal.identify.free_decay.identify_free_decay`.
+    title : str
+        Section title.
+    source : str
+        Recording name for the text.
+
+    Returns
+    -------
+    Report
+    """
+    section = report.add_section(
+        title,
+        f"{source + ': ' if source else ''}window {result.start_s:g}–{result.stop_s:g} s, "
+        f"{len(result.channel_names)} channels at {result.sample_rate_hz:g} Hz "
+        f"({', '.join(result.channel_names)}).",
+    )
+    section.add_figure(_decay_spectrum_figure(result.fft, result.parametric,
+                                              "Spectrum of the free decay"))
+    section.add_table(table(
+        [("method", "method"), ("damped_frequency_hz", "f_d (Hz)"),
+         ("frequency_hz", "f_n (Hz)"), ("damping_ratio", "ζ (%)"),
+         ("damped_frequency_std_hz", "σ(f_d) (Hz)"), ("damping_ratio_std", "σ(ζ) (%)"),
+         ("energy_share", "E_mode/E_signal"), ("relative_power", "relative power")],
+        result.modes_table(), caption="Identified modes (ERA and FFT peaks)",
+        percent=("damping_ratio", "damping_ratio_std"),
+        digits={"damped_frequency_hz": 5, "frequency_hz": 5, "damping_ratio": 3},
+    ))
+    if result.settings:
+        section.add_settings(result.settings, title="Identification settings")
+    return report
+
+
+# -- FE ------------------------------------------------------------------------------------
+def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Boundary triangles of an FE mesh on its own (compacted) corner nodes.
+
+    Parameters
+    ----------
+    model : railmodal.fem.analysis.FEModel
+        The FE model (its ``mesh``).
+
+    Returns
+    -------
+    node_indices : numpy.ndarray
+        Mesh node index of every surface node, ``(n_surface,)``.
+    coordinates_m : numpy.ndarray
+        Their positions ``(n_surface, 3)`` in m.
+    triangles : numpy.ndarray
+        ``(n_triangles, 3)`` indices into the surface nodes (quadrilateral faces split
+        along the 0–2 diagonal; quadratic mid-side nodes left out).
+    """
+    from railmodal.fem.mesh import boundary_faces
+
+    mesh = model.mesh
+    faces = boundary_faces(mesh)
+    if mesh.face_type.startswith("tri"):
+        tri = faces[:, :3]
+    else:
+        quad = faces[:, :4]
+        tri = np.vstack([quad[:, [0, 1, 2]], quad[:, [0, 2, 3]]])
+    nodes, local = np.unique(tri, return_inverse=True)
+    return nodes, mesh.points[nodes], local.reshape(tri.shape).astype(np.int64)
+
+
+def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] = (),
+                model: Any = None, max_animated_modes: int = 6,
+                title: str = "Finite-element modes") -> Report:
+    """FE modes: free vs constrained table, effective masses, animated surface modes.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    comparison : railmodal.fem.analysis.StateComparison, optional
+        Free modes tracked through masses only, springs only and constrained per load.
+    results : sequence of railmodal.fem.analysis.FEModeResult
+        Solved states; each gets an effective-mass table.
+    model : railmodal.fem.analysis.FEModel, optional
+        Needed for the mode-shape animation (mesh surface, sensor points).
+    max_animated_modes : int
+        Modes animated from the first result (boundary triangles only, to keep the report
+        small).
+    title : str
+        Section title.
+
+    Returns
+    -------
+    Report
+    """
+    section = report.add_section(title)
+    if model is not None:
+        mesh = model.mesh
+        section.add_text(f"Mesh: {mesh.n_cells} {mesh.cell_type} elements, {mesh.n_nodes} "
+                         f"nodes, {mesh.n_dof} DOF.")
+    if comparison is not None:
+        f = comparison.frequencies_hz
+        loads = list(comparison.loads)
+        columns: list[tuple[str, str]] = [("mode", "#"), ("label", "free mode"),
+                                          ("free", "free (Hz)"), ("masses", "+masses (Hz)")]
+        columns += [(f"springs {load}", f"+springs {load} (Hz)") for load in loads]
+        columns += [(f"constrained {load}", f"constrained {load} (Hz)") for load in loads]
+        for load in loads:
+            columns += [(f"dspr {load}", f"Δ springs {load} (Hz)"),
+                        (f"dmass {load}", f"Δ masses {load} (Hz)"),
+                        (f"dint {load}", f"Δ interaction {load} (Hz)")]
+        parts = {load: comparison.contributions(load) for load in loads}
+        rows = []
+        for j, label in enumerate(comparison.labels):
+            row: dict[str, Any] = {"mode": j + 1, "label": label}
+            for key in f:
+                row[key] = float(f[key][j])
+            for load in loads:
+                row[f"dspr {load}"] = float(parts[load]["springs"][j])
+                row[f"dmass {load}"] = float(parts[load]["masses"][j])
+                row[f"dint {load}"] = float(parts[load]["interaction"][j])
+            rows.append(row)
+        section.add_table(table(
+            columns, rows,
+            caption="Free vs constrained: each free elastic mode matched (mass-weighted MAC "
+                    "≥ 0.5) in every state; the free → constrained shift split into springs "
+                    "alone, masses alone and their interaction (— : no match)",
+            digits={key: 5 for key, _ in columns[2:]},
+        ))
+    for result in results:
+        name = result.state + (f" {result.load}" if result.load else "")
+        total = np.asarray(result.total_mass, dtype=float)
+        rows = []
+        for j, (freq, label, em) in enumerate(zip(result.frequencies_hz, result.labels,
+                                                  result.effective_mass, strict=True)):
+            row = {"mode": j + 1, "frequency_hz": float(freq), "label": label}
+            for k, axis in enumerate("xyz"):
+                row[f"m_{axis}"] = float(em[k])
+                row[f"p_{axis}"] = float(em[k] / total[k]) if total[k] > 0 else None
+            rows.append(row)
+        section.add_table(table(
+            [("mode", "#"), ("frequency_hz", "f (Hz)"), ("label", "label"),
+             ("m_x", "m_eff x (kg)"), ("m_y", "m_eff y (kg)"), ("m_z", "m_eff z (kg)"),
+             ("p_x", "x (% of mass)"), ("p_y", "y (%)"), ("p_z", "z (%)")],
+            rows, caption=f"{name}: modes and effective masses (total mass "
+                          f"{total[0]:.6g} kg)",
+            digits={"frequency_hz": 5}, percent=("p_x", "p_y", "p_z"),
+        ))
+    if model is not None and results and max_animated_modes > 0:
+        result = results[0]
+        nodes, xyz, triangles = fe_surface(model)
+        sensors = None
+        if getattr(model, "sensors", None):
+            sensors = Wireframe(tuple(s.name for s in model.sensors),
+                                np.array([s.position_m for s in model.sensors], dtype=float))
+        vectors = np.asarray(result.vectors)
+        n_nodes = model.mesh.n_nodes
+        figures, labels = [], []
+        for j in range(min(max_animated_modes, vectors.shape[1])):
+            disp = vectors[:, j].reshape(n_nodes, 3)[nodes]
+            text = f"mode {j + 1}: {result.labels[j]}, {result.frequencies_hz[j]:.4g} Hz"
+            figures.append(surface_mode_animation(xyz, triangles, disp, title=text,
+                                                  wireframe=sensors))
+            labels.append(f"{j + 1}: {result.labels[j]} ({result.frequencies_hz[j]:.4g} Hz)")
+        if figures:
+            state = result.state + (f" {result.load}" if result.load else "")
+            section.add_gallery(figures, labels, caption=f"FE mode shapes ({state}) on the "
+                                "mesh surface, coloured by displacement (press play).")
+    return report
+
+
+# -- OMA -----------------------------------------------------------------------------------
+def _representative_poles(diagram: Any, selection: Any) -> list[int]:
+    """One pole per selected mode: its member at the highest order (nearest in f)."""
+    if selection is None:
+        return []
+    orders = np.asarray(diagram.poles.orders)
+    freqs = np.asarray(diagram.poles.frequencies_hz)
+    picked = []
+    for mode in selection.modes:
+        members = np.asarray(mode.members, dtype=int)
+        if members.size == 0:
+            continue
+        top = members[orders[members] == orders[members].max()]
+        picked.append(int(top[np.argmin(np.abs(freqs[top] - mode.frequency_hz))]))
+    return picked
+
+
+def oma_section(report: Report, result: Any, title: str = "Operational modal analysis",
+                wireframe: Wireframe | None = None,
+                coordinate_dofs: Sequence[tuple[str, str]] | None = None) -> Report:
+    """Stabilization diagram (click to pick), identified modes, AutoMAC, mode shapes.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    result : railmodal.oma.analysis.OmaResult
+        The OMA result.
+    title : str
+        Section title.
+    wireframe : Wireframe, optional
+        Sensor geometry; with ``coordinate_dofs`` the modes are animated on it.
+    coordinate_dofs : sequence of (str, str), optional
+        Node name and direction of every coordinate of ``result.modes``.
+
+    Returns
+    -------
+    Report
+    """
+    from railmodal.oma.stabilization import STATUS_NAMES
+
+    modes: ModeSet = result.modes
+    settings = result.settings
+    section = report.add_section(
+        title,
+        f"{settings.method}: {len(modes)} modes from {len(modes.coordinates)} channels"
+        + (f", references {', '.join(modes.coordinates[i] for i in result.references)}"
+           if result.references else "") + ".",
+    )
+    diagram = result.diagram
+    if diagram is not None:
+        poles = diagram.poles
+        preselected = _representative_poles(diagram, result.selection)
+        section.add_figure(stabilization_diagram(
+            poles.frequencies_hz, poles.damping_ratios, poles.orders,
+            [STATUS_NAMES[int(s)] for s in diagram.status],
+            spectrum_frequencies_hz=diagram.spectrum_frequencies_hz,
+            spectrum=diagram.spectrum,
+            extra_columns={"MPC": diagram.mpc, "MPD (°)": diagram.mpd_deg},
+            preselected=preselected,
+            title=f"Stabilization diagram ({poles.method})",
+        ), caption="Click a pole to add it to the picked table; the automatic selection "
+                   "is picked (one pole per mode, at its highest order).")
+    rows = []
+    for number, mode in enumerate(modes, start=1):
+        rows.append({
+            "mode": number, "frequency_hz": mode.frequency_hz,
+            "frequency_std_hz": mode.extra.get("frequency_std_hz"),
+            "damping_ratio": mode.damping_ratio, "damping_std": mode.extra.get("damping_std"),
+            "mpc": mode.extra.get("mpc"), "mpd": mode.extra.get("mpd"),
+            "n_orders": mode.extra.get("n_orders"),
+        })
+    section.add_table(table(
+        [("mode", "#"), ("frequency_hz", "f (Hz)"), ("frequency_std_hz", "σf (Hz)"),
+         ("damping_ratio", "ζ (%)"), ("damping_std", "σζ (%)"), ("mpc", "MPC"),
+         ("mpd", "MPD (°)"), ("n_orders", "orders")],
+        rows, caption=f"Identified modes ({settings.method})",
+        digits={"frequency_hz": 5, "damping_ratio": 3, "mpc": 3, "mpd": 3},
+        percent=("damping_ratio", "damping_std"),
+    ))
+    if result.selection is not None and result.selection.harmonics:
+        section.add_text("Harmonics (flagged, not modes): " + ", ".join(
+            f"{h.frequency_hz:.4g} Hz" for h in result.selection.harmonics) + ".")
+    if len(modes) > 0:
+        section.add_figure(automac_heatmap(modes, title=f"AutoMAC ({settings.method})"))
+    if wireframe is not None and coordinate_dofs is not None and len(modes) > 0:
+        figures, labels = mode_shape_animations(wireframe, modes, list(coordinate_dofs))
+        section.add_gallery(figures, labels, caption="Mode shapes on the sensor wireframe "
+                            "(press play).")
+    section.add_settings(settings.to_dict(), title="OMA settings")
+    return report
+
+
+def oma_comparison_section(report: Report, results: Mapping[str, Any],
+                           title: str = "Modes across conditions", min_mac: float = 0.6,
+                           max_frequency_change: float = 0.2) -> Report:
+    """Modes of the first condition paired in every other, with % change, and a MAC map.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    results : mapping of str to OmaResult (or ModeSet)
+        Condition name → result, the baseline first.
+    title : str
+        Section title.
+    min_mac, max_frequency_change : float
+        Pairing limits of :func:`railmodal.oma.compare.pair_modes` (MAC; fraction).
+
+    Returns
+    -------
+    Report
+    """
+    from railmodal.oma.compare import comparison_table
+
+    names = list(results)
+    sets = [getattr(results[n], "modes", results[n]) for n in names]
+    section = report.add_section(
+        title, f"Modes of {names[0]} paired (MAC ≥ {min_mac:g}, |Δf| ≤ "
+               f"{100 * max_frequency_change:g} %) with those of "
+               f"{', '.join(names[1:]) or 'no other condition'}; Δf = 100·(f − f_"
+               f"{names[0]})/f_{names[0]}.")
+    if len(sets) >= 2:
+        columns, rows = comparison_table(sets, names, min_mac=min_mac,
+                                         max_frequency_change=max_frequency_change)
+        section.add_table(table(
+            [(f"c{i}", c) for i, c in enumerate(columns)],
+            [{f"c{i}": v for i, v in enumerate(row)} for row in rows],
+            caption=f"Modes of {names[0]} across conditions",
+        ))
+        section.add_figure(automac_heatmap(sets[0], sets[1], title=f"MAC {names[0]} × "
+                                           f"{names[1]}", row_title=names[0],
+                                           column_title=names[1]))
+    return report
+
+
+# -- correlation ---------------------------------------------------------------------------
+def correlation_section(report: Report, correlations: Mapping[str, Any],
+                        title: str = "Test–FE correlation") -> Report:
+    """Pairs, deviations and MAC per FE state, with the MAC heat map and CoMAC.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    correlations : mapping of str to railmodal.correlate.Correlation
+        FE state name (e.g. ``"free"``, ``"constrained AW0"``) → correlation with the test.
+    title : str
+        Section title.
+
+    Returns
+    -------
+    Report
+    """
+    section = report.add_section(
+        title, "Deviation = 100·(f_FE − f_test)/f_test; MAC on the common coordinates.")
+    summary = [
+        {"state": name, "pairs": len(c.pairs), "method": c.method,
+         "mean": c.mean_abs_deviation_percent, "max": c.max_abs_deviation_percent,
+         "mean_mac": (float(np.mean([p.mac for p in c.pairs]))
+                      if c.pairs and all(p.mac is not None for p in c.pairs) else None)}
+        for name, c in correlations.items()
+    ]
+    section.add_table(table(
+        [("state", "FE state"), ("pairs", "pairs"), ("method", "paired by"),
+         ("mean", "mean |deviation| (%)"), ("max", "max |deviation| (%)"),
+         ("mean_mac", "mean MAC")],
+        summary, caption="Summary per FE state", digits={"mean": 3, "max": 3, "mean_mac": 3},
+    ))
+    for name, c in correlations.items():
+        section.add_table(table(
+            [("test_mode", "test #"), ("test_label", "test label"), ("f_test_hz", "f_test (Hz)"),
+             ("fe_mode", "FE #"), ("fe_label", "FE label"), ("f_fe_hz", "f_FE (Hz)"),
+             ("deviation_percent", "deviation (%)"), ("mac", "MAC")],
+            c.table_rows(),
+            caption=f"{name}: {len(c.pairs)} pairs, mean |deviation| "
+                    f"{c.mean_abs_deviation_percent:.2f} %, max "
+                    f"{c.max_abs_deviation_percent:.2f} %",
+            digits={"f_test_hz": 5, "f_fe_hz": 5, "deviation_percent": 3, "mac": 3},
+        ))
+        if c.mac is not None:
+            mac = np.asarray(c.mac)
+            test_labels = [f"T{i + 1}" for i in range(mac.shape[0])]
+            fe_labels = [f"FE{j + 1}" for j in range(mac.shape[1])]
+            for p in c.pairs:
+                test_labels[p.test_index] = f"T{p.test_index + 1} {p.test_frequency_hz:.4g} Hz"
+                fe_labels[p.fe_index] = f"FE{p.fe_index + 1} {p.fe_frequency_hz:.4g} Hz"
+            section.add_figure(mac_heatmap(mac, test_labels, fe_labels,
+                                           title=f"MAC test × FE ({name})", row_title="test",
+                                           column_title=f"FE {name}"))
+        if c.comac is not None and len(c.common_coordinates):
+            section.add_figure({
+                "data": [{
+                    "type": "bar", "x": list(c.common_coordinates),
+                    "y": np.asarray(c.comac, dtype=float).tolist(),
+                    "marker": {"color": "#4292c6"}, "name": "CoMAC",
+                    "hovertemplate": "%{x}: CoMAC = %{y:.3f}<extra></extra>",
+                }],
+                "layout": {
+                    "title": {"text": f"CoMAC per coordinate ({name})"},
+                    "xaxis": {"title": {"text": "coordinate"}, "type": "category",
+                              "tickangle": -45, "automargin": True},
+                    "yaxis": {"title": {"text": "CoMAC"}, "range": [0, 1.05]},
+                    "height": 380, "margin": {"l": 60, "r": 30, "t": 50, "b": 90},
+                },
+            })
+    return report
+
+
+# -- frequency planning --------------------------------------------------------------------
+def _ranges_text(ranges: Sequence[tuple[float, float]]) -> str:
+    return ", ".join(f"{a:.4g}" if a == b else f"{a:.4g}–{b:.4g}" for a, b in ranges)
+
+
+def _case_chart(result: Any, case_index: int, criterion: str | None,
+                diameter_m: float | None) -> dict[str, Any]:
+    plan = result.plan
+    case = plan.cases[case_index]
+    names = [k.name for k in case.criteria]
+    crit_index = names.index(criterion) if criterion in names else 0
+    crit = case.criteria[crit_index]
+    diameters = np.asarray(plan.diameters_m, dtype=float)
+    d_index = (int(np.argmax(diameters)) if diameter_m is None
+               else int(np.argmin(np.abs(diameters - diameter_m))))
+    d_sel = float(diameters[d_index])
+    speeds = np.asarray(plan.speeds_kmh, dtype=float)
+    top = float(speeds.max()) if speeds.max() > 0 else 1.0
+    v = np.unique(np.concatenate([np.linspace(0.0, top, 101), speeds]))
+    excitations: dict[str, list[float]] = {}
+    for exc in plan.excitations:
+        values = exc.frequencies_hz(v, [d_sel])[:, :, 0]
+        for k, order in enumerate(exc.orders):
+            excitations[f"{exc.name} {order}"] = values[k].tolist()
+    banded = set(case.mode_indices(crit).tolist())
+    labels = case.labels or tuple(f"mode {i + 1}" for i in range(case.frequencies_hz.size))
+    modes = []
+    for i, f0 in enumerate(case.frequencies_hz):
+        entry: dict[str, Any] = {"label": labels[i], "frequency_hz": float(f0)}
+        lo, hi = crit.lower_factor * f0, crit.upper_factor * f0
+        if i in banded and lo <= f0 <= hi:
+            entry["band_low_hz"], entry["band_high_hz"] = float(lo), float(hi)
+        modes.append(entry)
+    c = result.conflicts
+    sel = np.nonzero((c.case_index == case_index) & (c.criterion_index == crit_index)
+                     & (c.diameter_index == d_index))[0]
+    conflicts = []
+    for k in sel:
+        exc, order = result.line_name(int(c.line_index[k]))
+        a, b = float(c.speed_from_kmh[k]), float(c.speed_to_kmh[k])
+        conflicts.append({
+            "speed_kmh": 0.5 * (a + b),
+            "frequency_hz": 0.5 * (float(c.frequency_from_hz[k]) + float(c.frequency_to_hz[k])),
+            "label": f"{exc} {order}: {_ranges_text([(a, b)])} km/h",
+        })
+    operating = (float(speeds.min()), float(speeds.max())) if speeds.max() > speeds.min() \
+        else None
+    label = f"{case.component} {case.condition}".strip()
+    return campbell_chart(v, excitations, modes, conflicts=conflicts,
+                          operating_speeds_kmh=operating,
+                          title=f"Campbell chart: {label}, {crit.name} (D = {d_sel:g} m)")
+
+
+def plan_section(report: Report, result: Any, title: str = "Frequency plan",
+                 criterion: str | None = None, diameter_m: float | None = None) -> Report:
+    """Campbell chart per case, verdict table and conflict speed ranges.
+
+    Parameters
+    ----------
+    report : Report
+        Report to extend.
+    result : railmodal.planning.plan.PlanResult
+        The evaluated plan.
+    title : str
+        Section title.
+    criterion : str, optional
+        Criterion whose bands and conflicts the charts show (default: each case's first).
+    diameter_m : float, optional
+        Wheel diameter of the chart lines (m; nearest grid value; default the largest).
+
+    Returns
+    -------
+    Report
+    """
+    plan = result.plan
+    speeds = np.asarray(plan.speeds_kmh)
+    section = report.add_section(
+        title if not plan.title else f"{title}: {plan.title}",
+        f"{len(plan.excitations)} excitation(s), {plan.line_order.size} order line(s), "
+        f"speed {speeds.min():g}–{speeds.max():g} km/h, wheel diameter "
+        f"{np.min(plan.diameters_m):g}–{np.max(plan.diameters_m):g} m: {result.n_checks} "
+        f"checks, {result.n_failed} failed, {len(result.conflicts)} conflict range(s).",
+    )
+    for case_index in range(len(plan.cases)):
+        section.add_figure(_case_chart(result, case_index, criterion, diameter_m))
+    rows = []
+    for v in result.verdicts():
+        case = plan.cases[v.case_index]
+        exc, order = result.line_name(v.line_index)
+        rows.append({
+            "case": f"{case.component} {case.condition}".strip(), "excitation": exc,
+            "order": order, "criterion": v.criterion,
+            "verdict": "pass" if v.passed else "fail",
+            "margin": v.worst_margin_percent,
+            "speeds": _ranges_text(v.speed_ranges_kmh),
+            "modes": ", ".join(f"{f:.4g}" for f in v.modes_hz),
+        })
+    section.add_table(verdict_table(
+        [("case", "case"), ("excitation", "excitation"), ("order", "order"),
+         ("criterion", "criterion"), ("verdict", "verdict"),
+         ("margin", "worst margin (% of f_n)"), ("speeds", "conflict speeds (km/h)"),
+         ("modes", "modes hit (Hz)")],
+        rows, caption="Verdicts per case, criterion and excitation order",
+        digits={"margin": 3},
+    ))
+    conflict_rows = result.conflict_rows()
+    if conflict_rows:
+        section.add_table(table(
+            [("component", "component"), ("condition", "condition"),
+             ("excitation", "excitation"), ("order", "order"), ("diameter_m", "D (m)"),
+             ("mode_frequency_hz", "f_n (Hz)"), ("criterion", "criterion"),
+             ("speed_from_kmh", "from (km/h)"), ("speed_to_kmh", "to (km/h)"),
+             ("frequency_from_hz", "f from (Hz)"), ("frequency_to_hz", "f to (Hz)"),
+             ("worst_margin_percent", "worst margin (%)")],
+            conflict_rows, caption="Conflicts: speed ranges where an order lies in a band",
+            digits={"mode_frequency_hz": 5, "speed_from_kmh": 5, "speed_to_kmh": 5,
+                    "worst_margin_percent": 3},
+        ))
+    else:
+        section.add_text("No conflicts: no excitation order enters an avoid band.")
+    return report
