@@ -305,25 +305,25 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
         "the simulated free decays (FFT peaks and ERA) for every drop condition; error = "
         "100·(identified − theory)/theory.",
     )
-    labels: list[str] = []
+    keys: list[tuple[str, str]] = []
     theory: dict[str, float] = {}
     for analysis in conditions:
         for row in analysis.identified:
-            if row.label not in theory:
-                labels.append(row.label)
+            if (row.label, row.method) not in keys:
+                keys.append((row.label, row.method))
                 theory[row.label] = row.theoretical_damped_frequency_hz
-    columns: list[tuple[str, str]] = [("label", "mode"), ("theory", "f_d theory (Hz)")]
-    rows: list[dict[str, Any]] = [{"label": lab, "theory": theory[lab]} for lab in labels]
-    index = {lab: i for i, lab in enumerate(labels)}
+    columns: list[tuple[str, str]] = [("label", "mode"), ("method", "method"),
+                                      ("theory", "f_d theory (Hz)")]
+    rows: list[dict[str, Any]] = [{"label": lab, "method": method, "theory": theory[lab]}
+                                  for lab, method in keys]
+    index = {key: i for i, key in enumerate(keys)}
     for analysis in conditions:
         name = analysis.condition.name
-        columns += [(f"f_{name}", f"({name}) f_d (Hz)"), (f"e_{name}", f"({name}) error (%)"),
-                    (f"m_{name}", f"({name}) method")]
+        columns += [(f"f_{name}", f"({name}) f_d (Hz)"), (f"e_{name}", f"({name}) error (%)")]
         for row in analysis.identified:
-            target = rows[index[row.label]]
+            target = rows[index[(row.label, row.method)]]
             target[f"f_{name}"] = row.identified_damped_frequency_hz
             target[f"e_{name}"] = row.error_percent
-            target[f"m_{name}"] = row.method
     summary.add_table(table(columns, rows, caption="Theory vs identification per condition",
                             digits={key: 5 for key, _ in columns if key.startswith("f_")}
                             | {"theory": 5}))
