@@ -214,10 +214,13 @@ def vehicle_modes_section(report: Report, model: Any, modes: Any,
         if mode.overdamped:
             continue
         disp = vehicle_node_displacements(model, points, mode.shape)
-        figures.append(mode_shape_animation(
-            wireframe, disp,
+        figure = mode_shape_animation(
+            wireframe, disp, amplitude=0.06,
             title=f"mode {number}: {mode.label}, f_d = {mode.damped_frequency_hz:.4g} Hz, "
-                  f"ζ = {100 * mode.damping_ratio:.3g} %"))
+                  f"ζ = {100 * mode.damping_ratio:.3g} %")
+        # a long, low model: look from closer than the default view
+        figure["layout"]["scene"]["camera"] = {"eye": {"x": 0.55, "y": -0.85, "z": 0.35}}
+        figures.append(figure)
         labels.append(f"{number}: {mode.label} ({mode.damped_frequency_hz:.4g} Hz)")
     if figures:
         section.add_gallery(figures, labels, caption="Mode shapes on the vehicle (vertical "
