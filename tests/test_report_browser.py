@@ -92,10 +92,11 @@ def _build_report(path: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def browser_page(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("browser")
-    report_path = _build_report(tmp / "report.html")
-    log = {"requests": [], "blocked": [], "page_errors": [], "console_errors": []}
+def browser_context(tmp_path_factory):
+    """One headless Chromium (fresh profile) for the module; requests other than ``file:``
+    and ``data:`` are aborted and recorded in ``context.blocked``."""
+    tmp = tmp_path_factory.mktemp("chromium")
+    blocked: list[str] = []
     with sync_api.sync_playwright() as playwright:
         # A persistent context is how Playwright takes a fresh user-data directory.
         context = playwright.chromium.launch_persistent_context(
@@ -112,27 +113,40 @@ def browser_page(tmp_path_factory):
                 if url.startswith(("file:", "data:")):
                     route.continue_()
                 else:
-                    log["blocked"].append(url)
+                    blocked.append(url)
                     route.abort()
 
             context.route("**/*", guard)
-            page = context.new_page()
-            page.on("request", lambda request: log["requests"].append(request.url))
-            page.on("pageerror", lambda error: log["page_errors"].append(str(error)))
-            page.on(
-                "console",
-                lambda message: log["console_errors"].append(message.text)
-                if message.type == "error"
-                else None,
-            )
-            page.goto(report_path.as_uri())
-            page.wait_for_function("window.railmodal && window.railmodal.ready === true",
-                                   timeout=60_000)
-            log["drawn_at_open"] = page.evaluate("Object.keys(railmodal.figures).length")
-            log["drawn"] = page.evaluate("railmodal.drawAll()")  # the rest, off-screen
-            yield page, log
+            yield context, blocked
         finally:
             context.close()
+
+
+def _open_report(browser_context, report_path: Path):
+    """Open ``report_path`` in a new page; return ``(page, log)``."""
+    context, blocked = browser_context
+    log = {"requests": [], "blocked": blocked, "page_errors": [], "console_errors": []}
+    page = context.new_page()
+    page.on("request", lambda request: log["requests"].append(request.url))
+    page.on("pageerror", lambda error: log["page_errors"].append(str(error)))
+    page.on(
+        "console",
+        lambda message: log["console_errors"].append(message.text)
+        if message.type == "error"
+        else None,
+    )
+    page.goto(report_path.as_uri())
+    page.wait_for_function("window.railmodal && window.railmodal.ready === true",
+                           timeout=60_000)
+    log["drawn_at_open"] = page.evaluate("Object.keys(railmodal.figures).length")
+    log["drawn"] = page.evaluate("railmodal.drawAll()")  # the rest, off-screen
+    return page, log
+
+
+@pytest.fixture(scope="module")
+def browser_page(tmp_path_factory, browser_context):
+    tmp = tmp_path_factory.mktemp("browser")
+    return _open_report(browser_context, _build_report(tmp / "report.html"))
 
 
 def _stab_id(page):
@@ -330,3 +344,66 @@ def test_page_computed_surface_frames_equal_the_embedded_ones(browser_page):
             np.testing.assert_allclose(b[key], a[key], rtol=0, atol=1e-12)
         np.testing.assert_allclose(b["intensity"], a["intensity"], atol=1e-4)  # 4 decimals
     assert log["page_errors"] == [] and log["console_errors"] == []
+
+
+# -- a workflow report: vehicle modes, OMA with its automatic selection, a frequency plan ---
+def _workflow_report(path: Path):
+    from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
+    from railmodal.oma.synthetic import AmbientSettings, ambient_accelerations, bogie_frame_model
+    from railmodal.planning import FrequencyPlan, PlanCase, builtin_criteria, wheel_polygon
+    from railmodal.report.sections import oma_section, plan_section, vehicle_modes_section
+    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.modes import vehicle_modes
+    from railmodal.vehicle.presets import load_preset
+
+    model = build_model(load_preset("metro"))
+    modes = vehicle_modes(model)
+    record = ambient_accelerations(bogie_frame_model(6, rng=0),
+                                   AmbientSettings(duration_s=12.0, sample_rate_hz=400.0), rng=21)
+    oma = operational_modal_analysis(record, settings=OmaSettings(fmin_hz=30.0, fmax_hz=130.0,
+                                                                  max_order=20))
+    crit = builtin_criteria()
+    plan = FrequencyPlan((wheel_polygon((1, 2, 3, 4, 5)),),
+                         (PlanCase("frame", "AW0", np.array([43.829]), (crit["eq10"],)),),
+                         np.arange(100.0, 121.0), np.array([0.84])).evaluate()
+    report = Report("Workflow sections", created="2026-01-01 00:00 UTC")
+    vehicle_modes_section(report, model, modes)
+    oma_section(report, oma)
+    plan_section(report, plan)
+    return report.render(path), modes, oma
+
+
+@pytest.fixture(scope="module")
+def workflow_page(tmp_path_factory, browser_context):
+    tmp = tmp_path_factory.mktemp("workflow")
+    path, modes, oma = _workflow_report(tmp / "workflow.html")
+    page, log = _open_report(browser_context, path)
+    return page, log, modes, oma
+
+
+def test_workflow_report_animates_the_vehicle_and_preselects_the_oma_modes(workflow_page):
+    page, log, modes, oma = workflow_page
+    assert log["page_errors"] == [] and log["console_errors"] == [] and log["blocked"] == []
+    assert page.evaluate("railmodal.errors") == []
+    figures = page.evaluate("railmodal.figures")
+    animation = next(k for k, v in figures.items() if v["kind"] == "animation")
+    first = next(m for m in modes.damped if not m.overdamped)
+    assert page.evaluate("id => document.getElementById(id).layout.title.text",
+                         animation).startswith(f"mode 1: {first.label}")
+    assert page.evaluate(
+        "id => document.getElementById(id)._transitionData._frames.length", animation) == 24
+    page.locator(f"#{animation}").scroll_into_view_if_needed()
+    before = _moving_x(page, animation)[:2]
+    z = "id => document.getElementById(id).data[1].z.slice()"
+    z0 = page.evaluate(z, animation)
+    page.locator(f"#{animation} .updatemenu-button").filter(has_text="play").click()
+    page.wait_for_timeout(400)
+    assert page.evaluate(z, animation) != z0  # the vehicle moves vertically ...
+    assert _moving_x(page, animation)[:2] == before  # ... and only vertically
+    page.locator(f"#{animation} .updatemenu-button").filter(has_text="pause").click()
+    stab = _stab_id(page)
+    rows = _picked_rows(page, stab)
+    assert len(rows) == len(oma.modes) == 6
+    picked_f = sorted(float(r[1]) for r in rows)
+    np.testing.assert_allclose(picked_f, oma.modes.frequencies_hz, rtol=5e-3)
+    assert any(v["kind"] == "plot" for v in figures.values())  # the Campbell chart drew
