@@ -666,7 +666,8 @@ def oma_comparison_section(report: Report, results: Mapping[str, Any],
     from railmodal.oma.compare import comparison_table
 
     names = list(results)
-    sets = [getattr(results[n], "modes", results[n]) for n in names]
+    sets = [results[n] if isinstance(results[n], ModeSet) else results[n].modes
+            for n in names]
     section = report.add_section(
         title, f"Modes of {names[0]} paired (MAC ≥ {min_mac:g}, |Δf| ≤ "
                f"{100 * max_frequency_change:g} %) with those of "
