@@ -227,13 +227,17 @@ def test_fem_section(fe, tmp_path):
     model, comparison, results = fe
     report = fem_section(Report("fe"), comparison, results, model)
     _, specs = _render(report, tmp_path)
-    compare, free, constrained = _tables(report)
+    compare, shifts, free, constrained = _tables(report)
     for key in ("free", "masses", "springs AW0", "constrained AW3"):
         np.testing.assert_array_equal([r[key] for r in compare.rows],
                                       comparison.frequencies_hz[key])
     parts = comparison.contributions("AW3")
+    assert shifts.rows == compare.rows
     np.testing.assert_allclose([r["dspr AW3"] + r["dmass AW3"] + r["dint AW3"]
-                                for r in compare.rows], parts["total"])
+                                for r in shifts.rows], parts["total"])
+    np.testing.assert_allclose([r["total AW3"] for r in shifts.rows],
+                               comparison.frequencies_hz["constrained AW3"]
+                               - comparison.frequencies_hz["free"])
     np.testing.assert_array_equal([r["frequency_hz"] for r in free.rows],
                                   results[0].frequencies_hz)
     np.testing.assert_array_equal([r["frequency_hz"] for r in constrained.rows],

@@ -486,10 +486,12 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
                                           ("free", "free (Hz)"), ("masses", "+masses (Hz)")]
         columns += [(f"springs {load}", f"+springs {load} (Hz)") for load in loads]
         columns += [(f"constrained {load}", f"constrained {load} (Hz)") for load in loads]
+        shifts: list[tuple[str, str]] = [("mode", "#"), ("label", "free mode")]
         for load in loads:
-            columns += [(f"dspr {load}", f"Δ springs {load} (Hz)"),
-                        (f"dmass {load}", f"Δ masses {load} (Hz)"),
-                        (f"dint {load}", f"Δ interaction {load} (Hz)")]
+            shifts += [(f"total {load}", f"free → constrained {load} (Hz)"),
+                       (f"dspr {load}", f"springs {load} (Hz)"),
+                       (f"dmass {load}", "masses (Hz)"),
+                       (f"dint {load}", f"interaction {load} (Hz)")]
         parts = {load: comparison.contributions(load) for load in loads}
         rows = []
         for j, label in enumerate(comparison.labels):
@@ -497,6 +499,7 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
             for key in f:
                 row[key] = float(f[key][j])
             for load in loads:
+                row[f"total {load}"] = float(parts[load]["total"][j])
                 row[f"dspr {load}"] = float(parts[load]["springs"][j])
                 row[f"dmass {load}"] = float(parts[load]["masses"][j])
                 row[f"dint {load}"] = float(parts[load]["interaction"][j])
@@ -504,9 +507,14 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
         section.add_table(table(
             columns, rows,
             caption="Free vs constrained: each free elastic mode matched (mass-weighted MAC "
-                    "≥ 0.5) in every state; the free → constrained shift split into springs "
-                    "alone, masses alone and their interaction (— : no match)",
+                    "≥ 0.5) in every state (— : no match)",
             digits={key: 5 for key, _ in columns[2:]},
+        ))
+        section.add_table(table(
+            shifts, rows,
+            caption="The free → constrained shift split into the springs alone, the masses "
+                    "alone and their interaction (signed: negative lowers the mode)",
+            digits={key: 4 for key, _ in shifts[2:]},
         ))
     for result in results:
         name = result.state + (f" {result.load}" if result.load else "")
