@@ -273,6 +273,7 @@ def test_oma_section(oma_results, tmp_path):
     assert index == list(range(result.diagram.status.size))
     np.testing.assert_allclose(diagram["railmodal"]["poles"]["frequency_hz"],
                                result.diagram.poles.frequencies_hz)
+    assert diagram["layout"]["xaxis"]["range"] == [30.0, 130.0]
     picked = diagram["railmodal"]["preselected"]
     assert len(picked) == len(result.modes) == 6
     for index, mode in zip(sorted(picked, key=lambda i: diagram["railmodal"]["poles"]

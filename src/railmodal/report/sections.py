@@ -611,7 +611,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
     if diagram is not None:
         poles = diagram.poles
         preselected = _representative_poles(diagram, result.selection)
-        section.add_figure(stabilization_diagram(
+        figure = stabilization_diagram(
             poles.frequencies_hz, poles.damping_ratios, poles.orders,
             [STATUS_NAMES[int(s)] for s in diagram.status],
             spectrum_frequencies_hz=diagram.spectrum_frequencies_hz,
@@ -619,8 +619,13 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
             extra_columns={"MPC": diagram.mpc, "MPD (°)": diagram.mpd_deg},
             preselected=preselected,
             title=f"Stabilization diagram ({poles.method})",
-        ), caption="Click a pole to add it to the picked table; the automatic selection "
-                   "is picked (one pole per mode, at its highest order).")
+        )
+        if settings.fmax_hz is not None:  # open on the analysis band (zoom out for the rest)
+            band = [float(settings.fmin_hz or 0.0), float(settings.fmax_hz)]
+            figure["layout"]["xaxis"]["range"] = band
+        section.add_figure(figure, caption="Click a pole to add it to the picked table; the "
+                           "automatic selection is picked (one pole per mode, at the highest "
+                           "order of its cluster).")
     rows = []
     for number, mode in enumerate(modes, start=1):
         rows.append({
