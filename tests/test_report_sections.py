@@ -412,8 +412,12 @@ def test_cli_oma_report(tmp_path):
                                    AmbientSettings(duration_s=10.0, sample_rate_hz=400.0), rng=3)
     np.savez(tmp_path / "r.npz", data=record.data, fs=record.sample_rate_hz)
     text = _invoke_report(["oma", str(tmp_path / "r.npz"), "--fmin", "30", "--fmax", "130",
-                           "--max-order", "16"], tmp_path / "oma.html")
+                           "--max-order", "16", "--json", str(tmp_path / "a.json")],
+                          tmp_path / "oma.html")
     assert '"kind":"stabilization"' in text and "Picked poles" in text
+    text = _invoke_report(["oma", "compare", str(tmp_path / "a.json"), str(tmp_path / "a.json"),
+                           "--names", "AW0,AW3"], tmp_path / "compare.html")
+    assert "Modes of AW0 across conditions" in text and "MAC AW0 × AW3" in text
 
 
 def test_cli_fem_modes_report(tmp_path):

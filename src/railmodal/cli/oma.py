@@ -224,8 +224,10 @@ def _cross_check(record: Any, settings: Any, result: Any) -> None:
               help="Maximum frequency change for a pair [%].")
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None,
               help="Write the table as JSON.")
+@click.option("--report", "report_out", type=click.Path(path_type=Path), default=None,
+              help="Write an interactive, offline HTML report (table and MAC map).")
 def compare(files: tuple[Path, ...], names: str | None, min_mac: float, max_change: float,
-            json_out: Path | None) -> None:
+            json_out: Path | None, report_out: Path | None) -> None:
     """Pair the modes of FILES (OMA JSON results) with the first and tabulate % changes."""
     from railmodal.io.results import read_modeset, write_json
     from railmodal.oma.compare import comparison_table
@@ -243,3 +245,14 @@ def compare(files: tuple[Path, ...], names: str | None, min_mac: float, max_chan
         write_json(json_out, {"conditions": labels, "files": [str(f) for f in files],
                               "columns": columns, "rows": rows})
         echo(f"wrote {json_out}")
+    if report_out is not None:
+        from railmodal.report import Report
+        from railmodal.report.sections import oma_comparison_section
+
+        report = Report("railmodal oma compare", subtitle=", ".join(labels), settings={
+            "files": [str(f) for f in files], "min_mac": min_mac,
+            "max_change_percent": max_change})
+        oma_comparison_section(report, dict(zip(labels, sets, strict=True)), min_mac=min_mac,
+                               max_frequency_change=max_change / 100)
+        report.render(report_out)
+        echo(f"wrote {report_out}")
