@@ -790,8 +790,12 @@ def _case_chart(result: Any, case_index: int, criterion: str | None,
                else int(np.argmin(np.abs(diameters - diameter_m))))
     d_sel = float(diameters[d_index])
     speeds = np.asarray(plan.speeds_kmh, dtype=float)
-    top = float(speeds.max()) if speeds.max() > 0 else 1.0
-    v = np.unique(np.concatenate([np.linspace(0.0, top, 101), speeds]))
+    # the chart spans the plan's speed range (so every red in-band part is a conflict);
+    # a single speed is drawn from standstill with that speed marked
+    low, top = float(speeds.min()), float(speeds.max())
+    if top <= low:
+        low, top = 0.0, max(top, 1.0)
+    v = np.unique(np.concatenate([np.linspace(low, top, 101), speeds]))
     excitations: dict[str, list[float]] = {}
     for exc in plan.excitations:
         values = exc.frequencies_hz(v, [d_sel])[:, :, 0]
@@ -818,8 +822,8 @@ def _case_chart(result: Any, case_index: int, criterion: str | None,
             "frequency_hz": 0.5 * (float(c.frequency_from_hz[k]) + float(c.frequency_to_hz[k])),
             "label": f"{exc} {order}: {_ranges_text([(a, b)])} km/h",
         })
-    operating = (float(speeds.min()), float(speeds.max())) if speeds.max() > speeds.min() \
-        else None
+    operating = None if speeds.max() > speeds.min() else (float(speeds[0]) - 0.5,
+                                                          float(speeds[0]) + 0.5)
     label = f"{case.component} {case.condition}".strip()
     return campbell_chart(v, excitations, modes, conflicts=conflicts,
                           operating_speeds_kmh=operating,
@@ -829,6 +833,11 @@ def _case_chart(result: Any, case_index: int, criterion: str | None,
 def plan_section(report: Report, result: Any, title: str = "Frequency plan",
                  criterion: str | None = None, diameter_m: float | None = None) -> Report:
     """Campbell chart per case, verdict table and conflict speed ranges.
+
+    The charts span the plan's speed range (a single speed: from standstill, that speed
+    shaded), at the largest wheel diameter unless ``diameter_m`` is given; the excitation
+    parts inside the avoid band of the chart's criterion are red, and each conflict range
+    is marked at its middle.
 
     Parameters
     ----------
