@@ -171,6 +171,26 @@ def test_vehicle_modes_section(vehicle, tmp_path):
     np.testing.assert_allclose(automac, damped.mac(), atol=1e-12)
 
 
+def test_vehicle_without_equipment_has_no_equipment_box(tmp_path):
+    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.modes import vehicle_modes
+    from railmodal.vehicle.params import VehicleParameters
+    from railmodal.vehicle.presets import preset_data
+
+    data = preset_data("metro")
+    data["equipment"] = None
+    model = build_model(VehicleParameters.model_validate(data))
+    wireframe, points = vehicle_wireframe(model)
+    assert model.n_dof == 9 and {b for b, _, _ in points} == {"carbody", "front_bogie",
+                                                              "rear_bogie"}
+    # carbody box 8 + per bogie 4 corners, 2 seats and 2 air-spring tops
+    assert len(wireframe.node_names) == 8 + 2 * 8
+    report = vehicle_modes_section(Report("no equipment"), model, vehicle_modes(model))
+    (gallery,) = _galleries(report)
+    assert len(gallery.figures) == sum(not m.overdamped for m in vehicle_modes(model).damped)
+    _render(report, tmp_path)
+
+
 def test_drop_study_section(vehicle, tmp_path):
     from railmodal.vehicle.drop_analysis import drop_study
     from railmodal.vehicle.droptest import DropSettings, resolve_conditions
@@ -449,3 +469,17 @@ def test_cli_plan_and_correlate_reports(tmp_path):
     text = _invoke_report(["correlate", str(tmp_path / "test.json"), str(tmp_path / "fe.json")],
                           tmp_path / "c.html")
     assert "MAC test × FE (fe)" in text and "CoMAC" in text
+
+
+def test_plan_section_at_one_speed(tmp_path):
+    from dataclasses import replace
+
+    plan = _quick_plan().plan
+    result = replace(plan, speeds_kmh=np.array([110.0]), diameters_m=np.array([0.84]))
+    result = result.evaluate()
+    report = plan_section(Report("plan"), result)
+    _, specs = _render(report, tmp_path)
+    chart = _titled(specs, "Campbell chart")[0]
+    speeds = _traces(chart, "excitation")[0]["x"]
+    assert speeds[0] == 0.0 and 110.0 in speeds and speeds[-1] == 110.0
+    assert [s["x0"] for s in chart["layout"]["shapes"] if s.get("type") == "rect"] == [109.5]
