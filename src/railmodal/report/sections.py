@@ -12,6 +12,7 @@ deviations ``100 · (f_other − f_ref) / f_ref`` in %, speeds in km/h, masses i
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -37,11 +38,13 @@ __all__ = [
     "correlation_section",
     "decay_section",
     "drop_study_section",
+    "fe_surface",
     "fem_section",
     "oma_comparison_section",
     "oma_section",
     "plan_section",
     "vehicle_modes_section",
+    "vehicle_node_displacements",
     "vehicle_wireframe",
 ]
 
@@ -331,10 +334,7 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
                             digits={key: 5 for key, _ in columns if key.startswith("f_")}
                             | {"theory": 5}))
     summary.add_settings(
-        {"integrator": study.settings.integrator, "duration_s": study.settings.duration_s,
-         "dt_s": study.settings.dt_s, "height_m": study.settings.height_m,
-         "profile": study.settings.profile, "timing": study.settings.timing,
-         "initial_window_s": study.initial_window_s,
+        {**asdict(study.settings), "initial_window_s": study.initial_window_s,
          "excitation_threshold": study.excitation_threshold},
         title="Drop-test settings",
     )
