@@ -17,6 +17,13 @@ from typing import IO
 from railmodal.errors import InputError
 
 
+def _apply_umask(path: str) -> None:
+    """Give a temporary file the permissions a plain ``open`` would (mkstemp uses 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs) -> Iterator[IO]:
     """Open a temporary file that replaces ``path`` when the block exits cleanly.
@@ -46,6 +53,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs) -
         open_kwargs.setdefault("encoding", "utf-8")
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     os.close(fd)
+    _apply_umask(tmp_name)
     try:
         with open(tmp_name, mode, **open_kwargs) as handle:
             yield handle
