@@ -153,10 +153,8 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
          f"'-': no mode with MAC ≥ 0.5. SB/CB: side/cross beams.")
     echo(f"{time.perf_counter() - started:.1f} s")
     if report_out:
-        from railmodal.fem.analysis import solve_state
-
-        shown = [solve_state(model, "free", n_modes=n_modes),
-                 solve_state(model, "constrained", n_modes=n_modes)]
+        # the states compare_states solved: the free frame and the first load, constrained
+        shown = [cmp.results["free"], cmp.results[f"constrained {loads[0]}"]]
         _report(report_out, "railmodal fem frame", cfg, source, model, comparison=cmp,
                 results=shown)
 
