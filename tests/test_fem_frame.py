@@ -20,7 +20,7 @@ def model():
     pytest.importorskip("gmsh")
     text = CliRunner().invoke(cli, ["fem", "template"]).output
     data = yaml.safe_load(text)
-    data["frame"].update(mesh_size_m=0.13, joint_mesh_size_m=0.07)
+    data["frame"].update(mesh_size_m=0.2, joint_mesh_size_m=0.12)  # coarse: CI time
     data["n_modes"] = 4
     return build_model(FEConfig.model_validate(data))
 
