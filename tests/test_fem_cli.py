@@ -56,6 +56,10 @@ def test_modes_free_block_json_and_vtu(tmp_path):
     assert doc["sensor_modes"]["coordinates"] == ["S01.x", "S01.z"]
     fields = meshio.read(vtu).point_data
     assert len(fields) == 4
+    from railmodal.modal import ModeSet
+
+    modes = ModeSet.from_dict(doc["sensor_modes"])
+    np.testing.assert_allclose(modes.frequencies_hz, [m["frequency_hz"] for m in doc["modes"]])
 
 
 def test_modes_constrained_bounce_at_aw3(tmp_path):
@@ -109,3 +113,19 @@ def test_frame_mesh_only_writes_msh_with_named_seats(tmp_path):
     for name in ("air_spring_left", "primary_spring_rr", "motor_mount_front",
                  "gearbox_mount_rear"):
         assert name in mesh.surfaces
+
+
+def test_frame_comparison_table(tmp_path):
+    cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
+    cfg["frame"].update(mesh_size_m=0.2, joint_mesh_size_m=0.12)
+    (tmp_path / "f.yaml").write_text(yaml.safe_dump(cfg))
+    result = CliRunner().invoke(cli, ["fem", "frame", "--config", str(tmp_path / "f.yaml"),
+                                      "--n-modes", "1"])
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    header = next(line for line in lines if "Δspr" in line)
+    assert "con AW0" in header and "con AW3" in header and "AW3-AW0" in header
+    row = lines[lines.index(header) + 1].split()
+    assert row[0] == "1" and row[1] == "torsion"
+    free, spr = float(row[2]), float(row[4])
+    assert spr >= free  # springs alone can only raise the mode
