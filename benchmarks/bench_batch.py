@@ -36,6 +36,38 @@ from pathlib import Path
 import numpy as np
 
 
+def _plain_windows(args) -> float:
+    """Ceiling probe: OMA of the same windows with no batch machinery (one process)."""
+    data, rate, names, settings, repeats = args
+    from threadpoolctl import threadpool_limits
+
+    from railmodal.oma.analysis import operational_modal_analysis
+
+    with threadpool_limits(1):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            operational_modal_analysis(data, rate, settings, channel_names=names)
+    return time.perf_counter() - start
+
+
+def machine_ceiling(data, rate, names, settings, repeats: int = 150) -> float:
+    """Speed-up of 2 plain processes over 1 on the same OMA windows (no store, no queue):
+    what two cores of this machine give for this work, independent of railmodal.batch."""
+    import multiprocessing
+
+    task = (data, rate, names, settings, repeats)
+    start = time.perf_counter()
+    _plain_windows(task)
+    _plain_windows(task)
+    serial = time.perf_counter() - start
+    with multiprocessing.get_context("forkserver").Pool(2) as pool:
+        pool.map(_plain_windows, [(data, rate, names, settings, 2)] * 2)  # warm up
+        start = time.perf_counter()
+        pool.map(_plain_windows, [task, task])
+        parallel = time.perf_counter() - start
+    return serial / parallel
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--windows", type=int, default=2000, help="windows in the fleet")
@@ -93,6 +125,8 @@ def main() -> int:
             times.append(time.perf_counter() - t0)
             cpu_times.append(time.process_time() - c0)
     t_single = float(np.mean(times))
+    ceiling = machine_ceiling(segment, recording.sample_rate_hz, recording.channel_names,
+                              settings)
     print(f"single window in-process: mean {1e3 * t_single:.1f} ms wall "
           f"({1e3 * np.mean(cpu_times):.1f} ms CPU), median {1e3 * np.median(times):.1f} ms "
           f"over {len(times)} windows")
@@ -193,6 +227,9 @@ def main() -> int:
     print(f"per-window overhead (CPU) {100 * cpu_overhead:8.1f} %   < 10 %   "
           f"{'met' if cpu_overhead < 0.10 else 'NOT met'}  (driver + worker-side vs OMA)")
     print(f"speed-up on 2 free cores  {bound:8.2f}×   (2·W / (W + driver), W = worker CPU)")
+    print(f"machine ceiling           {ceiling:8.2f}×   (the same OMA windows in 2 plain "
+          f"processes vs 1, no batch machinery); batch reaches "
+          f"{100 * speedup / ceiling:.0f} % of it")
     print(f"stores of both runs identical: {identical}")
     return 0
 
