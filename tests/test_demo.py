@@ -19,7 +19,7 @@ from railmodal.demo import ACCELEROMETERS, CONDITIONS, run_demo
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo")
-    return run_demo(out, quick=True, report_html=False)
+    return run_demo(out, quick=True, report_html=True)
 
 
 def test_outputs_written(demo):
@@ -32,6 +32,29 @@ def test_outputs_written(demo):
     for path in demo.files:
         assert path.exists() and path.stat().st_size > 0, path
     assert not list(demo.out_dir.rglob("*.tmp"))
+
+
+def test_report_is_one_offline_file(demo):
+    from railmodal.report.document import plotly_js
+
+    html = demo.report_path.read_text(encoding="utf-8")
+    assert demo.report_path.name == "report.html"
+    assert html.count(plotly_js()) == 1
+    for heading in ("Vehicle system modes", "Drop test (a)", "Finite-element modes",
+                    "Operational modal analysis", "Test–FE correlation", "Frequency plan"):
+        assert heading in html, heading
+    from html.parser import HTMLParser
+
+    class Links(HTMLParser):
+        found: list[str] = []
+
+        def handle_starttag(self, tag, attrs):
+            self.found += [v for k, v in attrs if k in ("src", "href") and v]
+
+    parser = Links()
+    parser.feed(html)
+    external = [v for v in parser.found if v.startswith(("http:", "https:", "//"))]
+    assert not external, external[:3]
 
 
 def test_polymax_recovers_the_fe_modes_it_was_generated_from(demo):
