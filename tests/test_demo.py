@@ -46,7 +46,9 @@ def test_report_is_one_offline_file(demo):
     from html.parser import HTMLParser
 
     class Links(HTMLParser):
-        found: list[str] = []
+        def __init__(self):
+            super().__init__()
+            self.found: list[str] = []
 
         def handle_starttag(self, tag, attrs):
             self.found += [v for k, v in attrs if k in ("src", "href") and v]

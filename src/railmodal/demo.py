@@ -24,8 +24,6 @@ smoke tests.
 
 from __future__ import annotations
 
-import csv
-import io
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -36,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from railmodal.io.atomic import atomic_write_text
-from railmodal.io.results import write_json, write_modeset_csv, write_modeset_json
+from railmodal.io.results import rows_to_csv, write_json, write_modeset_csv, write_modeset_json
 from railmodal.modal import ModeSet
 from railmodal.progress import ProgressCallback, report
 
@@ -74,17 +72,6 @@ class DemoResult:
     timings_s: dict[str, float] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
     report_path: Path | None = None
-
-
-def _csv_text(rows: list[dict[str, Any]]) -> str:
-    header: list[str] = []
-    for row in rows:
-        header.extend(k for k in row if k not in header)
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
 
 
 class _Run:
@@ -165,7 +152,7 @@ def _vehicle(run: _Run, quick: bool):
                 analysis.era_modes,
                 title=f"Condition ({name}): free-decay spectrum",
             )
-    atomic_write_text(run.path("vehicle/table3_identification.csv"), _csv_text(rows))
+    atomic_write_text(run.path("vehicle/table3_identification.csv"), rows_to_csv(rows))
     era = [r for r in rows if r["method"] == "era" and r["error_percent"] is not None]
     fft = [r for r in rows if r["method"] == "fft" and r["error_percent"] is not None]
     run.result.summary["vehicle"] = {
@@ -221,7 +208,7 @@ def _fem(run: _Run, quick: bool):
                 for part, values in comparison.contributions(load).items():
                     row[f"shift_{part}_{load}_hz"] = float(values[j])
             rows.append(row)
-        atomic_write_text(run.path("fem/free_vs_constrained.csv"), _csv_text(rows))
+        atomic_write_text(run.path("fem/free_vs_constrained.csv"), rows_to_csv(rows))
     for name, result in results.items():
         write_json(run.path(f"fem/{name.replace(' ', '_')}.json"), result.to_dict())
     loads = model.loads
@@ -360,7 +347,7 @@ def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024
     columns, rows = comparison_table([results[n].modes for n in CONDITIONS], list(CONDITIONS))
     atomic_write_text(
         run.path("oma/conditions.csv"),
-        _csv_text([dict(zip(columns, row, strict=True)) for row in rows]),
+        rows_to_csv([dict(zip(columns, row, strict=True)) for row in rows]),
     )
     errors = []
     for name in CONDITIONS:
@@ -431,7 +418,7 @@ def _plan(run: _Run, oma_results: dict):
     )
     result = plan.evaluate()
     write_json(run.path("plan/plan.json"), result.to_dict())
-    atomic_write_text(run.path("plan/conflicts.csv"), _csv_text(result.conflict_rows()))
+    atomic_write_text(run.path("plan/conflicts.csv"), rows_to_csv(result.conflict_rows()))
     save_campbell_chart(result, run.path("plan/campbell.png"), criterion="eq11")
     run.result.summary["plan"] = {
         "checks": result.n_checks,

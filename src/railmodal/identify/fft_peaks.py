@@ -39,6 +39,7 @@ import scipy.signal
 from numpy.typing import ArrayLike
 
 from railmodal.errors import InputError
+from railmodal.identify._checks import as_channels, positive
 
 PeakInterpolation = Literal["gaussian", "quadratic", "none"]
 
@@ -319,21 +320,7 @@ def _half_power_damping(
 
 
 def _as_channels(data: ArrayLike) -> np.ndarray:
-    samples = np.asarray(data, dtype=float)
-    if samples.ndim == 1:
-        samples = samples[None, :]
-    if samples.ndim != 2 or samples.shape[1] < 8:
-        raise InputError(
-            f"expected (n_channels, n_samples) with at least 8 samples, got {samples.shape}",
-            field="data",
-        )
-    if not np.all(np.isfinite(samples)):
-        raise InputError("contains NaN or infinite samples", field="data")
-    return samples
+    return as_channels(data, min_samples=8)
 
 
-def _positive(value: float, name: str) -> float:
-    number = float(value)
-    if not math.isfinite(number) or number <= 0:
-        raise InputError(f"must be a positive number, got {value!r}", field=name)
-    return number
+_positive = positive

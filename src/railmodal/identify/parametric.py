@@ -63,6 +63,7 @@ from numpy.typing import ArrayLike
 
 from railmodal.dynamics.threads import blas_threads
 from railmodal.errors import InputError, NumericalError
+from railmodal.identify._checks import as_channels, positive
 from railmodal.modal import Mode, ModeSet, pole_to_modal
 from railmodal.progress import ProgressCallback, report
 
@@ -1061,21 +1062,7 @@ def _check_band(fmin_hz: float, fmax_hz: float, rate: float) -> None:
 
 
 def _as_channels(data: ArrayLike) -> np.ndarray:
-    samples = np.asarray(data, dtype=float)
-    if samples.ndim == 1:
-        samples = samples[None, :]
-    if samples.ndim != 2 or samples.shape[1] < 16:
-        raise InputError(
-            f"expected (n_channels, n_samples) with at least 16 samples, got {samples.shape}",
-            field="data",
-        )
-    if not np.all(np.isfinite(samples)):
-        raise InputError("contains NaN or infinite samples", field="data")
-    return samples
+    return as_channels(data, min_samples=16)
 
 
-def _positive(value: float, name: str) -> float:
-    number = float(value)
-    if not math.isfinite(number) or number <= 0:
-        raise InputError(f"must be a positive number, got {value!r}", field=name)
-    return number
+_positive = positive

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 from pathlib import Path
@@ -10,6 +12,18 @@ from typing import Any
 from railmodal.errors import InputError
 from railmodal.io.atomic import atomic_write_text
 from railmodal.modal import ModeSet, ShapeLayout, jsonable
+
+
+def rows_to_csv(rows: list[dict[str, Any]]) -> str:
+    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
+    header: list[str] = []
+    for row in rows:
+        header.extend(k for k in row if k not in header)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> None:
