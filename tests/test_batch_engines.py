@@ -155,8 +155,10 @@ def test_killed_run_resumes_to_the_uninterrupted_store(fleet, reference):
                 deadline = time.monotonic() + 120
                 while proc.poll() is None and _done(store) < target \
                         and time.monotonic() < deadline:
-                    time.sleep(0.05)
-                time.sleep(rng.uniform(0.0, 0.4))
+                    time.sleep(0.01)
+                # short random delay: a fast machine runs ~100 windows/s, and all five
+                # kills must land before the 128-window run ends
+                time.sleep(rng.uniform(0.0, 0.05))
                 if proc.poll() is not None:
                     break
                 if kills[0] == "worker":
