@@ -429,6 +429,32 @@ def _plan(run: _Run, oma_results: dict):
 
 
 # -- report --------------------------------------------------------------------------------------
+def _sensor_wireframe(fe_model):
+    """Wireframe of the accelerometer points (from the FE sensor table): each side beam's
+    points joined in order along x, and the first and last points of the two beams across;
+    plus each accelerometer's (node, direction)."""
+    from railmodal.report.figures import Wireframe
+
+    used = sorted({c.split(".")[0] for c in ACCELEROMETERS})
+    positions = {s.name: s.position_m for s in fe_model.sensors if s.name in used}
+    names = [n for n in used if n in positions]
+    xyz = np.array([positions[n] for n in names], dtype=float)
+    index = {n: i for i, n in enumerate(names)}
+    lines = []
+    for side in (1.0, -1.0):
+        row = sorted((i for i, n in enumerate(names) if np.sign(xyz[i, 1]) == side),
+                     key=lambda i: -xyz[i, 0])
+        lines += list(zip(row[:-1], row[1:], strict=True))
+        if side == 1.0:
+            left = row
+        else:
+            lines += [(left[0], row[0]), (left[-1], row[-1])]
+    # a channel whose point is not in the FE sensor table is left out of the picture
+    dofs = [(node if node in index else "", "+" + axis)
+            for node, axis in (c.split(".") for c in ACCELEROMETERS)]
+    return Wireframe(node_names=tuple(names), coordinates_m=xyz, lines=tuple(lines)), dofs
+
+
 def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
     from railmodal.report import Report, sections
 
@@ -453,8 +479,10 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
         results=tuple(parts["fem_results"].values()),
         model=parts["fem_model"],
     )
+    wireframe, dofs = _sensor_wireframe(parts["fem_model"])
     for name, result in parts["oma"].items():
-        sections.oma_section(doc, result, title=f"Operational modal analysis — {name}")
+        sections.oma_section(doc, result, title=f"Operational modal analysis — {name}",
+                             wireframe=wireframe, coordinate_dofs=dofs)
     sections.oma_comparison_section(doc, parts["oma"])
     sections.correlation_section(doc, parts["correlation"])
     sections.plan_section(doc, parts["plan"])
