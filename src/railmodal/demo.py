@@ -24,6 +24,7 @@ smoke tests.
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -444,7 +445,7 @@ def _sensor_wireframe(fe_model):
     for side in (1.0, -1.0):
         row = sorted((i for i, n in enumerate(names) if np.sign(xyz[i, 1]) == side),
                      key=lambda i: -xyz[i, 0])
-        lines += list(zip(row[:-1], row[1:], strict=True))
+        lines += list(itertools.pairwise(row))
         if side == 1.0:
             left = row
         else:
