@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 # frame element sizes (m) that give about these DOF counts with tetra10
-SIZES = {"70k": (0.11, 0.055), "200k": (0.05, 0.033), "600k": (0.032, 0.024)}
+SIZES = {"70k": (0.11, 0.055), "200k": (0.05, 0.033), "600k": (0.026, 0.02)}
 
 _MESH = r"""
 import sys
