@@ -38,9 +38,8 @@ from railmodal.dynamics.result import TimeResponse
 from railmodal.dynamics.system import (
     Load,
     check_time_step,
-    initial_vector,
     linear_system,
-    sampled_load,
+    prepare,
 )
 from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
@@ -182,11 +181,9 @@ def exact_response(
     >>> np.round(r.displacement[12], 3)
     array([1.157, 2.489])
     """
-    system = linear_system(mass, damping, stiffness)
-    dt = check_time_step(dt)
-    loads = sampled_load(force, dt, system.n_dof, n_steps)
-    u_start = initial_vector("u0", u0, system.n_dof)
-    v_start = initial_vector("v0", v0, system.n_dof)
+    system, dt, loads, u_start, v_start = prepare(
+        mass, damping, stiffness, force, dt, u0, v0, n_steps
+    )
     discrete = discretize(system.mass, system.damping, system.stiffness, dt, input_hold)
     increments = loads[:-1] @ discrete.input_current.T
     if input_hold == "first-order":

@@ -33,15 +33,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from railmodal.dynamics.recurrence import propagate
-from railmodal.dynamics.result import TimeResponse
+from railmodal.dynamics.result import TimeResponse, response_from_states
 from railmodal.dynamics.system import (
     LinearSystem,
     Load,
     check_time_step,
     factorize,
-    initial_vector,
     linear_system,
-    sampled_load,
+    prepare,
 )
 from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
@@ -156,12 +155,10 @@ def newmark(
     >>> np.round(r.displacement[12], 2)
     array([1.4 , 2.31])
     """
-    system = linear_system(mass, damping, stiffness)
-    dt = check_time_step(dt)
+    system, dt, loads, u_start, v_start = prepare(
+        mass, damping, stiffness, force, dt, u0, v0, n_steps
+    )
     beta, gamma = _check_parameters(system, dt, beta, gamma, allow_unstable)
-    loads = sampled_load(force, dt, system.n_dof, n_steps)
-    u_start = initial_vector("u0", u0, system.n_dof)
-    v_start = initial_vector("v0", v0, system.n_dof)
     a_start = system.accelerations(loads[0], u_start, v_start)
     transition, load_next = newmark_step_map(
         system.mass, system.damping, system.stiffness, dt, beta, gamma, allow_unstable=True
@@ -169,15 +166,7 @@ def newmark(
     states = propagate(
         transition, np.concatenate([u_start, v_start, a_start]), loads[1:] @ load_next.T
     )
-    n = system.n_dof
-    return TimeResponse(
-        time_s=dt * np.arange(loads.shape[0]),
-        displacement=states[:, :n],
-        velocity=states[:, n : 2 * n],
-        acceleration=states[:, 2 * n :],
-        method="newmark",
-        settings={"dt_s": dt, "beta": beta, "gamma": gamma},
-    )
+    return response_from_states(states, dt, "newmark", {"dt_s": dt, "beta": beta, "gamma": gamma})
 
 
 def _check_parameters(

@@ -53,9 +53,7 @@ class TimeResponse:
                     f"expected shape ({time_s.size}, n_dof), got {values.shape}", field=name
                 )
             object.__setattr__(self, name, values)
-        if not (
-            self.displacement.shape == self.velocity.shape == self.acceleration.shape
-        ):
+        if not (self.displacement.shape == self.velocity.shape == self.acceleration.shape):
             raise InputError(
                 "displacement, velocity and acceleration must have the same shape",
                 field="acceleration",
@@ -87,3 +85,18 @@ class TimeResponse:
             f"TimeResponse(method={self.method!r}, n_steps={self.n_steps}, "
             f"n_dof={self.n_dof}, dt_s={self.dt_s:g})"
         )
+
+
+def response_from_states(
+    states: np.ndarray, dt: float, method: str, settings: Mapping[str, Any]
+) -> TimeResponse:
+    """A :class:`TimeResponse` from stacked ``[u, u̇, ü]`` states ``(n_steps + 1, 3·n_dof)``."""
+    n = states.shape[1] // 3
+    return TimeResponse(
+        time_s=dt * np.arange(states.shape[0]),
+        displacement=states[:, :n],
+        velocity=states[:, n : 2 * n],
+        acceleration=states[:, 2 * n :],
+        method=method,
+        settings=settings,
+    )

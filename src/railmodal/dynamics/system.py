@@ -154,8 +154,9 @@ def sampled_load(force: Load, dt: float, n_dof: int, n_steps: int | None = None)
     """
     if force is None or callable(force):
         if n_steps is None:
-            raise InputError("n_steps is required when the load is a function or None",
-                             field="n_steps")
+            raise InputError(
+                "n_steps is required when the load is a function or None", field="n_steps"
+            )
         n_steps = _check_steps(n_steps)
         if force is None:
             return np.zeros((n_steps + 1, n_dof))
@@ -232,6 +233,36 @@ def factorize(matrix: np.ndarray, name: str) -> Callable[[np.ndarray], np.ndarra
     if diagonal.min() <= np.finfo(float).eps * diagonal.max() * matrix.shape[0]:
         raise NumericalError(f"the {name} is singular; cannot integrate")
     return lambda rhs: scipy.linalg.lu_solve((lu, piv), rhs, check_finite=False)
+
+
+def prepare(
+    mass: ArrayLike,
+    damping: ArrayLike | None,
+    stiffness: ArrayLike,
+    force: Load,
+    dt: float,
+    u0: ArrayLike | None,
+    v0: ArrayLike | None,
+    n_steps: int | None,
+) -> tuple[LinearSystem, float, np.ndarray, np.ndarray, np.ndarray]:
+    """Checked inputs shared by the integrators.
+
+    Returns
+    -------
+    system, dt, loads, u_start, v_start
+        The system, Δt (s), the sampled load ``(n_steps + 1, n_dof)`` (N) and the initial
+        displacement (m) and velocity (m/s).
+    """
+    system = linear_system(mass, damping, stiffness)
+    dt = check_time_step(dt)
+    loads = sampled_load(force, dt, system.n_dof, n_steps)
+    return (
+        system,
+        dt,
+        loads,
+        initial_vector("u0", u0, system.n_dof),
+        initial_vector("v0", v0, system.n_dof),
+    )
 
 
 def _check_steps(n_steps: int) -> int:

@@ -35,14 +35,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from railmodal.dynamics.recurrence import propagate
-from railmodal.dynamics.result import TimeResponse
+from railmodal.dynamics.result import TimeResponse, response_from_states
 from railmodal.dynamics.system import (
     Load,
     check_time_step,
     factorize,
-    initial_vector,
     linear_system,
-    sampled_load,
+    prepare,
 )
 from railmodal.dynamics.threads import single_threaded_blas
 from railmodal.errors import InputError
@@ -174,27 +173,17 @@ def wilson_theta(
     >>> np.round(r.displacement[12], 2)
     array([1.54, 2.29])
     """
-    system = linear_system(mass, damping, stiffness)
-    dt = check_time_step(dt)
     theta = _check_theta(theta, allow_unstable)
-    loads = sampled_load(force, dt, system.n_dof, n_steps)
-    u_start = initial_vector("u0", u0, system.n_dof)
-    v_start = initial_vector("v0", v0, system.n_dof)
+    system, dt, loads, u_start, v_start = prepare(
+        mass, damping, stiffness, force, dt, u0, v0, n_steps
+    )
     a_start = system.accelerations(loads[0], u_start, v_start)
     transition, load_current, load_next = wilson_theta_step_map(
         system.mass, system.damping, system.stiffness, dt, theta, allow_unstable=True
     )
     increments = loads[:-1] @ load_current.T + loads[1:] @ load_next.T
     states = propagate(transition, np.concatenate([u_start, v_start, a_start]), increments)
-    n = system.n_dof
-    return TimeResponse(
-        time_s=dt * np.arange(loads.shape[0]),
-        displacement=states[:, :n],
-        velocity=states[:, n : 2 * n],
-        acceleration=states[:, 2 * n :],
-        method="wilson-theta",
-        settings={"dt_s": dt, "theta": theta},
-    )
+    return response_from_states(states, dt, "wilson-theta", {"dt_s": dt, "theta": theta})
 
 
 def _check_theta(theta: float, allow_unstable: bool) -> float:
