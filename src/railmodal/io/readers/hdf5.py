@@ -12,7 +12,9 @@ Two layouts are read:
    only group holding 1-D datasets), each with optional attributes ``unit``, ``node``,
    ``direction``, ``sensitivity`` and a rate attribute on the dataset or the group.
 
-Only the selected channels' rows are read from disk.
+Only the selected channels' rows are read from disk. The file's structure is first walked in a
+child process with a time limit (:func:`~railmodal.io.readers.hdf5_probe.probe_hdf5`), because a
+corrupt header can hang the HDF5 library.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from railmodal.io.readers._common import (
     optional_float,
     reading,
 )
+from railmodal.io.readers.hdf5_probe import probe_hdf5
 from railmodal.recording import Recording
 
 
@@ -106,6 +109,7 @@ def read_hdf5(
     """
     import h5py
 
+    probe_hdf5(path)
     with reading(path, "HDF5"), h5py.File(path, "r") as handle:
         root = handle if group is None else handle.get(group)
         if root is None:

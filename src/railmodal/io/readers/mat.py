@@ -65,6 +65,9 @@ def _mat73_value(handle: Any, node: Any) -> Any:
 def _load_mat73(path: Path) -> dict[str, Any]:
     import h5py
 
+    from railmodal.io.readers.hdf5_probe import probe_hdf5
+
+    probe_hdf5(path)  # a corrupt HDF5 header can hang the library: walk it in bounded time
     with h5py.File(path, "r") as handle:
         return {
             key: _mat73_value(handle, handle[key])
