@@ -8,7 +8,6 @@ by the input are printed as one line on stderr and exit with code 2.
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import logging
 import sys
 
@@ -36,19 +35,14 @@ class LazyGroup(click.Group):
     """A click group whose sub-commands are imported on first use."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        available = {name for name in COMMANDS if _module_exists(COMMANDS[name])}
-        return sorted(set(super().list_commands(ctx)) | available)
+        return sorted(set(super().list_commands(ctx)) | set(COMMANDS))
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
-        if cmd_name in COMMANDS and _module_exists(COMMANDS[cmd_name]):
+        # A command whose module is missing or broken fails loudly (ImportError), never hides.
+        if cmd_name in COMMANDS:
             module_name, attribute = COMMANDS[cmd_name].split(":")
             return getattr(importlib.import_module(module_name), attribute)
         return super().get_command(ctx, cmd_name)
-
-
-def _module_exists(target: str) -> bool:
-    """True if the module of a ``"module:attribute"`` target can be found."""
-    return importlib.util.find_spec(target.split(":")[0]) is not None
 
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
