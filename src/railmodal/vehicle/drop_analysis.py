@@ -1,32 +1,52 @@
-"""A whole drop-test study: simulate each condition, split its energy over the modes (MEM)
-and identify the damped natural frequencies from the free decay, against the eigen
-solution (the paper's Table 3, with damping added).
+"""A whole drop-test study as the paper does it: simulate each condition, split its energy
+over the modes (MEM), identify the damped natural frequencies from the free decay, and
+check the result against the eigen solution and against what the paper states.
 
-For each condition the result lists the modes it *excites* — those holding at least
-``excitation_threshold`` of the modal energy in the initial window (the first
-``initial_window_s`` after the drop) or in the rest of the decay — the mode dominating the
-decay after the initial window, and for each excited mode the identified damped frequency
-by the FFT peak-picking method and by ERA, with errors in percent.
+For each condition the result holds
+
+* the energy shares of every damped mode and of every motion type in the initial window
+  (the first ``initial_window_s`` after the last wheel has dropped; the paper's 0.5 s) and
+  after it, beside the paper's own statements for that condition
+  (:mod:`railmodal.vehicle.narrative`);
+* the per-motion FFT peaks (:mod:`railmodal.vehicle.motion_id`) and the ERA modes of the
+  sensor accelerations, each ERA mode labelled from its *own* shape (rigid-body fit of the
+  sensors, kinetic-energy shares with the model's mass matrix), never from the theory;
+* checks of the linear model's assumptions (:mod:`railmodal.vehicle.validity`).
+
+The study's :attr:`DropStudy.motion_rows` is the paper's Table 3: one row per motion type,
+identified from the condition where that motion peaks highest, scored against the eigen
+solution afterwards.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
+from railmodal.errors import InputError
 from railmodal.identify.fft_peaks import SpectrumPeaks
-from railmodal.modal import Mode, ModeSet, mac_matrix
+from railmodal.modal import Mode, ModeSet
 from railmodal.progress import ProgressCallback, report
 from railmodal.vehicle.droptest import (
     DropCondition,
     DropResponse,
     DropSettings,
     SensorPoint,
-    sensor_matrix,
     simulate_drop,
 )
+from railmodal.vehicle.motion_id import (
+    MotionPeak,
+    MotionRow,
+    condition_motion_peaks,
+    motion_type,
+    score_motion_rows,
+    select_motion_rows,
+)
+from railmodal.vehicle.sensors import RigidBodyFit, motion_accelerations, rigid_body_fit
 from railmodal.vehicle.energy import ModalEnergy, motion_mode_energy
 from railmodal.vehicle.model import VehicleModel
 from railmodal.vehicle.modes import VehicleModes, vehicle_modes
@@ -76,31 +96,65 @@ class ConditionAnalysis:
     condition : DropCondition
     response : DropResponse
     energy : ModalEnergy
+    free_decay_start_s : float
+        When the last dropping wheel has reached the rail (s); the windows start here.
     shares_initial, shares_decay, shares_total : dict of str to float
-        Energy shares (0–1) per mode label in the initial window, after it, and overall.
+        Energy shares (0–1) per mode label in the initial window, after it, and from the
+        free-decay start to the end.
+    motion_shares_initial, motion_shares_decay : dict of str to float
+        The same summed per motion type (``"carbody bounce"`` … ``"equipment roll"``).
     excited : tuple of str
         Labels of the modes above the excitation threshold in either window.
     dominant_decay : str
         The mode with the largest share after the initial window.
     identified : tuple of IdentifiedMode
-        For every excited mode, one row per method.
+        For every excited mode, one row per method (``"era"``, ``"fft"``).
     era_modes : ModeSet or None
-        All ERA modes (coordinates = sensor names).
-    spectrum_peaks : SpectrumPeaks or None
-        The FFT peak picking (combined spectrum and peaks).
+        All ERA modes (coordinates = sensor names), labelled from their own shapes.
+    motion_peaks : dict of str to MotionPeak
+        Per-motion FFT peaks (``"<body>.<motion>"`` → peak).
+    fit : RigidBodyFit or None
+        Rigid-body fit of the sensors.
+    validity : ValidityReport or None
+        Checks of the linear model's assumptions.
+    narrative : ConditionNarrative or None
+        The MEM findings beside the paper's statements.
+    identify : bool
+        Whether the identification was run.
     """
 
     condition: DropCondition
     response: DropResponse
     energy: ModalEnergy
+    free_decay_start_s: float
     shares_initial: dict[str, float]
     shares_decay: dict[str, float]
     shares_total: dict[str, float]
+    motion_shares_initial: dict[str, float]
+    motion_shares_decay: dict[str, float]
     excited: tuple[str, ...]
     dominant_decay: str
     identified: tuple[IdentifiedMode, ...]
     era_modes: ModeSet | None = field(default=None, repr=False)
-    spectrum_peaks: SpectrumPeaks | None = field(default=None, repr=False)
+    motion_peaks: dict[str, MotionPeak] = field(default_factory=dict, repr=False)
+    fit: RigidBodyFit | None = field(default=None, repr=False)
+    validity: Any = field(default=None, repr=False)
+    narrative: Any = field(default=None, repr=False)
+    identify: bool = True
+
+    @cached_property
+    def spectrum_peaks(self) -> SpectrumPeaks | None:
+        """Peaks of the combined spectrum of all sensor accelerations in the free decay
+        (computed on first use, for the spectrum figures; the identification does not use
+        it)."""
+        if not self.identify:
+            return None
+        from railmodal.identify.fft_peaks import fft_peak_frequencies
+
+        fs = 1.0 / self.response.settings.dt_s
+        first = round((self.free_decay_start_s - self.response.time_s[0]) * fs)
+        return fft_peak_frequencies(self.response.sensor_acceleration_m_s2.T[:, first:], fs,
+                                    fmax_hz=20.0)
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no time histories)."""
@@ -108,13 +162,31 @@ class ConditionAnalysis:
             "condition": self.condition.name,
             "description": self.condition.description,
             "wheels": list(self.condition.wheels),
+            "target_motions": list(self.condition.target),
+            "drop_times_s": [None if not np.isfinite(t) else float(t)
+                             for t in self.response.wheels.drop_times_s],
+            "free_decay_start_s": self.free_decay_start_s,
             "energy_shares": {
                 "initial_window": self.shares_initial,
                 "after_initial_window": self.shares_decay,
                 "whole_record": self.shares_total,
             },
+            "motion_type_energy_shares": {
+                "initial_window": self.motion_shares_initial,
+                "after_initial_window": self.motion_shares_decay,
+            },
             "excited_modes": list(self.excited),
             "dominant_mode_after_initial_window": self.dominant_decay,
+            "motion_fft_peaks": {
+                name: {"peak_frequency_hz": p.peak_frequency_hz,
+                       "half_power_damping_ratio": p.damping_ratio,
+                       "damped_frequency_hz": p.damped_frequency_hz,
+                       "magnitude": p.magnitude}
+                for name, p in self.motion_peaks.items()
+            },
+            "era_modes": [] if self.era_modes is None else [
+                {"label": m.label, "damped_frequency_hz": m.damped_frequency_hz,
+                 "damping_ratio": m.damping_ratio} for m in self.era_modes],
             "identified_modes": [
                 {
                     "label": row.label,
@@ -129,12 +201,16 @@ class ConditionAnalysis:
                 }
                 for row in self.identified
             ],
+            "sensor_fit": None if self.fit is None else self.fit.to_dict(),
+            "validity": None if self.validity is None else self.validity.to_dict(),
+            "paper_comparison": None if self.narrative is None else self.narrative.to_dict(),
         }
 
 
 @dataclass(frozen=True, eq=False)
 class DropStudy:
-    """Result of :func:`drop_study`: the eigen solution and every condition's analysis."""
+    """Result of :func:`drop_study`: the eigen solution, every condition's analysis and
+    the per-motion table (the paper's Table 3)."""
 
     model: VehicleModel
     modes: VehicleModes
@@ -142,6 +218,18 @@ class DropStudy:
     conditions: tuple[ConditionAnalysis, ...]
     initial_window_s: float
     excitation_threshold: float
+    motion_rows: tuple[MotionRow, ...] = ()
+
+    @property
+    def warnings(self) -> list[str]:
+        """One line per validity warning, over all conditions (deduplicated)."""
+        lines: list[str] = []
+        for analysis in self.conditions:
+            if analysis.validity is not None:
+                for line in analysis.validity.lines():
+                    if line not in lines:
+                        lines.append(line)
+        return lines
 
     def to_dict(self) -> dict:
         """JSON-ready summary."""
@@ -152,6 +240,7 @@ class DropStudy:
             "settings": asdict(self.settings),
             "initial_window_s": self.initial_window_s,
             "excitation_threshold": self.excitation_threshold,
+            "warnings": self.warnings,
             "theoretical_modes": [
                 {
                     "label": m.label,
@@ -162,6 +251,7 @@ class DropStudy:
                 }
                 for m in self.modes.damped
             ],
+            "motion_identification": [row.to_dict() for row in self.motion_rows],
             "conditions": [c.to_dict() for c in self.conditions],
         }
 
@@ -181,57 +271,143 @@ def _percent(value: float | None, reference: float) -> float | None:
     return 100.0 * (value - reference) / reference
 
 
+def label_identified_modes(era: ModeSet, fit: RigidBodyFit, model: VehicleModel) -> ModeSet:
+    """Label identified modes from their own sensor shapes.
+
+    Each shape (complex, over the sensors) is turned into body motions by the rigid-body
+    fit and labelled like the theoretical modes (:func:`railmodal.vehicle.modes.label_mode`:
+    the DOF with the largest kinetic-energy share ``Re(φ̄ (Mφ))`` under the model's mass
+    matrix). Bodies without a fit count as not moving. Repeated labels get ``" (2)"``….
+    """
+    from railmodal.vehicle.modes import label_mode
+
+    index = [model.dof_names.index(name) for name in fit.motion_names]
+    coordinates = list(era.coordinates)
+    order = [coordinates.index(s.name) for s in fit.sensors]
+    labelled = []
+    counts: dict[str, int] = {}
+    for mode in era:
+        q = np.zeros(model.n_dof, dtype=complex)
+        q[index] = fit.operator @ np.asarray(mode.shape)[order]
+        label, share = label_mode(model, q) if np.any(q) else ("unknown", 0.0)
+        counts[label] = counts.get(label, 0) + 1
+        if counts[label] > 1:
+            label = f"{label} ({counts[label]})"
+        labelled.append(replace(mode, label=label, dominant_share=share))
+    return replace(era, modes=tuple(labelled))
+
+
+def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names: Sequence[str],
+                         motions: dict[str, np.ndarray], start_s: float, fit: RigidBodyFit,
+                         model: VehicleModel, fmax_hz: float = 20.0,
+                         refine: bool = False) -> ModeSet:
+    """ERA of a free decay, modes labelled from their own shapes.
+
+    ERA runs twice: on the sensor accelerations (labels from the rigid-body fit of each
+    shape, :func:`label_identified_modes`), and on the equipment's three motions relative
+    to the carbody, where its weakly excited modes are not swamped by the carbody's and
+    the bogies' (labels: the relative motion with the largest kinetic energy under the
+    equipment's mass and inertias). An equipment mode of the second run is added where the
+    first run has no mode within 1 % (the relative motions also carry the bogie modes that
+    drive the carbody; those belong to the first run).
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Sensor accelerations ``(n_sensors, T)``, m/s².
+    sample_rate_hz : float
+        Hz.
+    channel_names : sequence of str
+        Sensor names.
+    motions : dict
+        :func:`railmodal.vehicle.sensors.motion_accelerations` of ``data``.
+    start_s : float
+        Free-decay start from the first sample, s.
+    fit : RigidBodyFit
+    model : VehicleModel
+    fmax_hz : float
+        Upper band limit, Hz.
+    refine : bool
+        ERA's nonlinear refinement.
+    """
+    from railmodal.identify.parametric import era_free_decay
+    from railmodal.vehicle.model import MOTIONS
+
+    era = label_identified_modes(
+        era_free_decay(data, sample_rate_hz, channel_names=list(channel_names),
+                       start_s=start_s, fmax_hz=fmax_hz, refine=refine).modes, fit, model)
+    e = model.parameters.equipment
+    names = [f"equipment.{m}" for m in MOTIONS]
+    if e is None or not all(n in motions for n in names) or "carbody.bounce" not in motions:
+        return era
+    relative = np.vstack([motions[n] for n in names])
+    if not np.any(relative):
+        return era
+    try:
+        extra = era_free_decay(relative, sample_rate_hz, channel_names=names,
+                               start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz,
+                               refine=refine).modes
+    except InputError:
+        return era
+    weights = np.array([e.mass_kg, e.pitch_inertia_kg_m2, e.roll_inertia_kg_m2])
+    added = list(era)
+    for mode in extra:
+        energy = weights * np.abs(np.asarray(mode.shape)) ** 2
+        label = f"equipment {MOTIONS[int(np.argmax(energy))]}"
+        near = [m for m in era
+                if abs(m.damped_frequency_hz / mode.damped_frequency_hz - 1) < 0.01]
+        if not near:
+            added.append(replace(mode, label=label, shape=np.zeros(len(channel_names),
+                                                                     dtype=complex),
+                                 extra={**mode.extra, "from": "equipment relative motion"}))
+    added.sort(key=lambda m: m.damped_frequency_hz)
+    return replace(era, modes=tuple(added))
+
+
 def identify_condition(
     response: DropResponse,
     modes: VehicleModes,
     model: VehicleModel,
     excited: Sequence[str],
     fmax_hz: float = 20.0,
-    match_tolerance: float = 0.15,
     refine: bool = False,
-) -> tuple[tuple[IdentifiedMode, ...], ModeSet, SpectrumPeaks]:
-    """Identify the damped frequencies of ``excited`` modes from the sensor accelerations.
+    fit: RigidBodyFit | None = None,
+) -> tuple[tuple[IdentifiedMode, ...], ModeSet, dict[str, MotionPeak]]:
+    """Identify one condition's free decay: per-motion FFT peaks and ERA.
 
-    Identified poles/peaks are paired with theoretical modes by damped frequency (within
-    ``match_tolerance``, relative) and, for ERA, by MAC with the theoretical sensor shapes
-    (``S φ``); each identified pole is used at most once. ``refine`` adds ERA's nonlinear
+    ERA runs on all sensor accelerations from the free-decay start; its modes are
+    labelled from their own shapes (:func:`label_identified_modes`). The FFT peaks are
+    those of each body motion (:mod:`railmodal.vehicle.motion_id`). The theory enters only
+    in the returned error rows: for each ``excited`` mode, ERA's pole with the same label
+    (or, failing that, of the same motion type and nearest in frequency) and the
+    condition's FFT peak of the mode's motion type. ``refine`` adds ERA's nonlinear
     least-squares refinement; it is off by default because on near-repeated pairs (the two
-    bogies' bounce modes, 0.05 % apart) it can split the pair apart, while the plain ERA
-    poles are already at the integrator's own period error on simulated decays.
-    """
-    from railmodal.identify.fft_peaks import fft_peak_frequencies
-    from railmodal.identify.parametric import era_free_decay
+    bogies' bounce modes, 0.05 % apart) it can split the pair apart.
 
+    Returns
+    -------
+    (rows, era modes, motion peaks)
+    """
     fs = 1.0 / response.settings.dt_s
     start = free_decay_start_s(response) - response.time_s[0]
     data = response.sensor_acceleration_m_s2.T
     first = round(start * fs)
+    fit = fit or rigid_body_fit(list(response.sensors), model.bodies)
     theory = {m.label: m for m in modes.damped}
     targets = [theory[label] for label in excited if not theory[label].overdamped]
-    sensors = sensor_matrix(model, list(response.sensors))
 
-    era = era_free_decay(data, fs, channel_names=response.sensor_names, start_s=start,
-                         fmax_hz=fmax_hz, refine=refine).modes
-    peaks = fft_peak_frequencies(data[:, first:], fs, fmax_hz=fmax_hz)
+    motions = motion_accelerations(fit, data, model)
+    era = era_identified_modes(data, fs, response.sensor_names, motions, start, fit, model,
+                               fmax_hz=fmax_hz, refine=refine)
+    peaks = condition_motion_peaks(motions, fs, first, fmax_hz=fmax_hz)
     rows: list[IdentifiedMode] = []
-
-    era_used: set[int] = set()
-    for mode in sorted(targets, key=lambda m: -(m.dominant_share or 0)):
-        theoretical_shape = sensors @ mode.shape
-        best, best_score, best_mac = None, -np.inf, None
-        for j, candidate in enumerate(era):
-            if j in era_used:
-                continue
-            deviation = abs(candidate.damped_frequency_hz / mode.damped_frequency_hz - 1)
-            if deviation > match_tolerance:
-                continue
-            mac = float(mac_matrix(theoretical_shape, candidate.shape)[0, 0])
-            score = mac - deviation / match_tolerance
-            if score > best_score:
-                best, best_score, best_mac = j, score, mac
-        found: Mode | None = era[best] if best is not None else None
-        if best is not None:
-            era_used.add(best)
+    for mode in targets:
+        kind = motion_type(mode.label)
+        same = [m for m in era if m.label == mode.label]
+        if not same:
+            same = sorted((m for m in era if motion_type(m.label) == kind),
+                          key=lambda m: abs(m.damped_frequency_hz - mode.damped_frequency_hz))
+        found: Mode | None = same[0] if same else None
         rows.append(IdentifiedMode(
             label=mode.label, method="era",
             theoretical_damped_frequency_hz=mode.damped_frequency_hz,
@@ -242,36 +418,34 @@ def identify_condition(
                                                               mode.damped_frequency_hz),
             damping_error_percent=None if found is None else _percent(found.damping_ratio,
                                                                       mode.damping_ratio),
-            mac=best_mac,
+            mac=None,
         ))
-
-    fft_used: set[int] = set()
-    for mode in sorted(targets, key=lambda m: -(m.dominant_share or 0)):
-        candidates = [
-            (abs(f / mode.damped_frequency_hz - 1), j)
-            for j, f in enumerate(peaks.frequency_hz)
-            if j not in fft_used and abs(f / mode.damped_frequency_hz - 1) <= match_tolerance
-        ]
-        if candidates:
-            _, j = min(candidates)
-            fft_used.add(j)
-            f_id = float(peaks.frequency_hz[j])
-            zeta = float(peaks.half_power_damping_ratio[j])
-            zeta_id = zeta if np.isfinite(zeta) else None
-        else:
-            f_id, zeta_id = None, None
+        candidates = [p for name, p in peaks.items() if motion_type(name) == kind]
+        peak = max(candidates, key=lambda p: p.magnitude) if candidates else None
         rows.append(IdentifiedMode(
             label=mode.label, method="fft",
             theoretical_damped_frequency_hz=mode.damped_frequency_hz,
             theoretical_damping_ratio=mode.damping_ratio,
-            identified_damped_frequency_hz=f_id,
-            identified_damping_ratio=zeta_id,
-            error_percent=_percent(f_id, mode.damped_frequency_hz),
-            damping_error_percent=_percent(zeta_id, mode.damping_ratio),
+            identified_damped_frequency_hz=None if peak is None else peak.damped_frequency_hz,
+            identified_damping_ratio=None if peak is None else peak.damping_ratio,
+            error_percent=None if peak is None else _percent(peak.damped_frequency_hz,
+                                                             mode.damped_frequency_hz),
+            damping_error_percent=None if peak is None or peak.damping_ratio is None
+            else _percent(peak.damping_ratio, mode.damping_ratio),
         ))
     order = {label: i for i, label in enumerate(excited)}
     rows.sort(key=lambda r: (order[r.label], r.method))
     return tuple(rows), era, peaks
+
+
+def _motion_shares(labels: Sequence[str], shares: np.ndarray) -> dict[str, float]:
+    from railmodal.vehicle.sensors import MOTION_TYPES
+
+    out = dict.fromkeys(MOTION_TYPES, 0.0)
+    for label, value in zip(labels, shares, strict=True):
+        kind = motion_type(label)
+        out[kind] = out.get(kind, 0.0) + float(value)
+    return out
 
 
 def analyse_condition(
@@ -284,30 +458,41 @@ def analyse_condition(
     excitation_threshold: float = 0.05,
     identify: bool = True,
 ) -> ConditionAnalysis:
-    """Simulate, decompose and identify one drop condition (see the module docstring)."""
+    """Simulate, decompose, identify and check one drop condition (module docstring)."""
+    from railmodal.vehicle.narrative import compare_with_paper
+    from railmodal.vehicle.validity import check_drop
+
     response = simulate_drop(model, condition, settings, sensors)
     energy = motion_mode_energy(model, modes, response.time_s, response.displacement,
                                 response.velocity)
     t0 = free_decay_start_s(response)
     split = t0 + initial_window_s
     labels = energy.labels
-    initial = dict(zip(labels, map(float, energy.window_shares(None, split)), strict=True))
-    decay = dict(zip(labels, map(float, energy.window_shares(split, None)), strict=True))
-    total = dict(zip(labels, map(float, energy.window_shares()), strict=True))
+    initial_raw = energy.window_shares(t0, split)
+    decay_raw = energy.window_shares(split, None)
+    initial = dict(zip(labels, map(float, initial_raw), strict=True))
+    decay = dict(zip(labels, map(float, decay_raw), strict=True))
+    total = dict(zip(labels, map(float, energy.window_shares(t0, None)), strict=True))
     excited = tuple(
         label for label in labels
         if max(initial[label], decay[label]) >= excitation_threshold
     )
     dominant = max(decay, key=decay.get)
+    fit = rigid_body_fit(list(response.sensors), model.bodies)
     identified: tuple[IdentifiedMode, ...] = ()
-    era, peaks = None, None
+    era, peaks = None, {}
     if identify:
-        identified, era, peaks = identify_condition(response, modes, model, excited)
-    return ConditionAnalysis(
-        condition=condition, response=response, energy=energy, shares_initial=initial,
-        shares_decay=decay, shares_total=total, excited=excited, dominant_decay=dominant,
-        identified=identified, era_modes=era, spectrum_peaks=peaks,
+        identified, era, peaks = identify_condition(response, modes, model, excited, fit=fit)
+    analysis = ConditionAnalysis(
+        condition=condition, response=response, energy=energy, free_decay_start_s=t0,
+        shares_initial=initial, shares_decay=decay, shares_total=total,
+        motion_shares_initial=_motion_shares(labels, initial_raw),
+        motion_shares_decay=_motion_shares(labels, decay_raw),
+        excited=excited, dominant_decay=dominant, identified=identified, era_modes=era,
+        motion_peaks=peaks, fit=fit, validity=check_drop(model, modes, response),
+        identify=identify,
     )
+    return replace(analysis, narrative=compare_with_paper(analysis, modes))
 
 
 def drop_study(
@@ -320,7 +505,7 @@ def drop_study(
     identify: bool = True,
     progress: ProgressCallback | None = None,
 ) -> DropStudy:
-    """Run :func:`analyse_condition` for each condition.
+    """Run :func:`analyse_condition` for each condition and build the per-motion table.
 
     Parameters
     ----------
@@ -328,13 +513,13 @@ def drop_study(
     conditions : sequence of DropCondition
     settings : DropSettings, optional
     sensors : list of SensorPoint, optional
-        Default :func:`railmodal.vehicle.droptest.default_sensors`.
+        Default :func:`railmodal.vehicle.sensors.default_sensors`.
     initial_window_s : float
         Length of the initial energy window in s (the paper uses 0.5 s).
     excitation_threshold : float
         Minimum energy share (0–1) for a mode to count as excited.
     identify : bool
-        Run the identification (FFT and ERA).
+        Run the identification (per-motion FFT and ERA).
     progress : ProgressCallback, optional
     """
     settings = settings or DropSettings()
@@ -345,6 +530,11 @@ def drop_study(
         analyses.append(analyse_condition(model, modes, condition, settings, sensors,
                                           initial_window_s, excitation_threshold, identify))
     report(progress, "drop conditions", len(conditions), len(conditions))
+    rows: tuple[MotionRow, ...] = ()
+    if identify:
+        selected = select_motion_rows({a.condition.name: a.motion_peaks for a in analyses},
+                                      {a.condition.name: a.era_modes for a in analyses})
+        rows = tuple(score_motion_rows(selected, modes.damped))
     return DropStudy(model=model, modes=modes, settings=settings, conditions=tuple(analyses),
                      initial_window_s=initial_window_s,
-                     excitation_threshold=excitation_threshold)
+                     excitation_threshold=excitation_threshold, motion_rows=rows)

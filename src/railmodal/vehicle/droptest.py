@@ -21,10 +21,32 @@ Drop profiles of each dropping wheel, starting at its drop time ``t0``:
               ``t0 + √(2h/g)``;
 ``ramp``      down a 1:``ramp_ratio`` slope at the vehicle speed: ``u̇ = -v/ramp_ratio``.
 
-Timing: ``simultaneous`` (each wheel's wedge ends at the same distance ahead of its wheel,
-so all dropping wheels leave together at ``t = pre_drop_s``) or ``sequential`` (the wedges
-stand at one track position: each dropping axle leaves later by its distance behind the
-leading dropping axle over the speed).
+Timing — when each dropping wheel leaves its wedge. The vehicle is pushed off the wedges at
+``speed_kmh`` (the paper: at most 3 km/h), so a wheel drops when it has rolled to the end
+face of its wedge; the wedge positions decide the sequence:
+
+``procedure`` (default)  each condition's own wedge arrangement
+                         (:attr:`DropCondition.sequence`): ``together`` when the wedges end
+                         at the same distance ahead of every dropping wheel, ``axle-by-axle``
+                         when the dropping axles leave the same wedge end one after the
+                         other, later by their distance behind the leading dropping axle
+                         over the speed (``Δt = spacing / v``, 2.64 s for a 2.2 m wheelbase
+                         at 3 km/h).
+``simultaneous``         every dropping wheel leaves at ``t = pre_drop_s``.
+``sequential``           every condition axle by axle.
+
+The paper's text gives no wedge positions (its Figure 3 is not in the extraction). Its
+Step 2 says the vehicle "will fall off from the wedge as a whole", which fits (a), (b) and
+(d) (all dropping wheels together); for (c), meant "to stimulate the pitch modes of the
+bogie", only an axle-by-axle drop does so: two axles of one bogie dropping together excite
+its bounce, not its pitch (motion-mode energy: 0 % front-bogie pitch together, 40–50 %
+axle by axle). So the default arrangement is ``together`` for (a), (b), (d) and
+``axle-by-axle`` for (c); ``--timing`` overrides it. Axle by axle, (a) and (d) would turn
+into four single-axle drops spread over ~18 s, the last of which (axle 4) sets the free
+decay: no longer a bounce or roll test.
+
+Every response starts at the first drop; the free decay (and the paper's "initial 0.5 s")
+starts when the last dropping wheel has reached the rail. ``duration_s`` counts from then.
 """
 
 from __future__ import annotations
@@ -36,9 +58,11 @@ import numpy as np
 
 from railmodal.errors import InputError
 from railmodal.vehicle.model import WHEELS, VehicleModel, axle_positions_m
+from railmodal.vehicle.sensors import SensorPoint, default_sensors, sensor_matrix
 
 Profile = Literal["step", "freefall", "ramp"]
-Timing = Literal["simultaneous", "sequential"]
+Timing = Literal["procedure", "simultaneous", "sequential"]
+Sequence = Literal["together", "axle-by-axle"]
 Integrator = Literal["wilson-theta", "newmark", "exact"]
 
 
@@ -54,11 +78,19 @@ class DropCondition:
         What it is meant to excite.
     wheels : tuple of int
         Indices into :data:`railmodal.vehicle.model.WHEELS` (0 = axle1.left …).
+    sequence : {"together", "axle-by-axle"}
+        The wedge arrangement's drop sequence used by the ``procedure`` timing (module
+        docstring).
+    target : tuple of str
+        Motion types (``"<body> <motion>"``, e.g. ``"bogie pitch"``) the condition is
+        meant to excite (the paper's Figure 3 text); used only to report whether it does.
     """
 
     name: str
     description: str
     wheels: tuple[int, ...]
+    sequence: Sequence = "together"
+    target: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.wheels:
@@ -67,13 +99,20 @@ class DropCondition:
         if bad:
             raise InputError(f"wheel indices {bad} outside 0..7", field="wheels")
         object.__setattr__(self, "wheels", tuple(sorted(set(self.wheels))))
+        if self.sequence not in ("together", "axle-by-axle"):
+            raise InputError(f"unknown sequence {self.sequence!r} (expected together or "
+                             "axle-by-axle)", field="sequence")
 
 
 CONDITIONS: dict[str, DropCondition] = {
-    "a": DropCondition("a", "all 8 wheels: bounce modes", tuple(range(8))),
-    "b": DropCondition("b", "the 2 wheels of axle 1: pitch modes", (0, 1)),
-    "c": DropCondition("c", "the 4 wheels of axles 1 and 2: bogie pitch", (0, 1, 2, 3)),
-    "d": DropCondition("d", "the 4 right-hand wheels: roll modes", (1, 3, 5, 7)),
+    "a": DropCondition("a", "all 8 wheels: bounce modes", tuple(range(8)),
+                       target=("carbody bounce",)),
+    "b": DropCondition("b", "the 2 wheels of axle 1: pitch modes", (0, 1),
+                       target=("carbody pitch",)),
+    "c": DropCondition("c", "the 4 wheels of axles 1 and 2, axle by axle: bogie pitch",
+                       (0, 1, 2, 3), sequence="axle-by-axle", target=("bogie pitch",)),
+    "d": DropCondition("d", "the 4 right-hand wheels: roll modes", (1, 3, 5, 7),
+                       target=("carbody roll",)),
 }
 
 
@@ -120,16 +159,18 @@ class DropSettings:
         "200 mm").
     profile : {"step", "freefall", "ramp"}
         Drop profile (module docstring).
-    timing : {"simultaneous", "sequential"}
-        Drop timing of the dropping axles.
+    timing : {"procedure", "simultaneous", "sequential"}
+        Drop timing of the dropping axles (module docstring).
     speed_kmh : float
-        Vehicle speed in km/h for ``sequential`` timing and the ``ramp`` profile.
+        Speed in km/h at which the vehicle is pushed off the wedges (axle-by-axle timing,
+        ``ramp`` profile); the paper: at most 3 km/h.
     ramp_ratio : float
         Slope of the ramp, 1:``ramp_ratio`` (default 20).
     duration_s : float
-        Simulated time after the first drop, s.
+        Simulated time after the last dropping wheel has left its wedge, s.
     dt_s : float
-        Time step in s.
+        Time step in s (default 0.5 ms: Wilson-θ's period error on the 13 Hz equipment
+        modes is then 0.03 %, against 0.12 % at 1 ms).
     pre_drop_s : float
         Time at rest on the wedges before the first drop, s (0: the drop starts at t = 0).
     integrator : {"wilson-theta", "newmark", "exact"}
@@ -142,11 +183,11 @@ class DropSettings:
 
     height_m: float = 0.02
     profile: Profile = "step"
-    timing: Timing = "simultaneous"
+    timing: Timing = "procedure"
     speed_kmh: float = 3.0
     ramp_ratio: float = 20.0
     duration_s: float = 10.0
-    dt_s: float = 1e-3
+    dt_s: float = 5e-4
     pre_drop_s: float = 0.0
     integrator: Integrator = "wilson-theta"
     theta: float = 1.4
@@ -170,57 +211,10 @@ class DropSettings:
                 f"unknown profile {self.profile!r} (expected step, freefall or ramp)",
                 field="profile",
             )
-        if self.timing not in ("simultaneous", "sequential"):
+        if self.timing not in ("procedure", "simultaneous", "sequential"):
             raise InputError(f"unknown timing {self.timing!r}", field="timing")
         if self.integrator not in ("wilson-theta", "newmark", "exact"):
             raise InputError(f"unknown integrator {self.integrator!r}", field="integrator")
-
-
-@dataclass(frozen=True)
-class SensorPoint:
-    """A vertical accelerometer on a body.
-
-    Attributes
-    ----------
-    name : str
-        Channel name.
-    body : str
-        ``"carbody"``, ``"front_bogie"``, ``"rear_bogie"`` or ``"equipment"``.
-    x_m, y_m : float
-        Position about the body's centre of gravity, m (x forward, y left).
-    """
-
-    name: str
-    body: str
-    x_m: float
-    y_m: float
-
-
-def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> list[SensorPoint]:
-    """The paper's layout: 5 cross-sections of the carbody underframe × 2 sides (at the
-    bogie centres, halfway to the centre and at the centre), plus one point on each bogie
-    frame (over the leading left axle box) and one on the equipment (front left corner)."""
-    p = model.parameters
-    lb = p.geometry.bogie_semi_distance_m
-    sensors = []
-    for section, x in enumerate((lb, lb / 2, 0.0, -lb / 2, -lb), start=1):
-        for side, y in (("L", carbody_half_width_m), ("R", -carbody_half_width_m)):
-            sensors.append(SensorPoint(f"C{section}{side}", "carbody", x, y))
-    lw, dp = p.geometry.semi_wheelbase_m, p.geometry.primary_lateral_semi_span_m
-    sensors.append(SensorPoint("B1", "front_bogie", lw, dp))
-    sensors.append(SensorPoint("B2", "rear_bogie", lw, dp))
-    if p.equipment is not None:
-        e = p.equipment
-        sensors.append(SensorPoint("E1", "equipment", e.mount_semi_length_m, e.mount_semi_width_m))
-    return sensors
-
-
-def sensor_matrix(model: VehicleModel, sensors: list[SensorPoint]) -> np.ndarray:
-    """``(n_sensors, n_dof)`` map from DOFs to vertical sensor motion."""
-    try:
-        return np.vstack([model.point_row(s.body, s.x_m, s.y_m) for s in sensors])
-    except ValueError as exc:
-        raise InputError(str(exc), field="sensors") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,22 +242,40 @@ class WheelInput:
     drop_times_s: np.ndarray
 
 
+def drop_delays_s(model: VehicleModel, condition: DropCondition,
+                  settings: DropSettings) -> np.ndarray:
+    """Delay of each wheel's drop after the first one (s; NaN for wheels not dropping).
+
+    Axle by axle, an axle drops ``(x_lead - x_axle) / v`` after the leading dropping axle
+    (x along the track, v the push-off speed); together, all at once.
+    """
+    axle_sequence = settings.timing == "sequential" or (
+        settings.timing == "procedure" and condition.sequence == "axle-by-axle")
+    speed = settings.speed_kmh / 3.6
+    axles = np.array(axle_positions_m(model.parameters))
+    lead_x = max(axles[w // 2] for w in condition.wheels)
+    delays = np.full(8, np.nan)
+    for w in condition.wheels:
+        delays[w] = (lead_x - axles[w // 2]) / speed if axle_sequence else 0.0
+    return delays
+
+
 def wheel_input(
     model: VehicleModel, condition: DropCondition, settings: DropSettings
 ) -> WheelInput:
-    """Wheel displacements and velocities for a drop condition."""
-    n_steps = round(settings.duration_s / settings.dt_s)
-    time = np.arange(n_steps + 1) * settings.dt_s
+    """Wheel displacements and velocities for a drop condition.
+
+    The record starts at ``t = 0``, the first wheel drops at ``pre_drop_s`` and the record
+    runs ``duration_s`` beyond the last wheel's drop.
+    """
     h = settings.height_m
     speed = settings.speed_kmh / 3.6
-    axles = np.array(axle_positions_m(model.parameters))
     dropping = np.zeros(8, dtype=bool)
     dropping[list(condition.wheels)] = True
-    start = np.full(8, np.nan)
-    lead_x = max(axles[w // 2] for w in condition.wheels)
-    for w in condition.wheels:
-        delay = 0.0 if settings.timing == "simultaneous" else (lead_x - axles[w // 2]) / speed
-        start[w] = settings.pre_drop_s + delay
+    start = settings.pre_drop_s + drop_delays_s(model, condition, settings)
+    last = float(np.nanmax(start))
+    n_steps = round((last + settings.duration_s) / settings.dt_s)
+    time = np.arange(n_steps + 1) * settings.dt_s
     u = np.zeros((time.size, 8))
     v = np.zeros((time.size, 8))
     g = settings.gravity_m_s2 or model.parameters.gravity_m_s2
