@@ -219,6 +219,7 @@ class DropStudy:
     initial_window_s: float
     excitation_threshold: float
     motion_rows: tuple[MotionRow, ...] = ()
+    contact_results: tuple[Any, ...] = ()
 
     @property
     def warnings(self) -> list[str]:
@@ -252,6 +253,7 @@ class DropStudy:
                 for m in self.modes.damped
             ],
             "motion_identification": [row.to_dict() for row in self.motion_rows],
+            "contact_model": [c.to_dict() for c in self.contact_results] or None,
             "conditions": [c.to_dict() for c in self.conditions],
         }
 
@@ -457,12 +459,19 @@ def analyse_condition(
     initial_window_s: float = 0.5,
     excitation_threshold: float = 0.05,
     identify: bool = True,
+    response: DropResponse | None = None,
 ) -> ConditionAnalysis:
-    """Simulate, decompose, identify and check one drop condition (module docstring)."""
+    """Simulate, decompose, identify and check one drop condition (module docstring).
+
+    ``response`` replaces the linear simulation (e.g. the contact model's); the validity
+    checks of the linear model are then skipped.
+    """
     from railmodal.vehicle.narrative import compare_with_paper
     from railmodal.vehicle.validity import check_drop
 
-    response = simulate_drop(model, condition, settings, sensors)
+    linear = response is None
+    if response is None:
+        response = simulate_drop(model, condition, settings, sensors)
     energy = motion_mode_energy(model, modes, response.time_s, response.displacement,
                                 response.velocity)
     t0 = free_decay_start_s(response)
@@ -489,7 +498,8 @@ def analyse_condition(
         motion_shares_initial=_motion_shares(labels, initial_raw),
         motion_shares_decay=_motion_shares(labels, decay_raw),
         excited=excited, dominant_decay=dominant, identified=identified, era_modes=era,
-        motion_peaks=peaks, fit=fit, validity=check_drop(model, modes, response),
+        motion_peaks=peaks, fit=fit,
+        validity=check_drop(model, modes, response) if linear else None,
         identify=identify,
     )
     return replace(analysis, narrative=compare_with_paper(analysis, modes))
@@ -504,6 +514,7 @@ def drop_study(
     excitation_threshold: float = 0.05,
     identify: bool = True,
     progress: ProgressCallback | None = None,
+    contact: Any = None,
 ) -> DropStudy:
     """Run :func:`analyse_condition` for each condition and build the per-motion table.
 
@@ -521,14 +532,27 @@ def drop_study(
     identify : bool
         Run the identification (per-motion FFT and ERA).
     progress : ProgressCallback, optional
+    contact : ContactOptions, optional
+        Simulate with wheelsets and unilateral contact
+        (:func:`railmodal.vehicle.contact.simulate_contact_drop`) instead of the linear
+        model; :attr:`DropStudy.contact_results` holds the contact forces and flights.
     """
     settings = settings or DropSettings()
     modes = vehicle_modes(model)
     analyses = []
+    contact_results = []
     for done, condition in enumerate(conditions):
         report(progress, "drop conditions", done, len(conditions))
+        response = None
+        if contact is not None:
+            from railmodal.vehicle.contact import simulate_contact_drop
+
+            result = simulate_contact_drop(model, condition, settings, contact, sensors)
+            contact_results.append(result)
+            response = result.response
         analyses.append(analyse_condition(model, modes, condition, settings, sensors,
-                                          initial_window_s, excitation_threshold, identify))
+                                          initial_window_s, excitation_threshold, identify,
+                                          response=response))
     report(progress, "drop conditions", len(conditions), len(conditions))
     rows: tuple[MotionRow, ...] = ()
     if identify:
@@ -537,4 +561,5 @@ def drop_study(
         rows = tuple(score_motion_rows(selected, modes.damped))
     return DropStudy(model=model, modes=modes, settings=settings, conditions=tuple(analyses),
                      initial_window_s=initial_window_s,
-                     excitation_threshold=excitation_threshold, motion_rows=rows)
+                     excitation_threshold=excitation_threshold, motion_rows=rows,
+                     contact_results=tuple(contact_results))
