@@ -118,6 +118,21 @@ def template_command(preset: str | None) -> None:
     click.echo(parameter_template(preset_data(preset or DEFAULT_PRESET)), nl=False)
 
 
+@vehicle.command("sensors")
+@PRESET_OPTION
+@VEHICLE_OPTION
+def sensors_command(preset: str | None, vehicle_file: Path | None) -> None:
+    """Print the default sensor layout (YAML) to edit for --sensors."""
+    from railmodal.io.vehicle import resolve_vehicle
+    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.sensors import default_sensors, sensor_layout_yaml
+
+    parameters = resolve_vehicle(preset, vehicle_file)
+    model = build_model(parameters)
+    click.echo(sensor_layout_yaml(default_sensors(model),
+                                  f"default layout for {parameters.name}"), nl=False)
+
+
 @vehicle.command("droptest")
 @PRESET_OPTION
 @VEHICLE_OPTION
@@ -127,20 +142,28 @@ def template_command(preset: str | None) -> None:
               help="Drop height in m.")
 @click.option("--profile", type=click.Choice(["step", "freefall", "ramp"]), default="step",
               show_default=True, help="Wheel drop profile.")
-@click.option("--timing", type=click.Choice(["simultaneous", "sequential"]),
-              default="simultaneous", show_default=True,
-              help="All dropping wheels leave together, or axle by axle at --speed.")
+@click.option("--timing", type=click.Choice(["procedure", "simultaneous", "sequential"]),
+              default="procedure", show_default=True,
+              help="Each condition's wedge arrangement (c axle by axle, the others "
+                   "together), all together, or all axle by axle at --speed.")
 @click.option("--speed", "speed_kmh", type=float, default=3.0, show_default=True,
-              help="Vehicle speed in km/h (sequential timing, ramp profile).")
+              help="Push-off speed in km/h (axle-by-axle timing, ramp profile).")
 @click.option("--duration", "duration_s", type=float, default=10.0, show_default=True,
-              help="Simulated time in s.")
-@click.option("--dt", "dt_s", type=float, default=1e-3, show_default=True,
+              help="Simulated time after the last wheel has dropped, in s.")
+@click.option("--dt", "dt_s", type=float, default=5e-4, show_default=True,
               help="Time step in s.")
 @click.option("--integrator", type=click.Choice(["wilson-theta", "newmark", "exact"]),
               default="wilson-theta", show_default=True)
 @click.option("--theta", type=float, default=1.4, show_default=True, help="Wilson's θ.")
 @click.option("--window", "initial_window_s", type=float, default=0.5, show_default=True,
               help="Initial energy window in s.")
+@click.option("--contact", is_flag=True,
+              help="Also run the nonlinear drop (wheelsets as bodies, contact that cannot "
+                   "pull) and show how far its identified frequencies move.")
+@click.option("--measured", "measured_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="Recording of a drop test to compare with the simulation.")
+@click.option("--sensors", "sensors_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="Sensor layout YAML (`railmodal vehicle sensors` prints the default).")
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               help="Write energy shares and identified modes as JSON.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
@@ -159,13 +182,18 @@ def droptest_command(
     integrator: str,
     theta: float,
     initial_window_s: float,
+    contact: bool,
+    measured_file: Path | None,
+    sensors_file: Path | None,
     json_out: Path | None,
     plots_dir: Path | None,
     report_out: Path | None,
 ) -> None:
-    """Simulate wedge drop tests, split the energy over the modes (MEM) and identify
-    the damped natural frequencies from the free decay (FFT peaks and ERA)."""
+    """Simulate wedge drop tests, split the energy over the modes (MEM), identify the
+    damped natural frequencies per motion (FFT peak picking, as the paper) and by ERA, and
+    check the linear model's assumptions."""
     from railmodal.cli._common import progress_bar
+    from railmodal.errors import InputError
     from railmodal.io.results import write_json
     from railmodal.io.vehicle import resolve_vehicle
     from railmodal.vehicle.drop_analysis import drop_study
@@ -178,43 +206,118 @@ def droptest_command(
         height_m=height_m, profile=profile, timing=timing, speed_kmh=speed_kmh,
         duration_s=duration_s, dt_s=dt_s, integrator=integrator, theta=theta,
     )
+    sensors = None
+    if sensors_file is not None:
+        from railmodal.vehicle.sensors import load_sensor_layout
+
+        sensors = load_sensor_layout(sensors_file)
+    if measured_file is not None and sensors is None:
+        raise InputError("--measured needs --sensors LAYOUT.yaml (the channels' positions)",
+                         field="sensors")
     conditions = resolve_conditions(condition)
+    recording = None
+    if measured_file is not None:
+        from railmodal.io.readers import read_recording
+
+        recording = read_recording(measured_file)
+        if len(conditions) > 1:
+            conditions = conditions[:1]
+            echo(f"--measured: comparing with condition ({conditions[0].name}); give "
+                 "--condition for another")
     with progress_bar() as progress:
-        study = drop_study(model, conditions, settings, initial_window_s=initial_window_s,
-                           progress=progress)
+        study = drop_study(model, conditions, settings, sensors=sensors,
+                           initial_window_s=initial_window_s, progress=progress)
+    for line in study.warnings:
+        echo(f"warning: {line}")
     for analysis in study.conditions:
-        shares = sorted(analysis.shares_initial.items(), key=lambda kv: -kv[1])
+        c = analysis.condition
+        shares = analysis.motion_shares_initial
         print_table(
-            f"Condition ({analysis.condition.name}): {analysis.condition.description} — "
-            f"energy shares",
-            ["mode", f"first {initial_window_s:g} s", "after", "excited"],
-            [
-                (label, f"{100 * value:.1f} %",
-                 f"{100 * analysis.shares_decay[label]:.1f} %",
-                 label in analysis.excited)
-                for label, value in shares
-                if value >= 0.01 or analysis.shares_decay[label] >= 0.01
-            ],
+            f"Condition ({c.name}): {c.description} — energy per motion type",
+            ["motion", f"first {initial_window_s:g} s", "after"],
+            [(kind, f"{100 * value:.1f} %", f"{100 * analysis.motion_shares_decay[kind]:.1f} %")
+             for kind, value in shares.items()
+             if value >= 0.005 or analysis.motion_shares_decay[kind] >= 0.005],
         )
+        if analysis.narrative is not None:
+            for line in analysis.narrative.findings:
+                echo(f"  ({c.name}) {line}")
+    print_table(
+        "Per-motion identification (the paper's Table 3): FFT peak, half-power ζ, ERA",
+        ["motion", "cond.", "f peak (Hz)", "ζ half-power", "f_d FFT (Hz)", "f_d theory (Hz)",
+         "err FFT %", "err peak %", "f_d ERA (Hz)", "err ERA %"],
+        [(r.motion_type, r.condition or "—", _fixed(r.peak_frequency_hz),
+          _fixed(r.damping_ratio, 3), _fixed(r.damped_frequency_hz),
+          _fixed(r.theory_damped_frequency_hz), _signed(r.error_percent, 2),
+          _signed(r.peak_error_percent, 2), _fixed(r.era_frequency_hz),
+          _signed(r.era_error_percent, 3))
+         for r in study.motion_rows],
+    )
+    document = study.to_dict()
+    shifts = None
+    if contact:
+        from dataclasses import asdict
+
+        from railmodal.vehicle.contact import ContactOptions, frequency_shifts
+
+        with progress_bar() as progress:
+            nonlinear = drop_study(model, conditions, settings, sensors=sensors,
+                                   initial_window_s=initial_window_s, progress=progress,
+                                   contact=ContactOptions())
+        shifts = frequency_shifts(study.motion_rows, nonlinear.motion_rows)
+        for result in nonlinear.contact_results:
+            name = result.response.condition.name
+            echo(f"contact ({name}): longest flight after landing "
+                 f"{1e3 * result.flight_time_s.max():.0f} ms, largest gap "
+                 f"{1e3 * result.max_lift_m.max():.1f} mm")
         print_table(
-            f"Condition ({analysis.condition.name}): identified damped natural frequencies",
-            ["mode", "method", "f_d theory (Hz)", "f_d identified (Hz)", "error %",
-             "ζ theory", "ζ identified"],
-            [
-                (row.label, row.method, _fixed(row.theoretical_damped_frequency_hz),
-                 _fixed(row.identified_damped_frequency_hz),
-                 None if row.error_percent is None else f"{row.error_percent:+.3f}",
-                 _fixed(row.theoretical_damping_ratio), _fixed(row.identified_damping_ratio))
-                for row in analysis.identified
-            ],
+            "Nonlinear drop (unilateral contact) against the linear model",
+            ["motion", "cond.", "FFT linear (Hz)", "FFT contact (Hz)", "shift %",
+             "ERA linear (Hz)", "ERA contact (Hz)", "shift %"],
+            [(s.motion_type, s.condition or "—", _fixed(s.linear_fft_hz),
+              _fixed(s.contact_fft_hz), _signed(s.fft_shift_percent, 2),
+              _fixed(s.linear_era_hz), _fixed(s.contact_era_hz),
+              _signed(s.era_shift_percent, 3)) for s in shifts],
         )
-        echo(f"dominant mode after the initial window: {analysis.dominant_decay}")
+        document["contact"] = {
+            "options": asdict(ContactOptions()),
+            "conditions": [r.to_dict() for r in nonlinear.contact_results],
+            "motion_identification": [r.to_dict() for r in nonlinear.motion_rows],
+            "frequency_shifts": [asdict(s) for s in shifts],
+        }
+    comparison = None
+    if recording is not None:
+        from railmodal.vehicle.measured import compare_measured
+
+        comparison = compare_measured(recording, sensors, model, conditions[0], settings)
+        echo(f"measured: drop at t = {comparison.drop_time_s:.3f} s "
+             f"(correlation refinement {1e3 * comparison.alignment_lag_s:+.1f} ms)")
+        for finding in comparison.sensor_findings:
+            echo(f"warning: sensor {finding.sensor} correlates {finding.correlation:+.2f} with "
+                 f"the rigid-body fit of the others on its body ({finding.action})")
+        print_table(
+            f"Measured vs simulated, condition ({conditions[0].name})",
+            ["motion", "FFT meas. (Hz)", "FFT sim. (Hz)", "diff %", "ζ meas.", "ζ sim.",
+             "ERA meas. (Hz)", "ERA sim. (Hz)", "diff %", "waveform ρ", "NRMSE"],
+            [(r.motion, _fixed(r.measured_fft_hz), _fixed(r.simulated_fft_hz),
+              _signed(r.fft_difference_percent, 2), _fixed(r.measured_damping, 3),
+              _fixed(r.simulated_damping, 3), _fixed(r.measured_era_hz),
+              _fixed(r.simulated_era_hz), _signed(r.era_difference_percent, 2),
+              f"{r.correlation:.3f}", f"{r.nrmse:.3f}") for r in comparison.rows],
+        )
+        document["measured_comparison"] = {"recording": str(measured_file),
+                                           "sensors": str(sensors_file),
+                                           **comparison.to_dict()}
     if json_out:
-        write_json(json_out, study.to_dict())
+        write_json(json_out, document)
         echo(f"wrote {json_out}")
     if plots_dir:
         from railmodal.plots.decay import plot_spectrum_peaks
-        from railmodal.plots.droptest import plot_energy_ratios, plot_time_histories
+        from railmodal.plots.droptest import (
+            plot_energy_ratios,
+            plot_measured_overlay,
+            plot_time_histories,
+        )
 
         for analysis in study.conditions:
             name = analysis.condition.name
@@ -225,6 +328,8 @@ def droptest_command(
                 plot_spectrum_peaks(plots_dir / f"drop_{name}_spectrum.png",
                                     analysis.spectrum_peaks, analysis.era_modes,
                                     title=f"Condition ({name}): free-decay spectrum")
+        if comparison is not None:
+            plot_measured_overlay(comparison, plots_dir / "drop_measured_vs_simulated.png")
         echo(f"wrote figures to {plots_dir}")
     if report_out:
         from dataclasses import asdict
@@ -235,9 +340,14 @@ def droptest_command(
         report = Report("railmodal vehicle droptest", subtitle=parameters.name, settings={
             "preset": preset, "vehicle_file": str(vehicle_file) if vehicle_file else None,
             "condition": condition, **asdict(settings), "initial_window_s": initial_window_s})
-        drop_study_section(report, study)
+        drop_study_section(report, study, contact_shifts=shifts, measured=comparison)
         report.render(report_out)
         echo(f"wrote {report_out}")
+
+
+def _signed(value: float | None, digits: int = 2) -> str:
+    """Signed fixed-point text ("" for None)."""
+    return "" if value is None else f"{value:+.{digits}f}"
 
 
 def _fixed(value: float | None, digits: int = 4) -> str:

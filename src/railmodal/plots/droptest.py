@@ -65,3 +65,37 @@ def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title:
     ax.legend(fontsize=8, ncol=2)
     ax.set_title(title or "Motion-mode energy contribution ratios")
     _save(fig, path)
+
+
+def plot_measured_overlay(comparison, path: str | os.PathLike[str],
+                          max_time_s: float = 4.0) -> None:
+    """Measured and simulated motion accelerations after the drop, one panel per motion
+    (the paper's Figure 13 for every tabulated motion).
+
+    Parameters
+    ----------
+    comparison : railmodal.vehicle.measured.MeasuredComparison
+    path : path-like
+        PNG file.
+    max_time_s : float
+        Time span shown after the drop (s).
+    """
+    motions = [row.motion for row in comparison.rows]
+    fig, _, _ = _figure(max(1, len(motions)), height=1.8)
+    axes = fig.subplots(max(1, len(motions)), 1, sharex=True, squeeze=False)[:, 0]
+    t = comparison.time_s
+    mask = t <= max_time_s
+    for ax, row in zip(axes, comparison.rows, strict=False):
+        unit = "m/s²" if row.motion.endswith("bounce") else "rad/s²"
+        ax.plot(t[mask], comparison.measured_motions[row.motion][mask], lw=0.8,
+                label="measured")
+        ax.plot(t[mask], comparison.simulated_motions[row.motion][mask], lw=0.8, ls="--",
+                label="simulated")
+        ax.set_ylabel(f"{row.motion}\n({unit})", fontsize=7)
+        ax.set_title(f"ρ = {row.correlation:.3f}, NRMSE = {row.nrmse:.3f}", fontsize=7,
+                     loc="right")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time after the drop (s)")
+    fig.suptitle(f"Drop condition ({comparison.condition.name}): measured vs simulated")
+    _save(fig, path)

@@ -287,8 +287,12 @@ _IDENTIFICATION_COLUMNS = [
 ]
 
 
-def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> Report:
-    """Drop tests: a summary table (Table 3 style) and one section per condition.
+def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
+                       contact_shifts: Sequence[Any] | None = None,
+                       measured: Any = None) -> Report:
+    """Drop tests: summary tables (per mode, and per motion as the paper's Table 3), the
+    validity warnings, one section per condition (MEM beside the paper's statements), and
+    optionally the contact model's frequency shifts and a measured-vs-simulated section.
 
     Parameters
     ----------
@@ -298,11 +302,16 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
         The drop-test study.
     max_time_s : float
         Length (s) of the energy-share curves from the start of the simulation.
+    contact_shifts : sequence of railmodal.vehicle.contact.FrequencyShift, optional
+        Identified frequencies of the nonlinear (contact) drop against the linear one.
+    measured : railmodal.vehicle.measured.MeasuredComparison, optional
+        Measured against simulated.
 
     Returns
     -------
     Report
-        ``report``, with a summary section and one section per condition.
+        ``report``, with a summary section, one section per condition and the optional
+        sections.
     """
     conditions = study.conditions
     summary = report.add_section(
@@ -333,6 +342,20 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
     summary.add_table(table(columns, rows, caption="Theory vs identification per condition",
                             digits={key: 5 for key, _ in columns if key.startswith("f_")}
                             | {"theory": 5}))
+    if study.motion_rows:
+        summary.add_table(table(
+            _MOTION_COLUMNS, [row.to_dict() for row in study.motion_rows],
+            caption="Per-motion identification (the paper's Table 3): FFT of each motion's "
+                    "acceleration from the condition where it peaks highest; f_d FFT = "
+                    "f_peak·√(1−ζ²) with the half-power ζ; ERA modes labelled from their "
+                    "own shapes; theory used only for the errors",
+            digits={"peak_frequency_hz": 5, "damped_frequency_hz": 5,
+                    "theory_damped_frequency_hz": 5, "era_frequency_hz": 5,
+                    "error_percent": 3, "peak_error_percent": 3, "era_error_percent": 3,
+                    "damping_ratio": 3}))
+    if study.warnings:
+        summary.add_text("Validity warnings (the linear model's assumptions do not hold): "
+                         + " | ".join(study.warnings))
     summary.add_settings(
         {**asdict(study.settings), "initial_window_s": study.initial_window_s,
          "excitation_threshold": study.excitation_threshold},
@@ -343,9 +366,14 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
         section = report.add_section(
             f"Drop test ({c.name}): {c.description}",
             f"Excited modes (share ≥ {100 * study.excitation_threshold:g} % in the first "
-            f"{study.initial_window_s:g} s): {', '.join(analysis.excited) or 'none'}; "
+            f"{study.initial_window_s:g} s after the last wheel dropped, at "
+            f"{analysis.free_decay_start_s:.3f} s): {', '.join(analysis.excited) or 'none'}; "
             f"dominant after that: {analysis.dominant_decay}.",
         )
+        if analysis.narrative is not None:
+            n = analysis.narrative
+            section.add_text((f"The paper: “{n.paper_quote}”. " if n.paper_quote else "")
+                             + "The model: " + "; ".join(n.findings) + ".")
         section.add_figure(_energy_figure(analysis, max_time_s))
         share_rows = [
             {"label": lab, "initial": analysis.shares_initial[lab],
@@ -373,6 +401,74 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0) -> R
                     "error_percent": 3, "theoretical_damping_ratio": 3,
                     "identified_damping_ratio": 3},
         ))
+    if contact_shifts:
+        section = report.add_section(
+            "Drop tests: nonlinear drop with unilateral contact",
+            "Wheelsets as bodies on contact springs that cannot pull (assumed wheelset and "
+            "contact values); identified damped frequencies against the linear model's. "
+            "shift = 100·(contact − linear)/linear.")
+        section.add_table(table(
+            [("motion_type", "motion"), ("condition", "cond."),
+             ("linear_fft_hz", "FFT linear (Hz)"), ("contact_fft_hz", "FFT contact (Hz)"),
+             ("fft_shift_percent", "shift (%)"), ("linear_era_hz", "ERA linear (Hz)"),
+             ("contact_era_hz", "ERA contact (Hz)"), ("era_shift_percent", "shift (%)")],
+            [asdict(s) for s in contact_shifts], caption="Frequency shifts",
+            digits={"linear_fft_hz": 5, "contact_fft_hz": 5, "linear_era_hz": 5,
+                    "contact_era_hz": 5, "fft_shift_percent": 3, "era_shift_percent": 3}))
+    if measured is not None:
+        _measured_section(report, measured)
+    return report
+
+
+_MOTION_COLUMNS = [
+    ("motion_type", "motion"), ("condition", "cond."), ("peak_frequency_hz", "f peak (Hz)"),
+    ("damping_ratio", "ζ half-power"), ("damped_frequency_hz", "f_d FFT (Hz)"),
+    ("theory_damped_frequency_hz", "f_d theory (Hz)"), ("error_percent", "error FFT (%)"),
+    ("peak_error_percent", "error peak (%)"), ("era_frequency_hz", "f_d ERA (Hz)"),
+    ("era_error_percent", "error ERA (%)"),
+]
+
+
+def _measured_section(report: Report, comparison: Any, max_time_s: float = 4.0) -> Report:
+    """Measured against simulated motion accelerations, and the agreement table."""
+    findings = "; ".join(f"sensor {f.sensor}: correlation {f.correlation:+.2f} with the fit "
+                         f"of the others ({f.action})" for f in comparison.sensor_findings)
+    section = report.add_section(
+        f"Drop test ({comparison.condition.name}): measured vs simulated",
+        f"Drop found at {comparison.drop_time_s:.3f} s (cross-correlation refinement "
+        f"{1e3 * comparison.alignment_lag_s:+.1f} ms); offsets removed from the quiet part. "
+        + (f"Sensor checks: {findings}." if findings else "All sensors agree with the "
+                                                         "rigid-body fit of the others."))
+    t = np.asarray(comparison.time_s)
+    keep = np.nonzero(t <= max_time_s)[0]
+    keep = keep[:: _stride(keep.size)]
+    for row in comparison.rows:
+        unit = "m/s²" if row.motion.endswith("bounce") else "rad/s²"
+        section.add_figure({
+            "data": [
+                {"type": "scatter", "mode": "lines", "name": "measured",
+                 "x": t[keep].tolist(),
+                 "y": np.asarray(comparison.measured_motions[row.motion])[keep].tolist()},
+                {"type": "scatter", "mode": "lines", "name": "simulated",
+                 "line": {"dash": "dash"}, "x": t[keep].tolist(),
+                 "y": np.asarray(comparison.simulated_motions[row.motion])[keep].tolist()},
+            ],
+            "layout": {"title": {"text": f"{row.motion}: measured vs simulated "
+                                         f"(ρ = {row.correlation:.3f})"},
+                       "xaxis": {"title": {"text": "time after the drop (s)"}},
+                       "yaxis": {"title": {"text": f"acceleration ({unit})"}}},
+        })
+    section.add_table(table(
+        [("motion", "motion"), ("measured_fft_hz", "FFT meas. (Hz)"),
+         ("simulated_fft_hz", "FFT sim. (Hz)"), ("fft_difference_percent", "diff (%)"),
+         ("measured_damping", "ζ meas."), ("simulated_damping", "ζ sim."),
+         ("measured_era_hz", "ERA meas. (Hz)"), ("simulated_era_hz", "ERA sim. (Hz)"),
+         ("era_difference_percent", "diff (%)"), ("correlation", "waveform ρ"),
+         ("nrmse", "NRMSE")],
+        [asdict(r) for r in comparison.rows], caption="Measured vs simulated agreement",
+        digits={"measured_fft_hz": 5, "simulated_fft_hz": 5, "measured_era_hz": 5,
+                "simulated_era_hz": 5, "fft_difference_percent": 3,
+                "era_difference_percent": 3, "correlation": 3, "nrmse": 3}))
     return report
 
 
