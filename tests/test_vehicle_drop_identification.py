@@ -63,7 +63,7 @@ def test_identify_decay_cli_on_a_recorded_drop(tmp_path, capsys):
     """The measured-data path: a drop written as an NPZ recording and identified by the
     `identify decay` command agrees with the eigen solution."""
     model = build_model(load_preset("manchester-1"))
-    response = simulate_drop(model, CONDITIONS["a"], DropSettings(duration_s=10))
+    response = simulate_drop(model, CONDITIONS["a"], DropSettings(duration_s=10, dt_s=1e-3))
     path = tmp_path / "drop.npz"
     np.savez(path, data=response.sensor_acceleration_m_s2.T, fs=1000.0,
              channels=np.array(response.sensor_names))

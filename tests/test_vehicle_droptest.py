@@ -44,7 +44,8 @@ def test_conditions_wheel_sets():
 def test_profiles_and_timing(metro):
     model, _ = metro
     h, g = 0.02, model.parameters.gravity_m_s2
-    free = wheel_input(model, CONDITIONS["a"], DropSettings(profile="freefall", duration_s=1))
+    free = wheel_input(model, CONDITIONS["a"],
+                       DropSettings(profile="freefall", duration_s=1, dt_s=1e-3))
     landed = np.flatnonzero(free.displacement_m[:, 0] == 0)[0] * 1e-3
     assert landed == pytest.approx(np.sqrt(2 * h / g), abs=1.01e-3)
     i = 30  # 30 ms into the fall
@@ -55,7 +56,8 @@ def test_profiles_and_timing(metro):
     wheelbase = 2 * model.parameters.geometry.semi_wheelbase_m
     assert seq.drop_times_s[2] - seq.drop_times_s[0] == pytest.approx(wheelbase / 1.0)
     assert np.isnan(seq.drop_times_s[4])
-    ramp = wheel_input(model, CONDITIONS["b"], DropSettings(profile="ramp", speed_kmh=3.6))
+    ramp = wheel_input(model, CONDITIONS["b"],
+                       DropSettings(profile="ramp", speed_kmh=3.6, dt_s=1e-3))
     assert ramp.velocity_m_s[10, 0] == pytest.approx(-1.0 / 20)
 
 
@@ -73,7 +75,8 @@ def test_drop_response_starts_at_static_state_and_decays(metro):
     # Symmetric vehicle minus equipment offset: no roll in condition (a).
     roll = [model.dof_index(n) for n in ("carbody.roll", "front_bogie.roll", "equipment.roll")]
     assert np.abs(response.displacement[:, roll]).max() < 1e-12
-    assert response.sensor_acceleration_m_s2.shape == (response.time_s.size, 13)
+    # default layout: 10 carbody, 4 per bogie frame, 4 on the equipment
+    assert response.sensor_acceleration_m_s2.shape == (response.time_s.size, 22)
 
 
 def test_wilson_theta_drop_agrees_with_exact_reference(metro):

@@ -227,8 +227,8 @@ def droptest_command(
     with progress_bar() as progress:
         study = drop_study(model, conditions, settings, sensors=sensors,
                            initial_window_s=initial_window_s, progress=progress)
-    for line in study.warnings:
-        echo(f"warning: {line}")
+    for line in study.warnings:  # on stderr, also with --quiet
+        click.echo(f"warning: {line}", err=True)
     for analysis in study.conditions:
         c = analysis.condition
         shares = analysis.motion_shares_initial
@@ -293,8 +293,9 @@ def droptest_command(
         echo(f"measured: drop at t = {comparison.drop_time_s:.3f} s "
              f"(correlation refinement {1e3 * comparison.alignment_lag_s:+.1f} ms)")
         for finding in comparison.sensor_findings:
-            echo(f"warning: sensor {finding.sensor} correlates {finding.correlation:+.2f} with "
-                 f"the rigid-body fit of the others on its body ({finding.action})")
+            click.echo(f"warning: sensor {finding.sensor} correlates "
+                       f"{finding.correlation:+.2f} with the rigid-body fit of the others on "
+                       f"its body ({finding.action})", err=True)
         print_table(
             f"Measured vs simulated, condition ({conditions[0].name})",
             ["motion", "FFT meas. (Hz)", "FFT sim. (Hz)", "diff %", "ζ meas.", "ζ sim.",

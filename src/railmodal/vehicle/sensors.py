@@ -259,6 +259,7 @@ def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
         a = np.array([[s.direction, -s.direction * s.x_m, s.direction * s.y_m]
                       for s in (sensors[i] for i in index)])
         scale = np.linalg.norm(a, axis=0)
+        scale = np.where(scale > 0, scale, 1.0)  # a zero column (all y = 0): rank-deficient
         singular = np.linalg.svd(a / scale, compute_uv=False)
         cond = float(singular[0] / singular[-1]) if singular[-1] > 0 else np.inf
         if not np.isfinite(cond) or cond > max_condition:
