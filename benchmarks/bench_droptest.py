@@ -1,8 +1,11 @@
-"""Benchmark: the four drop conditions end to end (integration, MEM, identification).
+"""Benchmark: the four drop conditions end to end, as `railmodal vehicle droptest` runs them.
 
-Prints, for each preset, the wall time of each stage for all four conditions (10 s each at
-Δt = 1 ms) and the identification accuracy on every mode excited with ≥ 5 % of the energy.
-Target (issue 3): all four conditions with MEM and identification under 1 s on 2 cores.
+For each preset: the wall time of the whole study (eigen analysis, the four Wilson-θ
+integrations at the default Δt = 0.5 ms for 10 s after the last drop, MEM, the per-motion
+FFT and the ERA identifications, the validity checks and the paper comparison), then per
+stage, and the per-motion table (the paper's Table 3) against the eigen solution.
+Target (issue 13): all four conditions with MEM and both identifications under 1 s.
+The load average is printed beside the figures (the machine is shared).
 
 Run: python benchmarks/bench_droptest.py [--preset metro] [--repeat 3]
 """
@@ -10,12 +13,12 @@ Run: python benchmarks/bench_droptest.py [--preset metro] [--repeat 3]
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
 from threadpoolctl import threadpool_limits
 
-from railmodal.vehicle.drop_analysis import analyse_condition, identify_condition
+from railmodal.vehicle.drop_analysis import drop_study, free_decay_start_s, identify_condition
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, simulate_drop
 from railmodal.vehicle.energy import motion_mode_energy
 from railmodal.vehicle.model import build_model
@@ -24,6 +27,7 @@ from railmodal.vehicle.presets import load_preset
 
 
 def stage_times(preset: str, settings: DropSettings) -> dict[str, float]:
+    """Wall time (s) of each stage for the four conditions."""
     model = build_model(load_preset(preset))
     t0 = time.perf_counter()
     modes = vehicle_modes(model)
@@ -34,12 +38,13 @@ def stage_times(preset: str, settings: DropSettings) -> dict[str, float]:
                 for r in responses]
     t3 = time.perf_counter()
     for response, energy in zip(responses, energies, strict=True):
-        shares = energy.window_shares()
+        start = free_decay_start_s(response)
+        shares = energy.window_shares(start, None)
         excited = [label for label, s in zip(energy.labels, shares, strict=True) if s >= 0.05]
         identify_condition(response, modes, model, excited)
     t4 = time.perf_counter()
     return {"eigen": t1 - t0, "integration": t2 - t1, "mem": t3 - t2,
-            "identification": t4 - t3, "total": t4 - t0}
+            "identification": t4 - t3}
 
 
 def main() -> None:
@@ -48,43 +53,41 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     presets = args.preset or ["metro", "manchester-1"]
-    settings = DropSettings(duration_s=10.0, dt_s=1e-3)
-    print("railmodal drop-test benchmark: 4 conditions x 10 s at dt = 1 ms (best of "
-          f"{args.repeat}); BLAS limited to 1 thread")
+    settings = DropSettings()
+    load = os.getloadavg()
+    print(f"railmodal drop-test benchmark: 4 conditions, 10 s after the last drop at "
+          f"dt = {1e3 * settings.dt_s:g} ms (best of {args.repeat}); BLAS limited to 1 thread; "
+          f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     with threadpool_limits(1):
-        stage_times(presets[0], settings)  # warm-up (imports, caches)
+        model = build_model(load_preset(presets[0]))
+        drop_study(model, list(CONDITIONS.values()), settings)  # warm-up (imports, caches)
         for preset in presets:
-            runs = [stage_times(preset, settings) for _ in range(args.repeat)]
-            best = {k: min(r[k] for r in runs) for k in runs[0]}
-            print(f"\n{preset}: " + ", ".join(f"{k} {v * 1000:.0f} ms" for k, v in best.items())
-                  + f"   target total < 1000 ms: {'met' if best['total'] < 1 else 'NOT met'}")
             model = build_model(load_preset(preset))
-            modes = vehicle_modes(model)
-            print(f"  {'cond':4s} {'mode':28s} {'share':>6s} {'f_d th':>8s} {'ERA err%':>9s} "
-                  f"{'ζ err%':>7s} {'FFT err%':>9s}")
-            worst_f, worst_z, worst_fft = 0.0, 0.0, 0.0
-            for condition in CONDITIONS.values():
-                analysis = analyse_condition(model, modes, condition, settings)
-                shares = {k: max(analysis.shares_initial[k], analysis.shares_decay[k])
-                          for k in analysis.excited}
-                rows = {(r.label, r.method): r for r in analysis.identified}
-                for label in analysis.excited:
-                    era, fft = rows.get((label, "era")), rows.get((label, "fft"))
-                    if era is None:
-                        continue
-                    e = era.error_percent
-                    z = era.damping_error_percent
-                    f = fft.error_percent if fft else None
-                    worst_f = max(worst_f, abs(e) if e is not None else np.inf)
-                    worst_z = max(worst_z, abs(z) if z is not None else np.inf)
-                    worst_fft = max(worst_fft, abs(f) if f is not None else 0.0)
-                    fmt = lambda v: "missed" if v is None else f"{v:+.3f}"  # noqa: E731
-                    print(f"  ({condition.name})  {label:28s} {100 * shares[label]:5.1f}% "
-                          f"{era.theoretical_damped_frequency_hz:8.4f} {fmt(e):>9s} "
-                          f"{fmt(z):>7s} {fmt(f):>9s}")
-            print(f"  worst |error|: ERA frequency {worst_f:.3f} % (bar 0.5 %), ERA damping "
-                  f"{worst_z:.2f} % (bar 10 %), FFT frequency {worst_fft:.2f} % "
-                  "(paper's largest 6.5 %)")
+            totals = []
+            for _ in range(args.repeat):
+                t = time.perf_counter()
+                study = drop_study(model, list(CONDITIONS.values()), settings)
+                totals.append(time.perf_counter() - t)
+            stages = [stage_times(preset, settings) for _ in range(args.repeat)]
+            best = {k: min(r[k] for r in stages) for k in stages[0]}
+            total = min(totals)
+            print(f"\n{preset}: whole study {total * 1000:.0f} ms   target < 1000 ms: "
+                  f"{'met' if total < 1 else 'NOT met'}   (load {os.getloadavg()[0]:.2f})")
+            print("  stages: " + ", ".join(f"{k} {v * 1000:.0f} ms" for k, v in best.items()))
+            print(f"  {'motion':17s} {'cond':4s} {'f peak':>8s} {'zeta_hp':>7s} {'f_d FFT':>8s} "
+                  f"{'f_d th':>8s} {'FFT err%':>8s} {'peak err%':>9s} {'ERA err%':>8s}")
+            worst_fft = worst_era = 0.0
+            for r in study.motion_rows:
+                def fmt(v, d=3):
+                    return "—" if v is None else f"{v:+.{d}f}"
+                print(f"  {r.motion_type:17s} ({r.condition})  {r.peak_frequency_hz:8.4f} "
+                      f"{r.damping_ratio or float('nan'):7.3f} {r.damped_frequency_hz:8.4f} "
+                      f"{r.theory_damped_frequency_hz:8.4f} {fmt(r.error_percent, 2):>8s} "
+                      f"{fmt(r.peak_error_percent, 2):>9s} {fmt(r.era_error_percent):>8s}")
+                worst_fft = max(worst_fft, abs(r.error_percent or float("inf")))
+                worst_era = max(worst_era, abs(r.era_error_percent or float("inf")))
+            print(f"  worst |error|: per-motion FFT {worst_fft:.2f} % (bar 3.5 %, paper's largest "
+                  f"6.5 %), ERA {worst_era:.3f} % (bar 0.1 %)")
 
 
 if __name__ == "__main__":

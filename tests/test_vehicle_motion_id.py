@@ -95,7 +95,7 @@ def test_rigid_body_fit_recovers_any_rigid_motion(motion, flip):
 
 def test_fit_refuses_collinear_or_too_few_sensors():
     collinear = [SensorPoint(f"s{i}", "carbody", float(i), 0.0) for i in range(4)]
-    fit = rigid_body_fit(collinear + [SensorPoint("b", "front_bogie", 0, 0)], BODIES)
+    fit = rigid_body_fit([*collinear, SensorPoint("b", "front_bogie", 0, 0)], BODIES)
     assert fit.motion_names == ()
     assert any("one line" in m for m in fit.missing_bodies)
     assert any("front_bogie: 1 sensor" in m for m in fit.missing_bodies)
@@ -109,7 +109,7 @@ def test_layout_file_round_trip_and_errors(tmp_path):
     path.write_text(sensor_layout_yaml(sensors, "test"))
     assert load_sensor_layout(path) == sensors
     path.write_text("sensors:\n  - {name: a, body: wagon, x_m: 0, y_m: 0}\n")
-    with pytest.raises(InputError, match="sensors.0.body"):
+    with pytest.raises(InputError, match=r"sensors\.0\.body"):
         load_sensor_layout(path)
     path.write_text("sensors:\n  - {name: a, body: carbody, x_m: 0, y_m: 0}\n"
                     "  - {name: a, body: carbody, x_m: 1, y_m: 0}\n")

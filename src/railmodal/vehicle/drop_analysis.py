@@ -38,6 +38,9 @@ from railmodal.vehicle.droptest import (
     SensorPoint,
     simulate_drop,
 )
+from railmodal.vehicle.energy import ModalEnergy, motion_mode_energy
+from railmodal.vehicle.model import VehicleModel
+from railmodal.vehicle.modes import VehicleModes, vehicle_modes
 from railmodal.vehicle.motion_id import (
     MotionPeak,
     MotionRow,
@@ -47,9 +50,6 @@ from railmodal.vehicle.motion_id import (
     select_motion_rows,
 )
 from railmodal.vehicle.sensors import RigidBodyFit, motion_accelerations, rigid_body_fit
-from railmodal.vehicle.energy import ModalEnergy, motion_mode_energy
-from railmodal.vehicle.model import VehicleModel
-from railmodal.vehicle.modes import VehicleModes, vehicle_modes
 
 
 @dataclass(frozen=True)
@@ -348,7 +348,7 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     try:
         extra = era_free_decay(relative, sample_rate_hz, channel_names=names,
                                start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz,
-                               refine=refine).modes
+                               max_order=20, refine=refine).modes
     except InputError:
         return era
     weights = np.array([e.mass_kg, e.pitch_inertia_kg_m2, e.roll_inertia_kg_m2])
