@@ -244,9 +244,11 @@ def droptest_command(
                 echo(f"  ({c.name}) {line}")
     print_table(
         "Per-motion identification (the paper's Table 3): FFT peak, half-power ζ, ERA",
-        ["motion", "cond.", "f peak (Hz)", "ζ half-power", "f_d FFT (Hz)", "f_d theory (Hz)",
-         "err FFT %", "err peak %", "f_d ERA (Hz)", "err ERA %"],
-        [(r.motion_type, r.condition or "—", _fixed(r.peak_frequency_hz),
+        ["motion", "cond.", "level", "f peak (Hz)", "ζ half-power", "f_d FFT (Hz)",
+         "f_d theory (Hz)", "err FFT %", "err peak %", "f_d ERA (Hz)", "err ERA %"],
+        [(r.motion_type, r.condition or "—",
+          "" if r.relative_level is None else f"{100 * r.relative_level:.0f} %",
+          _fixed(r.peak_frequency_hz),
           _fixed(r.damping_ratio, 3), _fixed(r.damped_frequency_hz),
           _fixed(r.theory_damped_frequency_hz), _signed(r.error_percent, 2),
           _signed(r.peak_error_percent, 2), _fixed(r.era_frequency_hz),

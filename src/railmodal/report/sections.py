@@ -352,7 +352,8 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
             digits={"peak_frequency_hz": 5, "damped_frequency_hz": 5,
                     "theory_damped_frequency_hz": 5, "era_frequency_hz": 5,
                     "error_percent": 3, "peak_error_percent": 3, "era_error_percent": 3,
-                    "damping_ratio": 3}))
+                    "damping_ratio": 3},
+            percent=("relative_level",)))
     if study.warnings:
         summary.add_text("Validity warnings (the linear model's assumptions do not hold): "
                          + " | ".join(study.warnings))
@@ -421,7 +422,8 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
 
 
 _MOTION_COLUMNS = [
-    ("motion_type", "motion"), ("condition", "cond."), ("peak_frequency_hz", "f peak (Hz)"),
+    ("motion_type", "motion"), ("condition", "cond."),
+    ("relative_level", "level (of the body's largest)"), ("peak_frequency_hz", "f peak (Hz)"),
     ("damping_ratio", "ζ half-power"), ("damped_frequency_hz", "f_d FFT (Hz)"),
     ("theory_damped_frequency_hz", "f_d theory (Hz)"), ("error_percent", "error FFT (%)"),
     ("peak_error_percent", "error peak (%)"), ("era_frequency_hz", "f_d ERA (Hz)"),

@@ -181,7 +181,7 @@ class ConditionAnalysis:
                 name: {"peak_frequency_hz": p.peak_frequency_hz,
                        "half_power_damping_ratio": p.damping_ratio,
                        "damped_frequency_hz": p.damped_frequency_hz,
-                       "magnitude": p.magnitude}
+                       "magnitude": p.magnitude, "relative_level": p.relative_level}
                 for name, p in self.motion_peaks.items()
             },
             "era_modes": [] if self.era_modes is None else [
@@ -401,7 +401,7 @@ def identify_condition(
     motions = motion_accelerations(fit, data, model)
     era = era_identified_modes(data, fs, response.sensor_names, motions, start, fit, model,
                                fmax_hz=fmax_hz, refine=refine)
-    peaks = condition_motion_peaks(motions, fs, first, fmax_hz=fmax_hz)
+    peaks = condition_motion_peaks(motions, fs, first, fit.lever_arms_m, fmax_hz=fmax_hz)
     rows: list[IdentifiedMode] = []
     for mode in targets:
         kind = motion_type(mode.label)

@@ -300,8 +300,10 @@ def compare_measured(
                                  right=0.0) for name in sim_motions_native}
 
     first = round(decay_delay * rate)
-    peaks_meas = condition_motion_peaks(measured, rate, first, fmax_hz=fmax_hz)
-    peaks_sim = condition_motion_peaks(simulated, rate, first, fmax_hz=fmax_hz)
+    peaks_meas = condition_motion_peaks(measured, rate, first, fit.lever_arms_m,
+                                        fmax_hz=fmax_hz)
+    peaks_sim = condition_motion_peaks(simulated, rate, first, sim_fit.lever_arms_m,
+                                       fmax_hz=fmax_hz)
     data_after = data[:, drop_index:]
     era_meas = era_identified_modes(data_after, rate, [s.name for s in corrected], measured,
                                     decay_delay, fit, model, fmax_hz=fmax_hz, refine=refine)

@@ -67,6 +67,11 @@ class MotionPeak:
         Spectrum magnitude at the peak bin (m/s² · s or rad/s² · s).
     resolution_hz : float
         Bin spacing after zero padding (Hz).
+    relative_level : float
+        Peak magnitude over the largest of its body's three motions in the same record,
+        rotations counted at the lever arm of the body's outermost sensor (–). Peaks under
+        :data:`MIN_RELATIVE_LEVEL` are round-off or another motion's coupling and are not
+        used.
     """
 
     motion: str
@@ -75,6 +80,7 @@ class MotionPeak:
     damped_frequency_hz: float
     magnitude: float
     resolution_hz: float
+    relative_level: float = 1.0
 
 
 def motion_peak(motion: str, signal: np.ndarray, sample_rate_hz: float, *,
@@ -116,9 +122,18 @@ def motion_peak(motion: str, signal: np.ndarray, sample_rate_hz: float, *,
                       peaks.spectrum.resolution_hz), peaks
 
 
+MIN_RELATIVE_LEVEL = 0.01
+"""Smallest relative level (–) of a motion's peak for it to count (see MotionPeak)."""
+
+
 def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: float,
-                           first_sample: int, **options: float) -> dict[str, MotionPeak]:
+                           first_sample: int,
+                           lever_arms_m: Mapping[str, tuple[float, float]] | None = None,
+                           **options: float) -> dict[str, MotionPeak]:
     """:func:`motion_peak` of every body motion from ``first_sample`` on.
+
+    Motions whose peak is under :data:`MIN_RELATIVE_LEVEL` of their body's largest are
+    left out.
 
     Parameters
     ----------
@@ -128,6 +143,9 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
         Hz.
     first_sample : int
         Index where the free decay starts.
+    lever_arms_m : mapping of str to (float, float), optional
+        Per body, the largest |x| and |y| of its sensors (m), to compare rotations with
+        bounce; default 1 m.
     **options
         Passed to :func:`motion_peak` (``fmin_hz``, ``fmax_hz``).
     """
@@ -145,11 +163,25 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
         # FFT of the band of interest at a fraction of the cost; no effect on the peaks.
         data = scipy.signal.resample_poly(data, 1, factor, axis=1)
         rate /= factor
-    out = {}
+    found = {}
     for name, signal in zip(names, data, strict=True):
         peak, _ = motion_peak(name, signal, rate, **options)
         if peak is not None:
-            out[name] = peak
+            found[name] = peak
+    arms = lever_arms_m or {}
+
+    def scaled(peak: MotionPeak) -> float:
+        body, motion = peak.motion.split(".")
+        lx, ly = arms.get(body, (1.0, 1.0))
+        return peak.magnitude * {"bounce": 1.0, "pitch": lx, "roll": ly}[motion]
+
+    out = {}
+    for name, peak in found.items():
+        body = name.split(".")[0]
+        top = max(scaled(p) for n, p in found.items() if n.split(".")[0] == body)
+        level = scaled(peak) / top if top > 0 else 0.0
+        if level >= MIN_RELATIVE_LEVEL:
+            out[name] = replace(peak, relative_level=level)
     return out
 
 
@@ -165,7 +197,8 @@ class MotionRow:
         Condition it was identified from (None: no peak in any condition).
     body : str or None
         Body whose motion gave the peak (e.g. ``"front_bogie"``).
-    peak_frequency_hz, damping_ratio, damped_frequency_hz, magnitude : see MotionPeak.
+    peak_frequency_hz, damping_ratio, damped_frequency_hz, magnitude, relative_level :
+        see MotionPeak.
     era_frequency_hz, era_damping_ratio : float or None
         ERA's damped frequency (Hz) and damping ratio of the pole of this motion type in the
         same condition (labelled from its own shape, nearest to the FFT estimate).
@@ -192,6 +225,7 @@ class MotionRow:
     damping_ratio: float | None = None
     damped_frequency_hz: float | None = None
     magnitude: float | None = None
+    relative_level: float | None = None
     era_frequency_hz: float | None = None
     era_damping_ratio: float | None = None
     era_label: str | None = None
@@ -246,7 +280,8 @@ def select_motion_rows(
             continue
         condition, peak = best
         row = MotionRow(kind, condition, peak.motion.split(".")[0], peak.peak_frequency_hz,
-                        peak.damping_ratio, peak.damped_frequency_hz, peak.magnitude)
+                        peak.damping_ratio, peak.damped_frequency_hz, peak.magnitude,
+                        peak.relative_level)
         era_sets = era_by_condition or {}
         era = era_sets.get(condition)
         same = [m for m in era if motion_type(m.label) == kind] if era is not None else []

@@ -11,8 +11,9 @@ where the model can tell, why:
   reported (its share at ``t0 + 0.5 s`` and its decay rate ``σ = ζ ω_n``) for the model's
   dominant mode and for the one the paper names;
 * *weak equipment modes*: the equipment's own modes (10–14 Hz on its mounts) are reached
-  only through the carbody, whose response lies at about 1 Hz, well below them; their
-  share is reported with the frequency ratio;
+  only through the carbody, whose response lies at about 1 Hz, well below them, so the
+  mounts pass that motion on quasi-statically; their share is reported with the
+  frequency ratio;
 * the drop height does not change any share (the model is linear; shares are ratios).
 """
 
@@ -176,8 +177,8 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
             f"equipment modes carry {pct(max(equipment.values()))} at most; why: the "
             f"equipment's own modes ({own:.1f} Hz and up, on its assumed mounts) are driven "
             f"only through the carbody, which responds at about {carbody:.2f} Hz, "
-            f"{own / carbody:.0f}× lower — they are excited by the carbody's acceleration "
-            "jump at the drop, not by its motion; the paper's equipment data are not in "
-            "its text")
+            f"{own / carbody:.0f}× lower, so they pass its motion on quasi-statically "
+            "and keep little energy of their own; the paper's equipment data are not in its "
+            "text")
     return ConditionNarrative(name, tuple(paper["initial"]), paper["after"], paper["quote"],
                               model_initial, model_after, agrees, missing, tuple(findings))

@@ -220,6 +220,15 @@ class RigidBodyFit:
                 out[i, base:base + 3] = s.direction * np.array([1.0, -s.x_m, s.y_m])
         return out
 
+    @property
+    def lever_arms_m(self) -> dict[str, tuple[float, float]]:
+        """Per body, the largest |x| and |y| of its sensors (m)."""
+        out: dict[str, tuple[float, float]] = {}
+        for s in self.sensors:
+            lx, ly = out.get(s.body, (0.0, 0.0))
+            out[s.body] = (max(lx, abs(s.x_m)), max(ly, abs(s.y_m)))
+        return out
+
     def to_dict(self) -> dict:
         """JSON-ready summary of the fit's conditioning."""
         return {"motions": list(self.motion_names),
