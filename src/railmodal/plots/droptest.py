@@ -91,7 +91,8 @@ def plot_measured_overlay(comparison, path: str | os.PathLike[str],
                 label="measured")
         ax.plot(t[mask], comparison.simulated_motions[row.motion][mask], lw=0.8, ls="--",
                 label="simulated")
-        ax.set_ylabel(f"{row.motion}\n({unit})", fontsize=7)
+        rel = " rel. carbody" if row.motion.startswith("equipment") else ""
+        ax.set_ylabel(f"{row.motion}{rel}\n({unit})", fontsize=7)
         ax.set_title(f"ρ = {row.correlation:.3f}, NRMSE = {row.nrmse:.3f}", fontsize=7,
                      loc="right")
         ax.grid(alpha=0.3)

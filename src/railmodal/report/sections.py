@@ -455,8 +455,10 @@ def _measured_section(report: Report, comparison: Any, max_time_s: float = 4.0) 
                  "line": {"dash": "dash"}, "x": t[keep].tolist(),
                  "y": np.asarray(comparison.simulated_motions[row.motion])[keep].tolist()},
             ],
-            "layout": {"title": {"text": f"{row.motion}: measured vs simulated "
-                                         f"(ρ = {row.correlation:.3f})"},
+            "layout": {"title": {"text": f"{row.motion}"
+                                         + (" (relative to the carbody)"
+                                            if row.motion.startswith("equipment") else "")
+                                         + f": measured vs simulated (ρ = {row.correlation:.3f})"},
                        "xaxis": {"title": {"text": "time after the drop (s)"}},
                        "yaxis": {"title": {"text": f"acceleration ({unit})"}}},
         })
