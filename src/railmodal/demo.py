@@ -154,6 +154,9 @@ def _vehicle(run: _Run, quick: bool):
                 title=f"Condition ({name}): free-decay spectrum",
             )
     atomic_write_text(run.path("vehicle/table3_identification.csv"), rows_to_csv(rows))
+    # the paper's Table 3: one row per motion type (per-motion FFT and ERA)
+    atomic_write_text(run.path("vehicle/table3_per_motion.csv"),
+                      rows_to_csv([r.to_dict() for r in study.motion_rows]))
     era = [r for r in rows if r["method"] == "era" and r["error_percent"] is not None]
     fft = [r for r in rows if r["method"] == "fft" and r["error_percent"] is not None]
     run.result.summary["vehicle"] = {

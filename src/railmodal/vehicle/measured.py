@@ -88,6 +88,9 @@ class MotionAgreement:
         Waveform correlation coefficient over the comparison window (–).
     nrmse : float
         ``‖a_meas − a_sim‖ / ‖a_sim‖`` over the window (–).
+    snr_db : float
+        Signal-to-noise ratio of the measured motion: its RMS over the comparison window
+        against its RMS in the quiet part before the drop (dB).
     """
 
     motion: str
@@ -103,6 +106,7 @@ class MotionAgreement:
     simulated_era_damping: float | None
     correlation: float
     nrmse: float
+    snr_db: float = float("nan")
 
 
 @dataclass(frozen=True, eq=False)
@@ -304,7 +308,9 @@ def compare_measured(
                                         fmax_hz=fmax_hz)
     peaks_sim = condition_motion_peaks(simulated, rate, first, sim_fit.lever_arms_m,
                                        fmax_hz=fmax_hz)
-    data_after = data[:, drop_index:]
+    # ERA on the rigid-body projection of the sensors: noise outside the bodies' rigid
+    # motion (3 of the carbody's 10 dimensions) is removed, the labels are unchanged
+    data_after = (fit.reconstruction @ fit.operator @ data)[:, drop_index:]
     era_meas = era_identified_modes(data_after, rate, [s.name for s in corrected], measured,
                                     decay_delay, fit, model, fmax_hz=fmax_hz, refine=refine)
     sim_sensors = np.vstack([np.interp(time, sim_time, sim.sensor_acceleration_m_s2[:, i],
@@ -342,6 +348,7 @@ def compare_measured(
             simulated_era_damping=None if es is None else es.damping_ratio,
             correlation=_correlation(m, s),
             nrmse=float(np.linalg.norm(m - s) / max(np.linalg.norm(s), 1e-300)),
+            snr_db=_snr_db(m, measured_motions[name][:quiet_end]),
         ))
     return MeasuredComparison(
         condition=condition, drop_time_s=float(rec.start_time_s + drop_index / rate),
@@ -349,6 +356,14 @@ def compare_measured(
         offsets={s.name: float(o) for s, o in zip(sensors, offsets, strict=True)},
         sensor_findings=tuple(findings), fit=fit, rows=tuple(rows), time_s=time,
         measured_motions=measured, simulated_motions=simulated)
+
+
+def _snr_db(signal: np.ndarray, quiet: np.ndarray) -> float:
+    noise = float(np.sqrt(np.mean((quiet - quiet.mean()) ** 2))) if quiet.size > 1 else 0.0
+    level = float(np.sqrt(np.mean(signal**2)))
+    if noise <= 0:
+        return float("inf")
+    return 20.0 * float(np.log10(max(level, 1e-300) / noise))
 
 
 def _diff(measured: float | None, simulated: float | None) -> float | None:
