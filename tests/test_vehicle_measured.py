@@ -55,11 +55,15 @@ def _record(tmp_path, condition: str, noise: float = 0.005):
 @pytest.mark.parametrize("condition", ["a", "d"])
 def test_cli_recovers_the_perturbation_frequency_shifts(tmp_path, capsys, condition):
     nominal, path, layout, offsets = _record(tmp_path, condition)
-    out = tmp_path / "m.json"
+    out, html = tmp_path / "m.json", tmp_path / "m.html"
     with pytest.raises(SystemExit) as exit_info:
         main(["vehicle", "droptest", "--condition", condition, "--measured", str(path),
-              "--sensors", str(layout), "--duration", "6", "--json", str(out)])
+              "--sensors", str(layout), "--duration", "6", "--json", str(out),
+              "--report", str(html)])
     assert exit_info.value.code == 0
+    page = html.read_text("utf-8")
+    assert f"Drop test ({condition}): measured vs simulated" in page
+    assert "Measured vs simulated agreement" in page and "the paper&#x27;s Table 3" in page
     captured = capsys.readouterr()
     assert "Measured vs simulated" in captured.out
     assert f"sensor {FLIPPED}" in captured.err

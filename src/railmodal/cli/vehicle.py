@@ -301,12 +301,13 @@ def droptest_command(
         print_table(
             f"Measured vs simulated, condition ({conditions[0].name})",
             ["motion", "FFT meas. (Hz)", "FFT sim. (Hz)", "diff %", "ζ meas.", "ζ sim.",
-             "ERA meas. (Hz)", "ERA sim. (Hz)", "diff %", "waveform ρ", "NRMSE"],
+             "ERA meas. (Hz)", "ERA sim. (Hz)", "diff %", "waveform ρ", "NRMSE", "SNR (dB)"],
             [(r.motion, _fixed(r.measured_fft_hz), _fixed(r.simulated_fft_hz),
               _signed(r.fft_difference_percent, 2), _fixed(r.measured_damping, 3),
               _fixed(r.simulated_damping, 3), _fixed(r.measured_era_hz),
               _fixed(r.simulated_era_hz), _signed(r.era_difference_percent, 2),
-              f"{r.correlation:.3f}", f"{r.nrmse:.3f}") for r in comparison.rows],
+              f"{r.correlation:.3f}", f"{r.nrmse:.3f}", f"{r.snr_db:.0f}")
+             for r in comparison.rows],
         )
         document["measured_comparison"] = {"recording": str(measured_file),
                                            "sensors": str(sensors_file),

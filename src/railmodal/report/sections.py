@@ -468,7 +468,7 @@ def _measured_section(report: Report, comparison: Any, max_time_s: float = 4.0) 
          ("measured_damping", "ζ meas."), ("simulated_damping", "ζ sim."),
          ("measured_era_hz", "ERA meas. (Hz)"), ("simulated_era_hz", "ERA sim. (Hz)"),
          ("era_difference_percent", "diff (%)"), ("correlation", "waveform ρ"),
-         ("nrmse", "NRMSE")],
+         ("nrmse", "NRMSE"), ("snr_db", "SNR (dB)")],
         [asdict(r) for r in comparison.rows], caption="Measured vs simulated agreement",
         digits={"measured_fft_hz": 5, "simulated_fft_hz": 5, "measured_era_hz": 5,
                 "simulated_era_hz": 5, "fft_difference_percent": 3,
