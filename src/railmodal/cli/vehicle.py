@@ -227,6 +227,12 @@ def droptest_command(
     with progress_bar() as progress:
         study = drop_study(model, conditions, settings, sensors=sensors,
                            initial_window_s=initial_window_s, progress=progress)
+    fit = study.conditions[0].fit if study.conditions else None
+    if fit is not None:
+        echo("sensor fit (rigid body per body): "
+             + ", ".join(f"{body} {fit.sensor_counts[body]} sensors, condition number "
+                         f"{cond:.2f}" for body, cond in fit.condition_number.items())
+             + "".join(f"; not fitted: {m}" for m in fit.missing_bodies))
     for line in study.warnings:  # on stderr, also with --quiet
         click.echo(f"warning: {line}", err=True)
     for analysis in study.conditions:
