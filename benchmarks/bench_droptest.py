@@ -63,16 +63,18 @@ def main() -> None:
         drop_study(model, list(CONDITIONS.values()), settings)  # warm-up (imports, caches)
         for preset in presets:
             model = build_model(load_preset(preset))
-            totals = []
+            totals, cpus = [], []
             for _ in range(args.repeat):
-                t = time.perf_counter()
+                t, cpu = time.perf_counter(), time.process_time()
                 study = drop_study(model, list(CONDITIONS.values()), settings)
                 totals.append(time.perf_counter() - t)
+                cpus.append(time.process_time() - cpu)
             stages = [stage_times(preset, settings) for _ in range(args.repeat)]
             best = {k: min(r[k] for r in stages) for k in stages[0]}
             total = min(totals)
-            print(f"\n{preset}: whole study {total * 1000:.0f} ms   target < 1000 ms: "
-                  f"{'met' if total < 1 else 'NOT met'}   (load {os.getloadavg()[0]:.2f})")
+            print(f"\n{preset}: whole study {total * 1000:.0f} ms wall, {min(cpus) * 1000:.0f} ms "
+                  f"CPU   target < 1000 ms: {'met' if total < 1 else 'NOT met'}   "
+                  f"(load {os.getloadavg()[0]:.2f})")
             print("  stages: " + ", ".join(f"{k} {v * 1000:.0f} ms" for k, v in best.items()))
             print(f"  {'motion':17s} {'cond':4s} {'f peak':>8s} {'zeta_hp':>7s} {'f_d FFT':>8s} "
                   f"{'f_d th':>8s} {'FFT err%':>8s} {'peak err%':>9s} {'ERA err%':>8s}")
