@@ -55,11 +55,12 @@ def test_200_mm_drop_lifts_the_wheels_and_cli_shows_the_shifts(model, tmp_path, 
                                    DropSettings(height_m=0.2, duration_s=1.0))
     assert result.lifted and result.max_lift_m.max() > 0.005
     assert result.contact_force_n.min() >= 0.0
-    out = tmp_path / "c.json"
+    out, html = tmp_path / "c.json", tmp_path / "c.html"
     with pytest.raises(SystemExit) as exit_info:
         main(["vehicle", "droptest", "--condition", "a", "--height", "0.2", "--duration",
-              "4", "--contact", "--json", str(out)])
+              "4", "--contact", "--json", str(out), "--report", str(html)])
     assert exit_info.value.code == 0
+    assert "nonlinear drop with unilateral contact" in html.read_text("utf-8")
     captured = capsys.readouterr()
     assert "Nonlinear drop (unilateral contact) against the linear model" in captured.out
     doc = json.loads(out.read_text())

@@ -161,10 +161,9 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
             r_ours, r_theirs = ratio[labels.index(ours[0]), k], ratio[labels.index(theirs[0]), k]
             line += (f"; why: at t0 + 0.5 s {ours[0]} holds {pct(r_ours)} of the modal energy "
                      f"against {pct(r_theirs)} for {theirs[0]}, and decays at "
-                     f"σ = {ours[1]:.2f} 1/s against {theirs[1]:.2f} 1/s — the drop sets the "
-                     "carbody's new equilibrium in that motion as much as in bounce, and the "
-                     "model's damping does not remove it faster; the paper's parameters that "
-                     "would decide it are not in its text")
+                     f"σ = {ours[1]:.2f} 1/s against {theirs[1]:.2f} 1/s (ζ·ω_n of the "
+                     "modes), so it keeps the lead; the paper's vehicle parameters, which "
+                     "would decide it, are not in its text")
         findings.append(line)
     equipment = {k: v for k, v in initial.items() if k.startswith("equipment")}
     weak = [k for k in paper["initial"] if k.startswith("equipment")]
@@ -180,5 +179,16 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
             f"{own / carbody:.0f}× lower, so they pass its motion on quasi-statically "
             "and keep little energy of their own; the paper's equipment data are not in its "
             "text")
+    times = analysis.response.wheels.drop_times_s
+    distinct = sorted({round(float(t), 3) for t in times if np.isfinite(t)})
+    if len(distinct) > 1:
+        findings.append(
+            "wheels leave the wedges axle by axle at " + ", ".join(f"{t:.2f}" for t in distinct)
+            + " s (pushed off at "
+            f"{analysis.response.settings.speed_kmh:g} km/h); the windows start at the last "
+            "drop — dropped together, two axles of one bogie excite its bounce, not its pitch")
+    if name == "a":
+        findings.append("the shares do not depend on the drop height (the model is linear); "
+                        "the validity checks say up to which height it holds")
     return ConditionNarrative(name, tuple(paper["initial"]), paper["after"], paper["quote"],
                               model_initial, model_after, agrees, missing, tuple(findings))
