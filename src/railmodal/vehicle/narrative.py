@@ -159,11 +159,17 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
         labels = list(analysis.energy.labels)
         if ours and theirs and ours[0] in labels and theirs[0] in labels:
             r_ours, r_theirs = ratio[labels.index(ours[0]), k], ratio[labels.index(theirs[0]), k]
+            if r_ours >= r_theirs and ours[1] <= theirs[1]:
+                verdict = "so it keeps the lead"
+            elif ours[1] < theirs[1]:
+                verdict = "so it takes the lead as the decay goes on"
+            else:
+                verdict = "it leads in the integral over the window"
             line += (f"; why: at t0 + 0.5 s {ours[0]} holds {pct(r_ours)} of the modal energy "
                      f"against {pct(r_theirs)} for {theirs[0]}, and decays at "
                      f"σ = {ours[1]:.2f} 1/s against {theirs[1]:.2f} 1/s (ζ·ω_n of the "
-                     "modes), so it keeps the lead; the paper's vehicle parameters, which "
-                     "would decide it, are not in its text")
+                     f"modes), {verdict}; the paper's vehicle parameters, which would decide "
+                     "it, are not in its text")
         findings.append(line)
     equipment = {k: v for k, v in initial.items() if k.startswith("equipment")}
     weak = [k for k in paper["initial"] if k.startswith("equipment")]
