@@ -201,7 +201,8 @@ class MotionRow:
         see MotionPeak.
     era_frequency_hz, era_damping_ratio : float or None
         ERA's damped frequency (Hz) and damping ratio of the pole of this motion type in the
-        same condition (labelled from its own shape, nearest to the FFT estimate).
+        same condition (labelled from its own shape, nearest to the FFT estimate; None when
+        it differs from that estimate by more than :data:`ERA_FFT_CONSISTENCY`).
     era_label : str or None
         That pole's label.
     era_condition : str or None
@@ -244,6 +245,12 @@ class MotionRow:
         from dataclasses import asdict
 
         return asdict(self)
+
+
+ERA_FFT_CONSISTENCY = 0.10
+"""Largest relative difference between the ERA pole and the FFT estimate of one motion
+for the ERA value to be tabulated (both come from the same record; the theory is not
+involved)."""
 
 
 def select_motion_rows(
@@ -296,6 +303,9 @@ def select_motion_rows(
             pole = None
             if others:
                 _, era_condition, pole = max(others, key=lambda item: item[0])
+        if pole is not None and abs(pole.damped_frequency_hz / peak.damped_frequency_hz
+                                    - 1) > ERA_FFT_CONSISTENCY:
+            pole = None  # the two identifications disagree: no ERA value for this motion
         if pole is not None:
             row = replace(row, era_frequency_hz=pole.damped_frequency_hz,
                           era_damping_ratio=pole.damping_ratio, era_label=pole.label,
