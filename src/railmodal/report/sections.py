@@ -354,6 +354,26 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
                     "error_percent": 3, "peak_error_percent": 3, "era_error_percent": 3,
                     "damping_ratio": 3},
             percent=("relative_level",)))
+        matrix = []
+        for kind in (row.motion_type for row in study.motion_rows):
+            entry: dict[str, Any] = {"motion": kind}
+            for analysis in conditions:
+                peaks = [p for name, p in analysis.motion_peaks.items()
+                         if _motion_kind(name) == kind]
+                if peaks:
+                    best = max(peaks, key=lambda p: p.magnitude)
+                    entry[f"f_{analysis.condition.name}"] = best.damped_frequency_hz
+                    entry[f"m_{analysis.condition.name}"] = best.magnitude
+            matrix.append(entry)
+        columns = [("motion", "motion")]
+        for analysis in conditions:
+            name = analysis.condition.name
+            columns += [(f"f_{name}", f"({name}) f_d FFT (Hz)"), (f"m_{name}", f"({name}) peak")]
+        summary.add_table(table(
+            columns, matrix,
+            caption="Per-motion FFT in every condition (f_d estimate and peak magnitude, "
+                    "m/s²·s or rad/s²·s); each motion is identified where its peak is highest",
+            digits={key: 4 for key, _ in columns if key != "motion"}))
     if study.warnings:
         summary.add_text("Validity warnings (the linear model's assumptions do not hold): "
                          + " | ".join(study.warnings))
@@ -419,6 +439,12 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
     if measured is not None:
         _measured_section(report, measured)
     return report
+
+
+def _motion_kind(name: str) -> str:
+    from railmodal.vehicle.motion_id import motion_type
+
+    return motion_type(name)
 
 
 _MOTION_COLUMNS = [
