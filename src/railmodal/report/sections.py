@@ -348,7 +348,8 @@ def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
             caption="Per-motion identification (the paper's Table 3): FFT of each motion's "
                     "acceleration from the condition where it peaks highest; f_d FFT = "
                     "f_peak·√(1−ζ²) with the half-power ζ; ERA modes labelled from their "
-                    "own shapes; theory used only for the errors",
+                    "own shapes; theory used only for the errors; level = peak against the "
+                    "largest motion of the same body",
             digits={"peak_frequency_hz": 5, "damped_frequency_hz": 5,
                     "theory_damped_frequency_hz": 5, "era_frequency_hz": 5,
                     "error_percent": 3, "peak_error_percent": 3, "era_error_percent": 3,
@@ -449,7 +450,7 @@ def _motion_kind(name: str) -> str:
 
 _MOTION_COLUMNS = [
     ("motion_type", "motion"), ("condition", "cond."),
-    ("relative_level", "level (of the body's largest)"), ("peak_frequency_hz", "f peak (Hz)"),
+    ("relative_level", "level (%)"), ("peak_frequency_hz", "f peak (Hz)"),
     ("damping_ratio", "ζ half-power"), ("damped_frequency_hz", "f_d FFT (Hz)"),
     ("theory_damped_frequency_hz", "f_d theory (Hz)"), ("error_percent", "error FFT (%)"),
     ("peak_error_percent", "error peak (%)"), ("era_frequency_hz", "f_d ERA (Hz)"),
