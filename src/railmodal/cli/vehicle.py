@@ -312,7 +312,8 @@ def droptest_command(
               _signed(r.fft_difference_percent, 2), _fixed(r.measured_damping, 3),
               _fixed(r.simulated_damping, 3), _fixed(r.measured_era_hz),
               _fixed(r.simulated_era_hz), _signed(r.era_difference_percent, 2),
-              f"{r.correlation:.3f}", f"{r.nrmse:.3f}", f"{r.snr_db:.0f}")
+              f"{r.correlation:.3f}", f"{r.nrmse:.3f}",
+              "" if r.snr_db is None else f"{r.snr_db:.0f}")
              for r in comparison.rows],
         )
         document["measured_comparison"] = {"recording": str(measured_file),

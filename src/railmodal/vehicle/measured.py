@@ -88,9 +88,10 @@ class MotionAgreement:
         Waveform correlation coefficient over the comparison window (–).
     nrmse : float
         ``‖a_meas − a_sim‖ / ‖a_sim‖`` over the window (–).
-    snr_db : float
+    snr_db : float or None
         Signal-to-noise ratio of the measured motion: its RMS over the comparison window
-        against its RMS in the quiet part before the drop (dB).
+        against its RMS in the quiet part before the drop (dB); None for a noiseless
+        record.
     """
 
     motion: str
@@ -106,7 +107,7 @@ class MotionAgreement:
     simulated_era_damping: float | None
     correlation: float
     nrmse: float
-    snr_db: float = float("nan")
+    snr_db: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -358,11 +359,11 @@ def compare_measured(
         measured_motions=measured, simulated_motions=simulated)
 
 
-def _snr_db(signal: np.ndarray, quiet: np.ndarray) -> float:
+def _snr_db(signal: np.ndarray, quiet: np.ndarray) -> float | None:
     noise = float(np.sqrt(np.mean((quiet - quiet.mean()) ** 2))) if quiet.size > 1 else 0.0
     level = float(np.sqrt(np.mean(signal**2)))
     if noise <= 0:
-        return float("inf")
+        return None
     return 20.0 * float(np.log10(max(level, 1e-300) / noise))
 
 
@@ -373,11 +374,16 @@ def _diff(measured: float | None, simulated: float | None) -> float | None:
 
 
 def _era_near(modes: Any, motion: str, peak: MotionPeak | None):
-    """The ERA mode of ``motion``'s type nearest the FFT estimate (or the strongest)."""
+    """The ERA mode of ``motion``'s type nearest the FFT estimate; None without an FFT peak
+    or when the nearest differs from it by more than the consistency limit (then the
+    motion's peak belongs to another body's mode, e.g. a bogie following the carbody)."""
+    from railmodal.vehicle.motion_id import ERA_FFT_CONSISTENCY
+
     kind = motion_type(motion)
     same = [m for m in modes if motion_type(m.label) == kind]
-    if not same:
+    if not same or peak is None:
         return None
-    if peak is None:
-        return max(same, key=lambda m: m.extra.get("energy_share", 0.0))
-    return min(same, key=lambda m: abs(m.damped_frequency_hz - peak.damped_frequency_hz))
+    best = min(same, key=lambda m: abs(m.damped_frequency_hz - peak.damped_frequency_hz))
+    if abs(best.damped_frequency_hz / peak.damped_frequency_hz - 1) > ERA_FFT_CONSISTENCY:
+        return None
+    return best
