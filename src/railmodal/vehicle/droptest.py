@@ -39,14 +39,15 @@ The paper's text gives no wedge positions (its Figure 3 is not in the extraction
 Step 2 says the vehicle "will fall off from the wedge as a whole", which fits (a), (b) and
 (d) (all dropping wheels together); for (c), meant "to stimulate the pitch modes of the
 bogie", only an axle-by-axle drop does so: two axles of one bogie dropping together excite
-its bounce, not its pitch (motion-mode energy: 0 % front-bogie pitch together, 40–50 %
+its bounce, not its pitch (motion-mode energy: 0 % front-bogie pitch together, 37–45 %
 axle by axle). So the default arrangement is ``together`` for (a), (b), (d) and
 ``axle-by-axle`` for (c); ``--timing`` overrides it. Axle by axle, (a) and (d) would turn
-into four single-axle drops spread over ~18 s, the last of which (axle 4) sets the free
+into four single-axle drops spread over 18–26 s, the last of which (axle 4) sets the free
 decay: no longer a bounce or roll test.
 
 Every response starts at the first drop; the free decay (and the paper's "initial 0.5 s")
-starts when the last dropping wheel has reached the rail. ``duration_s`` counts from then.
+starts when the last dropping wheel has reached the rail; ``duration_s`` counts from the
+moment it leaves its wedge.
 """
 
 from __future__ import annotations
