@@ -45,7 +45,7 @@ axle by axle). So the default arrangement is ``together`` for (a), (b), (d) and
 into four single-axle drops spread over 18–26 s, the last of which (axle 4) sets the free
 decay: no longer a bounce or roll test.
 
-Every response starts at the first drop; the free decay (and the paper's "initial 0.5 s")
+A record starts ``pre_drop_s`` before the first drop; the free decay (the paper's "initial 0.5 s")
 starts when the last dropping wheel has reached the rail; ``duration_s`` counts from the
 moment it leaves its wedge.
 """
