@@ -104,3 +104,25 @@ def test_measured_needs_a_layout_and_its_channels(tmp_path, capsys):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "X9" in err[0]
+
+
+def test_other_sample_rate_and_resampling_ringing(tmp_path):
+    """A record resampled to 512 Hz (Fourier resampling rings before the drop): the drop
+    instant is still found and the shifts recovered."""
+    from railmodal.io.readers import read_recording
+    from railmodal.vehicle.measured import compare_measured
+    from railmodal.vehicle.sensors import load_sensor_layout
+
+    nominal, path, layout, _ = _record(tmp_path, "a")
+    record = read_recording(path).resampled(512.0)
+    result = compare_measured(record, load_sensor_layout(layout), nominal, CONDITIONS["a"])
+    assert result.drop_time_s == pytest.approx(DROP_AT_S, abs=2.5 / 512)
+    truth_nominal = {m.label: m for m in vehicle_modes(nominal).damped}
+    truth_perturbed = {m.label: m for m in vehicle_modes(_perturbed()).damped}
+    label = {"carbody.bounce": "carbody bounce", "equipment.bounce": "equipment bounce",
+             "front_bogie.bounce": "bogies bounce, in-phase"}
+    rows = {r.motion: r for r in result.rows}
+    for motion, mode in label.items():
+        true_shift = 100 * (truth_perturbed[mode].damped_frequency_hz
+                            / truth_nominal[mode].damped_frequency_hz - 1)
+        assert rows[motion].era_difference_percent == pytest.approx(true_shift, abs=0.5)

@@ -7,7 +7,8 @@ the vehicle model, :func:`compare_measured` does what one does with a field reco
    their unit says otherwise);
 2. **offsets**: removes each channel's mean over the quiet part before the drop;
 3. **drop instant**: finds the onset (the first 5 ms frame whose RMS over all channels,
-   each scaled by its quiet-part RMS, exceeds ``onset_factor`` times the quiet level),
+   each scaled by its quiet-part RMS, exceeds ``onset_factor`` times the quiet level and
+   a tenth of the strongest frame's),
    then refines it by cross-correlating the measured and simulated motion accelerations
    over ±0.25 s; the simulated first drop is put there;
 4. **sensor check**: every sensor on a body with four or more sensors is predicted from
@@ -165,7 +166,9 @@ def _quiet_part(data: np.ndarray, rate: float, onset_factor: float) -> tuple[int
     rms = np.sqrt(np.mean(centred**2, axis=2))  # (channels, frames)
     quiet = np.median(rms[:, : max(5, n_frames // 20)], axis=1)
     level = np.sqrt(np.mean((rms / np.maximum(quiet, 1e-12)[:, None]) ** 2, axis=0))
-    above = np.flatnonzero(level > onset_factor)
+    # above the quiet level by the factor, and a tenth of the strongest frame's level (so
+    # that processing ringing or a noisy start is not taken for the drop)
+    above = np.flatnonzero(level > max(onset_factor, 0.1 * float(level.max())))
     if above.size == 0:
         raise InputError("no drop found: no frame rises above the quiet level by the "
                          f"factor {onset_factor:g}", field="measured")
