@@ -302,7 +302,8 @@ def label_identified_modes(era: ModeSet, fit: RigidBodyFit, model: VehicleModel)
 def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names: Sequence[str],
                          motions: dict[str, np.ndarray], start_s: float, fit: RigidBodyFit,
                          model: VehicleModel, fmax_hz: float = 20.0,
-                         refine: bool = False) -> ModeSet:
+                         refine: bool = False,
+                         peaks: dict[str, MotionPeak] | None = None) -> ModeSet:
     """ERA of a free decay, modes labelled from their own shapes.
 
     ERA runs twice: on the sensor accelerations (labels from the rigid-body fit of each
@@ -331,6 +332,10 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
         Upper band limit, Hz.
     refine : bool
         ERA's nonlinear refinement.
+    peaks : dict of str to MotionPeak, optional
+        The record's per-motion FFT peaks: the second run is skipped when every equipment
+        motion with a peak already has an ERA mode of its type (without ``peaks`` it always
+        runs).
     """
     from railmodal.identify.parametric import era_free_decay
     from railmodal.vehicle.model import MOTIONS
@@ -342,6 +347,10 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     names = [f"equipment.{m}" for m in MOTIONS]
     if e is None or not all(n in motions for n in names) or "carbody.bounce" not in motions:
         return era
+    if peaks is not None:
+        found = {motion_type(m.label) for m in era}
+        if all(motion_type(n) in found for n in names if n in peaks):
+            return era
     relative = np.vstack([motions[n] for n in names])
     if not np.any(relative):
         return era
@@ -399,9 +408,9 @@ def identify_condition(
     targets = [theory[label] for label in excited if not theory[label].overdamped]
 
     motions = motion_accelerations(fit, data, model)
-    era = era_identified_modes(data, fs, response.sensor_names, motions, start, fit, model,
-                               fmax_hz=fmax_hz, refine=refine)
     peaks = condition_motion_peaks(motions, fs, first, fit.lever_arms_m, fmax_hz=fmax_hz)
+    era = era_identified_modes(data, fs, response.sensor_names, motions, start, fit, model,
+                               fmax_hz=fmax_hz, refine=refine, peaks=peaks)
     rows: list[IdentifiedMode] = []
     for mode in targets:
         kind = motion_type(mode.label)

@@ -316,11 +316,13 @@ def compare_measured(
     # motion (3 of the carbody's 10 dimensions) is removed, the labels are unchanged
     data_after = (fit.reconstruction @ fit.operator @ data)[:, drop_index:]
     era_meas = era_identified_modes(data_after, rate, [s.name for s in corrected], measured,
-                                    decay_delay, fit, model, fmax_hz=fmax_hz, refine=refine)
+                                    decay_delay, fit, model, fmax_hz=fmax_hz, refine=refine,
+                                    peaks=peaks_meas)
     sim_sensors = np.vstack([np.interp(time, sim_time, sim.sensor_acceleration_m_s2[:, i],
                                        right=0.0) for i in range(len(sensors))])
     era_sim = era_identified_modes(sim_sensors, rate, [s.name for s in sensors], simulated,
-                                   decay_delay, sim_fit, model, fmax_hz=fmax_hz, refine=refine)
+                                   decay_delay, sim_fit, model, fmax_hz=fmax_hz, refine=refine,
+                                   peaks=peaks_sim)
 
     span = min(n_after, round(compare_s * rate))
     rms = {name: float(np.sqrt(np.mean(simulated[name][:span] ** 2))) for name in simulated}
