@@ -32,11 +32,11 @@ def _perturbed():
     return build_model(VehicleParameters.model_validate(data))
 
 
-def _record(tmp_path, condition: str, noise: float = 0.005):
+def _record(tmp_path, condition: str, noise: float = 0.005, drop_at_s: float = DROP_AT_S):
     nominal = build_model(load_preset("metro"))
     sensors = default_sensors(nominal)
     response = simulate_drop(_perturbed(), CONDITIONS[condition],
-                             DropSettings(pre_drop_s=DROP_AT_S, duration_s=8.0), sensors)
+                             DropSettings(pre_drop_s=drop_at_s, duration_s=8.0), sensors)
     rng = np.random.default_rng(7)
     acc = response.sensor_acceleration_m_s2[::2].T.copy()  # 2 kHz simulation, 1 kHz record
     acc += noise * np.sqrt(np.mean(acc**2, axis=1, keepdims=True)) * rng.standard_normal(
@@ -126,3 +126,16 @@ def test_other_sample_rate_and_resampling_ringing(tmp_path):
         true_shift = 100 * (truth_perturbed[mode].damped_frequency_hz
                             / truth_nominal[mode].damped_frequency_hz - 1)
         assert rows[motion].era_difference_percent == pytest.approx(true_shift, abs=0.5)
+
+
+@pytest.mark.parametrize("drop_at_s", [0.5005, 2.8137])
+def test_drop_instant_between_samples(tmp_path, drop_at_s):
+    """The drop may fall between the record's samples: found within one sample (1 ms)."""
+    from railmodal.io.readers import read_recording
+    from railmodal.vehicle.measured import compare_measured
+    from railmodal.vehicle.sensors import load_sensor_layout
+
+    nominal, path, layout, _ = _record(tmp_path, "b", drop_at_s=drop_at_s)
+    result = compare_measured(read_recording(path), load_sensor_layout(layout), nominal,
+                              CONDITIONS["b"])
+    assert result.drop_time_s == pytest.approx(drop_at_s, abs=1.0e-3)
