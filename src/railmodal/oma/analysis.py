@@ -18,14 +18,17 @@ modes; 2.3× removed it); modes are reported only inside ``[fmin_hz, fmax_hz]``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
 import numpy as np
+from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
 from railmodal.modal import Mode, ModeSet
+from railmodal.oma.defaults import plan_record
 from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
@@ -51,7 +54,7 @@ Method = Literal["polymax", "ssi", "fdd"]
 
 @dataclass(frozen=True)
 class OmaSettings:
-    """Settings of :func:`operational_modal_analysis` (defaults suit 1 kHz bogie records).
+    """Settings of :func:`operational_modal_analysis` (defaults derived from each record).
 
     Parameters
     ----------
@@ -67,7 +70,9 @@ class OmaSettings:
     n_references : int
         Number of references chosen automatically.
     n_lags : int, optional
-        Correlation lags (default :func:`default_lags`: 15 periods of ``fmin_hz``, 0.5–4 s).
+        Correlation lags at the analysis rate (default from the record, see
+        :func:`railmodal.oma.defaults.plan_record`: 30 periods of the design frequency, at
+        most 1/20 of the record).
     window_end : float
         Exponential window value at the last lag (PolyMAX half spectra).
     band_extension : float
@@ -76,14 +81,17 @@ class OmaSettings:
     fit_band_hz : tuple of float, optional
         Explicit fitting band in Hz (overrides ``band_extension``).
     selection_max_order : int, optional
-        Pick modes from orders up to this one (PolyMAX default 32; lower orders fit less
-        noise). ``None`` uses all.
-    ssi_block_rows : int
-        Block rows of the SSI Hankel matrix.
+        Pick modes from orders up to this one only (default ``None``: all orders).
+    ssi_block_rows : int, optional
+        Block rows of the SSI Hankel matrix (default: one period of the design frequency).
     ssi_max_states : int
-        Highest SSI model order (state dimension).
-    fdd_segment_s : float
-        Welch segment length for FDD in s.
+        Highest SSI model order (state dimension; capped by the Hankel size).
+    fdd_segment_s : float, optional
+        Welch segment length for FDD in s (default: 60 periods of the design frequency, at
+        least 12 segments in the record).
+    decimate : bool
+        Decimate the record so that the fitting band fills ≤ 80 % of the new Nyquist
+        frequency (see :func:`railmodal.oma.defaults.plan_record`).
     frequencies_hz : sequence of float, optional
         Manual selection: approximate frequencies of the wanted modes (Hz).
     criteria : StabilizationCriteria
@@ -102,10 +110,11 @@ class OmaSettings:
     window_end: float = 0.05
     band_extension: float = 2.3
     fit_band_hz: tuple[float, float] | None = None
-    selection_max_order: int | None = 32
-    ssi_block_rows: int = 30
+    selection_max_order: int | None = None
+    ssi_block_rows: int | None = None
     ssi_max_states: int = 80
-    fdd_segment_s: float = 2.0
+    fdd_segment_s: float | None = None
+    decimate: bool = True
     frequencies_hz: Sequence[float] | None = None
     criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
     selection: SelectionSettings = field(default_factory=SelectionSettings)
@@ -156,12 +165,6 @@ class OmaResult:
             [h.frequency_hz for h in self.selection.harmonics] if self.selection else []
         )
         return document
-
-
-def default_lags(sample_rate_hz: float, fmin_hz: float) -> int:
-    """Default number of correlation lags: 15 periods of ``fmin_hz`` within 0.5–4 s."""
-    span_s = 1.0 if fmin_hz <= 0 else min(4.0, max(0.5, 15.0 / fmin_hz))
-    return max(64, round(span_s * sample_rate_hz))
 
 
 def _unpack(record: Recording | np.ndarray, sample_rate_hz: float | None,
@@ -223,13 +226,30 @@ def operational_modal_analysis(
     OmaResult
     """
     settings = settings or OmaSettings()
-    data, fs, names = _unpack(record, sample_rate_hz, channel_names)
+    data, fs_record, names = _unpack(record, sample_rate_hz, channel_names)
+    fmin, fmax = _check_band(settings, fs_record)
+    if not np.all(np.isfinite(data)):
+        raise InputError("record holds NaN or infinite samples", field="data")
+    deviation = data.std(axis=1)
+    live = deviation > 1e-9 * max(float(deviation.max()), np.finfo(float).tiny)
+    if not np.any(deviation > 0):
+        raise InputError("every channel is constant: there is no vibration to analyse",
+                         field="data")
+    live_rows = np.flatnonzero(live)
+    n_live = live_rows.size
+    if settings.references is None and not 1 <= settings.n_references <= n_live:
+        raise InputError(
+            f"{settings.n_references} references asked for, the record has "
+            f"{len(names)} channels ({n_live} not constant)", field="n_references")
+    plan = plan_record(data.shape[1], fs_record, fmin, fmax, settings.band_extension,
+                       settings.n_lags, settings.decimate)
+    data = data[live_rows]
+    if plan.decimation > 1:
+        data = sp_signal.decimate(data, plan.decimation, ftype="fir", axis=1,
+                                  zero_phase=True)
+    data = data - data.mean(axis=1, keepdims=True)
+    fs = plan.sample_rate_hz
     nyquist = fs / 2
-    fmin = 0.0 if settings.fmin_hz is None else float(settings.fmin_hz)
-    fmax = 0.8 * nyquist if settings.fmax_hz is None else float(settings.fmax_hz)
-    if not 0 <= fmin < fmax <= nyquist:
-        raise InputError(f"band must satisfy 0 ≤ fmin < fmax ≤ {nyquist:g} Hz",
-                         field="fmax_hz")
     fit_lo = fmin / settings.band_extension
     fit_hi = min(fmax * settings.band_extension, 0.9 * nyquist)
     if settings.fit_band_hz is not None:
@@ -237,56 +257,67 @@ def operational_modal_analysis(
         if not 0 <= fit_lo < fit_hi <= nyquist:
             raise InputError(f"must satisfy 0 ≤ low < high ≤ {nyquist:g} Hz",
                              field="fit_band_hz")
-    refs = _resolve_references(settings.references, names)
-    welch = None
-    if not refs or settings.method == "fdd":
-        segment = max(64, round(settings.fdd_segment_s * fs)) if settings.method == "fdd" \
-            else max(64, round(fs / 2))
-        segment = min(segment, data.shape[1])
-        if settings.method == "fdd":
-            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-        else:  # only to choose references: the band of interest suffices
-            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
-                                        progress=progress)
-        if not refs and settings.method != "fdd":  # FDD uses the full matrix, no references
-            refs = choose_references(welch, min(settings.n_references, len(names)), fmin, fmax)
+    refs_full = _resolve_references(settings.references, names)
+    for row in refs_full:
+        if not live[row]:
+            raise InputError(f"reference channel {names[row]!r} is constant", field="references")
+    to_live = {int(r): i for i, r in enumerate(live_rows)}
+    refs = tuple(to_live[r] for r in refs_full)
+    segment_s = settings.fdd_segment_s or plan.fdd_segment_s
+    segment = min(data.shape[1], max(64, round(segment_s * fs)))
+    welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+    if not refs:
+        refs = choose_references(welch, min(settings.n_references, n_live), fmin, fmax)
+    refs_full = tuple(int(live_rows[r]) for r in refs)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
-                              "references": list(refs)})
+                              "references": list(refs_full)})
+    base_meta: dict[str, Any] = {
+        "method": settings.method,
+        "decimation": plan.decimation,
+        "analysis_rate_hz": fs,
+        "design_frequency_hz": plan.design_frequency_hz,
+        "constant_channels": [names[i] for i in np.flatnonzero(~live)],
+    }
     if settings.method == "fdd":
+        found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
         modes = [
-            Mode(m.frequency_hz, m.damping_ratio, m.shape,
+            Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),
                  extra={"frequency_std_hz": None, "damping_std": None, **m.extra})
-            for m in efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+            for m in found
         ]  # EFDD gives no spread over model orders: the keys are kept, as null
+        base_meta.update({"fdd_segment_s": segment / fs})
         modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
-                          metadata={"method": "efdd"})
-        return OmaResult(modeset, None, None, refs, welch, resolved)
+                          metadata={**base_meta, "method": "efdd"})
+        return OmaResult(modeset, None, None, refs_full, welch, resolved)
 
-    n_lags = settings.n_lags or default_lags(fs, fmin)
+    n_lags = plan.n_lags
+    block_rows = settings.ssi_block_rows or plan.ssi_block_rows
     if settings.method == "ssi":
-        n_lags = max(n_lags if settings.n_lags else 0, 2 * settings.ssi_block_rows + 1)
+        n_lags = max(n_lags, 2 * block_rows + 1)
+        if 2 * n_lags > data.shape[1]:
+            raise InputError(f"{block_rows} block rows need {2 * block_rows + 1} lags, more "
+                             f"than the record of {data.shape[1]} samples allows",
+                             field="ssi_block_rows")
     correlations = correlation_functions(data, fs, n_lags, refs, progress=progress)
+    spectra = positive_power_spectra(correlations, settings.window_end)
     if settings.method == "polymax":
-        spectra = positive_power_spectra(correlations, settings.window_end)
         poles = polymax_poles(spectra, settings.max_order, fit_lo, fit_hi, progress=progress)
-        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
-        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
     elif settings.method == "ssi":
-        spectra = positive_power_spectra(correlations, settings.window_end)
-        poles = ssi_cov_poles(correlations, settings.ssi_block_rows, settings.ssi_max_states,
-                              fit_lo, fit_hi, progress=progress)
-        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
-        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
+        max_states = min(settings.ssi_max_states, len(refs) * block_rows)
+        poles = ssi_cov_poles(correlations, block_rows, max_states, fit_lo, fit_hi,
+                              progress=progress)
     else:
         raise InputError(f"unknown method {settings.method!r} (polymax, ssi, fdd)",
                          field="method")
+    spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
+    spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
     diagram = stabilization_diagram(poles, settings.criteria, spectrum_f, spectrum)
     report(progress, "selection", 0, 1)
     if settings.frequencies_hz:
         selection = select_near(diagram, settings.frequencies_hz)
     else:
-        top = settings.selection_max_order if settings.method == "polymax" else None
-        sel_settings = SelectionSettings(**{**settings.selection.__dict__, "max_order": top})
+        sel_settings = SelectionSettings(**{**settings.selection.__dict__,
+                                            "max_order": settings.selection_max_order})
         selection = select_modes(diagram, sel_settings, fmin, fmax)
     report(progress, "selection", 1, 1)
     if settings.method == "polymax" and selection.modes:
@@ -300,7 +331,7 @@ def operational_modal_analysis(
             band_hi,
         )
         shapes = [fit.shapes[:, i] for i in range(len(selection.modes))]
-        metadata = {"lsfd_relative_residual": fit.relative_residual}
+        metadata: dict[str, Any] = {"lsfd_relative_residual": fit.relative_residual}
     else:
         shapes = [normalize_shape(m.shape) for m in selection.modes]
         metadata = {}
@@ -312,12 +343,38 @@ def operational_modal_analysis(
             **shape_indicators(shape),
             "n_orders": selected.n_orders,
         }
-        modes.append(Mode(selected.frequency_hz, selected.damping_ratio, shape, extra=extra))
+        modes.append(Mode(selected.frequency_hz, selected.damping_ratio,
+                          _expand(shape, live_rows, len(names)), extra=extra))
     metadata.update({
-        "method": settings.method,
+        **base_meta,
         "fit_band_hz": [fit_lo, fit_hi],
         "window_decay_per_s": spectra.window_decay_per_s,
         "n_lags": n_lags,
+        "lag_span_s": n_lags / fs,
     })
+    if settings.method == "ssi":
+        metadata["ssi_block_rows"] = block_rows
     modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
-    return OmaResult(modeset, diagram, selection, refs, spectra, resolved)
+    return OmaResult(modeset, diagram, selection, refs_full, spectra, resolved)
+
+
+def _expand(shape: np.ndarray, rows: np.ndarray, n_channels: int) -> np.ndarray:
+    """Shape over the live channels → shape over all channels (0 on constant channels)."""
+    full = np.zeros(n_channels, dtype=complex)
+    full[rows] = shape
+    return full
+
+
+def _check_band(settings: OmaSettings, sample_rate_hz: float) -> tuple[float, float]:
+    """Resolved ``(fmin, fmax)`` in Hz; each bad bound is blamed by name."""
+    nyquist = sample_rate_hz / 2
+    fmin = 0.0 if settings.fmin_hz is None else float(settings.fmin_hz)
+    fmax = 0.4 * sample_rate_hz if settings.fmax_hz is None else float(settings.fmax_hz)
+    if not (math.isfinite(fmin) and fmin >= 0):
+        raise InputError(f"must be ≥ 0 Hz, got {fmin:g} Hz", field="fmin_hz")
+    if not (math.isfinite(fmax) and 0 < fmax <= nyquist):
+        raise InputError(f"must be within 0 … {nyquist:g} Hz (Nyquist), got {fmax:g} Hz",
+                         field="fmax_hz")
+    if fmin >= fmax:
+        raise InputError(f"must be below fmax = {fmax:g} Hz, got {fmin:g} Hz", field="fmin_hz")
+    return fmin, fmax
