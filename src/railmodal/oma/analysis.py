@@ -263,11 +263,16 @@ def operational_modal_analysis(
             raise InputError(f"reference channel {names[row]!r} is constant", field="references")
     to_live = {int(r): i for i, r in enumerate(live_rows)}
     refs = tuple(to_live[r] for r in refs_full)
-    segment_s = settings.fdd_segment_s or plan.fdd_segment_s
-    segment = min(data.shape[1], max(64, round(segment_s * fs)))
-    welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-    if not refs:
-        refs = choose_references(welch, min(settings.n_references, n_live), fmin, fmax)
+    welch = None
+    if settings.method == "fdd":
+        segment_s = settings.fdd_segment_s or plan.fdd_segment_s
+        segment = min(data.shape[1], max(64, round(segment_s * fs)))
+        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+    elif not refs:  # a coarse spectrum suffices to see which channels carry which peaks
+        segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
+        coarse = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
+                                     progress=progress)
+        refs = choose_references(coarse, min(settings.n_references, n_live), fmin, fmax)
     refs_full = tuple(int(live_rows[r]) for r in refs)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
                               "references": list(refs_full)})
@@ -279,6 +284,7 @@ def operational_modal_analysis(
         "constant_channels": [names[i] for i in np.flatnonzero(~live)],
     }
     if settings.method == "fdd":
+        assert welch is not None
         found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
         modes = [
             Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),

@@ -11,17 +11,24 @@ record — its duration ``D`` (s), its sample rate ``fs`` (Hz) — and the band 
   up to 130 Hz is not decimated. Decimation is a linear-phase FIR low-pass of ``20 q + 1``
   taps with its delay removed (:func:`scipy.signal.decimate`, ``ftype="fir"``), the same
   filter on every channel, so phases between channels are untouched.
-* **Lag span** ``T = clip(30 / f_lo, 3 / f_lo, D / 20)`` s: 30 periods of the design
-  frequency, so that a mode with 1 % damping has decayed to ``exp(−2π·0.01·30) ≈ 15 %`` of its
-  correlation amplitude over the lags and the exponential window does not dominate its
-  damping; never more than 1/20 of the record, so that every lag is an average over at least
-  20 lag spans. The record must therefore hold at least ``60 / f_lo`` seconds (60 periods of
+* **Lag span** ``T = clip(15 / f_lo, 3 / f_lo, D / 20)`` s: 15 periods of the design
+  frequency, so that a mode with 1 % damping has decayed to ``exp(−2π·0.01·15) ≈ 40 %`` of
+  its correlation amplitude over the lags and the exponential window (which adds
+  ``−ln(window_end) / T`` to every decay rate) stays comparable to the modal damping; never
+  more than 1/20 of the record, so that every lag is an average over at least 20 lag spans.
+  (A fixed cap of 4 s, as before, is 7.5 periods of a 1.9 Hz mode: the window then added
+  several times the modal damping and the poles no longer stabilised.) The record must therefore hold at least ``60 / f_lo`` seconds (60 periods of
   the design frequency); shorter records are refused, not analysed with an unsound span.
-* **SSI block rows** ``i = clip(⌈1.0 · fs′ / f_lo⌉, 8, n_lags / 2)`` (fs′ the decimated
-  rate): the Hankel matrix spans one period of the design frequency.
+* **SSI block rows** ``i = max(⌈fs′ / (2 f_lo)⌉, 30)`` (fs′ the decimated rate, and at most
+  ``(n_lags − 1) / 2``): the usual rule ``i ≥ fs / (2 f_min)`` — the Hankel matrix spans
+  half a period of the design frequency — and at least 30 block rows, so that with three
+  references the Hankel matrix holds the 80 states of the default sweep.
 * **FDD segment** ``clip(60 / f_lo, 8 / f_lo, D / 12)`` s: 60 periods of the design frequency
   (resolution ``f_lo / 60``, i.e. the half-power width of a mode with 0.8 % damping spans
   two lines), but at least 12 segments (≈ 23 with 50 % overlap) for the average.
+* **References** are chosen (:func:`railmodal.signal.spectra.choose_references`) on a coarse
+  spectrum with segments of 15 periods of ``f_lo``: coarse enough that each mode is one
+  peak, not a cluster of noise ripples.
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ from dataclasses import dataclass
 
 from railmodal.errors import InputError
 
-LAG_PERIODS = 30.0
+LAG_PERIODS = 15.0
 """Lag span in periods of the design frequency."""
 
 MIN_LAG_PERIODS = 3.0
@@ -42,6 +49,9 @@ RECORD_PER_LAG_SPAN = 20.0
 
 FDD_PERIODS = 60.0
 """FDD segment length in periods of the design frequency."""
+
+REFERENCE_PERIODS = 15.0
+"""Segment of the coarse spectrum that chooses the references, in periods of ``f_lo``."""
 
 FDD_MIN_SEGMENTS = 12.0
 """The record holds at least this many FDD segments (without overlap)."""
@@ -62,9 +72,12 @@ class RecordPlan:
     n_lags : int
         Correlation lags at the decimated rate.
     ssi_block_rows : int
-        Block rows of the SSI Hankel matrix.
+        Block rows of the SSI Hankel matrix (the analysis raises the lags to ``2 i + 1``
+        when needed).
     fdd_segment_s : float
         Welch segment length for FDD in s.
+    reference_segment_s : float
+        Welch segment length in s of the coarse spectrum used to choose references.
     """
 
     design_frequency_hz: float
@@ -73,6 +86,7 @@ class RecordPlan:
     n_lags: int
     ssi_block_rows: int
     fdd_segment_s: float
+    reference_segment_s: float
 
     @property
     def lag_span_s(self) -> float:
@@ -143,6 +157,8 @@ def plan_record(
             f"(allowed 8..{n_dec // 2})",
             field="n_lags",
         )
-    block_rows = int(min(max(8, math.ceil(fs / f_lo)), (lags - 1) // 2))
+    block_rows = int(min(max(30, math.ceil(fs / (2 * f_lo))), (lags - 1) // 2))
     segment = min(max(FDD_PERIODS / f_lo, 8.0 / f_lo), duration / FDD_MIN_SEGMENTS)
-    return RecordPlan(float(f_lo), int(q), float(fs), int(lags), block_rows, float(segment))
+    reference = min(REFERENCE_PERIODS / f_lo, duration / FDD_MIN_SEGMENTS)
+    return RecordPlan(float(f_lo), int(q), float(fs), int(lags), block_rows, float(segment),
+                      float(reference))
