@@ -33,6 +33,12 @@ from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
+from railmodal.oma.significance import (
+    SignificanceSettings,
+    harmonic_kurtosis,
+    mode_significance,
+    noise_edge_db,
+)
 from railmodal.oma.ssi import ssi_cov_poles
 from railmodal.oma.stabilization import (
     StabilizationCriteria,
@@ -98,6 +104,9 @@ class OmaSettings:
         Stabilization thresholds and hard criteria.
     selection : SelectionSettings
         Clustering settings (``max_order`` is taken from ``selection_max_order``).
+    significance : SignificanceSettings
+        Noise-floor margin and harmonic kurtosis limit applied to every automatically
+        selected mode (:mod:`railmodal.oma.significance`).
     """
 
     method: Method = "polymax"
@@ -118,6 +127,7 @@ class OmaSettings:
     frequencies_hz: Sequence[float] | None = None
     criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
     selection: SelectionSettings = field(default_factory=SelectionSettings)
+    significance: SignificanceSettings = field(default_factory=SignificanceSettings)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready settings."""
@@ -263,14 +273,14 @@ def operational_modal_analysis(
             raise InputError(f"reference channel {names[row]!r} is constant", field="references")
     to_live = {int(r): i for i, r in enumerate(live_rows)}
     refs = tuple(to_live[r] for r in refs_full)
-    welch = None
-    if settings.method == "fdd":
-        segment_s = settings.fdd_segment_s or plan.fdd_segment_s
-        segment = min(data.shape[1], max(64, round(segment_s * fs)))
-        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-    elif not refs:  # a coarse spectrum suffices to see which channels carry which peaks
-        segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
-        coarse = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
+    segment_s = settings.fdd_segment_s or plan.fdd_segment_s
+    segment = min(data.shape[1], max(64, round(segment_s * fs)))
+    welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+    n_averages = data.shape[1] // segment
+    if settings.method != "fdd" and not refs:
+        # a coarse spectrum suffices to see which channels carry which peaks
+        ref_segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
+        coarse = welch_cross_spectra(data, fs, ref_segment, fmax_hz=fmax, fmin_hz=fmin,
                                      progress=progress)
         refs = choose_references(coarse, min(settings.n_references, n_live), fmin, fmax)
     refs_full = tuple(int(live_rows[r]) for r in refs)
@@ -284,14 +294,24 @@ def operational_modal_analysis(
         "constant_channels": [names[i] for i in np.flatnonzero(~live)],
     }
     if settings.method == "fdd":
-        assert welch is not None
         found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
+                         fs, welch, n_averages, settings)
+        harmonics_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
+                         if v["verdict"] == "harmonic"]
+        noise_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
+                     if v["verdict"] == "noise"]
+        keep = [settings.frequencies_hz is not None or v["verdict"] == "mode" for v in screen]
+        found = [m for m, k, v in zip(found, keep, screen, strict=True) if k
+                 and not m.extra.update(v)]
         modes = [
             Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),
                  extra={"frequency_std_hz": None, "damping_std": None, **m.extra})
             for m in found
         ]  # EFDD gives no spread over model orders: the keys are kept, as null
-        base_meta.update({"fdd_segment_s": segment / fs})
+        base_meta.update({"fdd_segment_s": segment / fs, "harmonics_hz": harmonics_fdd,
+                          "below_noise_floor_hz": noise_fdd,
+                          "noise_edge_db": noise_edge_db(n_live, n_averages)})
         modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
                           metadata={**base_meta, "method": "efdd"})
         return OmaResult(modeset, None, None, refs_full, welch, resolved)
@@ -326,6 +346,21 @@ def operational_modal_analysis(
                                             "max_order": settings.selection_max_order})
         selection = select_modes(diagram, sel_settings, fmin, fmax)
     report(progress, "selection", 1, 1)
+    screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in selection.modes],
+                     data, fs, welch, n_averages, settings)
+    if not settings.frequencies_hz:  # a manual selection is the user's call: screened only
+        kept = tuple(m for m, v in zip(selection.modes, screen, strict=True)
+                     if v["verdict"] == "mode")
+        moved = tuple(m for m, v in zip(selection.modes, screen, strict=True)
+                      if v["verdict"] == "harmonic")
+        noise_hz = [m.frequency_hz for m, v in zip(selection.modes, screen, strict=True)
+                    if v["verdict"] == "noise"]
+        screen = [v for v in screen if v["verdict"] == "mode"]
+        selection = Selection(kept, tuple(sorted(selection.harmonics + moved,
+                                                 key=lambda m: m.frequency_hz)),
+                              selection.settings)
+    else:
+        noise_hz = []
     if settings.method == "polymax" and selection.modes:
         band_lo = max(fit_lo, 0.8 * min(m.frequency_hz for m in selection.modes))
         band_hi = min(fit_hi, 1.2 * max(m.frequency_hz for m in selection.modes))
@@ -342,12 +377,13 @@ def operational_modal_analysis(
         shapes = [normalize_shape(m.shape) for m in selection.modes]
         metadata = {}
     modes = []
-    for selected, shape in zip(selection.modes, shapes, strict=True):
+    for selected, shape, verdict in zip(selection.modes, shapes, screen, strict=True):
         extra = {
             "frequency_std_hz": selected.frequency_std_hz,
             "damping_std": selected.damping_std,
             **shape_indicators(shape),
             "n_orders": selected.n_orders,
+            **verdict,
         }
         modes.append(Mode(selected.frequency_hz, selected.damping_ratio,
                           _expand(shape, live_rows, len(names)), extra=extra))
@@ -357,11 +393,41 @@ def operational_modal_analysis(
         "window_decay_per_s": spectra.window_decay_per_s,
         "n_lags": n_lags,
         "lag_span_s": n_lags / fs,
+        "below_noise_floor_hz": noise_hz,
+        "noise_edge_db": noise_edge_db(n_live, n_averages),
     })
     if settings.method == "ssi":
         metadata["ssi_block_rows"] = block_rows
     modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
     return OmaResult(modeset, diagram, selection, refs_full, spectra, resolved)
+
+
+def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
+            sample_rate_hz: float, welch: CrossSpectra, n_averages: int,
+            settings: OmaSettings) -> list[dict[str, Any]]:
+    """Significance (dB) and harmonic kurtosis of each candidate, and the verdict.
+
+    ``verdict`` is ``"mode"``, ``"noise"`` (not above the noise floor, see
+    :mod:`railmodal.oma.significance`) or ``"harmonic"`` (near-constant envelope).
+    """
+    if not candidates:
+        return []
+    freqs = np.array([c[0] for c in candidates])
+    damps = np.array([c[1] for c in candidates])
+    significance = mode_significance(welch, freqs, damps)
+    needed = noise_edge_db(data.shape[0], n_averages) + settings.significance.margin_db
+    out = []
+    for (f, z, shape), sig in zip(candidates, significance, strict=True):
+        kurt = harmonic_kurtosis(data, sample_rate_hz, shape, f, z)
+        if not sig >= needed:
+            verdict = "noise"
+        elif math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis:
+            verdict = "harmonic"
+        else:
+            verdict = "mode"
+        out.append({"significance_db": float(sig) if math.isfinite(sig) else None,
+                    "kurtosis": kurt if math.isfinite(kurt) else None, "verdict": verdict})
+    return out
 
 
 def _expand(shape: np.ndarray, rows: np.ndarray, n_channels: int) -> np.ndarray:

@@ -17,8 +17,9 @@ record — its duration ``D`` (s), its sample rate ``fs`` (Hz) — and the band 
   ``−ln(window_end) / T`` to every decay rate) stays comparable to the modal damping; never
   more than 1/20 of the record, so that every lag is an average over at least 20 lag spans.
   (A fixed cap of 4 s, as before, is 7.5 periods of a 1.9 Hz mode: the window then added
-  several times the modal damping and the poles no longer stabilised.) The record must therefore hold at least ``60 / f_lo`` seconds (60 periods of
-  the design frequency); shorter records are refused, not analysed with an unsound span.
+  several times the modal damping and the poles no longer stabilised.) The record must
+  therefore hold at least ``60 / f_lo`` seconds (60 periods of the design frequency);
+  shorter records are refused, not analysed with an unsound span.
 * **SSI block rows** ``i = max(⌈fs′ / (2 f_lo)⌉, 30)`` (fs′ the decimated rate, and at most
   ``(n_lags − 1) / 2``): the usual rule ``i ≥ fs / (2 f_min)`` — the Hankel matrix spans
   half a period of the design frequency — and at least 30 block rows, so that with three
@@ -160,5 +161,6 @@ def plan_record(
     block_rows = int(min(max(30, math.ceil(fs / (2 * f_lo))), (lags - 1) // 2))
     segment = min(max(FDD_PERIODS / f_lo, 8.0 / f_lo), duration / FDD_MIN_SEGMENTS)
     reference = min(REFERENCE_PERIODS / f_lo, duration / FDD_MIN_SEGMENTS)
-    return RecordPlan(float(f_lo), int(q), float(fs), int(lags), block_rows, float(segment),
-                      float(reference))
+    return RecordPlan(
+        float(f_lo), int(q), float(fs), int(lags), block_rows, float(segment), float(reference)
+    )

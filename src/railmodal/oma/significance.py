@@ -1,0 +1,161 @@
+"""Is an identified mode a mode? Significance against the noise floor, and the harmonic test.
+
+Two independent checks run on every automatically selected mode, after the method has done
+its work; neither depends on how the mode was found.
+
+**Noise floor.** In the Welch spectral matrix ``G(f)`` of ``n`` channels averaged over ``K``
+segments, uncorrelated sensor noise (and a record of pure noise) gives singular values that
+scatter like the eigenvalues of a complex Wishart matrix: their ratio stays below the
+Marchenko–Pastur edge ratio ``((1 + √(n/K)) / (1 − √(n/K)))²``. A mode makes the first
+singular value stand out of the last. The *significance* of a mode at ``f`` is
+
+    S = 10 log10( max_{|f' − f| ≤ w} σ₁(f') / median_{|f' − f| ≤ w} σ_n(f') )   [dB]
+
+(``w`` = two half-power half-widths, at least two lines), and a mode is kept when ``S``
+exceeds the edge ratio of a pure-noise record by ``margin_db`` (default 6 dB). With one
+channel the floor is the median of ``σ₁`` over ``±20 %`` of ``f`` instead. A white-noise or
+constant record therefore gives no mode, whatever the method proposed.
+
+**Harmonic.** A deterministic sinusoid — a wheel-polygon line, mains hum, even one whose
+frequency drifts — has a narrow-band response of nearly constant envelope, whereas the
+response of a mode to random excitation is Gaussian with a Rayleigh envelope. The signal
+projected on the mode's shape and band-passed to ``f (1 ± 3ζ)`` (at least ±1.5 % of ``f``,
+fourth-order Butterworth, zero phase) has a kurtosis near 3 for a mode and near 1.5 for a
+sine (Brincker, Andersen & Møller 2000); candidates with kurtosis below
+``harmonic_max_kurtosis`` (2.2) are flagged as harmonics and not reported as modes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal as sp_signal
+from scipy import stats
+
+from railmodal.signal.spectra import CrossSpectra
+
+
+@dataclass(frozen=True)
+class SignificanceSettings:
+    """Thresholds of :func:`mode_significance` and :func:`harmonic_kurtosis`.
+
+    Parameters
+    ----------
+    margin_db : float
+        Required excess (dB) of the significance over the pure-noise edge ratio.
+    harmonic_max_kurtosis : float
+        Kurtosis (Pearson, Gaussian = 3) of the band-passed modal response below which a
+        candidate is a harmonic.
+    """
+
+    margin_db: float = 6.0
+    harmonic_max_kurtosis: float = 2.2
+
+
+def noise_edge_db(n_channels: int, n_averages: float) -> float:
+    """Largest-to-smallest eigenvalue ratio (dB) of a pure-noise spectral matrix.
+
+    Marchenko–Pastur edge ratio ``((1 + √c) / (1 − √c))²`` with ``c = n / K``; for
+    ``c ≥ 1`` (fewer averages than channels) the smallest eigenvalue is 0 and the ratio is
+    unbounded (returned as ``inf``).
+    """
+    c = n_channels / max(n_averages, 1e-12)
+    if n_channels <= 1:
+        return 0.0
+    if c >= 1:
+        return float("inf")
+    root = np.sqrt(c)
+    return float(20 * np.log10((1 + root) / (1 - root)))
+
+
+def mode_significance(
+    spectra: CrossSpectra,
+    frequencies_hz: np.ndarray,
+    damping_ratios: np.ndarray,
+) -> np.ndarray:
+    """Significance (dB) of each mode against the noise floor of a Welch spectral matrix.
+
+    Parameters
+    ----------
+    spectra : CrossSpectra
+        Full Welch spectral matrix (all channels as references).
+    frequencies_hz : numpy.ndarray
+        Mode frequencies in Hz.
+    damping_ratios : numpy.ndarray
+        Mode damping ratios (set the search half-width ``max(2 ζ f, 2 lines)``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Significance in dB per mode (``-inf`` outside the spectrum).
+    """
+    values = np.linalg.eigvalsh(spectra.values)[:, ::-1]  # lines × channels, descending
+    values = np.maximum(values, 0.0)
+    f = spectra.frequencies_hz
+    df = f[1] - f[0] if f.size > 1 else 1.0
+    out = np.full(len(frequencies_hz), -np.inf)
+    n = values.shape[1]
+    for k, (fk, zk) in enumerate(zip(frequencies_hz, damping_ratios, strict=True)):
+        half = max(2.0 * abs(zk) * fk, 2.0 * df)
+        window = np.abs(f - fk) <= half
+        if not np.any(window):
+            continue
+        peak = float(np.max(values[window, 0]))
+        if n > 1:
+            floor = float(np.median(values[window, n - 1]))
+        else:
+            wide = np.abs(f - fk) <= 0.2 * fk
+            floor = float(np.median(values[wide, 0]))
+        if peak <= 0:
+            continue
+        out[k] = 10 * np.log10(peak / max(floor, peak * 1e-30))
+    return out
+
+
+def harmonic_kurtosis(
+    data: np.ndarray,
+    sample_rate_hz: float,
+    shape: np.ndarray,
+    frequency_hz: float,
+    damping_ratio: float,
+) -> float:
+    """Kurtosis (Pearson, Gaussian = 3, sine = 1.5) of the band-passed modal response.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Samples ``(n_channels, n_samples)`` of the channels the shape is defined on.
+    sample_rate_hz : float
+        Rate in Hz.
+    shape : numpy.ndarray
+        Complex shape over those channels; the record is projected on the shape's best
+        real direction (the shape rotated so that its imaginary part is smallest).
+    frequency_hz : float
+        Centre frequency in Hz.
+    damping_ratio : float
+        Sets the band half-width ``max(3 ζ, 0.015) · f``.
+
+    Returns
+    -------
+    float
+        The kurtosis; ``nan`` if the band does not fit below Nyquist.
+    """
+    shape = np.asarray(shape, dtype=complex)
+    # rotate to the best real direction, then project
+    angle = 0.5 * np.angle(np.sum(shape**2))
+    real = (shape * np.exp(-1j * angle)).real
+    norm = np.linalg.norm(real)
+    if norm == 0:
+        return float("nan")
+    y = (real / norm) @ data
+    half = max(3.0 * abs(damping_ratio), 0.015) * frequency_hz
+    lo, hi = frequency_hz - half, frequency_hz + half
+    nyquist = sample_rate_hz / 2
+    if lo <= 0 or hi >= nyquist:
+        return float("nan")
+    sos = sp_signal.butter(4, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
+    band = sp_signal.sosfiltfilt(sos, y)
+    trim = min(band.size // 10, int(20 * sample_rate_hz / half))  # filter transients
+    band = band[trim: band.size - trim] if band.size > 2 * trim + 16 else band
+    return float(stats.kurtosis(band, fisher=False))
