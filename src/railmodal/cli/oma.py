@@ -111,6 +111,9 @@ def _csv_list(value: str | None, kind: type, name: str) -> list[Any] | None:
 @click.option("--refs", default=None, help="Reference channels, names or 0-based rows: CH,…")
 @click.option("--n-refs", type=int, default=3, show_default=True,
               help="Number of automatically chosen references.")
+@click.option("--n-lags", type=int, default=None,
+              help="Correlation lags at the analysis rate (default: 15 periods of fmin, "
+                   "at most 1/20 of the record; sets the spectral resolution).")
 @click.option("--freqs", default=None,
               help="Manual selection: approximate mode frequencies [Hz], comma-separated.")
 @click.option("--cross-check", is_flag=True,
@@ -122,15 +125,25 @@ def _csv_list(value: str | None, kind: type, name: str) -> list[Any] | None:
 @click.option("--report", "report_out", type=click.Path(path_type=Path), default=None,
               help="Write an interactive, offline HTML report.")
 def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | None,
-        max_order: int, refs: str | None, n_refs: int, freqs: str | None, cross_check: bool,
+        max_order: int, refs: str | None, n_refs: int, n_lags: int | None, freqs: str | None,
+        cross_check: bool,
         json_out: Path | None, png_out: Path | None, report_out: Path | None) -> None:
     """Identify modes of RECORDING (NPZ: data channels × samples, fs [Hz], channels)."""
     from railmodal.io.results import write_json
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
 
     record = _read_recording(recording)
+    checks = getattr(record, "checks", None)
+    if checks is None:
+        from railmodal.checks import check_recording
+
+        checks = check_recording(record, source=recording)
+    for issue in checks.warnings:
+        echo(f"check: {issue.channel or recording.name}: {issue.kind}: {issue.message}")
     if fmax_hz is None:
         fmax_hz = 0.4 * record.sample_rate_hz
+    if n_lags is not None and n_lags < 8:
+        raise InputError(f"must be ≥ 8, got {n_lags}", field="--n-lags")
     references = _csv_list(refs, str, "refs")
     settings = OmaSettings(
         method=method,  # type: ignore[arg-type]
@@ -139,11 +152,15 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
         max_order=max_order,
         references=references,
         n_references=n_refs,
+        n_lags=n_lags,
         frequencies_hz=_csv_list(freqs, float, "freqs"),
     )
     with progress_bar() as progress:
         result = operational_modal_analysis(record, settings=settings, progress=progress)
     modes = result.modes
+    if len(modes) == 0:
+        raise InputError(_no_mode_reason(result, settings.fmin_hz or 0.0, fmax_hz),
+                         source=recording)
     rows = [
         [i + 1, m.frequency_hz, m.extra.get("frequency_std_hz"), 100 * m.damping_ratio,
          None if m.extra.get("damping_std") is None else 100 * m.extra["damping_std"],
@@ -156,9 +173,13 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
         ["#", "f [Hz]", "σf [Hz]", "ζ [%]", "σζ [%]", "MPC", "MPD [°]", "orders"],
         rows,
     )
-    if result.selection and result.selection.harmonics:
-        echo("harmonics (flagged, not modes): " + ", ".join(
-            f"{h.frequency_hz:.2f} Hz" for h in result.selection.harmonics))
+    harmonics = [h.frequency_hz for h in result.selection.harmonics] if result.selection \
+        else list(modes.metadata.get("harmonics_hz", []))
+    if harmonics:
+        echo("harmonics (flagged, not modes): " + ", ".join(f"{h:.2f} Hz" for h in harmonics))
+    weak = modes.metadata.get("below_noise_floor_hz") or []
+    if weak:
+        echo("rejected below the noise floor: " + ", ".join(f"{h:.2f} Hz" for h in weak))
     if cross_check:
         _cross_check(record, settings, result)
     if json_out is not None:
@@ -186,6 +207,25 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
         oma_section(report, result, title=f"Operational modal analysis: {recording.name}")
         report.render(report_out)
         echo(f"wrote {report_out}")
+
+
+def _no_mode_reason(result: Any, fmin_hz: float, fmax_hz: float) -> str:
+    """One line saying why no mode was reported."""
+    meta = result.modes.metadata
+    band = f"{fmin_hz:g}–{fmax_hz:g} Hz"
+    harmonics = [h.frequency_hz for h in result.selection.harmonics] if result.selection \
+        else list(meta.get("harmonics_hz", []))
+    weak = meta.get("below_noise_floor_hz") or []
+    parts = []
+    if weak:
+        parts.append(f"{len(weak)} candidate(s) below the noise floor")
+    if harmonics:
+        parts.append(f"{len(harmonics)} harmonic(s) flagged")
+    if meta.get("constant_channels"):
+        parts.append(f"constant channel(s) {', '.join(meta['constant_channels'])} left out")
+    detail = "; ".join(parts) if parts else (
+        "no peak stands out of the noise floor and no pole stabilises")
+    return f"no identifiable mode in {band}: {detail}"
 
 
 def _cross_check(record: Any, settings: Any, result: Any) -> None:
