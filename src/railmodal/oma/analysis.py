@@ -35,6 +35,7 @@ from railmodal.oma.selection import Selection, SelectionSettings, select_modes, 
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
 from railmodal.oma.significance import (
     SignificanceSettings,
+    frequency_drift,
     harmonic_kurtosis,
     mode_significance,
     noise_edge_db,
@@ -419,14 +420,21 @@ def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
     out = []
     for (f, z, shape), sig in zip(candidates, significance, strict=True):
         kurt = harmonic_kurtosis(data, sample_rate_hz, shape, f, z)
+        drift, corr, half = frequency_drift(data, sample_rate_hz, shape, f, z,
+                                            settings.significance.n_windows)
+        drifting = (math.isfinite(corr)
+                    and abs(corr) >= settings.significance.drift_min_correlation
+                    and abs(drift) > 0.5 * half)
         if not sig >= needed:
             verdict = "noise"
-        elif math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis:
+        elif (math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis) \
+                or drifting:
             verdict = "harmonic"
         else:
             verdict = "mode"
         out.append({"significance_db": float(sig) if math.isfinite(sig) else None,
-                    "kurtosis": kurt if math.isfinite(kurt) else None, "verdict": verdict})
+                    "kurtosis": kurt if math.isfinite(kurt) else None,
+                    "drift_hz": drift, "verdict": verdict})
     return out
 
 

@@ -23,6 +23,16 @@ projected on the mode's shape and band-passed to ``f (1 ± 3ζ)`` (at least ±1.
 fourth-order Butterworth, zero phase) has a kurtosis near 3 for a mode and near 1.5 for a
 sine (Brincker, Andersen & Møller 2000); candidates with kurtosis below
 ``harmonic_max_kurtosis`` (2.2) are flagged as harmonics and not reported as modes.
+
+**Drifting line.** A line whose frequency moves with speed spends only part of the record
+in any narrow band, so its kurtosis is *high*; it is caught by its drift instead. The record
+(projected as above) is cut into ``n_windows`` (16) consecutive windows; in each, the peak
+of the projected power spectrum within ``f ± w`` (``w = max(3 ζ f, 0.02 f, 3 lines)``) is
+located. A mode's peak wanders at random; a drifting line's peak moves steadily while the
+line is in the band. Over the windows whose peak power is at least twice the median (the
+line present; all windows when fewer than four are), the candidate is flagged when the
+peak frequencies correlate with time (``|r| ≥ 0.9``; for 8 windows of pure chance
+``P(|r| ≥ 0.9) ≈ 0.2 %``) and drift by more than ``w / 2`` over the record.
 """
 
 from __future__ import annotations
@@ -47,10 +57,16 @@ class SignificanceSettings:
     harmonic_max_kurtosis : float
         Kurtosis (Pearson, Gaussian = 3) of the band-passed modal response below which a
         candidate is a harmonic.
+    n_windows : int
+        Consecutive windows of the drift test.
+    drift_min_correlation : float
+        Correlation of peak frequency with time above which a candidate drifts.
     """
 
     margin_db: float = 6.0
     harmonic_max_kurtosis: float = 2.2
+    n_windows: int = 16
+    drift_min_correlation: float = 0.9
 
 
 def noise_edge_db(n_channels: int, n_averages: float) -> float:
@@ -113,6 +129,82 @@ def mode_significance(
     return out
 
 
+def _projected(data: np.ndarray, shape: np.ndarray) -> np.ndarray | None:
+    """The record projected on the best real direction of ``shape`` (None for a 0 shape)."""
+    shape = np.asarray(shape, dtype=complex)
+    angle = 0.5 * np.angle(np.sum(shape**2))
+    real = (shape * np.exp(-1j * angle)).real
+    norm = np.linalg.norm(real)
+    if norm == 0:
+        return None
+    return (real / norm) @ data
+
+
+def frequency_drift(
+    data: np.ndarray,
+    sample_rate_hz: float,
+    shape: np.ndarray,
+    frequency_hz: float,
+    damping_ratio: float,
+    n_windows: int = 16,
+) -> tuple[float, float, float]:
+    """Drift of a candidate's spectral peak over the record.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Samples ``(n_channels, n_samples)``.
+    sample_rate_hz : float
+        Rate in Hz.
+    shape : numpy.ndarray
+        Complex shape over the channels of ``data``.
+    frequency_hz, damping_ratio : float
+        The candidate (Hz, dimensionless).
+    n_windows : int
+        Number of consecutive windows.
+
+    Returns
+    -------
+    drift_hz : float
+        Peak-frequency change over the record from a straight-line fit (Hz).
+    correlation : float
+        Correlation of the peak frequencies with time (``nan`` if undefined).
+    half_width_hz : float
+        Half-width ``w`` of the searched band (Hz).
+    """
+    y = _projected(data, shape)
+    window = data.shape[1] // n_windows
+    if y is None or window < 64:
+        return 0.0, float("nan"), 0.0
+    segment = min(window // 4, max(64, round(8 * sample_rate_hz / max(
+        3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz))))
+    df = sample_rate_hz / segment
+    half = max(3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz, 3 * df)
+    peaks, powers = [], []
+    for k in range(n_windows):
+        f, p = sp_signal.welch(y[k * window:(k + 1) * window], fs=sample_rate_hz,
+                               nperseg=segment)
+        band = np.flatnonzero(np.abs(f - frequency_hz) <= half)
+        if band.size < 3:
+            return 0.0, float("nan"), half
+        best = band[np.argmax(p[band])]
+        peaks.append(f[best])
+        powers.append(p[best])
+    # only the windows where the band is loud: a line that passes through the band is
+    # there in some windows and absent (random peak) in the others
+    powers_arr = np.asarray(powers)
+    loud = np.flatnonzero(powers_arr >= 2 * np.median(powers_arr))
+    if loud.size < 4:  # no on/off pattern: a mode, or a line always in the band
+        loud = np.arange(n_windows)
+    times = loud.astype(float)
+    peaks_arr = np.array(peaks)[loud]
+    if np.ptp(peaks_arr) == 0:
+        return 0.0, float("nan"), half
+    slope = np.polyfit(times, peaks_arr, 1)[0]
+    correlation = float(np.corrcoef(times, peaks_arr)[0, 1])
+    return float(slope * n_windows), correlation, float(half)
+
+
 def harmonic_kurtosis(
     data: np.ndarray,
     sample_rate_hz: float,
@@ -141,14 +233,9 @@ def harmonic_kurtosis(
     float
         The kurtosis; ``nan`` if the band does not fit below Nyquist.
     """
-    shape = np.asarray(shape, dtype=complex)
-    # rotate to the best real direction, then project
-    angle = 0.5 * np.angle(np.sum(shape**2))
-    real = (shape * np.exp(-1j * angle)).real
-    norm = np.linalg.norm(real)
-    if norm == 0:
+    y = _projected(data, shape)
+    if y is None:
         return float("nan")
-    y = (real / norm) @ data
     half = max(3.0 * abs(damping_ratio), 0.015) * frequency_hz
     lo, hi = frequency_hz - half, frequency_hz + half
     nyquist = sample_rate_hz / 2

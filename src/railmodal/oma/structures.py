@@ -242,7 +242,7 @@ def generate(case: CorpusCase) -> Recording:
     a_d, b_d = exp_aug[: 2 * n, : 2 * n], exp_aug[: 2 * n, 2 * n:]
     sigma_min = float(np.min(-np.real(np.linalg.eigvals(a_c))))
     n_burn = int(np.ceil(np.log(1e8) / sigma_min * fs))
-    n_keep = int(round(case.duration_s * fs))
+    n_keep = round(case.duration_s * fs)
     n_total = n_burn + n_keep
     white = rng.standard_normal((n, n_total))
     force = signal.lfilter(_PINK_B, _PINK_A, white, axis=1)

@@ -367,11 +367,13 @@ def choose_references(
 ) -> tuple[int, ...]:
     """Choose reference channels that together see every dominant mode.
 
-    From the full spectral matrix, the ``n_peaks`` highest local maxima of the first singular
-    value in the band are taken; at each, the first two singular vectors (weighted by their
-    singular value relative to the first) describe which channels see the mode(s) there. The
-    references are picked greedily to maximise ``Σ_peaks w log(10⁻³ + Σ_refs |u_c|²)``, which
-    rewards covering every peak rather than seeing one mode very well.
+    From the full spectral matrix, the ``n_peaks`` most prominent local maxima (in dB) of the
+    first singular value in the band are taken; at each, the first two singular vectors
+    (weighted by their singular value relative to the first) describe which channels see
+    the mode(s) there. The references are picked greedily to maximise
+    ``Σ_peaks w log(10⁻³ + Σ_refs |u_c|²)``, which rewards covering every peak rather than
+    seeing one mode very well. Channels are first scaled to unit mean power in the band, so
+    the choice does not depend on their units or on one loud channel.
 
     Parameters
     ----------
@@ -399,12 +401,21 @@ def choose_references(
     fmax_hz = spectra.frequencies_hz[-1] if fmax_hz is None else fmax_hz
     band = (spectra.frequencies_hz >= fmin_hz) & (spectra.frequencies_hz <= fmax_hz)
     matrix = spectra.values[band]
+    # each channel scaled to unit mean power in the band: a loud channel (a light local
+    # mass, another unit) must not own the first singular vector at every line
+    power = np.mean(np.real(np.einsum("fii->fi", matrix)), axis=0)
+    scale = 1.0 / np.sqrt(np.where(power > 0, power, 1.0))
+    matrix = matrix * scale[None, :, None] * scale[None, None, :]
     u, s, _ = np.linalg.svd(matrix, hermitian=True)
     first = s[:, 0]
-    peaks, _ = sp_signal.find_peaks(first)
+    # peaks ranked by prominence in dB, so that noise ripples on the flank of one big peak
+    # do not take the places of weaker modes
+    level = 10 * np.log10(np.maximum(first, np.finfo(float).tiny))
+    peaks, props = sp_signal.find_peaks(level, prominence=0.0)
     if peaks.size == 0:
         peaks = np.array([int(np.argmax(first))])
-    peaks = peaks[np.argsort(first[peaks])[::-1][:n_peaks]]
+    else:
+        peaks = peaks[np.argsort(props["prominences"])[::-1][:n_peaks]]
     n_vectors = min(2, s.shape[1])
     weights = s[peaks, :n_vectors] / s[peaks, :1]  # peaks × vectors
     energy = np.abs(u[peaks, :, :n_vectors]) ** 2  # peaks × channels × vectors
