@@ -223,6 +223,44 @@ def true_modes(case: CorpusCase) -> TrueModes:
     return TrueModes(np.abs(values) / (2 * np.pi), -values.real / np.abs(values), shapes)
 
 
+def simulate_accelerations(structure: Structure, force: np.ndarray,
+                           sample_rate_hz: float) -> np.ndarray:
+    """Exact sampled accelerations (m/s², all DOFs) for forces held over each sample.
+
+    Parameters
+    ----------
+    structure : Structure
+        Matrices (kg, N/m, N·s/m).
+    force : numpy.ndarray
+        Force on every DOF ``(n_dof, n_samples)`` in N, constant over each sample interval.
+    sample_rate_hz : float
+        Rate in Hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``ÿ[k] = −M⁻¹(K u[k] + C u̇[k]) + M⁻¹ f[k]`` for a structure at rest at ``k = 0``.
+    """
+    dt = 1.0 / sample_rate_hz
+    a_c, b_c = _state_matrix(structure)
+    n = structure.mass.shape[0]
+    aug = np.zeros((3 * n, 3 * n))  # exact zero-order hold from one matrix exponential
+    aug[: 2 * n, : 2 * n] = a_c * dt
+    aug[: 2 * n, 2 * n:] = b_c * dt
+    exp_aug = linalg.expm(aug)
+    a_d, b_d = exp_aug[: 2 * n, : 2 * n], exp_aug[: 2 * n, 2 * n:]
+    # diagonal recursion z[k+1] = λ z[k] + g[k]  ⇔  x[k+1] = A_d x[k] + B_d f[k]
+    lam, vec = np.linalg.eig(a_d)
+    g = np.linalg.solve(vec, b_d @ force)
+    z = np.empty_like(g)
+    for i in range(lam.size):
+        z[i] = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], g[i])  # state before f[k]
+    states = np.real(vec @ z)
+    m_inv = np.linalg.inv(structure.mass)
+    acc = -m_inv @ (structure.stiffness @ states[:n] + structure.damping @ states[n:])
+    return acc + m_inv @ force
+
+
 def generate(case: CorpusCase) -> Recording:
     """The record of ``case`` (accelerations in m/s², channels named after the DOFs)."""
     structure = build_structure(case)
@@ -232,14 +270,8 @@ def generate(case: CorpusCase) -> Recording:
     rng = np.random.default_rng(case.seed)
     fs = float(case.sample_rate_hz)
     dt = 1.0 / fs
-    a_c, b_c = _state_matrix(structure)
     n = structure.mass.shape[0]
-    # exact zero-order-hold discretisation from one matrix exponential
-    aug = np.zeros((3 * n, 3 * n))
-    aug[: 2 * n, : 2 * n] = a_c * dt
-    aug[: 2 * n, 2 * n:] = b_c * dt
-    exp_aug = linalg.expm(aug)
-    a_d, b_d = exp_aug[: 2 * n, : 2 * n], exp_aug[: 2 * n, 2 * n:]
+    a_c, _ = _state_matrix(structure)
     sigma_min = float(np.min(-np.real(np.linalg.eigvals(a_c))))
     n_burn = int(np.ceil(np.log(1e8) / sigma_min * fs))
     n_keep = round(case.duration_s * fs)
@@ -254,18 +286,8 @@ def generate(case: CorpusCase) -> Recording:
         line = case.drift_force * np.sqrt(2) * np.cos(phase)
         force[structure.dof_names.index("a2")] += line
         force[structure.dof_names.index("b2")] += 0.7 * line
-    # diagonal recursion z[k+1] = λ z[k] + g[k]  ⇔  x[k+1] = A_d x[k] + B_d f[k]
-    lam, vec = np.linalg.eig(a_d)
-    g = np.linalg.solve(vec, b_d @ force)
-    z = np.empty_like(g)
-    for i in range(lam.size):
-        # z[k] = Σ_{j<k} λ^{k−1−j} g[j]: state before the force of sample k
-        z[i] = signal.lfilter([0.0, 1.0], [1.0, -lam[i]], g[i])
-    states = np.real(vec @ z)
+    acc = simulate_accelerations(structure, force, fs)
     rows = [structure.dof_names.index(s) for s in case.sensors]
-    m_inv = np.linalg.inv(structure.mass)
-    acc = -m_inv @ (structure.stiffness @ states[:n] + structure.damping @ states[n:])
-    acc += m_inv @ force
     clean = acc[rows, n_burn:]
     rms = np.sqrt(np.mean(clean**2, axis=1, keepdims=True))
     data = clean + case.noise_ratio * rms * rng.standard_normal(clean.shape)

@@ -1,0 +1,188 @@
+"""Issue 12 bars on the corpus of physical structures (:mod:`railmodal.oma.structures`).
+
+Truth is independent of the identification: the eigenvalues and complex eigenvectors of the
+state matrix of each mass–spring–dashpot structure; the records are its exact zero-order-hold
+response to pink forces, with 30 % sensor noise and the disturbances of each case. Every
+analysis runs with default settings and only the case's band (``fmin``, ``fmax``).
+
+Bars (``polymax`` and ``ssi``): every true mode in the band found within 0.5 % (one reported
+mode per true mode, so close pairs are split), no other mode reported, damping RMS error
+≤ 10 % (relative), MAC ≥ 0.95 over the live channels. Cases the methods do not yet meet are
+marked ``xfail(strict=True)`` with the measured shortfall, so that a fix shows up as XPASS.
+The ``held_out`` cases were not used to tune anything and are reported separately.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_limits
+
+from railmodal.modal import mac_matrix
+from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
+from railmodal.oma.structures import CORPUS, generate, true_modes
+
+CASES = {case.name: case for case in CORPUS}
+
+# measured shortfalls (see the report of issue 12); strict: a fix turns them into XPASS
+KNOWN = {
+    ("pairs_pink_100hz", "ssi"): "damping RMS error 10.1 % (bar 10 %)",
+    ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
+    ("local_drift_hum_200hz", "ssi"): "the drifting 30→34 Hz line reported at 33.2 Hz",
+    ("heldout_drift_dead_150hz", "ssi"): "MAC 0.94 on the 17.55 Hz mode of the 0.9 % pair",
+    ("heldout_local_clip_hum_120hz", "polymax"): "21.59/21.69 Hz pair (0.45 %) not split",
+    ("heldout_local_clip_hum_120hz", "ssi"): "21.59/21.69 Hz pair (0.45 %) not split",
+}
+
+
+@dataclass(frozen=True)
+class Score:
+    """Comparison of one analysis with the truth."""
+
+    missed: list[float]
+    spurious: list[float]
+    frequency_error_percent: list[float]
+    damping_error_percent: list[float]
+    macs: list[float]
+    harmonics_hz: list[float]
+
+
+def score(case, result) -> Score:
+    """Pair each true mode with the nearest unused reported mode within 0.5 %."""
+    truth = true_modes(case)
+    low, high = case.band_hz
+    inside = (truth.frequencies_hz >= low) & (truth.frequencies_hz <= high)
+    tf, tz = truth.frequencies_hz[inside], truth.damping_ratios[inside]
+    ts = truth.shapes[:, inside]
+    live = np.ones(len(case.sensors), dtype=bool)
+    if case.dead_channel is not None:
+        live[case.dead_channel] = False
+    found_f = result.modes.frequencies_hz
+    found_z = result.modes.damping_ratios
+    used: set[int] = set()
+    missed, f_err, z_err, macs = [], [], [], []
+    for i, f in enumerate(tf):
+        error = np.abs(found_f - f) / f
+        order = [j for j in np.argsort(error) if j not in used and error[j] <= 0.005]
+        if not order:
+            missed.append(float(f))
+            continue
+        j = int(order[0])
+        used.add(j)
+        f_err.append(100 * (found_f[j] - f) / f)
+        z_err.append(100 * (found_z[j] - tz[i]) / tz[i])
+        shape = result.modes[j].shape
+        macs.append(float(mac_matrix(shape[live], ts[live, i])[0, 0]))
+    spurious = [float(found_f[j]) for j in range(found_f.size) if j not in used]
+    if result.selection is not None:
+        harmonics = [h.frequency_hz for h in result.selection.harmonics]
+    else:
+        harmonics = list(result.modes.metadata.get("harmonics_hz", []))
+    return Score(missed, spurious, f_err, z_err, macs, harmonics)
+
+
+_RESULTS: dict[tuple[str, str], object] = {}
+
+
+@pytest.fixture(scope="module")
+def analysed():
+    """Analyse a case once per method (records ≈ 0.3 s to make, analyses ≈ 0.2–0.7 s)."""
+
+    def run(name: str, method: str):
+        key = (name, method)
+        if key not in _RESULTS:
+            case = CASES[name]
+            with threadpool_limits(1):
+                result = operational_modal_analysis(
+                    _record(name),
+                    settings=OmaSettings(method=method, fmin_hz=case.band_hz[0],
+                                         fmax_hz=case.band_hz[1]))
+            _RESULTS[key] = score(case, result)
+        return _RESULTS[key]
+
+    return run
+
+
+_RECORDS: dict[str, object] = {}
+
+
+def _record(name: str):
+    if name not in _RECORDS:
+        _RECORDS[name] = generate(CASES[name])
+    return _RECORDS[name]
+
+
+def _params(held_out: bool):
+    out = []
+    for case in CORPUS:
+        if case.held_out != held_out:
+            continue
+        for method in ("polymax", "ssi"):
+            marks = ([pytest.mark.xfail(strict=True, reason=KNOWN[(case.name, method)])]
+                     if (case.name, method) in KNOWN else [])
+            out.append(pytest.param(case.name, method, marks=marks,
+                                    id=f"{case.name}-{method}"))
+    return out
+
+
+def _check(result: Score) -> None:
+    assert not result.missed, f"missed {result.missed}"
+    assert not result.spurious, f"spurious {result.spurious}"
+    assert max(abs(e) for e in result.frequency_error_percent) <= 0.5
+    assert np.sqrt(np.mean(np.square(result.damping_error_percent))) <= 10.0
+    assert min(result.macs) >= 0.95
+
+
+@pytest.mark.parametrize(("name", "method"), _params(held_out=False))
+def test_tuning_cases_meet_the_bars(analysed, name, method):
+    _check(analysed(name, method))
+
+
+@pytest.mark.parametrize(("name", "method"), _params(held_out=True))
+def test_held_out_cases_meet_the_bars(analysed, name, method):
+    _check(analysed(name, method))
+
+
+def test_drifting_line_is_flagged_not_reported(analysed):
+    # the 30 → 34 Hz force line of this case: PolyMAX finds a pole cluster on it
+    result = analysed("local_drift_hum_200hz", "polymax")
+    assert any(30.0 <= h <= 34.5 for h in result.harmonics_hz), result.harmonics_hz
+    assert not any(30.0 <= f <= 34.5 for f in result.spurious)
+
+
+def test_truth_has_close_pairs_and_complex_modes():
+    # the corpus is what the issue asks for: close pairs 0.3–1.5 %, non-proportional damping
+    for case in CORPUS:
+        truth = true_modes(case)
+        gaps = np.diff(truth.frequencies_hz) / truth.frequencies_hz[:-1]
+        assert np.any((gaps > 0.003) & (gaps < 0.015)), case.name
+        complexity = np.abs(np.angle(truth.shapes[:, 0] / truth.shapes[np.argmax(
+            np.abs(truth.shapes[:, 0])), 0]))
+        assert np.max(np.minimum(complexity, np.pi - complexity)) > 1e-3, case.name
+
+
+def test_generator_is_the_exact_sampled_response():
+    # independent truth: scipy's zero-order-hold discretisation and state-space simulation
+    from scipy import signal
+
+    from railmodal.oma.structures import _state_matrix, build_structure, simulate_accelerations
+
+    case = CASES["local_drift_hum_200hz"]
+    structure = build_structure(case)
+    fs, n = case.sample_rate_hz, structure.mass.shape[0]
+    force = np.random.default_rng(5).standard_normal((n, 400))
+    ours = simulate_accelerations(structure, force, fs)
+    a_c, b_c = _state_matrix(structure)
+    m_inv = np.linalg.inv(structure.mass)
+    c_out = np.hstack([-m_inv @ structure.stiffness, -m_inv @ structure.damping])
+    system = signal.cont2discrete((a_c, b_c, c_out, m_inv), 1 / fs, method="zoh")
+    _, theirs, _ = signal.dlsim((*system[:4], 1 / fs), force.T)
+    np.testing.assert_allclose(ours, theirs.T, rtol=1e-7, atol=1e-9 * np.abs(theirs).max())
+    # the truth poles are the eigenvalues of the same state matrix
+    truth = true_modes(case)
+    poles = np.linalg.eigvals(a_c)
+    poles = poles[poles.imag > 0]
+    np.testing.assert_allclose(np.sort(np.abs(poles)) / (2 * np.pi), truth.frequencies_hz,
+                               rtol=1e-10)
