@@ -58,6 +58,10 @@ from railmodal.signal.spectra import (
 
 Method = Literal["polymax", "ssi", "fdd"]
 
+OVERLAP_EFFICIENCY = 0.947
+"""Effective averages per segment of a Hann-windowed Welch estimate with 50 % overlap
+(``1 / (1 + 2 ρ²)``, ``ρ = 0.167`` the correlation of adjacent segments)."""
+
 
 @dataclass(frozen=True)
 class OmaSettings:
@@ -277,7 +281,12 @@ def operational_modal_analysis(
     segment_s = settings.fdd_segment_s or plan.fdd_segment_s
     segment = min(data.shape[1], max(64, round(segment_s * fs)))
     welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-    n_averages = data.shape[1] // segment
+    # the noise-floor test needs ≥ 4 effective averages per channel (see significance)
+    sig_segment = min(segment, max(64, int(data.shape[1] * 2 * OVERLAP_EFFICIENCY
+                                           / (4 * n_live))))
+    sig_welch = welch if sig_segment == segment else welch_cross_spectra(
+        data, fs, sig_segment, fmax_hz=fit_hi)
+    n_averages = OVERLAP_EFFICIENCY * sig_welch.n_averages
     if settings.method != "fdd" and not refs:
         # a coarse spectrum suffices to see which channels carry which peaks
         ref_segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
@@ -297,7 +306,7 @@ def operational_modal_analysis(
     if settings.method == "fdd":
         found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
         screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
-                         fs, welch, n_averages, settings)
+                         fs, sig_welch, n_averages, settings)
         harmonics_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
                          if v["verdict"] == "harmonic"]
         noise_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
@@ -348,7 +357,7 @@ def operational_modal_analysis(
         selection = select_modes(diagram, sel_settings, fmin, fmax)
     report(progress, "selection", 1, 1)
     screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in selection.modes],
-                     data, fs, welch, n_averages, settings)
+                     data, fs, sig_welch, n_averages, settings)
     if not settings.frequencies_hz:  # a manual selection is the user's call: screened only
         kept = tuple(m for m, v in zip(selection.modes, screen, strict=True)
                      if v["verdict"] == "mode")

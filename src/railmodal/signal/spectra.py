@@ -372,8 +372,9 @@ def choose_references(
     (weighted by their singular value relative to the first) describe which channels see
     the mode(s) there. The references are picked greedily to maximise
     ``Σ_peaks w log(10⁻³ + Σ_refs |u_c|²)``, which rewards covering every peak rather than
-    seeing one mode very well. Channels are first scaled to unit mean power in the band, so
-    the choice does not depend on their units or on one loud channel.
+    seeing one mode very well. Channels are first scaled to a unit noise floor (the 10th
+    percentile of their auto spectrum in the band), so the choice depends on each channel's
+    signal-to-noise ratio, not on its units or on one channel that is loud everywhere.
 
     Parameters
     ----------
@@ -401,10 +402,12 @@ def choose_references(
     fmax_hz = spectra.frequencies_hz[-1] if fmax_hz is None else fmax_hz
     band = (spectra.frequencies_hz >= fmin_hz) & (spectra.frequencies_hz <= fmax_hz)
     matrix = spectra.values[band]
-    # each channel scaled to unit mean power in the band: a loud channel (a light local
-    # mass, another unit) must not own the first singular vector at every line
-    power = np.mean(np.real(np.einsum("fii->fi", matrix)), axis=0)
-    scale = 1.0 / np.sqrt(np.where(power > 0, power, 1.0))
+    # each channel scaled to a unit noise floor (10th percentile of its auto spectrum in the
+    # band): a channel loud everywhere (a light local mass, another unit) must not own the
+    # first singular vector at every line, while a channel that sees a mode with a high
+    # signal-to-noise ratio keeps its advantage
+    floor = np.percentile(np.real(np.einsum("fii->fi", matrix)), 10, axis=0)
+    scale = 1.0 / np.sqrt(np.where(floor > 0, floor, 1.0))
     matrix = matrix * scale[None, :, None] * scale[None, None, :]
     u, s, _ = np.linalg.svd(matrix, hermitian=True)
     first = s[:, 0]
