@@ -280,12 +280,14 @@ def operational_modal_analysis(
     refs = tuple(to_live[r] for r in refs_full)
     segment_s = settings.fdd_segment_s or plan.fdd_segment_s
     segment = min(data.shape[1], max(64, round(segment_s * fs)))
-    welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
     # the noise-floor test needs ≥ 4 effective averages per channel (see significance)
     sig_segment = min(segment, max(64, int(data.shape[1] * 2 * OVERLAP_EFFICIENCY
                                            / (4 * n_live))))
-    sig_welch = welch if sig_segment == segment else welch_cross_spectra(
-        data, fs, sig_segment, fmax_hz=fit_hi)
+    welch = None
+    if settings.method == "fdd" or sig_segment == segment:
+        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+    sig_welch = welch if sig_segment == segment and welch is not None else \
+        welch_cross_spectra(data, fs, sig_segment, fmax_hz=fit_hi)
     n_averages = OVERLAP_EFFICIENCY * sig_welch.n_averages
     if settings.method != "fdd" and not refs:
         # a coarse spectrum suffices to see which channels carry which peaks
@@ -304,6 +306,7 @@ def operational_modal_analysis(
         "constant_channels": [names[i] for i in np.flatnonzero(~live)],
     }
     if settings.method == "fdd":
+        assert welch is not None
         found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
         screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
                          fs, sig_welch, n_averages, settings)
@@ -413,7 +416,7 @@ def operational_modal_analysis(
 
 
 def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
-            sample_rate_hz: float, welch: CrossSpectra, n_averages: int,
+            sample_rate_hz: float, welch: CrossSpectra, n_averages: float,
             settings: OmaSettings) -> list[dict[str, Any]]:
     """Significance (dB) and harmonic kurtosis of each candidate, and the verdict.
 

@@ -20,7 +20,7 @@ constant record therefore gives no mode, whatever the method proposed.
 frequency drifts — has a narrow-band response of nearly constant envelope, whereas the
 response of a mode to random excitation is Gaussian with a Rayleigh envelope. The signal
 projected on the mode's shape and band-passed to ``f (1 ± 3ζ)`` (at least ±1.5 % of ``f``,
-fourth-order Butterworth, zero phase) has a kurtosis near 3 for a mode and near 1.5 for a
+ideal FFT band-pass) has a kurtosis near 3 for a mode and near 1.5 for a
 sine (Brincker, Andersen & Møller 2000); candidates with kurtosis below
 ``harmonic_max_kurtosis`` (2.2) are flagged as harmonics and not reported as modes.
 
@@ -40,7 +40,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as sp_signal
 from scipy import stats
 
 from railmodal.signal.spectra import CrossSpectra
@@ -180,16 +179,18 @@ def frequency_drift(
         3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz))))
     df = sample_rate_hz / segment
     half = max(3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz, 3 * df)
-    peaks, powers = [], []
-    for k in range(n_windows):
-        f, p = sp_signal.welch(y[k * window:(k + 1) * window], fs=sample_rate_hz,
-                               nperseg=segment)
-        band = np.flatnonzero(np.abs(f - frequency_hz) <= half)
-        if band.size < 3:
-            return 0.0, float("nan"), half
-        best = band[np.argmax(p[band])]
-        peaks.append(f[best])
-        powers.append(p[best])
+    # one batch of non-overlapping Hann segments per window (their mean is the window's PSD)
+    per_window = max(1, window // segment)
+    blocks = y[: n_windows * window].reshape(n_windows, window)[:, : per_window * segment]
+    blocks = blocks.reshape(n_windows, per_window, segment) * np.hanning(segment)
+    f = np.fft.rfftfreq(segment, 1.0 / sample_rate_hz)
+    band = np.flatnonzero(np.abs(f - frequency_hz) <= half)
+    if band.size < 3:
+        return 0.0, float("nan"), half
+    psd = np.mean(np.abs(np.fft.rfft(blocks, axis=-1)[..., band]) ** 2, axis=1)
+    best = np.argmax(psd, axis=1)
+    peaks = f[band][best]
+    powers = psd[np.arange(n_windows), best]
     # only the windows where the band is loud: a line that passes through the band is
     # there in some windows and absent (random peak) in the others
     powers_arr = np.asarray(powers)
@@ -241,8 +242,8 @@ def harmonic_kurtosis(
     nyquist = sample_rate_hz / 2
     if lo <= 0 or hi >= nyquist:
         return float("nan")
-    sos = sp_signal.butter(4, [lo, hi], btype="bandpass", fs=sample_rate_hz, output="sos")
-    band = sp_signal.sosfiltfilt(sos, y)
-    trim = min(band.size // 10, int(20 * sample_rate_hz / half))  # filter transients
-    band = band[trim: band.size - trim] if band.size > 2 * trim + 16 else band
+    spectrum = np.fft.rfft(y)
+    f = np.fft.rfftfreq(y.size, 1.0 / sample_rate_hz)
+    spectrum[(f < lo) | (f > hi)] = 0.0  # ideal band-pass (zero phase, no transient)
+    band = np.fft.irfft(spectrum, n=y.size)
     return float(stats.kurtosis(band, fisher=False))
