@@ -138,8 +138,12 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
         from railmodal.checks import check_recording
 
         checks = check_recording(record, source=recording)
-    for issue in checks.warnings:
-        echo(f"check: {issue.channel or recording.name}: {issue.kind}: {issue.message}")
+    grouped: dict[tuple[str, str], list[str]] = {}
+    for issue in checks.warnings:  # one line per finding, channels with the same one joined
+        grouped.setdefault((issue.kind, issue.message), []).append(
+            issue.channel or recording.name)
+    for (kind, message), where in grouped.items():
+        echo(f"check: {kind} on {', '.join(where)}: {message}")
     if fmax_hz is None:
         fmax_hz = 0.4 * record.sample_rate_hz
     if n_lags is not None and n_lags < 8:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -307,7 +307,18 @@ def operational_modal_analysis(
     }
     if settings.method == "fdd":
         assert welch is not None
-        found = efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        # channels scaled to a unit noise floor, so that one loud channel (a light local
+        # mass, another unit) does not own the first singular value at every line; the
+        # shapes are scaled back
+        floor = np.percentile(np.real(np.einsum("fii->fi", welch.values)), 10, axis=0)
+        scale = 1.0 / np.sqrt(np.where(floor > 0, floor, 1.0))
+        scaled = replace(welch, values=welch.values * scale[None, :, None]
+                         * scale[None, None, :])
+        found = [
+            Mode(m.frequency_hz, m.damping_ratio, normalize_shape(m.shape / scale),
+                 extra=m.extra)
+            for m in efdd_modes(scaled, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        ]
         screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
                          fs, sig_welch, n_averages, settings)
         harmonics_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
