@@ -30,7 +30,6 @@ CASES = {case.name: case for case in CORPUS}
 KNOWN = {
     ("pairs_pink_100hz", "ssi"): "MAC 0.949 on the 10.89 Hz mode of the 0.8 % pair",
     ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
-    ("local_drift_hum_200hz", "ssi"): "the drifting 30→34 Hz line reported at 33.2 Hz",
     ("heldout_drift_dead_150hz", "ssi"): "MAC 0.94 on the 17.55 Hz mode of the 0.9 % pair",
     ("heldout_local_clip_hum_120hz", "polymax"):
         "4/7: b3 not chosen as a reference, the B-chain modes 5.93/15.02/21.69 Hz missed",

@@ -30,9 +30,9 @@ in any narrow band, so its kurtosis is *high*; it is caught by its drift instead
 of the projected power spectrum within ``f ± w`` (``w = max(3 ζ f, 0.02 f, 3 lines)``) is
 located. A mode's peak wanders at random; a drifting line's peak moves steadily while the
 line is in the band. Over the windows whose peak power is at least twice the median (the
-line present; all windows when fewer than four are), the candidate is flagged when the
-peak frequencies correlate with time (``|r| ≥ 0.9``; for 8 windows of pure chance
-``P(|r| ≥ 0.9) ≈ 0.2 %``) and drift by more than ``w / 2`` over the record.
+line present; when fewer than four are, the windows above half the median), the candidate
+is flagged when the peak frequencies correlate with time (``|r| ≥ 0.9``; for 8 windows of
+pure chance ``P(|r| ≥ 0.9) ≈ 0.2 %``) and drift by more than ``w / 2`` over the record.
 """
 
 from __future__ import annotations
@@ -195,8 +195,8 @@ def frequency_drift(
     # there in some windows and absent (random peak) in the others
     powers_arr = np.asarray(powers)
     loud = np.flatnonzero(powers_arr >= 2 * np.median(powers_arr))
-    if loud.size < 4:  # no on/off pattern: a mode, or a line always in the band
-        loud = np.arange(n_windows)
+    if loud.size < 4:  # no on/off pattern: a mode, or a line in the band most of the time
+        loud = np.flatnonzero(powers_arr >= 0.5 * np.median(powers_arr))
     times = loud.astype(float)
     peaks_arr = np.array(peaks)[loud]
     if np.ptp(peaks_arr) == 0:
