@@ -27,8 +27,8 @@ import numpy as np
 from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
-from railmodal.modal import Mode, ModeSet
-from railmodal.oma.defaults import plan_record
+from railmodal.modal import Mode, ModeSet, mac_matrix
+from railmodal.oma.defaults import RECORD_PER_LAG_SPAN, plan_record
 from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
@@ -103,6 +103,10 @@ class OmaSettings:
     decimate : bool
         Decimate the record so that the fitting band fills ≤ 80 % of the new Nyquist
         frequency (see :func:`railmodal.oma.defaults.plan_record`).
+    n_subrecords : int
+        The record is also cut into this many sub-records (fewer if a sub-record would be
+        shorter than 20 lag spans; 0 or 1: not done), each analysed at one model order, to
+        give the spread of every mode across sub-records.
     frequencies_hz : sequence of float, optional
         Manual selection: approximate frequencies of the wanted modes (Hz).
     criteria : StabilizationCriteria
@@ -129,6 +133,7 @@ class OmaSettings:
     ssi_max_states: int = 80
     fdd_segment_s: float | None = None
     decimate: bool = True
+    n_subrecords: int = 4
     frequencies_hz: Sequence[float] | None = None
     criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
     selection: SelectionSettings = field(default_factory=SelectionSettings)
@@ -400,13 +405,17 @@ def operational_modal_analysis(
     else:
         shapes = [normalize_shape(m.shape) for m in selection.modes]
         metadata = {}
+    spread = _subrecord_spread(data, fs, n_lags, refs, settings, selection, diagram,
+                               fit_lo, fit_hi, block_rows)
     modes = []
-    for selected, shape, verdict in zip(selection.modes, shapes, screen, strict=True):
+    for selected, shape, verdict, sub in zip(selection.modes, shapes, screen, spread,
+                                             strict=True):
         extra = {
             "frequency_std_hz": selected.frequency_std_hz,
             "damping_std": selected.damping_std,
             **shape_indicators(shape),
             "n_orders": selected.n_orders,
+            **sub,
             **verdict,
         }
         modes.append(Mode(selected.frequency_hz, selected.damping_ratio,
@@ -424,6 +433,67 @@ def operational_modal_analysis(
         metadata["ssi_block_rows"] = block_rows
     modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
     return OmaResult(modeset, diagram, selection, refs_full, spectra, resolved)
+
+
+def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
+                      refs: tuple[int, ...], settings: OmaSettings, selection: Selection,
+                      diagram: StabilizationDiagram, fit_lo: float, fit_hi: float,
+                      block_rows: int) -> list[dict[str, Any]]:
+    """Spread of each selected mode over sub-records, each analysed at one model order.
+
+    The order is the median order of the selected clusters' poles. In each sub-record the
+    pole nearest each mode (within ``max(2 ζ, 1 %)`` in frequency, shape MAC ≥ 0.8) is taken;
+    ``frequency_std_subrecords_hz`` and ``damping_std_subrecords`` are the standard
+    deviations of those estimates (the full record's standard error is about this divided
+    by ``√n_subrecords``).
+    """
+    empty = {"frequency_std_subrecords_hz": None, "damping_std_subrecords": None,
+             "n_subrecords": 0}
+    if not selection.modes:
+        return []
+    n_sub = min(int(settings.n_subrecords),
+                int(data.shape[1] // (RECORD_PER_LAG_SPAN * n_lags)))
+    if n_sub < 2:
+        return [dict(empty) for _ in selection.modes]
+    members = np.concatenate([m.members for m in selection.modes])
+    order = int(np.median(diagram.poles.orders[members]))
+    if settings.method == "ssi":
+        order += order % 2
+    length = data.shape[1] // n_sub
+    estimates: list[list[tuple[float, float]]] = [[] for _ in selection.modes]
+    for k in range(n_sub):
+        part = data[:, k * length:(k + 1) * length]
+        corr = correlation_functions(part, sample_rate_hz, n_lags, refs)
+        if settings.method == "polymax":
+            spectra = positive_power_spectra(corr, settings.window_end)
+            poles = polymax_poles(spectra, order, fit_lo, fit_hi, min_order=order)
+        else:
+            states = min(order, len(refs) * block_rows)
+            poles = ssi_cov_poles(corr, block_rows, states, fit_lo, fit_hi, min_states=states)
+        if poles.poles.size == 0:
+            continue
+        freqs, damps = poles.frequencies_hz, poles.damping_ratios
+        for i, mode in enumerate(selection.modes):
+            near = np.flatnonzero(np.abs(freqs - mode.frequency_hz)
+                                  <= max(2 * mode.damping_ratio, 0.01) * mode.frequency_hz)
+            if near.size == 0:
+                continue
+            macs = mac_matrix(poles.shapes[near].T, mode.shape)[:, 0]
+            good = near[macs >= 0.8]
+            if good.size == 0:
+                continue
+            best = good[np.argmin(np.abs(freqs[good] - mode.frequency_hz))]
+            estimates[i].append((float(freqs[best]), float(damps[best])))
+    out = []
+    for values in estimates:
+        if len(values) < 2:
+            out.append(dict(empty))
+            continue
+        arr = np.array(values)
+        out.append({"frequency_std_subrecords_hz": float(np.std(arr[:, 0], ddof=1)),
+                    "damping_std_subrecords": float(np.std(arr[:, 1], ddof=1)),
+                    "n_subrecords": len(values)})
+    return out
 
 
 def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
