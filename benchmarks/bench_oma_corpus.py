@@ -134,9 +134,10 @@ def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
         setup.run_by_name(alg.name)
         # "find_min": the lowest order with a stable pole near each given frequency; when it
         # finds none (heavy noise), the poles of a high fixed order
+        key = "order" if algorithm == "plscf" else "order_in"  # pyOMA2's two spellings
         for order_in in ("find_min", order - 2, order - 1):
             try:
-                setup.mpe(alg.name, sel_freq=sel, order_in=order_in)
+                setup.mpe(alg.name, sel_freq=sel, **{key: order_in})
             except (IndexError, ValueError, TypeError, KeyError):
                 continue
             found = getattr(alg.result, "Fn", None)
