@@ -139,3 +139,22 @@ def test_cli_n_lags_sets_the_lags(files, tmp_path):
                 "--json", str(out))
     assert done.returncode == 0, done.stderr
     assert json.loads(out.read_text())["metadata"]["n_lags"] == 300
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_records_just_long_enough_are_analysed_or_refused_in_words(method):
+    # 1.5 s at 40–130 Hz: 60 periods of fmin, the shortest record the lag rule accepts.
+    # PolyMAX/SSI analyse it (lags and model order adapted); FDD cannot resolve a bell in
+    # 12 segments and says so. No internal message ("n_lags must be within …", "not
+    # positive definite") may reach the user.
+    model = ModalModel(np.array([60.0, 95.0]), np.array([0.01, 0.015]),
+                       np.array([[1.0, 0.6], [0.7, -1.0], [0.3, 0.8], [-0.5, 0.4]]))
+    record = ambient_accelerations(model, AmbientSettings(duration_s=1.5), rng=1)
+    settings = OmaSettings(method=method, fmin_hz=40.0, fmax_hz=130.0)
+    if method == "fdd":
+        with pytest.raises(InputError, match="too short for FDD"):
+            operational_modal_analysis(record, settings=settings)
+        return
+    result = operational_modal_analysis(record, settings=settings)
+    for f in result.modes.frequencies_hz:  # whatever is reported is a true mode
+        assert min(abs(f - 60.0) / 60.0, abs(f - 95.0) / 95.0) <= 0.005, f

@@ -312,6 +312,13 @@ def operational_modal_analysis(
     }
     if settings.method == "fdd":
         assert welch is not None
+        needed = 12 * 8 / plan.design_frequency_hz
+        if segment_s * plan.design_frequency_hz < 8 and settings.fdd_segment_s is None:
+            raise InputError(
+                f"record of {data.shape[1] / fs:.3g} s is too short for FDD from "
+                f"{plan.design_frequency_hz:.3g} Hz: needs ≥ {needed:.3g} s (12 segments of "
+                "8 periods); raise --fmin, give a longer record or use polymax/ssi",
+                field="record")
         # channels scaled to a unit noise floor, so that one loud channel (a light local
         # mass, another unit) does not own the first singular value at every line; the
         # shapes are scaled back
@@ -356,7 +363,11 @@ def operational_modal_analysis(
     correlations = correlation_functions(data, fs, n_lags, refs, progress=progress)
     spectra = positive_power_spectra(correlations, settings.window_end)
     if settings.method == "polymax":
-        poles = polymax_poles(spectra, settings.max_order, fit_lo, fit_hi, progress=progress)
+        # the order cannot exceed what the lines of the fitting band determine
+        n_lines = int(np.sum((spectra.frequencies_hz >= fit_lo)
+                             & (spectra.frequencies_hz <= fit_hi)))
+        max_order = min(settings.max_order, max(1, n_lines // (2 * len(refs))))
+        poles = polymax_poles(spectra, max_order, fit_lo, fit_hi, progress=progress)
     elif settings.method == "ssi":
         max_states = min(settings.ssi_max_states, len(refs) * block_rows)
         poles = ssi_cov_poles(correlations, block_rows, max_states, fit_lo, fit_hi,

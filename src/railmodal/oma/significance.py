@@ -44,6 +44,11 @@ from scipy import stats
 
 from railmodal.signal.spectra import CrossSpectra
 
+MIN_KURTOSIS_SAMPLES = 200.0
+"""Fewest independent samples ``2 · bandwidth · duration`` of the band-passed response for
+the kurtosis test: the kurtosis of ``N`` Gaussian samples scatters by ``√(24 / N)``, so the
+limit 2.2 is then ≥ 2.3 standard deviations below 3 (and a sine's 1.5 is far below it)."""
+
 
 @dataclass(frozen=True)
 class SignificanceSettings:
@@ -232,7 +237,8 @@ def harmonic_kurtosis(
     Returns
     -------
     float
-        The kurtosis; ``nan`` if the band does not fit below Nyquist.
+        The kurtosis; ``nan`` if the band does not fit below Nyquist or holds fewer than
+        :data:`MIN_KURTOSIS_SAMPLES` independent samples.
     """
     y = _projected(data, shape)
     if y is None:
@@ -242,6 +248,8 @@ def harmonic_kurtosis(
     nyquist = sample_rate_hz / 2
     if lo <= 0 or hi >= nyquist:
         return float("nan")
+    if 2 * (hi - lo) * y.size / sample_rate_hz < MIN_KURTOSIS_SAMPLES:
+        return float("nan")  # too few independent samples in the band to tell
     spectrum = np.fft.rfft(y)
     f = np.fft.rfftfreq(y.size, 1.0 / sample_rate_hz)
     spectrum[(f < lo) | (f > hi)] = 0.0  # ideal band-pass (zero phase, no transient)
