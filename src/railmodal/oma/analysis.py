@@ -58,6 +58,10 @@ from railmodal.signal.spectra import (
 
 Method = Literal["polymax", "ssi", "fdd"]
 
+FDD_FLOOR_SPAN_DB = 20.0
+"""FDD scales the channels to a unit noise floor when their floors span more than this (dB,
+10× in amplitude: one channel loud everywhere, e.g. a light local mass or another unit)."""
+
 OVERLAP_EFFICIENCY = 0.947
 """Effective averages per segment of a Hann-windowed Welch estimate with 50 % overlap
 (``1 / (1 + 2 ρ²)``, ``ρ = 0.167`` the correlation of adjacent segments)."""
@@ -319,11 +323,14 @@ def operational_modal_analysis(
                 f"{plan.design_frequency_hz:.3g} Hz: needs ≥ {needed:.3g} s (12 segments of "
                 "8 periods); raise --fmin, give a longer record or use polymax/ssi",
                 field="record")
-        # channels scaled to a unit noise floor, so that one loud channel (a light local
-        # mass, another unit) does not own the first singular value at every line; the
-        # shapes are scaled back
+        # when the channels' noise floors span more than FDD_FLOOR_SPAN_DB, one loud
+        # channel (a light local mass, another unit) would own the first singular value at
+        # every line: the channels are then scaled to a unit noise floor (shapes scaled
+        # back); otherwise the raw matrix, where weak channels add little noise
         floor = np.percentile(np.real(np.einsum("fii->fi", welch.values)), 10, axis=0)
-        scale = 1.0 / np.sqrt(np.where(floor > 0, floor, 1.0))
+        floor = np.where(floor > 0, floor, max(float(floor.max()), 1e-300))
+        span_db = 10 * np.log10(floor.max() / floor.min())
+        scale = 1.0 / np.sqrt(floor) if span_db > FDD_FLOOR_SPAN_DB else np.ones(n_live)
         scaled = replace(welch, values=welch.values * scale[None, :, None]
                          * scale[None, None, :])
         found = [
