@@ -88,26 +88,44 @@ def score(truth: Truth, freqs, damping, shapes) -> tuple[int, int, float, float,
         if truth.damping_ratios is not None and damping is not None:
             z_err.append(100 * (damping[j] - truth.damping_ratios[i]) / truth.damping_ratios[i])
         if truth.shapes is not None and shapes is not None:
-            macs.append(float(mac_matrix(np.asarray(shapes)[truth.live, j],
-                                         truth.shapes[truth.live, i])[0, 0]))
+            macs.append(
+                float(
+                    mac_matrix(np.asarray(shapes)[truth.live, j], truth.shapes[truth.live, i])[0, 0]
+                )
+            )
     spurious = freqs.size - len(used)
-    return (len(used), spurious, max(f_err) if f_err else float("nan"),
-            float(np.sqrt(np.mean(np.square(z_err)))) if z_err else float("nan"),
-            min(macs) if macs else float("nan"))
+    return (
+        len(used),
+        spurious,
+        max(f_err) if f_err else float("nan"),
+        float(np.sqrt(np.mean(np.square(z_err)))) if z_err else float("nan"),
+        min(macs) if macs else float("nan"),
+    )
 
 
 def run_railmodal(name, data, fs, band, truth, method) -> Row:
     t0 = time.perf_counter()
     with threadpool_limits(1):
         result = operational_modal_analysis(
-            data, fs, OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1]))
+            data, fs, OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1])
+        )
     wall = time.perf_counter() - t0
     modes = result.modes
     shapes = np.array([m.shape for m in modes]).T if len(modes) else None
-    found, spurious, ferr, zerr, mac = score(truth, modes.frequencies_hz, modes.damping_ratios,
-                                             shapes)
-    return Row(name, f"railmodal {method}", found, truth.frequencies_hz.size, spurious, ferr,
-               zerr, mac, wall)
+    found, spurious, ferr, zerr, mac = score(
+        truth, modes.frequencies_hz, modes.damping_ratios, shapes
+    )
+    return Row(
+        name,
+        f"railmodal {method}",
+        found,
+        truth.frequencies_hz.size,
+        spurious,
+        ferr,
+        zerr,
+        mac,
+        wall,
+    )
 
 
 def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
@@ -147,21 +165,49 @@ def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
     result = alg.result
     freqs = getattr(result, "Fn", None)
     if freqs is None:
-        return Row(name, f"pyOMA2 {algorithm}", 0, truth.frequencies_hz.size, 0,
-                   float("nan"), float("nan"), float("nan"), wall)
+        return Row(
+            name,
+            f"pyOMA2 {algorithm}",
+            0,
+            truth.frequencies_hz.size,
+            0,
+            float("nan"),
+            float("nan"),
+            float("nan"),
+            wall,
+        )
     freqs = np.atleast_1d(np.asarray(freqs, float))
     damping = np.atleast_1d(np.asarray(result.Xi, float))
     shapes = np.asarray(result.Phi)
     if freqs.size == 0 or shapes.ndim != 2:
-        return Row(name, f"pyOMA2 {algorithm}", 0, truth.frequencies_hz.size, 0,
-                   float("nan"), float("nan"), float("nan"), wall)
+        return Row(
+            name,
+            f"pyOMA2 {algorithm}",
+            0,
+            truth.frequencies_hz.size,
+            0,
+            float("nan"),
+            float("nan"),
+            float("nan"),
+            wall,
+        )
     keep = np.isfinite(freqs)
     freqs, damping, shapes = freqs[keep], damping[keep], shapes[:, keep]
     unique = np.unique(np.round(freqs, 6), return_index=True)[1]  # duplicates: unresolved
-    found, spurious, ferr, zerr, mac = score(truth, freqs[unique], damping[unique],
-                                             shapes[:, unique])
-    return Row(name, f"pyOMA2 {algorithm}", found, truth.frequencies_hz.size, spurious, ferr,
-               zerr, mac, wall)
+    found, spurious, ferr, zerr, mac = score(
+        truth, freqs[unique], damping[unique], shapes[:, unique]
+    )
+    return Row(
+        name,
+        f"pyOMA2 {algorithm}",
+        found,
+        truth.frequencies_hz.size,
+        spurious,
+        ferr,
+        zerr,
+        mac,
+        wall,
+    )
 
 
 def records(args):
@@ -176,15 +222,23 @@ def records(args):
         live = np.ones(len(case.sensors), dtype=bool)
         if case.dead_channel is not None:
             live[case.dead_channel] = False
-        yield (case.name + (" (held out)" if case.held_out else ""), record.data,
-               record.sample_rate_hz, case.band_hz,
-               Truth(tm.frequencies_hz[inside], tm.damping_ratios[inside],
-                     tm.shapes[:, inside], live))
+        yield (
+            case.name + (" (held out)" if case.held_out else ""),
+            record.data,
+            record.sample_rate_hz,
+            case.band_hz,
+            Truth(tm.frequencies_hz[inside], tm.damping_ratios[inside], tm.shapes[:, inside], live),
+        )
     if args.real:
         with np.load(args.real) as archive:
             data, fs = archive["data"], float(archive["fs"])
-        yield ("palisaden (real)", data, fs, (0.5, 5.0),
-               Truth(np.array(PALISADEN_HZ), None, None, np.ones(data.shape[0], bool)))
+        yield (
+            "palisaden (real)",
+            data,
+            fs,
+            (0.5, 5.0),
+            Truth(np.array(PALISADEN_HZ), None, None, np.ones(data.shape[0], bool)),
+        )
 
 
 def main() -> None:
@@ -203,10 +257,15 @@ def main() -> None:
         except importlib.metadata.PackageNotFoundError:
             print("pyOMA2 not installed (pip install 'pyoma-2>=1.4,<1.5'): peer rows skipped")
             peers = False
-    header = (f"{'record':<36} {'tool':<18} {'found':>7} {'spur':>4} {'max|Δf|%':>9} "
-              f"{'ζRMS%':>7} {'MACmin':>7} {'wall[s]':>8}")
-    print("OMA corpus benchmark, single-threaded; pyOMA2 "
-          + (version if peers else "absent") + " given the true frequencies")
+    header = (
+        f"{'record':<36} {'tool':<18} {'found':>7} {'spur':>4} {'max|Δf|%':>9} "
+        f"{'ζRMS%':>7} {'MACmin':>7} {'wall[s]':>8}"
+    )
+    print(
+        "OMA corpus benchmark, single-threaded; pyOMA2 "
+        + (version if peers else "absent")
+        + " given the true frequencies"
+    )
     print(header)
     print("-" * len(header))
     for name, data, fs, band, truth in records(args):
@@ -216,12 +275,17 @@ def main() -> None:
                 try:
                     rows.append(run_pyoma2(name, data, fs, band, truth, algorithm))
                 except Exception as exc:  # a peer failing is a result, not a crash
-                    print(f"{name:<36} pyOMA2 {algorithm}: failed ({type(exc).__name__}: "
-                          f"{str(exc)[:60]})")
+                    print(
+                        f"{name:<36} pyOMA2 {algorithm}: failed ({type(exc).__name__}: "
+                        f"{str(exc)[:60]})"
+                    )
         for row in rows:
-            print(f"{row.record:<36} {row.tool:<18} {row.found:>3}/{row.total:<3} "
-                  f"{row.spurious:>4} {row.max_f_error:9.3f} {row.z_rms:7.1f} "
-                  f"{row.mac_min:7.3f} {row.wall_s:8.2f}", flush=True)
+            print(
+                f"{row.record:<36} {row.tool:<18} {row.found:>3}/{row.total:<3} "
+                f"{row.spurious:>4} {row.max_f_error:9.3f} {row.z_rms:7.1f} "
+                f"{row.mac_min:7.3f} {row.wall_s:8.2f}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

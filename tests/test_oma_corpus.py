@@ -31,10 +31,14 @@ KNOWN = {
     ("pairs_pink_100hz", "ssi"): "MAC 0.949 on the 10.89 Hz mode of the 0.8 % pair",
     ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
     ("heldout_drift_dead_150hz", "ssi"): "MAC 0.94 on the 17.55 Hz mode of the 0.9 % pair",
-    ("heldout_local_clip_hum_120hz", "polymax"):
-        "4/7: b3 not chosen as a reference, the B-chain modes 5.93/15.02/21.69 Hz missed",
-    ("heldout_local_clip_hum_120hz", "ssi"):
-        "3/7: b3 not chosen as a reference; 5.79 and the B-chain modes missed",
+    (
+        "heldout_local_clip_hum_120hz",
+        "polymax",
+    ): "4/7: b3 not chosen as a reference, the B-chain modes 5.93/15.02/21.69 Hz missed",
+    (
+        "heldout_local_clip_hum_120hz",
+        "ssi",
+    ): "3/7: b3 not chosen as a reference; 5.79 and the B-chain modes missed",
 }
 
 
@@ -98,8 +102,10 @@ def analysed():
             with threadpool_limits(1):
                 result = operational_modal_analysis(
                     _record(name),
-                    settings=OmaSettings(method=method, fmin_hz=case.band_hz[0],
-                                         fmax_hz=case.band_hz[1]))
+                    settings=OmaSettings(
+                        method=method, fmin_hz=case.band_hz[0], fmax_hz=case.band_hz[1]
+                    ),
+                )
             _RESULTS[key] = score(case, result)
         return _RESULTS[key]
 
@@ -121,10 +127,12 @@ def _params(held_out: bool):
         if case.held_out != held_out:
             continue
         for method in ("polymax", "ssi"):
-            marks = ([pytest.mark.xfail(strict=True, reason=KNOWN[(case.name, method)])]
-                     if (case.name, method) in KNOWN else [])
-            out.append(pytest.param(case.name, method, marks=marks,
-                                    id=f"{case.name}-{method}"))
+            marks = (
+                [pytest.mark.xfail(strict=True, reason=KNOWN[(case.name, method)])]
+                if (case.name, method) in KNOWN
+                else []
+            )
+            out.append(pytest.param(case.name, method, marks=marks, id=f"{case.name}-{method}"))
     return out
 
 
@@ -159,8 +167,9 @@ def test_truth_has_close_pairs_and_complex_modes():
         truth = true_modes(case)
         gaps = np.diff(truth.frequencies_hz) / truth.frequencies_hz[:-1]
         assert np.any((gaps > 0.003) & (gaps < 0.015)), case.name
-        complexity = np.abs(np.angle(truth.shapes[:, 0] / truth.shapes[np.argmax(
-            np.abs(truth.shapes[:, 0])), 0]))
+        complexity = np.abs(
+            np.angle(truth.shapes[:, 0] / truth.shapes[np.argmax(np.abs(truth.shapes[:, 0])), 0])
+        )
         assert np.max(np.minimum(complexity, np.pi - complexity)) > 1e-3, case.name
 
 
@@ -185,5 +194,6 @@ def test_generator_is_the_exact_sampled_response():
     truth = true_modes(case)
     poles = np.linalg.eigvals(a_c)
     poles = poles[poles.imag > 0]
-    np.testing.assert_allclose(np.sort(np.abs(poles)) / (2 * np.pi), truth.frequencies_hz,
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        np.sort(np.abs(poles)) / (2 * np.pi), truth.frequencies_hz, rtol=1e-10
+    )

@@ -22,8 +22,13 @@ METHODS = ("polymax", "ssi", "fdd")
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "railmodal", "oma", *args],
-                          capture_output=True, text=True, timeout=300, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "railmodal", "oma", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
 
 
 def _one_line_error(done: subprocess.CompletedProcess) -> str:
@@ -34,10 +39,14 @@ def _one_line_error(done: subprocess.CompletedProcess) -> str:
 
 
 def _two_mode_record(duration_s: float, seed: int = 0):
-    model = ModalModel(np.array([20.0, 35.0]), np.array([0.01, 0.015]),
-                       np.array([[1.0, 0.6], [0.7, -1.0], [0.3, 0.8], [-0.5, 0.4]]))
-    return ambient_accelerations(model, AmbientSettings(sample_rate_hz=256.0,
-                                                        duration_s=duration_s), rng=seed)
+    model = ModalModel(
+        np.array([20.0, 35.0]),
+        np.array([0.01, 0.015]),
+        np.array([[1.0, 0.6], [0.7, -1.0], [0.3, 0.8], [-0.5, 0.4]]),
+    )
+    return ambient_accelerations(
+        model, AmbientSettings(sample_rate_hz=256.0, duration_s=duration_s), rng=seed
+    )
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +81,8 @@ def test_constant_record_is_refused(method):
 def test_white_noise_gives_no_mode(method, band):
     data = np.random.default_rng(7).standard_normal((6, 60_000))
     result = operational_modal_analysis(
-        data, 200.0, OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1]))
+        data, 200.0, OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1])
+    )
     assert len(result.modes) == 0
 
 
@@ -82,7 +92,8 @@ def test_one_second_of_a_20_35_hz_system_is_refused(method):
     for band in ((None, None), (10.0, 50.0)):
         with pytest.raises(InputError, match="too short"):
             operational_modal_analysis(
-                record, settings=OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1]))
+                record, settings=OmaSettings(method=method, fmin_hz=band[0], fmax_hz=band[1])
+            )
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -90,12 +101,15 @@ def test_the_same_system_recorded_long_enough_is_identified(method):
     # the control: refusing the 1 s record is not refusing the system
     record = _two_mode_record(120.0, seed=4)
     result = operational_modal_analysis(
-        record, settings=OmaSettings(method=method, fmin_hz=10.0, fmax_hz=50.0))
+        record, settings=OmaSettings(method=method, fmin_hz=10.0, fmax_hz=50.0)
+    )
     found = result.modes.frequencies_hz
     assert found.size == 2, found
     np.testing.assert_allclose(found, [20.0, 35.0], rtol=0.005)
-    assert all(m.extra["significance_db"] > result.modes.metadata["noise_edge_db"] + 6
-               for m in result.modes)
+    assert all(
+        m.extra["significance_db"] > result.modes.metadata["noise_edge_db"] + 6
+        for m in result.modes
+    )
 
 
 def test_cli_refusals_are_one_line(files):
@@ -116,8 +130,9 @@ def test_cli_refusals_are_one_line(files):
 
 def test_cli_prints_check_findings_and_writes_strict_json(files, tmp_path):
     out = tmp_path / "dead.json"
-    done = _cli(str(files["dead"]), "--fmin", "10", "--fmax", "50", "--method", "fdd",
-                "--json", str(out))
+    done = _cli(
+        str(files["dead"]), "--fmin", "10", "--fmax", "50", "--method", "fdd", "--json", str(out)
+    )
     assert done.returncode == 0, done.stderr
     assert "zero_variance" in done.stdout  # the reader's check of the dead channel
     text = out.read_text()
@@ -135,8 +150,9 @@ def test_cli_prints_check_findings_and_writes_strict_json(files, tmp_path):
 
 def test_cli_n_lags_sets_the_lags(files, tmp_path):
     out = tmp_path / "lags.json"
-    done = _cli(str(files["dead"]), "--fmin", "10", "--fmax", "50", "--n-lags", "300",
-                "--json", str(out))
+    done = _cli(
+        str(files["dead"]), "--fmin", "10", "--fmax", "50", "--n-lags", "300", "--json", str(out)
+    )
     assert done.returncode == 0, done.stderr
     assert json.loads(out.read_text())["metadata"]["n_lags"] == 300
 
@@ -147,8 +163,11 @@ def test_records_just_long_enough_are_analysed_or_refused_in_words(method):
     # PolyMAX/SSI analyse it (lags and model order adapted); FDD cannot resolve a bell in
     # 12 segments and says so. No internal message ("n_lags must be within …", "not
     # positive definite") may reach the user.
-    model = ModalModel(np.array([60.0, 95.0]), np.array([0.01, 0.015]),
-                       np.array([[1.0, 0.6], [0.7, -1.0], [0.3, 0.8], [-0.5, 0.4]]))
+    model = ModalModel(
+        np.array([60.0, 95.0]),
+        np.array([0.01, 0.015]),
+        np.array([[1.0, 0.6], [0.7, -1.0], [0.3, 0.8], [-0.5, 0.4]]),
+    )
     record = ambient_accelerations(model, AmbientSettings(duration_s=1.5), rng=1)
     settings = OmaSettings(method=method, fmin_hz=40.0, fmax_hz=130.0)
     if method == "fdd":

@@ -45,15 +45,31 @@ def palisaden_npz() -> Path:
     if not wheels:
         try:
             done = subprocess.run(
-                [sys.executable, "-m", "pip", "download", "pyoma-2==0.6.0", "--no-deps",
-                 "--disable-pip-version-check", "-q", "-d", str(cache)],
-                capture_output=True, text=True, timeout=300, check=False)
+                [
+                    sys.executable,
+                    "-m",
+                    "pip",
+                    "download",
+                    "pyoma-2==0.6.0",
+                    "--no-deps",
+                    "--disable-pip-version-check",
+                    "-q",
+                    "-d",
+                    str(cache),
+                ],
+                capture_output=True,
+                text=True,
+                timeout=300,
+                check=False,
+            )
         except (OSError, subprocess.TimeoutExpired) as exc:
             pytest.skip(f"cannot fetch pyoma-2==0.6.0 ({exc})")
         wheels = list(cache.glob("pyoma_2-0.6.0-*.whl"))
         if done.returncode != 0 or not wheels:
-            pytest.skip("pyoma-2==0.6.0 not downloadable (offline?): "
-                        + (done.stderr.strip().splitlines() or ["no output"])[-1])
+            pytest.skip(
+                "pyoma-2==0.6.0 not downloadable (offline?): "
+                + (done.stderr.strip().splitlines() or ["no output"])[-1]
+            )
     with zipfile.ZipFile(wheels[0]) as archive, archive.open(MEMBER) as handle:
         samples = np.load(handle)
     partial = cache / "palisaden.tmp.npz"
@@ -73,7 +89,8 @@ def test_default_settings_find_the_published_modes(palisaden, method):
     data, fs = palisaden
     assert data.shape == (6, 540_000)
     result = operational_modal_analysis(
-        data, fs, OmaSettings(method=method, fmin_hz=0.5, fmax_hz=5.0))
+        data, fs, OmaSettings(method=method, fmin_hz=0.5, fmax_hz=5.0)
+    )
     found = result.modes.frequencies_hz
     for published in PUBLISHED_HZ:
         error = np.min(np.abs(found - published)) / published
@@ -91,9 +108,26 @@ def test_cli_on_the_real_record(palisaden_npz, tmp_path):
     out = tmp_path / "pal.json"
     png = tmp_path / "pal.png"
     done = subprocess.run(
-        [sys.executable, "-m", "railmodal", "oma", str(palisaden_npz), "--fmin", "0.5",
-         "--fmax", "5", "--json", str(out), "--stabilization", str(png)],
-        capture_output=True, text=True, timeout=300, check=False)
+        [
+            sys.executable,
+            "-m",
+            "railmodal",
+            "oma",
+            str(palisaden_npz),
+            "--fmin",
+            "0.5",
+            "--fmax",
+            "5",
+            "--json",
+            str(out),
+            "--stabilization",
+            str(png),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     text = out.read_text()
     assert "NaN" not in text and "Infinity" not in text

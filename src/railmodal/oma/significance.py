@@ -180,8 +180,15 @@ def frequency_drift(
     window = data.shape[1] // n_windows
     if y is None or window < 64:
         return 0.0, float("nan"), 0.0
-    segment = min(window // 4, max(64, round(8 * sample_rate_hz / max(
-        3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz))))
+    segment = min(
+        window // 4,
+        max(
+            64,
+            round(
+                8 * sample_rate_hz / max(3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz)
+            ),
+        ),
+    )
     df = sample_rate_hz / segment
     half = max(3 * abs(damping_ratio) * frequency_hz, 0.02 * frequency_hz, 3 * df)
     # one batch of non-overlapping Hann segments per window (their mean is the window's PSD)

@@ -223,8 +223,9 @@ def true_modes(case: CorpusCase) -> TrueModes:
     return TrueModes(np.abs(values) / (2 * np.pi), -values.real / np.abs(values), shapes)
 
 
-def simulate_accelerations(structure: Structure, force: np.ndarray,
-                           sample_rate_hz: float) -> np.ndarray:
+def simulate_accelerations(
+    structure: Structure, force: np.ndarray, sample_rate_hz: float
+) -> np.ndarray:
     """Exact sampled accelerations (m/s², all DOFs) for forces held over each sample.
 
     Parameters
@@ -246,9 +247,9 @@ def simulate_accelerations(structure: Structure, force: np.ndarray,
     n = structure.mass.shape[0]
     aug = np.zeros((3 * n, 3 * n))  # exact zero-order hold from one matrix exponential
     aug[: 2 * n, : 2 * n] = a_c * dt
-    aug[: 2 * n, 2 * n:] = b_c * dt
+    aug[: 2 * n, 2 * n :] = b_c * dt
     exp_aug = linalg.expm(aug)
-    a_d, b_d = exp_aug[: 2 * n, : 2 * n], exp_aug[: 2 * n, 2 * n:]
+    a_d, b_d = exp_aug[: 2 * n, : 2 * n], exp_aug[: 2 * n, 2 * n :]
     # diagonal recursion z[k+1] = λ z[k] + g[k]  ⇔  x[k+1] = A_d x[k] + B_d f[k]
     lam, vec = np.linalg.eig(a_d)
     g = np.linalg.solve(vec, b_d @ force)
@@ -294,8 +295,12 @@ def generate(case: CorpusCase) -> Recording:
     t = np.arange(n_keep) * dt
     if case.hum_hz is not None:
         for c in case.hum_channels:
-            data[c] += case.hum_ratio * rms[c, 0] * np.sqrt(2) * np.cos(
-                2 * np.pi * case.hum_hz * t + rng.uniform(0, 2 * np.pi))
+            data[c] += (
+                case.hum_ratio
+                * rms[c, 0]
+                * np.sqrt(2)
+                * np.cos(2 * np.pi * case.hum_hz * t + rng.uniform(0, 2 * np.pi))
+            )
     if case.clipped_channel is not None:
         c = case.clipped_channel
         level = case.clip_sigma * np.std(data[c])
@@ -303,21 +308,69 @@ def generate(case: CorpusCase) -> Recording:
     if case.dead_channel is not None:
         data[case.dead_channel] = 0.0
     channels = tuple(Channel(s, unit="m/s^2") for s in case.sensors)
-    return Recording(data=data, sample_rate_hz=fs, channels=channels,
-                     metadata={"corpus_case": case.name})
+    return Recording(
+        data=data, sample_rate_hz=fs, channels=channels, metadata={"corpus_case": case.name}
+    )
 
 
 CORPUS: tuple[CorpusCase, ...] = (
     CorpusCase("pairs_pink_100hz", 100.0, 600.0, (2.0, 25.0), 4.0, 0.016, 0.003, seed=11),
-    CorpusCase("local_drift_hum_200hz", 200.0, 600.0, (3.0, 45.0), 6.0, 0.020, 0.003,
-               sensors=("a1", "a3", "b3", "local"), local_frequency_hz=9.0,
-               drift_hz=(30.0, 34.0), hum_hz=50.0, hum_channels=(1, 2), seed=12),
-    CorpusCase("dead_clipped_128hz", 128.0, 600.0, (2.0, 30.0), 5.0, 0.024, 0.003,
-               sensors=("a1", "a2", "a3", "b3"), dead_channel=1, clipped_channel=3, seed=13),
-    CorpusCase("heldout_drift_dead_150hz", 150.0, 600.0, (2.0, 35.0), 4.5, 0.018, 0.003,
-               drift_hz=(26.0, 29.0), dead_channel=0, seed=21, held_out=True),
-    CorpusCase("heldout_local_clip_hum_120hz", 120.0, 600.0, (2.0, 30.0), 5.5, 0.022, 0.003,
-               sensors=("a2", "a3", "b3", "local"), local_frequency_hz=12.0, hum_hz=50.0,
-               hum_channels=(0,), clipped_channel=2, seed=22, held_out=True),
+    CorpusCase(
+        "local_drift_hum_200hz",
+        200.0,
+        600.0,
+        (3.0, 45.0),
+        6.0,
+        0.020,
+        0.003,
+        sensors=("a1", "a3", "b3", "local"),
+        local_frequency_hz=9.0,
+        drift_hz=(30.0, 34.0),
+        hum_hz=50.0,
+        hum_channels=(1, 2),
+        seed=12,
+    ),
+    CorpusCase(
+        "dead_clipped_128hz",
+        128.0,
+        600.0,
+        (2.0, 30.0),
+        5.0,
+        0.024,
+        0.003,
+        sensors=("a1", "a2", "a3", "b3"),
+        dead_channel=1,
+        clipped_channel=3,
+        seed=13,
+    ),
+    CorpusCase(
+        "heldout_drift_dead_150hz",
+        150.0,
+        600.0,
+        (2.0, 35.0),
+        4.5,
+        0.018,
+        0.003,
+        drift_hz=(26.0, 29.0),
+        dead_channel=0,
+        seed=21,
+        held_out=True,
+    ),
+    CorpusCase(
+        "heldout_local_clip_hum_120hz",
+        120.0,
+        600.0,
+        (2.0, 30.0),
+        5.5,
+        0.022,
+        0.003,
+        sensors=("a2", "a3", "b3", "local"),
+        local_frequency_hz=12.0,
+        hum_hz=50.0,
+        hum_channels=(0,),
+        clipped_channel=2,
+        seed=22,
+        held_out=True,
+    ),
 )
 """The generated cases; the last two are held out."""
