@@ -53,7 +53,10 @@ class SelectionSettings:
     min_order_fraction : float
         Minimum fraction of the considered orders a cluster must appear in.
     min_status : int
-        Lowest stability status code accepted (4 = stable in frequency, damping and vector).
+        Lowest stability status code accepted: 3 = stable in frequency and vector (default;
+        damping stability is not a gate — a mode's damping scatters more between orders than
+        its frequency and shape, and the real record's modes become damping-stable only at
+        some orders), 4 = stable in frequency, damping and vector.
     harmonic_max_damping : float
         Damping ratio below which a persistent cluster is a harmonic candidate.
     harmonic_min_fraction : float
@@ -68,7 +71,7 @@ class SelectionSettings:
     damping_weight: float = 0.5
     distance_threshold: float = 1.0
     min_order_fraction: float = 0.4
-    min_status: int = STABLE
+    min_status: int = 3
     harmonic_max_damping: float = 0.002
     harmonic_min_fraction: float = 0.6
     harmonic_max_width_lines: float = 3.0
