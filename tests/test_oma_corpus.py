@@ -30,15 +30,15 @@ CASES = {case.name: case for case in CORPUS}
 KNOWN = {
     ("pairs_pink_100hz", "ssi"): "MAC 0.949 on the 10.89 Hz mode of the 0.8 % pair",
     ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
-    ("heldout_drift_dead_150hz", "ssi"): "MAC 0.94 on the 17.55 Hz mode of the 0.9 % pair",
+    ("heldout_drift_dead_150hz", "ssi"): "MAC 0.935 on the 17.55 Hz mode of the 0.9 % pair",
     (
         "heldout_local_clip_hum_120hz",
         "polymax",
-    ): "4/7: b3 not chosen as a reference, the B-chain modes 5.93/15.02/21.69 Hz missed",
+    ): "4/7 and 1 spurious: b3 not chosen as a reference, B-chain modes missed",
     (
         "heldout_local_clip_hum_120hz",
         "ssi",
-    ): "3/7: b3 not chosen as a reference; 5.79 and the B-chain modes missed",
+    ): "4/7: b3 not chosen as a reference, B-chain modes missed",
 }
 
 
