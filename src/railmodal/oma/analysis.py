@@ -18,18 +18,28 @@ modes; 2.3× removed it); modes are reported only inside ``[fmin_hz, fmax_hz]``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
+from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
-from railmodal.modal import Mode, ModeSet
+from railmodal.modal import Mode, ModeSet, mac_matrix
+from railmodal.oma.defaults import RECORD_PER_LAG_SPAN, plan_record
 from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
+from railmodal.oma.significance import (
+    SignificanceSettings,
+    frequency_drift,
+    harmonic_kurtosis,
+    mode_significance,
+    noise_edge_db,
+)
 from railmodal.oma.ssi import ssi_cov_poles
 from railmodal.oma.stabilization import (
     StabilizationCriteria,
@@ -48,10 +58,18 @@ from railmodal.signal.spectra import (
 
 Method = Literal["polymax", "ssi", "fdd"]
 
+FDD_FLOOR_SPAN_DB = 20.0
+"""FDD scales the channels to a unit noise floor when their floors span more than this (dB,
+10× in amplitude: one channel loud everywhere, e.g. a light local mass or another unit)."""
+
+OVERLAP_EFFICIENCY = 0.947
+"""Effective averages per segment of a Hann-windowed Welch estimate with 50 % overlap
+(``1 / (1 + 2 ρ²)``, ``ρ = 0.167`` the correlation of adjacent segments)."""
+
 
 @dataclass(frozen=True)
 class OmaSettings:
-    """Settings of :func:`operational_modal_analysis` (defaults suit 1 kHz bogie records).
+    """Settings of :func:`operational_modal_analysis` (defaults derived from each record).
 
     Parameters
     ----------
@@ -67,7 +85,9 @@ class OmaSettings:
     n_references : int
         Number of references chosen automatically.
     n_lags : int, optional
-        Correlation lags (default :func:`default_lags`: 15 periods of ``fmin_hz``, 0.5–4 s).
+        Correlation lags at the analysis rate (default from the record, see
+        :func:`railmodal.oma.defaults.plan_record`: 30 periods of the design frequency, at
+        most 1/20 of the record).
     window_end : float
         Exponential window value at the last lag (PolyMAX half spectra).
     band_extension : float
@@ -76,20 +96,30 @@ class OmaSettings:
     fit_band_hz : tuple of float, optional
         Explicit fitting band in Hz (overrides ``band_extension``).
     selection_max_order : int, optional
-        Pick modes from orders up to this one (PolyMAX default 32; lower orders fit less
-        noise). ``None`` uses all.
-    ssi_block_rows : int
-        Block rows of the SSI Hankel matrix.
+        Pick modes from orders up to this one only (default ``None``: all orders).
+    ssi_block_rows : int, optional
+        Block rows of the SSI Hankel matrix (default: one period of the design frequency).
     ssi_max_states : int
-        Highest SSI model order (state dimension).
-    fdd_segment_s : float
-        Welch segment length for FDD in s.
+        Highest SSI model order (state dimension; capped by the Hankel size).
+    fdd_segment_s : float, optional
+        Welch segment length for FDD in s (default: 60 periods of the design frequency, at
+        least 12 segments in the record).
+    decimate : bool
+        Decimate the record so that the fitting band fills ≤ 80 % of the new Nyquist
+        frequency (see :func:`railmodal.oma.defaults.plan_record`).
+    n_subrecords : int
+        The record is also cut into this many sub-records (fewer if a sub-record would be
+        shorter than 20 lag spans; 0 or 1: not done), each analysed at one model order, to
+        give the spread of every mode across sub-records.
     frequencies_hz : sequence of float, optional
         Manual selection: approximate frequencies of the wanted modes (Hz).
     criteria : StabilizationCriteria
         Stabilization thresholds and hard criteria.
     selection : SelectionSettings
         Clustering settings (``max_order`` is taken from ``selection_max_order``).
+    significance : SignificanceSettings
+        Noise-floor margin and harmonic kurtosis limit applied to every automatically
+        selected mode (:mod:`railmodal.oma.significance`).
     """
 
     method: Method = "polymax"
@@ -102,13 +132,16 @@ class OmaSettings:
     window_end: float = 0.05
     band_extension: float = 2.3
     fit_band_hz: tuple[float, float] | None = None
-    selection_max_order: int | None = 32
-    ssi_block_rows: int = 30
+    selection_max_order: int | None = None
+    ssi_block_rows: int | None = None
     ssi_max_states: int = 80
-    fdd_segment_s: float = 2.0
+    fdd_segment_s: float | None = None
+    decimate: bool = True
+    n_subrecords: int = 4
     frequencies_hz: Sequence[float] | None = None
     criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
     selection: SelectionSettings = field(default_factory=SelectionSettings)
+    significance: SignificanceSettings = field(default_factory=SignificanceSettings)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready settings."""
@@ -156,12 +189,6 @@ class OmaResult:
             [h.frequency_hz for h in self.selection.harmonics] if self.selection else []
         )
         return document
-
-
-def default_lags(sample_rate_hz: float, fmin_hz: float) -> int:
-    """Default number of correlation lags: 15 periods of ``fmin_hz`` within 0.5–4 s."""
-    span_s = 1.0 if fmin_hz <= 0 else min(4.0, max(0.5, 15.0 / fmin_hz))
-    return max(64, round(span_s * sample_rate_hz))
 
 
 def _unpack(record: Recording | np.ndarray, sample_rate_hz: float | None,
@@ -223,13 +250,30 @@ def operational_modal_analysis(
     OmaResult
     """
     settings = settings or OmaSettings()
-    data, fs, names = _unpack(record, sample_rate_hz, channel_names)
+    data, fs_record, names = _unpack(record, sample_rate_hz, channel_names)
+    fmin, fmax = _check_band(settings, fs_record)
+    if not np.all(np.isfinite(data)):
+        raise InputError("record holds NaN or infinite samples", field="data")
+    deviation = data.std(axis=1)
+    live = deviation > 1e-9 * max(float(deviation.max()), np.finfo(float).tiny)
+    if not np.any(deviation > 0):
+        raise InputError("every channel is constant: there is no vibration to analyse",
+                         field="data")
+    live_rows = np.flatnonzero(live)
+    n_live = live_rows.size
+    if settings.references is None and not 1 <= settings.n_references <= n_live:
+        raise InputError(
+            f"{settings.n_references} references asked for, the record has "
+            f"{len(names)} channels ({n_live} not constant)", field="n_references")
+    plan = plan_record(data.shape[1], fs_record, fmin, fmax, settings.band_extension,
+                       settings.n_lags, settings.decimate)
+    data = data[live_rows]
+    if plan.decimation > 1:
+        data = sp_signal.decimate(data, plan.decimation, ftype="fir", axis=1,
+                                  zero_phase=True)
+    data = data - data.mean(axis=1, keepdims=True)
+    fs = plan.sample_rate_hz
     nyquist = fs / 2
-    fmin = 0.0 if settings.fmin_hz is None else float(settings.fmin_hz)
-    fmax = 0.8 * nyquist if settings.fmax_hz is None else float(settings.fmax_hz)
-    if not 0 <= fmin < fmax <= nyquist:
-        raise InputError(f"band must satisfy 0 ≤ fmin < fmax ≤ {nyquist:g} Hz",
-                         field="fmax_hz")
     fit_lo = fmin / settings.band_extension
     fit_hi = min(fmax * settings.band_extension, 0.9 * nyquist)
     if settings.fit_band_hz is not None:
@@ -237,58 +281,133 @@ def operational_modal_analysis(
         if not 0 <= fit_lo < fit_hi <= nyquist:
             raise InputError(f"must satisfy 0 ≤ low < high ≤ {nyquist:g} Hz",
                              field="fit_band_hz")
-    refs = _resolve_references(settings.references, names)
+    refs_full = _resolve_references(settings.references, names)
+    for row in refs_full:
+        if not live[row]:
+            raise InputError(f"reference channel {names[row]!r} is constant", field="references")
+    to_live = {int(r): i for i, r in enumerate(live_rows)}
+    refs = tuple(to_live[r] for r in refs_full)
+    segment_s = settings.fdd_segment_s or plan.fdd_segment_s
+    segment = min(data.shape[1], max(64, round(segment_s * fs)))
+    # the noise-floor test needs ≥ 4 effective averages per channel (see significance)
+    sig_segment = min(segment, max(64, int(data.shape[1] * 2 * OVERLAP_EFFICIENCY
+                                           / (4 * n_live))))
     welch = None
-    if not refs or settings.method == "fdd":
-        segment = max(64, round(settings.fdd_segment_s * fs)) if settings.method == "fdd" \
-            else max(64, round(fs / 2))
-        segment = min(segment, data.shape[1])
-        if settings.method == "fdd":
-            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-        else:  # only to choose references: the band of interest suffices
-            welch = welch_cross_spectra(data, fs, segment, fmax_hz=fmax, fmin_hz=fmin,
-                                        progress=progress)
-        if not refs and settings.method != "fdd":  # FDD uses the full matrix, no references
-            refs = choose_references(welch, min(settings.n_references, len(names)), fmin, fmax)
+    if settings.method == "fdd" or sig_segment == segment:
+        welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
+    sig_welch = welch if sig_segment == segment and welch is not None else \
+        welch_cross_spectra(data, fs, sig_segment, fmax_hz=fit_hi)
+    n_averages = OVERLAP_EFFICIENCY * sig_welch.n_averages
+    if settings.method != "fdd" and not refs:
+        # a coarse spectrum suffices to see which channels carry which peaks
+        ref_segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
+        coarse = welch_cross_spectra(data, fs, ref_segment, fmax_hz=fmax, fmin_hz=fmin,
+                                     progress=progress)
+        refs = choose_references(coarse, min(settings.n_references, n_live), fmin, fmax)
+    refs_full = tuple(int(live_rows[r]) for r in refs)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
-                              "references": list(refs)})
+                              "references": list(refs_full)})
+    base_meta: dict[str, Any] = {
+        "method": settings.method,
+        "decimation": plan.decimation,
+        "analysis_rate_hz": fs,
+        "design_frequency_hz": plan.design_frequency_hz,
+        "constant_channels": [names[i] for i in np.flatnonzero(~live)],
+    }
     if settings.method == "fdd":
+        assert welch is not None
+        needed = 12 * 8 / plan.design_frequency_hz
+        if segment_s * plan.design_frequency_hz < 8 and settings.fdd_segment_s is None:
+            raise InputError(
+                f"record of {data.shape[1] / fs:.3g} s is too short for FDD from "
+                f"{plan.design_frequency_hz:.3g} Hz: needs ≥ {needed:.3g} s (12 segments of "
+                "8 periods); raise --fmin, give a longer record or use polymax/ssi",
+                field="record")
+        # when the channels' noise floors span more than FDD_FLOOR_SPAN_DB, one loud
+        # channel (a light local mass, another unit) would own the first singular value at
+        # every line: the channels are then scaled to a unit noise floor (shapes scaled
+        # back); otherwise the raw matrix, where weak channels add little noise
+        floor = np.percentile(np.real(np.einsum("fii->fi", welch.values)), 10, axis=0)
+        floor = np.where(floor > 0, floor, max(float(floor.max()), 1e-300))
+        span_db = 10 * np.log10(floor.max() / floor.min())
+        scale = 1.0 / np.sqrt(floor) if span_db > FDD_FLOOR_SPAN_DB else np.ones(n_live)
+        scaled = replace(welch, values=welch.values * scale[None, :, None]
+                         * scale[None, None, :])
+        found = [
+            Mode(m.frequency_hz, m.damping_ratio, normalize_shape(m.shape / scale),
+                 extra=m.extra)
+            for m in efdd_modes(scaled, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+        ]
+        screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
+                         fs, sig_welch, n_averages, settings)
+        harmonics_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
+                         if v["verdict"] == "harmonic"]
+        noise_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
+                     if v["verdict"] == "noise"]
+        keep = [settings.frequencies_hz is not None or v["verdict"] == "mode" for v in screen]
+        found = [m for m, k, v in zip(found, keep, screen, strict=True) if k
+                 and not m.extra.update(v)]
         modes = [
-            Mode(m.frequency_hz, m.damping_ratio, m.shape,
+            Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),
                  extra={"frequency_std_hz": None, "damping_std": None, **m.extra})
-            for m in efdd_modes(welch, fmin, fmax, frequencies_hz=settings.frequencies_hz)
+            for m in found
         ]  # EFDD gives no spread over model orders: the keys are kept, as null
+        base_meta.update({"fdd_segment_s": segment / fs, "harmonics_hz": harmonics_fdd,
+                          "below_noise_floor_hz": noise_fdd,
+                          "noise_edge_db": noise_edge_db(n_live, n_averages)})
         modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
-                          metadata={"method": "efdd"})
-        return OmaResult(modeset, None, None, refs, welch, resolved)
+                          metadata={**base_meta, "method": "efdd"})
+        return OmaResult(modeset, None, None, refs_full, welch, resolved)
 
-    n_lags = settings.n_lags or default_lags(fs, fmin)
+    n_lags = plan.n_lags
+    block_rows = settings.ssi_block_rows or plan.ssi_block_rows
     if settings.method == "ssi":
-        n_lags = max(n_lags if settings.n_lags else 0, 2 * settings.ssi_block_rows + 1)
+        n_lags = max(n_lags, 2 * block_rows + 1)
+        if 2 * n_lags > data.shape[1]:
+            raise InputError(f"{block_rows} block rows need {2 * block_rows + 1} lags, more "
+                             f"than the record of {data.shape[1]} samples allows",
+                             field="ssi_block_rows")
     correlations = correlation_functions(data, fs, n_lags, refs, progress=progress)
+    spectra = positive_power_spectra(correlations, settings.window_end)
     if settings.method == "polymax":
-        spectra = positive_power_spectra(correlations, settings.window_end)
-        poles = polymax_poles(spectra, settings.max_order, fit_lo, fit_hi, progress=progress)
-        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
-        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
+        # the order cannot exceed what the lines of the fitting band determine
+        n_lines = int(np.sum((spectra.frequencies_hz >= fit_lo)
+                             & (spectra.frequencies_hz <= fit_hi)))
+        max_order = min(settings.max_order, max(1, n_lines // (2 * len(refs))))
+        poles = polymax_poles(spectra, max_order, fit_lo, fit_hi, progress=progress)
     elif settings.method == "ssi":
-        spectra = positive_power_spectra(correlations, settings.window_end)
-        poles = ssi_cov_poles(correlations, settings.ssi_block_rows, settings.ssi_max_states,
-                              fit_lo, fit_hi, progress=progress)
-        spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
-        spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
+        max_states = min(settings.ssi_max_states, len(refs) * block_rows)
+        poles = ssi_cov_poles(correlations, block_rows, max_states, fit_lo, fit_hi,
+                              progress=progress)
     else:
         raise InputError(f"unknown method {settings.method!r} (polymax, ssi, fdd)",
                          field="method")
+    spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
+    spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
     diagram = stabilization_diagram(poles, settings.criteria, spectrum_f, spectrum)
     report(progress, "selection", 0, 1)
     if settings.frequencies_hz:
         selection = select_near(diagram, settings.frequencies_hz)
     else:
-        top = settings.selection_max_order if settings.method == "polymax" else None
-        sel_settings = SelectionSettings(**{**settings.selection.__dict__, "max_order": top})
+        sel_settings = SelectionSettings(**{**settings.selection.__dict__,
+                                            "max_order": settings.selection_max_order})
         selection = select_modes(diagram, sel_settings, fmin, fmax)
     report(progress, "selection", 1, 1)
+    screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in selection.modes],
+                     data, fs, sig_welch, n_averages, settings)
+    if not settings.frequencies_hz:  # a manual selection is the user's call: screened only
+        kept = tuple(m for m, v in zip(selection.modes, screen, strict=True)
+                     if v["verdict"] == "mode")
+        moved = tuple(m for m, v in zip(selection.modes, screen, strict=True)
+                      if v["verdict"] == "harmonic")
+        noise_hz = [m.frequency_hz for m, v in zip(selection.modes, screen, strict=True)
+                    if v["verdict"] == "noise"]
+        screen = [v for v in screen if v["verdict"] == "mode"]
+        selection = Selection(kept, tuple(sorted(selection.harmonics + moved,
+                                                 key=lambda m: m.frequency_hz)),
+                              selection.settings)
+    else:
+        noise_hz = []
     if settings.method == "polymax" and selection.modes:
         band_lo = max(fit_lo, 0.8 * min(m.frequency_hz for m in selection.modes))
         band_hi = min(fit_hi, 1.2 * max(m.frequency_hz for m in selection.modes))
@@ -300,24 +419,153 @@ def operational_modal_analysis(
             band_hi,
         )
         shapes = [fit.shapes[:, i] for i in range(len(selection.modes))]
-        metadata = {"lsfd_relative_residual": fit.relative_residual}
+        metadata: dict[str, Any] = {"lsfd_relative_residual": fit.relative_residual}
     else:
         shapes = [normalize_shape(m.shape) for m in selection.modes]
         metadata = {}
+    spread = _subrecord_spread(data, fs, n_lags, refs, settings, selection, diagram,
+                               fit_lo, fit_hi, block_rows)
     modes = []
-    for selected, shape in zip(selection.modes, shapes, strict=True):
+    for selected, shape, verdict, sub in zip(selection.modes, shapes, screen, spread,
+                                             strict=True):
         extra = {
             "frequency_std_hz": selected.frequency_std_hz,
             "damping_std": selected.damping_std,
             **shape_indicators(shape),
             "n_orders": selected.n_orders,
+            **sub,
+            **verdict,
         }
-        modes.append(Mode(selected.frequency_hz, selected.damping_ratio, shape, extra=extra))
+        modes.append(Mode(selected.frequency_hz, selected.damping_ratio,
+                          _expand(shape, live_rows, len(names)), extra=extra))
     metadata.update({
-        "method": settings.method,
+        **base_meta,
         "fit_band_hz": [fit_lo, fit_hi],
         "window_decay_per_s": spectra.window_decay_per_s,
         "n_lags": n_lags,
+        "lag_span_s": n_lags / fs,
+        "below_noise_floor_hz": noise_hz,
+        "noise_edge_db": noise_edge_db(n_live, n_averages),
     })
+    if settings.method == "ssi":
+        metadata["ssi_block_rows"] = block_rows
     modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
-    return OmaResult(modeset, diagram, selection, refs, spectra, resolved)
+    return OmaResult(modeset, diagram, selection, refs_full, spectra, resolved)
+
+
+def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
+                      refs: tuple[int, ...], settings: OmaSettings, selection: Selection,
+                      diagram: StabilizationDiagram, fit_lo: float, fit_hi: float,
+                      block_rows: int) -> list[dict[str, Any]]:
+    """Spread of each selected mode over sub-records, each analysed at one model order.
+
+    The order is the median order of the selected clusters' poles. In each sub-record the
+    pole nearest each mode (within ``max(2 ζ, 1 %)`` in frequency, shape MAC ≥ 0.8) is taken;
+    ``frequency_std_subrecords_hz`` and ``damping_std_subrecords`` are the standard
+    deviations of those estimates (the full record's standard error is about this divided
+    by ``√n_subrecords``).
+    """
+    empty = {"frequency_std_subrecords_hz": None, "damping_std_subrecords": None,
+             "n_subrecords": 0}
+    if not selection.modes:
+        return []
+    n_sub = min(int(settings.n_subrecords),
+                int(data.shape[1] // (RECORD_PER_LAG_SPAN * n_lags)))
+    if n_sub < 2:
+        return [dict(empty) for _ in selection.modes]
+    members = np.concatenate([m.members for m in selection.modes])
+    order = int(np.median(diagram.poles.orders[members]))
+    if settings.method == "ssi":
+        order += order % 2
+    length = data.shape[1] // n_sub
+    estimates: list[list[tuple[float, float]]] = [[] for _ in selection.modes]
+    for k in range(n_sub):
+        part = data[:, k * length:(k + 1) * length]
+        corr = correlation_functions(part, sample_rate_hz, n_lags, refs)
+        if settings.method == "polymax":
+            spectra = positive_power_spectra(corr, settings.window_end)
+            poles = polymax_poles(spectra, order, fit_lo, fit_hi, min_order=order)
+        else:
+            states = min(order, len(refs) * block_rows)
+            poles = ssi_cov_poles(corr, block_rows, states, fit_lo, fit_hi, min_states=states)
+        if poles.poles.size == 0:
+            continue
+        freqs, damps = poles.frequencies_hz, poles.damping_ratios
+        for i, mode in enumerate(selection.modes):
+            near = np.flatnonzero(np.abs(freqs - mode.frequency_hz)
+                                  <= max(2 * mode.damping_ratio, 0.01) * mode.frequency_hz)
+            if near.size == 0:
+                continue
+            macs = mac_matrix(poles.shapes[near].T, mode.shape)[:, 0]
+            good = near[macs >= 0.8]
+            if good.size == 0:
+                continue
+            best = good[np.argmin(np.abs(freqs[good] - mode.frequency_hz))]
+            estimates[i].append((float(freqs[best]), float(damps[best])))
+    out = []
+    for values in estimates:
+        if len(values) < 2:
+            out.append(dict(empty))
+            continue
+        arr = np.array(values)
+        out.append({"frequency_std_subrecords_hz": float(np.std(arr[:, 0], ddof=1)),
+                    "damping_std_subrecords": float(np.std(arr[:, 1], ddof=1)),
+                    "n_subrecords": len(values)})
+    return out
+
+
+def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
+            sample_rate_hz: float, welch: CrossSpectra, n_averages: float,
+            settings: OmaSettings) -> list[dict[str, Any]]:
+    """Significance (dB) and harmonic kurtosis of each candidate, and the verdict.
+
+    ``verdict`` is ``"mode"``, ``"noise"`` (not above the noise floor, see
+    :mod:`railmodal.oma.significance`) or ``"harmonic"`` (near-constant envelope).
+    """
+    if not candidates:
+        return []
+    freqs = np.array([c[0] for c in candidates])
+    damps = np.array([c[1] for c in candidates])
+    significance = mode_significance(welch, freqs, damps)
+    needed = noise_edge_db(data.shape[0], n_averages) + settings.significance.margin_db
+    out = []
+    for (f, z, shape), sig in zip(candidates, significance, strict=True):
+        kurt = harmonic_kurtosis(data, sample_rate_hz, shape, f, z)
+        drift, corr, half = frequency_drift(data, sample_rate_hz, shape, f, z,
+                                            settings.significance.n_windows)
+        drifting = (math.isfinite(corr)
+                    and abs(corr) >= settings.significance.drift_min_correlation
+                    and abs(drift) > 0.5 * half)
+        if not sig >= needed:
+            verdict = "noise"
+        elif (math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis) \
+                or drifting:
+            verdict = "harmonic"
+        else:
+            verdict = "mode"
+        out.append({"significance_db": float(sig) if math.isfinite(sig) else None,
+                    "kurtosis": kurt if math.isfinite(kurt) else None,
+                    "drift_hz": drift, "verdict": verdict})
+    return out
+
+
+def _expand(shape: np.ndarray, rows: np.ndarray, n_channels: int) -> np.ndarray:
+    """Shape over the live channels → shape over all channels (0 on constant channels)."""
+    full = np.zeros(n_channels, dtype=complex)
+    full[rows] = shape
+    return full
+
+
+def _check_band(settings: OmaSettings, sample_rate_hz: float) -> tuple[float, float]:
+    """Resolved ``(fmin, fmax)`` in Hz; each bad bound is blamed by name."""
+    nyquist = sample_rate_hz / 2
+    fmin = 0.0 if settings.fmin_hz is None else float(settings.fmin_hz)
+    fmax = 0.4 * sample_rate_hz if settings.fmax_hz is None else float(settings.fmax_hz)
+    if not (math.isfinite(fmin) and fmin >= 0):
+        raise InputError(f"must be ≥ 0 Hz, got {fmin:g} Hz", field="fmin_hz")
+    if not (math.isfinite(fmax) and 0 < fmax <= nyquist):
+        raise InputError(f"must be within 0 … {nyquist:g} Hz (Nyquist), got {fmax:g} Hz",
+                         field="fmax_hz")
+    if fmin >= fmax:
+        raise InputError(f"must be below fmax = {fmax:g} Hz, got {fmin:g} Hz", field="fmin_hz")
+    return fmin, fmax
