@@ -19,7 +19,7 @@ def _block_config(tmp_path, **extra):
     write_mesh(mesh, tmp_path / "block.inp")
     cfg = {
         "mesh": "block.inp",
-        "material": {"youngs_modulus_pa": 2e14, "poisson_ratio": 0.3, "density_kg_m3": 1000},
+        "material": {"youngs_modulus_pa": 2e12, "poisson_ratio": 0.3, "density_kg_m3": 1000},
         "springs": [{"name": "seat", "select": {"box": [[-1, -1, -1e-9], [1, 1, 1e-9]]},
                      "stiffness_by_load_n_per_m": {"AW0": [2e5, 3e5, 1e6],
                                                    "AW3": [2e5, 3e5, 4e6]}}],
@@ -129,3 +129,93 @@ def test_frame_comparison_table(tmp_path):
     assert row[0] == "1" and row[1] == "torsion"
     free, spr = float(row[2]), float(row[4])
     assert spr >= free  # springs alone can only raise the mode
+
+
+# -- robustness: refuse honestly, one line --------------------------------------------------
+def test_tiny_mesh_size_is_refused_before_meshing(tmp_path, capsys, monkeypatch):
+    import railmodal.fem.mesh as fem_mesh
+
+    def no_gmsh(*args, **kwargs):  # pragma: no cover - reached only if the check is missing
+        raise AssertionError("gmsh was called")
+
+    monkeypatch.setattr(fem_mesh, "generate_mesh", no_gmsh)
+    cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
+    cfg["frame"].update(mesh_size_m=1e-4, joint_mesh_size_m=1e-4)
+    (tmp_path / "f.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(SystemExit) as exc:
+        main(["fem", "frame", "--config", str(tmp_path / "f.yaml"), "--mesh-only"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "mesh_size_m" in err and "elements" in err
+
+
+def test_estimated_element_count_is_within_a_factor_two_of_gmsh():
+    pytest.importorskip("gmsh")
+    from railmodal.fem.geometry import FrameParameters, estimated_elements
+    from railmodal.fem.mesh import frame_mesh
+
+    p = FrameParameters(mesh_size_m=0.2, joint_mesh_size_m=0.12)
+    n = frame_mesh(p, order=1).n_cells
+    assert 0.5 < estimated_elements(p) / n < 2.0
+
+
+def test_absurd_youngs_modulus_is_out_of_physical_range(tmp_path, capsys):
+    path = _block_config(tmp_path, material={"youngs_modulus_pa": 1e300, "poisson_ratio": 0.3,
+                                             "density_kg_m3": 7850})
+    with pytest.raises(SystemExit) as exc:
+        main(["fem", "modes", str(path), "--state", "free"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "out of physical range" in err
+    assert "Arpack" not in err
+
+
+def test_constrained_without_any_grounding_says_it_is_free(tmp_path):
+    path = _block_config(tmp_path, springs=[], n_modes=2)
+    out = tmp_path / "c.json"
+    result = CliRunner().invoke(cli, ["fem", "modes", str(path), "--json", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "note: the constrained state has no supports and no grounded springs" in result.output
+    doc = json.loads(out.read_text())
+    assert len(doc["rigid_body_modes"]) == 6 and doc["notes"]
+
+
+def test_more_modes_than_the_model_has_says_so(tmp_path):
+    path = _block_config(tmp_path)
+    result = CliRunner().invoke(cli, ["fem", "modes", str(path), "--state", "free",
+                                      "--n-modes", "500"])
+    assert result.exit_code == 0, result.output
+    note = next(line for line in result.output.splitlines() if line.startswith("note:"))
+    assert "500 elastic modes asked" in note and "153 free DOF" in note
+
+
+def test_inverted_element_is_named_1_based():
+    from railmodal.errors import InputError
+    from railmodal.fem.mesh import SolidMesh, check_node_order
+
+    mesh = box_mesh((1.0, 1.0, 1.0), (2, 1, 1), "hexahedron")
+    cells = mesh.cells.copy()
+    cells[0] = cells[0][[4, 5, 6, 7, 0, 1, 2, 3]]  # first element turned inside out
+    bad = SolidMesh(points=mesh.points, cell_type="hexahedron", cells=cells)
+    with pytest.raises(InputError, match=r"first: element 1, 1-based"):
+        check_node_order(bad)
+
+
+@pytest.mark.parametrize("disabled", ["", "cholmod,pardiso"])
+def test_rigid_body_split_does_not_depend_on_the_factorization(monkeypatch, disabled):
+    """Free block: exactly six rigid-body modes and the same elastic spectrum with CHOLMOD
+    and with scipy's SuperLU (the relative rigid-body tolerance and the adaptive shift)."""
+    from railmodal.fem.assembly import Material, assemble
+    from railmodal.fem.solve import DISABLE_ENV, available_factorizations, solve_modes
+
+    monkeypatch.setenv(DISABLE_ENV, disabled)
+    if disabled:
+        assert available_factorizations() == ["scipy"]
+    mesh = box_mesh((0.4, 0.4, 0.2), (2, 2, 1), "hexahedron20", origin_m=(-0.2, -0.2, 0))
+    sm = assemble(mesh, Material(2e14, 0.3, 1000))
+    sol = solve_modes(sm.stiffness, sm.mass, 4, n_rigid_expected=6)
+    assert sol.rigid_body_frequencies_hz.size == 6
+    monkeypatch.setenv(DISABLE_ENV, "cholmod,pardiso")
+    ref = solve_modes(sm.stiffness, sm.mass, 4, n_rigid_expected=6, factorization="scipy",
+                      shift_hz=0.05 * 245477.0)
+    np.testing.assert_allclose(sol.frequencies_hz, ref.frequencies_hz, rtol=1e-6)

@@ -74,6 +74,8 @@ def modes(config: str, state: str, load: str | None, n_modes: int | None,
          f"suspension modes skipped: "
          f"{', '.join(f'{f:.2f}' for f in result.suspension_frequencies_hz) or 'none'} Hz; "
          f"{result.factorization}, {time.perf_counter() - started:.1f} s")
+    for note in result.notes:
+        echo(f"note: {note}")
     if json_out:
         write_json(json_out, result.to_dict())
         echo(f"wrote {json_out}")
@@ -106,18 +108,18 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     interaction (signed: a negative part lowers the mode).
     """
     from railmodal.errors import InputError
-    from railmodal.fem.analysis import build_model, compare_states
-    from railmodal.fem.geometry import FrameParameters
-    from railmodal.fem.mesh import frame_mesh
+    from railmodal.fem.analysis import build_model, compare_states, mesh_frame_config
 
     cfg, base, source = _load(config)
     if cfg.frame is None:
         raise InputError("has no 'frame:' section (the built-in frame's parameters)",
                          source=config)
-    params = cfg.frame.model_dump()
-    order = params.pop("element_order")
     started = time.perf_counter()
-    mesh = frame_mesh(FrameParameters(**params), order=order, write_to=out)
+    try:
+        mesh = mesh_frame_config(cfg.frame, write_to=out)
+    except InputError as exc:
+        raise InputError(exc.detail, source=source or "built-in frame.yaml",
+                         field=exc.field) from None
     echo(f"frame: {mesh.n_cells} {mesh.cell_type}, {mesh.n_dof} DOF, seats: "
          f"{', '.join(sorted(mesh.surfaces))}")
     if out:

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 from railmodal.errors import InputError
 from railmodal.fem.assembly import Material, SystemMatrices, assemble
 from railmodal.fem.boundary import Selection, fixed_dofs, mass_matrix, select_faces, spring_matrix
-from railmodal.fem.config import FEConfig, SelectConfig
+from railmodal.fem.config import FEConfig, FrameConfig, SelectConfig
 from railmodal.fem.describe import Sensor, effective_masses, label_modes, sensor_shapes
 from railmodal.fem.mesh import SolidMesh, frame_mesh, read_mesh
 from railmodal.fem.solve import solve_modes
@@ -109,6 +109,43 @@ class FEModel:
         return total
 
 
+#: Bar wave speed sqrt(E/ρ) (m/s) bounds of solids: soft elastomers ≈ 10 m/s, diamond
+#: ≈ 18 000 m/s; a factor 5 of margin above.
+WAVE_SPEED_RANGE_M_S = (1.0, 1.0e5)
+
+
+def check_material(youngs_modulus_pa: float, density_kg_m3: float,
+                   source: str | None = None) -> None:
+    """Refuse a material whose bar wave speed sqrt(E/ρ) (m/s) no solid has.
+
+    Raises
+    ------
+    InputError
+        One line naming E, ρ and the range.
+    """
+    c = float(np.sqrt(youngs_modulus_pa / density_kg_m3))
+    lo, hi = WAVE_SPEED_RANGE_M_S
+    if not (np.isfinite(c) and lo <= c <= hi):
+        raise InputError(
+            f"youngs_modulus_pa {youngs_modulus_pa:g} Pa with density_kg_m3 "
+            f"{density_kg_m3:g} kg/m³ is out of physical range (wave speed sqrt(E/ρ) = "
+            f"{c:.3g} m/s; solids lie between {lo:g} and {hi:g} m/s)",
+            source=source, field="material")
+
+
+def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | None = None
+                      ) -> SolidMesh:
+    """Mesh the built-in frame from its configuration section (checks the element count
+    estimate first, see :func:`railmodal.fem.geometry.check_mesh_size`)."""
+    from railmodal.fem.geometry import FrameParameters
+
+    params = frame.model_dump()
+    order = params.pop("element_order")
+    max_elements = params.pop("max_elements")
+    return frame_mesh(FrameParameters(**params), order=order, write_to=write_to,
+                      max_elements=max_elements)
+
+
 def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
                 source: str | None = None, progress: ProgressCallback | None = None,
                 mesh: SolidMesh | None = None) -> FEModel:
@@ -125,12 +162,12 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
             path = Path(base_dir) / path
         mesh = read_mesh(path)
     else:
-        from railmodal.fem.geometry import FrameParameters
-
-        params = cfg.frame.model_dump()
-        order = params.pop("element_order")
-        mesh = frame_mesh(FrameParameters(**params), order=order)
+        try:
+            mesh = mesh_frame_config(cfg.frame)
+        except InputError as exc:
+            raise InputError(exc.detail, source=source, field=exc.field) from None
     mat = cfg.material
+    check_material(mat.youngs_modulus_pa, mat.density_kg_m3, source=source)
     material = Material(mat.youngs_modulus_pa, mat.poisson_ratio, mat.density_kg_m3)
     fixed = [np.zeros(0, dtype=np.int64)]
     for i, s in enumerate(cfg.supports):
@@ -212,6 +249,7 @@ class FEModeResult:
     modeset: ModeSet
     factorization: str = ""
     timings_s: dict[str, float] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         """JSON document: ``modes: [{frequency_hz, label, effective_mass_kg}]``, ``n_dof``,
@@ -234,6 +272,7 @@ class FEModeResult:
             "sensor_modes": self.modeset.to_dict(),
             "factorization": self.factorization,
             "timings_s": self.timings_s,
+            "notes": list(self.notes),
         }
 
 
@@ -266,6 +305,11 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     fixed = model.fixed if use_supports else None
     grounded = (fixed is not None and fixed.size > 0) or ks is not None
     n_extra = 0 if grounded else 6
+    notes: list[str] = []
+    if state == "constrained" and not grounded:
+        notes.append("the constrained state has no supports and no grounded springs: it is "
+                     "free (rigid-body modes skipped)"
+                     + (", with the coupled masses" if use_masses and model.masses else ""))
     n_susp = 6 if ks is not None else 0
     sol = solve_modes(k, m, n_modes + n_susp, fixed=fixed, band_hz=cfg.band_hz,
                       n_rigid_expected=n_extra, shift_hz=cfg.solver.shift_hz,
@@ -280,6 +324,13 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     f_el, v_el = f[~susp], v[:, ~susp]
     if cfg.band_hz is None:
         f_el, v_el = f_el[:n_modes], v_el[:, :n_modes]
+        if f_el.size < n_modes:
+            notes.append(f"{n_modes} elastic modes asked, {f_el.size} found: the model has "
+                         f"{model.mesh.n_dof - (0 if fixed is None else fixed.size)} free DOF"
+                         + (f", {int(susp.sum())} modes are suspension modes" if susp.any()
+                            else "")
+                         + (f", {sol.rigid_body_frequencies_hz.size} rigid-body"
+                            if sol.rigid_body_frequencies_hz.size else ""))
     labels = label_modes(model.mesh.points, m0, v_el) if f_el.size else []
     if use_masses and model.masses and f_el.size:
         # a mode whose kinetic energy sits mostly in one lumped mass is that mass on its mount
@@ -311,7 +362,7 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                         rigid_body_frequencies_hz=sol.rigid_body_frequencies_hz,
                         suspension_frequencies_hz=f[susp], n_dof=model.mesh.n_dof,
                         modeset=modeset, factorization=sol.factorization,
-                        timings_s=sol.timings_s)
+                        timings_s=sol.timings_s, notes=tuple(notes))
 
 
 @dataclass(frozen=True)

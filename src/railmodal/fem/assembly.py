@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from railmodal.errors import InputError
+
 from railmodal.fem.elements import gauss_hex, gauss_tet, reference_element
 from railmodal.fem.mesh import SolidMesh
 from railmodal.progress import ProgressCallback, report
@@ -129,7 +131,9 @@ def _native(mesh: SolidMesh, material: Material, chunk: int,
         det = np.linalg.det(jac)
         if (det <= 0).any():
             bad = int(np.nonzero((det <= 0).any(axis=1))[0][0]) + start
-            raise ValueError(f"element {bad} has a non-positive Jacobian")
+            raise InputError(f"element {bad + 1} (1-based, in file order) has a "
+                             "non-positive Jacobian at a quadrature point (inverted or "
+                             "badly distorted)", source=mesh.source or None)
         inv = np.linalg.inv(jac)  # dxi_k/dx_d
         grad = np.einsum("qnk,eqkd->eqnd", dn_k, inv)  # (e, q, nn, 3)
         gw = grad * np.sqrt(det * wk[None, :])[:, :, None, None]

@@ -154,6 +154,7 @@ class FrameConfig(_Strict):
     mesh_size_m: float = Field(default=0.07, gt=0)
     joint_mesh_size_m: float = Field(default=0.035, gt=0)
     element_order: Literal[1, 2] = 2
+    max_elements: int = Field(default=1_000_000, ge=1)
 
 
 class FEConfig(_Strict):

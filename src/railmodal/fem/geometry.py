@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-__all__ = ["SEAT_NAMES", "FrameParameters", "build_frame"]
+__all__ = ["SEAT_NAMES", "FrameParameters", "build_frame", "check_mesh_size", "estimated_elements"]
 
 SEAT_NAMES = (
     "air_spring_left", "air_spring_right",
@@ -77,6 +77,61 @@ class FrameParameters:
     def as_dict(self) -> dict[str, float]:
         """Parameters as a plain dictionary."""
         return asdict(self)
+
+
+#: Elements per (volume / (h² · min(h, wall))) for gmsh's tetrahedra on the frame's walls,
+#: and the elements the seats, plates and curved tubes need at any size; fitted to gmsh
+#: 4 on the built-in frame: 6 576 / 7 438 / 11 927 / 22 241 / 29 495 tetrahedra at
+#: h = 0.3 / 0.2 / 0.11 / 0.07 / 0.11 m (joints 0.3 / 0.12 / 0.055 / 0.035 / 0.02 m).
+_ELEMENTS_PER_CELL = 5.0
+_FEATURE_ELEMENTS = 5000.0
+
+
+def estimated_elements(p: FrameParameters) -> float:
+    """Rough number of tetrahedra gmsh makes for ``p`` (within about 30 % on the fit).
+
+    The wall volume is split into the joint regions (mesh size ``joint_mesh_size_m``,
+    within about one cross-beam diameter of the four joints) and the rest
+    (``mesh_size_m``); each part contributes volume / (h² · min(h, wall thickness)) cells,
+    an element being no thicker than the wall it fills.
+    """
+    import math
+
+    L, W, H, t = (p.side_beam_length_m, p.side_beam_width_m, p.side_beam_height_m,
+                  p.side_beam_wall_m)
+    D, tw = p.cross_beam_diameter_m, p.cross_beam_wall_m
+    span = max(p.side_beam_spacing_m - W + t, 0.0)
+    v_side = 2 * L * max(2 * (W + H) * t - 4 * t * t, 0.0)
+    v_cross = 2 * span * math.pi * max(D * tw - tw * tw, 0.0)
+    volume = v_side + v_cross
+    v_joint = min(volume, 4 * (math.pi * D * tw * D + 2 * (2 * D) ** 2 * t))
+    wall = min(t, tw)
+
+    def cells(v: float, h: float) -> float:
+        return v / (h * h * min(h, wall))
+
+    return _FEATURE_ELEMENTS + _ELEMENTS_PER_CELL * (cells(volume - v_joint, p.mesh_size_m)
+                                                    + cells(v_joint, p.joint_mesh_size_m))
+
+
+def check_mesh_size(p: FrameParameters, max_elements: int) -> None:
+    """Refuse mesh sizes that would make more than ``max_elements`` elements.
+
+    Raises
+    ------
+    InputError
+        One line naming the sizes, the estimate and the limit.
+    """
+    from railmodal.errors import InputError
+
+    n = estimated_elements(p)
+    if n > max_elements:
+        raise InputError(
+            f"mesh_size_m {p.mesh_size_m:g} m / joint_mesh_size_m {p.joint_mesh_size_m:g} m "
+            f"would make about {n:.2g} elements (limit frame.max_elements = "
+            f"{max_elements:.3g}); use larger sizes (the walls are "
+            f"{min(p.side_beam_wall_m, p.cross_beam_wall_m) * 1e3:g} mm thick)",
+            field="frame.mesh_size_m")
 
 
 def _face_in_box(gmsh, box, tol=1e-6):

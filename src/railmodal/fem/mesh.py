@@ -169,7 +169,8 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
             if still > 0.05 * cells.shape[0]:
                 raise InputError(
                     f"{still} of {cells.shape[0]} {ct} elements have mid-edge nodes far from "
-                    f"their edges (first: element {int(bad[~better][0])}); unsupported node "
+                    f"their edges (first: element {int(bad[~better][0]) + 1}, 1-based); "
+                    "unsupported node "
                     "order or badly distorted elements",
                     source=mesh.source or None,
                 )
@@ -182,7 +183,7 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
         else:
             raise InputError(
                 f"{int(neg.sum())} inverted {ct} elements (first: element "
-                f"{int(np.nonzero(neg)[0][0])})", source=mesh.source or None)
+                f"{int(np.nonzero(neg)[0][0]) + 1}, 1-based)", source=mesh.source or None)
     return SolidMesh(points=mesh.points, cell_type=ct, cells=cells, surfaces=mesh.surfaces,
                      node_sets=mesh.node_sets, source=mesh.source)
 
@@ -351,8 +352,8 @@ def generate_mesh(order: int = 2, high_order_optimize: int = 2) -> None:
     gmsh.model.mesh.generate(3)
 
 
-def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | None = None
-               ) -> SolidMesh:
+def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | None = None,
+               max_elements: int = 1_000_000) -> SolidMesh:
     """Build, mesh and return the parametric bogie frame (:mod:`railmodal.fem.geometry`).
 
     Parameters
@@ -363,10 +364,19 @@ def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | N
         Element order: 2 (``tetra10``, default) or 1 (``tetra``).
     write_to : path, optional
         Also write gmsh's own ``.msh`` (with physical groups) there, atomically.
+    max_elements : int
+        Refuse (before meshing) sizes estimated to give more elements than this.
+
+    Raises
+    ------
+    InputError
+        The mesh sizes would exceed ``max_elements``.
     """
     import gmsh
 
-    from railmodal.fem.geometry import build_frame
+    from railmodal.fem.geometry import FrameParameters, build_frame, check_mesh_size
+
+    check_mesh_size(params or FrameParameters(), max_elements)
     from railmodal.io.atomic import atomic_path
 
     started = gmsh.isInitialized()

@@ -18,6 +18,7 @@ Eigenvectors are mass-normalised (φᵀ M φ = 1); frequencies in Hz, ascending.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -61,21 +62,30 @@ class EigenSolution:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
+#: Environment variable naming factorizations to ignore (comma-separated, e.g.
+#: ``cholmod,pardiso``): reproduces a machine without scikit-sparse or pypardiso.
+DISABLE_ENV = "RAILMODAL_DISABLE_FACTORIZATIONS"
+
+
 def available_factorizations() -> list[str]:
-    """Direct solvers importable here, fastest first."""
+    """Direct solvers importable here, fastest first (minus those named in the
+    ``RAILMODAL_DISABLE_FACTORIZATIONS`` environment variable; ``scipy`` always stays)."""
+    disabled = {s.strip().lower() for s in os.environ.get(DISABLE_ENV, "").split(",")}
     found = []
-    try:
-        import sksparse.cholmod  # noqa: F401
+    if "cholmod" not in disabled:
+        try:
+            import sksparse.cholmod  # noqa: F401
 
-        found.append("cholmod")
-    except ImportError:
-        pass
-    try:
-        import pypardiso  # noqa: F401
+            found.append("cholmod")
+        except ImportError:
+            pass
+    if "pardiso" not in disabled:
+        try:
+            import pypardiso  # noqa: F401
 
-        found.append("pardiso")
-    except ImportError:
-        pass
+            found.append("pardiso")
+        except ImportError:
+            pass
     found.append("scipy")
     return found
 
@@ -154,7 +164,8 @@ def solve_modes(
     shift_hz: float | None = None,
     factorization: str = "auto",
     threads: int | None = None,
-    rigid_tol_hz: float = 0.5,
+    rigid_tol_hz: float | None = None,
+    rigid_rtol: float = 1e4 * float(np.finfo(float).eps),
     tol: float = 1e-10,
     progress: ProgressCallback | None = None,
 ) -> EigenSolution:
@@ -178,19 +189,40 @@ def solve_modes(
         Direct solver of ``K - σM``.
     threads : int, optional
         BLAS threads of the factorisation library (default: leave as is).
-    rigid_tol_hz : float
-        Modes below this frequency (Hz) are reported as rigid-body modes.
+    rigid_tol_hz : float, optional
+        Absolute threshold (Hz): modes below it are rigid-body modes. Default: relative.
+    rigid_rtol : float
+        Relative threshold used when ``rigid_tol_hz`` is None: a mode is a rigid-body mode
+        when ω² < ``rigid_rtol`` · λ_max, λ_max = max_i K_ii / M_ii (rad²/s², an estimate
+        of the top of the spectrum). A rigid-body mode's computed ω² is round-off, about
+        machine epsilon × λ_max whatever the factorization; the default 1e4 · ε leaves a
+        factor 100 in frequency above that noise, so the split does not depend on the
+        solver, while a suspension mode (ω² ≥ 1e-9 λ_max for any realistic spring) stays
+        elastic.
     tol : float
         ARPACK relative accuracy of the eigenvalues.
     progress : ProgressCallback, optional
         Called with ``("eigensolve", step, 3)``.
 
+    Notes
+    -----
+    The default shift σ = -(2π · 1 Hz)² suits structures whose lowest elastic mode is some
+    Hz to some hundred Hz. When the lowest elastic mode found is more than 100× above the
+    shift frequency, the factorised ``K - σM`` is dominated by K and its rigid-body part
+    swamps the elastic part of every solve (SuperLU then misses modes); the problem is
+    solved again with the shift at 5 % of that mode.
+
     Raises
     ------
     NumericalError
-        Factorisation failed or ARPACK did not converge.
+        Non-finite matrices, factorisation failed or ARPACK did not converge.
     """
     n_full = stiffness.shape[0]
+    for name, mat in (("stiffness", stiffness), ("mass", mass)):
+        data = sp.csr_matrix(mat).data
+        if data.size and not np.isfinite(data).all():
+            raise NumericalError(f"the {name} matrix has non-finite entries (a material or "
+                                 "boundary value out of physical range?)")
     free = np.ones(n_full, dtype=bool)
     if fixed is not None and len(fixed):
         free[np.asarray(fixed, dtype=np.int64)] = False
@@ -201,42 +233,32 @@ def solve_modes(
     if method not in available_factorizations():
         raise NumericalError(f"factorization '{method}' is not available here "
                              f"(available: {available_factorizations()})")
+    auto_shift = shift_hz is None
     if shift_hz is None:
         shift_hz = max(1.0, 0.5 * band_hz[0]) if band_hz else 1.0
-    sigma = -((2 * np.pi * shift_hz) ** 2)
-    timings: dict[str, float] = {}
+    timings: dict[str, float] = {"factorize": 0.0, "eigensolve": 0.0}
+    n_want = n_modes + n_rigid_expected
     with blas_threads(threads):
-        t0 = time.perf_counter()
-        a = (k - sigma * m).tocsc()
-        a.sort_indices()
-        solve = _factorize(a, method)
-        timings["factorize"] = time.perf_counter() - t0
-        report(progress, "eigensolve", 1, 3)
-        op = spla.LinearOperator(a.shape, matvec=solve, dtype=float)
-        t0 = time.perf_counter()
-        n_want = n_modes + n_rigid_expected
-        while True:
-            n_ask = min(n_want, k.shape[0] - 2)
-            ncv = min(k.shape[0] - 1, max(2 * n_ask + 1, n_ask + 20))
-            try:
-                vals, vecs = spla.eigsh(k, k=n_ask, M=m, sigma=sigma, which="LM", OPinv=op,
-                                        ncv=ncv, tol=tol, maxiter=max(1000, 30 * n_ask))
-            except spla.ArpackNoConvergence as exc:
-                raise NumericalError(f"ARPACK did not converge: {exc}") from None
-            order = np.argsort(vals)
-            vals, vecs = vals[order], vecs[:, order]
-            freqs = np.sqrt(np.maximum(vals, 0.0)) / (2 * np.pi)
-            if band_hz is None or freqs[-1] >= band_hz[1] or n_ask >= k.shape[0] - 2:
-                break
-            n_want = int(n_want * 2)
-        timings["eigensolve"] = time.perf_counter() - t0
+        freqs, vecs = _eigs(k, m, n_want, shift_hz, band_hz, method, tol, timings, progress)
+        if rigid_tol_hz is None:
+            kd, md = k.diagonal(), m.diagonal()
+            ok = md > 0
+            lam_max = float((kd[ok] / md[ok]).max()) if ok.any() else 0.0
+            threshold = np.sqrt(max(rigid_rtol * lam_max, 0.0)) / (2 * np.pi)
+        else:
+            threshold = rigid_tol_hz
+        if auto_shift:
+            el = freqs[freqs >= threshold]
+            if el.size and el[0] > 100 * shift_hz:
+                freqs, vecs = _eigs(k, m, n_want, 0.05 * float(el[0]), band_hz, method, tol,
+                                    timings, progress)
     report(progress, "eigensolve", 3, 3)
     # mass-normalise (ARPACK returns M-orthonormal vectors already; enforce)
     norms = np.sqrt(np.einsum("ij,ij->j", vecs, m @ vecs))
     vecs = vecs / norms
     full = np.zeros((n_full, vecs.shape[1]))
     full[idx] = vecs
-    rigid = freqs < rigid_tol_hz
+    rigid = freqs < threshold
     elastic = ~rigid
     f_el, v_el = freqs[elastic], full[:, elastic]
     if band_hz is not None:
@@ -248,3 +270,38 @@ def solve_modes(
                          rigid_body_frequencies_hz=freqs[rigid],
                          rigid_body_vectors=full[:, rigid], factorization=method,
                          timings_s=timings)
+
+
+def _eigs(k: sp.csc_matrix, m: sp.csc_matrix, n_want: int, shift_hz: float,
+          band_hz: tuple[float, float] | None, method: str, tol: float,
+          timings: dict[str, float], progress: ProgressCallback | None
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """Shift-invert Lanczos at σ = -(2π shift_hz)²: ascending frequencies (Hz), vectors."""
+    sigma = -((2 * np.pi * shift_hz) ** 2)
+    t0 = time.perf_counter()
+    a = (k - sigma * m).tocsc()
+    a.sort_indices()
+    solve = _factorize(a, method)
+    timings["factorize"] += time.perf_counter() - t0
+    report(progress, "eigensolve", 1, 3)
+    op = spla.LinearOperator(a.shape, matvec=solve, dtype=float)
+    t0 = time.perf_counter()
+    while True:
+        n_ask = min(n_want, k.shape[0] - 2)
+        ncv = min(k.shape[0] - 1, max(2 * n_ask + 1, n_ask + 20))
+        try:
+            vals, vecs = spla.eigsh(k, k=n_ask, M=m, sigma=sigma, which="LM", OPinv=op,
+                                    ncv=ncv, tol=tol, maxiter=max(1000, 30 * n_ask))
+        except spla.ArpackNoConvergence as exc:
+            raise NumericalError(f"ARPACK did not converge: {exc}") from None
+        except spla.ArpackError as exc:
+            raise NumericalError(f"the eigensolver failed ({exc}); are the material "
+                                 "values within physical range?") from None
+        order = np.argsort(vals)
+        vals, vecs = vals[order], vecs[:, order]
+        freqs = np.sqrt(np.maximum(vals, 0.0)) / (2 * np.pi)
+        if band_hz is None or freqs[-1] >= band_hz[1] or n_ask >= k.shape[0] - 2:
+            break
+        n_want = int(n_want * 2)
+    timings["eigensolve"] += time.perf_counter() - t0
+    return freqs, vecs
