@@ -26,7 +26,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from railmodal.errors import InputError
-
 from railmodal.fem.elements import gauss_hex, gauss_tet, reference_element
 from railmodal.fem.mesh import SolidMesh
 from railmodal.progress import ProgressCallback, report
