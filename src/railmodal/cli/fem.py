@@ -129,36 +129,75 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     with progress_bar() as progress:
         model = build_model(cfg, base_dir=base, source=source, progress=progress, mesh=mesh)
         cmp = compare_states(model, n_modes=n_modes, progress=progress)
-    from railmodal.fem.describe import short_label
-
-    loads = cmp.loads
-    f = cmp.frequencies_hz
-    columns = ["#", "free mode", "free", "+mass", f"+spr {loads[0]}"]
-    columns += [f"con {load}" for load in loads]
-    columns += ["Δspr", "Δmass", "Δint"]
-    if len(loads) > 1:
-        columns += [f"{loads[-1]}-{loads[0]}"]
-    contrib = cmp.contributions(loads[0])
-    rows = []
-    for j, label in enumerate(cmp.labels):
-        row = [j + 1, short_label(label), f["free"][j], f["masses"][j],
-               f[f"springs {loads[0]}"][j]]
-        row += [f[f"constrained {load}"][j] for load in loads]
-        row += [contrib["springs"][j], contrib["masses"][j], contrib["interaction"][j]]
-        if len(loads) > 1:
-            row += [f[f"constrained {loads[-1]}"][j] - f[f"constrained {loads[0]}"][j]]
-        rows.append([_fmt_hz(v) if isinstance(v, float) else str(v) for v in row])
-    _plain_table("frame modes (Hz): free vs constrained", columns, rows)
-    echo(f"+mass / +spr: masses only / springs only ({loads[0]}); con: springs and masses. "
-         f"Δspr, Δmass, Δint: the free → con {loads[0]} shift (Hz) split into the springs "
-         f"alone, the masses alone and their interaction (negative = lowers the mode). "
-         f"'-': no mode with MAC ≥ 0.5. SB/CB: side/cross beams.")
+    for line in frame_table_lines(cmp):
+        echo(line)
     echo(f"{time.perf_counter() - started:.1f} s")
     if report_out:
         # the states compare_states solved: the free frame and the first load, constrained
         shown = [cmp.results["free"], cmp.results[f"constrained {loads[0]}"]]
         _report(report_out, "railmodal fem frame", cfg, source, model, comparison=cmp,
                 results=shown)
+
+
+def frame_table_lines(cmp) -> list[str]:
+    """The frame table of a :class:`~railmodal.fem.analysis.StateComparison` as text."""
+    from railmodal.fem.describe import short_label
+
+    loads = cmp.loads
+    first, last = loads[0], loads[-1]
+    columns = ["#", "free mode", "free", f"+spr {first}"]
+    columns += [f"con {load}" for load in loads]
+    columns += ["Δspr", "Δmass"]
+    if len(loads) > 1:
+        columns += [f"{last}-{first} %"]
+    columns += ["moved most by", "veers with"]
+    parts = cmp.contributions(last)
+    con = {load: cmp.shape_frequencies(f"constrained {load}") for load in loads}
+    rows = []
+    for j in range(cmp.n_free):
+        b = int(cmp.shape_match[j])
+        row = [str(j + 1), short_label(cmp.labels[j]), _fmt_hz(cmp.frequencies_hz["free"][j]),
+               _fmt_hz(cmp.frequencies_hz[f"springs {first}"][j])]
+        row += [_fmt_hz(con[load][j]) for load in loads]
+        row += [_fmt_hz(parts["springs"][j]), _fmt_hz(parts["masses"][j])]
+        if len(loads) > 1:
+            pct = 100 * (con[last][j] / con[first][j] - 1)
+            row += ["-" if not np.isfinite(pct) else f"{pct:+.1f}"]
+        sens = cmp.sensitivities[f"constrained {last}"][b][:2] if b >= 0 else []
+        row += [", ".join(f"{s.parameter} {s.value:+.2f}" for s in sens) or "-"]
+        veer = cmp.veered_with(j)
+        row += ["; ".join(veer[:2]) + (f" +{len(veer) - 2}" if len(veer) > 2 else "") or "-"]
+        rows.append(row)
+    widths = [max(len(c), *(len(r[i]) for r in rows)) if rows else len(c)
+              for i, c in enumerate(columns)]
+    left = {1, len(columns) - 2, len(columns) - 1}
+    fmt = lambda cells: "  ".join(  # noqa: E731
+        v.ljust(w) if i in left else v.rjust(w)
+        for i, (v, w) in enumerate(zip(cells, widths, strict=True)))
+    out = ["frame modes (Hz): free vs constrained, followed continuously along the path",
+           fmt(columns)] + [fmt(r) for r in rows]
+    out.append(
+        f"Path: bare frame → springs ({first}) → equipment masses → load {' → '.join(loads)}. "
+        f"+spr: the branch at the end of the springs stage; con: the constrained frame "
+        f"mode carrying the free mode's shape (best MAC, ≥ 0.3; '-' none). Δspr, Δmass: the "
+        f"shift of the springs and of the masses stage (Hz). {last}-{first}: load effect "
+        f"along that branch. 'moved most by': relative sensitivity (∂f/f)/(∂p/p) at "
+        f"{last}. 'veers with': modes the branch exchanged shape with in the masses stage.")
+    first_mode = {load: cmp.first_frame_mode(load) for load in loads}
+    if all(b is not None for b in first_mode.values()):
+        b0 = first_mode[first]
+        f0 = cmp.frequencies_hz[f"constrained {first}"][b0]
+        f1 = cmp.frequencies_hz[f"constrained {last}"][b0]
+        out.append(f"first frame mode ({short_label(cmp.end_labels[f'constrained {first}'][b0])}"
+                   f"): {f0:.2f} Hz at {first}, {f1:.2f} Hz at {last} "
+                   f"({100 * (f1 / f0 - 1):+.1f} %)")
+    path = cmp.path
+    if path is not None:
+        mono = ", ".join(f"{k} {v:.1e}" for k, v in path.monotonicity.items())
+        out.append(f"checks: Rayleigh monotonicity (largest relative violation per stage) "
+                   f"{mono}; reduced path vs full solves: {100 * cmp.reduction_error:.3f} %; "
+                   f"{path.t.size} steps, {len(path.veerings)} veerings")
+    return out
 
 
 def _report(path, title, cfg, source, model, comparison=None, results=()) -> None:

@@ -16,6 +16,7 @@ moving on its springs) and are listed apart from the elastic modes.
 
 from __future__ import annotations
 
+import itertools
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,15 +31,19 @@ from railmodal.fem.config import FEConfig, FrameConfig, SelectConfig
 from railmodal.fem.describe import Sensor, effective_masses, label_modes, sensor_shapes
 from railmodal.fem.mesh import SolidMesh, frame_mesh, read_mesh
 from railmodal.fem.solve import solve_modes
+from railmodal.fem.suspension import GRAVITY_M_S2, AirSpring, LoadCase, RubberSpring, SpringState
+from railmodal.fem.tracking import TrackedPath
 from railmodal.modal import Mode, ModeSet
-from railmodal.progress import ProgressCallback
+from railmodal.progress import ProgressCallback, report
 
 __all__ = [
     "FEModeResult",
     "FEModel",
+    "Sensitivity",
     "StateComparison",
     "build_model",
     "compare_states",
+    "sensitivities",
     "solve_state",
 ]
 
@@ -62,6 +67,12 @@ class FEModel:
         DOFs fixed by the supports.
     springs : list of (name, dict load → csr_matrix)
         Grounded spring stiffness (N/m) per load condition (``"*"`` = every load).
+    spring_parts : list of (name, direction, dict load → csr_matrix)
+        The same split by direction (``x``, ``y``, ``z``), for sensitivities.
+    suspension_states : dict name → dict load → SpringState
+        Preload, pressure and stiffness of the physical suspension elements.
+    sprung_mass_kg : float
+        Bogie mass (kg) carried by the primary springs besides the carbody share.
     masses : list of (name, csr_matrix)
         Mass matrices (kg) of the coupled lumped masses.
     sensors : list of Sensor
@@ -77,6 +88,9 @@ class FEModel:
     masses: list[tuple[str, sp.csr_matrix]]
     sensors: list[Sensor]
     config: FEConfig
+    spring_parts: list[tuple[str, str, dict[str, sp.csr_matrix]]] = field(default_factory=list)
+    suspension_states: dict[str, dict[str, SpringState]] = field(default_factory=dict)
+    sprung_mass_kg: float = 0.0
 
     @property
     def loads(self) -> list[str]:
@@ -176,7 +190,17 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
             fixed.append(fixed_dofs(mesh, _selection(s.select), s.fix, field=where))
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
-    springs = []
+    springs, parts = [], []
+
+    def add_spring(name: str, faces: np.ndarray, table: dict) -> None:
+        per_dir = {d: {k: spring_matrix(mesh, faces, [v[i] if j == i else 0.0
+                                                     for j in range(3)])
+                       for k, v in table.items()} for i, d in enumerate("xyz")}
+        for d in "xyz":
+            parts.append((name, d, per_dir[d]))
+        springs.append((name, {k: per_dir["x"][k] + per_dir["y"][k] + per_dir["z"][k]
+                               for k in table}))
+
     for i, s in enumerate(cfg.springs):
         where = f"springs[{i}].select"
         try:
@@ -186,7 +210,14 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
         table = ({"*": s.stiffness_n_per_m} if s.stiffness_n_per_m is not None
                  else dict(s.stiffness_by_load_n_per_m))
         name = s.name or (s.select.surface or s.select.node_set or f"spring {i + 1}")
-        springs.append((name, {k: spring_matrix(mesh, faces, v) for k, v in table.items()}))
+        add_spring(name, faces, table)
+    suspension_faces = []
+    for i, e in enumerate(cfg.suspension):
+        where = f"suspension[{i}].select"
+        try:
+            suspension_faces.append(select_faces(mesh, _selection(e.select), field=where))
+        except InputError as exc:
+            raise InputError(exc.detail, source=source, field=where) from None
     masses = []
     for i, mcfg in enumerate(cfg.masses):
         where = f"masses[{i}].attach"
@@ -200,8 +231,61 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
     sensors = [Sensor(s.name, tuple(s.position_m), tuple(s.directions)) for s in cfg.sensors]
     # assemble last: selections are checked before the expensive part
     system = assemble(mesh, material, backend=cfg.solver.assembly, progress=progress)
+    states: dict[str, dict[str, SpringState]] = {}
+    sprung = 0.0
+    if cfg.suspension:
+        states, sprung = suspension_states(cfg, system, mesh)
+        for e, faces in zip(cfg.suspension, suspension_faces, strict=True):
+            add_spring(e.name, faces,
+                       {load: st.stiffness_n_per_m for load, st in states[e.name].items()})
     return FEModel(mesh=mesh, system=system, fixed=np.unique(np.concatenate(fixed)),
-                   springs=springs, masses=masses, sensors=sensors, config=cfg)
+                   springs=springs, masses=masses, sensors=sensors, config=cfg,
+                   spring_parts=parts, suspension_states=states, sprung_mass_kg=sprung)
+
+
+def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
+    """Mass (kg) of the meshed structure: ``1ᵀ M 1`` over the x DOFs."""
+    ones = np.zeros(mesh.n_dof)
+    ones[0::3] = 1.0
+    return float(ones @ (system.mass @ ones))
+
+
+def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
+                      ) -> tuple[dict[str, dict[str, SpringState]], float]:
+    """Preload and stiffness of every suspension element in every load condition.
+
+    The carbody (tare + passengers, ``vehicle_load``) is shared equally by the air springs
+    of ``bogies_per_car`` bogies (those of this configuration, repeated per bogie); each
+    rubber spring carries an equal share of the bogie's carbody share plus the sprung
+    bogie mass (``bogie_sprung_mass_kg``, default: the meshed structure plus the lumped
+    masses). Returns ``{name: {load: SpringState}}`` and the sprung bogie mass (kg).
+    """
+    vl = cfg.vehicle_load
+    air = [e for e in cfg.suspension if e.air_spring is not None]
+    rubber = [e for e in cfg.suspension if e.rubber is not None]
+    sprung = (vl.bogie_sprung_mass_kg if vl.bogie_sprung_mass_kg is not None else
+              structure_mass_kg(system, mesh) + sum(m.mass_kg for m in cfg.masses))
+    out: dict[str, dict[str, SpringState]] = {e.name: {} for e in cfg.suspension}
+    for load, n in vl.passengers.items():
+        case = LoadCase(load, n, vl.passenger_mass_kg)
+        carbody = vl.carbody_tare_mass_kg + case.payload_kg
+        per_bogie = carbody / vl.bogies_per_car
+        for e in air:
+            a = e.air_spring
+            share = per_bogie / len(air)
+            model = AirSpring(a.effective_area_m2, a.effective_area_slope_m, a.bag_volume_m3,
+                              a.reservoir_volume_m3, a.polytropic_exponent,
+                              a.orifice_time_constant_s, a.lateral_stiffness_per_pa_m,
+                              a.lateral_stiffness_at_zero_n_per_m)
+            out[e.name][load] = model.state(share * GRAVITY_M_S2, vl.evaluation_frequency_hz,
+                                            share)
+        for e in rubber:
+            r = e.rubber
+            model = RubberSpring(tuple(r.initial_stiffness_n_per_m), r.limit_deflection_m,
+                                 r.shear_exponent, r.dynamic_ratio, r.loss_factor)
+            load_n = (per_bogie + sprung) * GRAVITY_M_S2 / len(rubber)
+            out[e.name][load] = model.state(load_n)
+    return out, float(sprung)
 
 
 @dataclass(frozen=True)
@@ -366,23 +450,68 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
 
 
 @dataclass(frozen=True)
+class Sensitivity:
+    """Relative sensitivity of a mode to one boundary parameter: ``(∂f/f) / (∂p/p)``.
+
+    For a spring stiffness k (matrix linear in k) it is ``φᵀ K_k φ / (2λ)`` (the share of
+    the mode's strain energy in that spring, halved, ≥ 0); for a lumped mass m it is
+    ``-φᵀ M_m φ / 2`` (≤ 0), φ mass-normalised.
+
+    Attributes
+    ----------
+    parameter : str
+        ``"primary springs z"``, ``"air springs y"``, ``"mass motor front"``...
+    value : float
+        The sensitivity (-).
+    """
+
+    parameter: str
+    value: float
+
+
+@dataclass(frozen=True)
 class StateComparison:
-    """Elastic modes of the free structure tracked through the boundary conditions.
+    """Elastic modes of the free structure followed continuously through the boundary
+    conditions (:mod:`railmodal.fem.tracking`).
+
+    The path: the bare structure → springs switched on (first load) → equipment masses
+    switched on → the springs of each further load condition in turn. A *branch* is one
+    continuous eigenvalue curve; rows ``0 … n_modes-1`` start as the free elastic modes,
+    further branches entered the solved window along the path (suspension modes, a mass
+    rocking on its mount).
 
     Attributes
     ----------
     labels : list of str
-        Labels of the free modes.
+        Free-state label of each branch (``"entered at masses"`` for a branch born on the
+        path).
     frequencies_hz : dict of str to ndarray
-        Column name (``free``, ``springs AW0``, ``masses``, ``constrained AW0``...) →
-        frequency (Hz) of the mode matched to each free mode (NaN if no match).
+        Column (``free``, ``springs AW0``, ``constrained AW0``, ``constrained AW3``...) →
+        frequency (Hz) of each branch there (NaN: not in the window).
     mac : dict of str to ndarray
-        Mass-weighted MAC of each match.
+        Lowest consecutive-step MAC of each branch up to that column.
     loads : list of str
         Load conditions compared.
     results : dict of str to FEModeResult
-        The solved states behind the columns (``free``, ``masses``, ``springs AW0``,
-        ``constrained AW0``...), with their own mode order and sensor mode sets.
+        The end states solved on their own (``free``, ``constrained AW0``...).
+    end_labels : dict of str to list of str
+        Label of each branch's shape in each constrained column.
+    kinds : dict of str to list of str
+        ``frame``, ``suspension`` or ``mass`` per branch and constrained column.
+    sensitivities : dict of str to list of list of Sensitivity
+        Per constrained column and branch, sorted by |value|, largest first.
+    path : TrackedPath or None
+        The tracked path (spectra, veerings, consistency).
+    shape_match : ndarray of int
+        Per free mode: the branch that carries its shape (springs-stage shape, best
+        mass-weighted MAC among the frame modes) in the constrained state of the first
+        load; -1 where no MAC ≥ 0.5. The masses can pass a shape to another branch at a
+        veering; the load stage follows that branch.
+    shape_mac : ndarray
+        That MAC.
+    reduction_error : float
+        Largest relative difference of the frame modes of the reduced path from the full
+        solves of the constrained states (-).
     """
 
     labels: list[str]
@@ -390,15 +519,86 @@ class StateComparison:
     mac: dict[str, np.ndarray]
     loads: list[str]
     results: dict[str, FEModeResult] = field(default_factory=dict)
+    end_labels: dict[str, list[str]] = field(default_factory=dict)
+    kinds: dict[str, list[str]] = field(default_factory=dict)
+    sensitivities: dict[str, list[list[Sensitivity]]] = field(default_factory=dict)
+    path: TrackedPath | None = None
+    shape_match: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    shape_mac: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    reduction_error: float = float("nan")
+
+    @property
+    def n_free(self) -> int:
+        """Branches that start as free elastic modes."""
+        return int(np.sum(np.isfinite(self.frequencies_hz["free"])))
+
+    def shape_frequencies(self, column: str) -> np.ndarray:
+        """Per free mode: frequency (Hz) in ``column`` of the branch carrying its shape
+        (NaN without a match)."""
+        n = self.n_free
+        f = self.frequencies_hz[column]
+        if column in ("free", f"springs {self.loads[0]}"):
+            return f[:n].copy()
+        idx = self.shape_match[:n]
+        return np.where(idx >= 0, f[np.maximum(idx, 0)], np.nan)
 
     def contributions(self, load: str) -> dict[str, np.ndarray]:
-        """Shift (Hz) from free to constrained at ``load`` split into springs alone, masses
-        alone and their interaction (the remainder)."""
-        f0 = self.frequencies_hz["free"]
-        ds = self.frequencies_hz[f"springs {load}"] - f0
-        dm = self.frequencies_hz["masses"] - f0
-        total = self.frequencies_hz[f"constrained {load}"] - f0
-        return {"springs": ds, "masses": dm, "interaction": total - ds - dm, "total": total}
+        """Shift (Hz) of each free mode's shape from free to constrained at ``load``:
+        ``springs`` (the first load's springs on the bare structure: one continuous
+        branch), ``masses`` (the masses on the sprung structure, to the branch carrying
+        the shape at the end: a jump across a veering where the shape changed branch),
+        ``load`` (first load → ``load`` along that branch) and ``total``."""
+        first = self.loads[0]
+        f0 = self.shape_frequencies("free")
+        fs = self.shape_frequencies(f"springs {first}")
+        fc0 = self.shape_frequencies(f"constrained {first}")
+        fc = self.shape_frequencies(f"constrained {load}")
+        return {"springs": fs - f0, "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
+
+    def veered_with(self, mode: int) -> list[str]:
+        """End labels (first constrained state) of the branches that veered, in the
+        masses stage, with free mode ``mode``'s branch or with the branch carrying its
+        shape at the end."""
+        if self.path is None:
+            return []
+        col = f"constrained {self.loads[0]}"
+        mine = {mode, int(self.shape_match[mode])} - {-1}
+        out: list[str] = []
+        for v in self.path.veerings:
+            if v.stage != "masses" or not mine & set(v.branches):
+                continue
+            for b in v.branches:
+                if b in mine:
+                    continue
+                lab = self.end_labels.get(col, [""] * (b + 1))[b]
+                from railmodal.fem.describe import short_label
+
+                text = f"{short_label(lab)} {self.frequencies_hz[col][b]:.1f} Hz"
+                if lab and text not in out:
+                    out.append(text)
+        return out
+
+    def veering_text(self, branch: int) -> str:
+        """``"↔ 3 (masses, s = 0.42, 38.1/39.0 Hz)"`` for each veering of ``branch``."""
+        if self.path is None:
+            return ""
+        parts = []
+        for v in self.path.veering_partners(branch):
+            other = v.branches[1] if v.branches[0] == branch else v.branches[0]
+            parts.append(f"↔ {other + 1} ({v.stage}, s = {v.s:.2f}, "
+                         f"{v.frequencies_hz[0]:.1f}/{v.frequencies_hz[1]:.1f} Hz)")
+        return "; ".join(parts)
+
+    def first_frame_mode(self, load: str) -> int | None:
+        """Branch of the lowest frame mode (not a suspension mode nor a mass on its
+        mount) in the constrained state at ``load``."""
+        col = f"constrained {load}"
+        f = self.frequencies_hz[col]
+        best = None
+        for j, kind in enumerate(self.kinds.get(col, [])):
+            if kind == "frame" and np.isfinite(f[j]) and (best is None or f[j] < f[best]):
+                best = j
+        return best
 
 
 def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
@@ -431,34 +631,169 @@ def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix):
     return freq.astype(float), score
 
 
-def compare_states(model: FEModel, n_modes: int | None = None,
-                   loads: list[str] | None = None,
-                   progress: ProgressCallback | None = None) -> StateComparison:
-    """Free vs constrained per load, with springs-only and masses-only partial states.
+def _kind_and_label(model: FEModel, vec: np.ndarray, ks: sp.spmatrix, k: sp.spmatrix,
+                    label: str) -> tuple[str, str]:
+    """Classify one constrained shape: suspension (spring strain energy > 1/2), a mass
+    on its mount (one mass's kinetic energy > 1/2) or a frame mode."""
+    et = float(vec @ (k @ vec))
+    if et > 0 and float(vec @ (ks @ vec)) > 0.5 * et:
+        return "suspension", "suspension mode (frame on its springs)"
+    shares = [(float(vec @ (mm @ vec)), name) for name, mm in model.masses]
+    for share, name in shares:
+        if share > 0.5:
+            return "mass", f"{name} on its mount ({100 * share:.0f} % of kinetic energy)"
+    total = sum(share for share, _ in shares)
+    if total > 0.5:
+        top = ", ".join(f"{name} {100 * share:.0f} %" for share, name in sorted(shares)[::-1][:2])
+        return "mass", f"masses on their mounts ({top} of kinetic energy)"
+    return "frame", label
 
-    Solves: free, masses only, and per load springs only and constrained. Each free elastic
-    mode is matched (mass-weighted MAC ≥ 0.5 on the structure) to a mode of every state.
+
+def _group(name: str, model: FEModel) -> str:
+    """Parameter group of a spring: the suspension element's kind, else its name."""
+    for e in model.config.suspension:
+        if e.name == name:
+            return "air springs" if e.air_spring is not None else "primary springs"
+    return name
+
+
+def sensitivities(model: FEModel, load: str, vec: np.ndarray, frequency_hz: float
+                  ) -> list[Sensitivity]:
+    """Relative sensitivities of one mode (mass-normalised ``vec``) to every spring
+    group and direction (at ``load``) and every lumped mass, largest |value| first."""
+    lam = (2 * np.pi * frequency_hz) ** 2
+    acc: dict[str, float] = {}
+    for name, d, per_load in model.spring_parts:
+        mat = per_load.get(load, per_load.get("*"))
+        if mat is None or mat.nnz == 0:
+            continue
+        key = f"{_group(name, model)} {d}"
+        acc[key] = acc.get(key, 0.0) + float(vec @ (mat @ vec)) / (2 * lam)
+    for name, mm in model.masses:
+        acc[f"mass {name}"] = -0.5 * float(vec @ (mm @ vec))
+    out = [Sensitivity(k, v) for k, v in acc.items()]
+    out.sort(key=lambda x: -abs(x.value))
+    return out
+
+
+def compare_states(model: FEModel, n_modes: int | None = None,
+                   loads: list[str] | None = None, steps: int = 24,
+                   min_shape_mac: float = 0.3,
+                   progress: ProgressCallback | None = None) -> StateComparison:
+    """Free vs constrained per load, by continuous tracking along the boundary conditions.
+
+    The path (:func:`railmodal.fem.tracking.track_modes`): the bare structure (supports,
+    if any, held throughout) → springs at the first load switched on in ``steps`` steps →
+    lumped masses switched on in ``steps`` steps → the springs of each further load.
+    The path is solved in a reduced basis (:func:`railmodal.fem.reduction.reduced_basis`:
+    bare-structure modes plus the static responses to every spring seat and mass mount),
+    so a step costs a small dense eigensolve; each end state is also solved in full
+    (``results``), and ``reduction_error`` gives the largest relative difference of the
+    tracked frame modes from those full solves.
     """
+    from railmodal.fem.describe import label_modes
+    from railmodal.fem.reduction import project, reduced_basis
+    from railmodal.fem.tracking import Stage, track_modes
+
     loads = loads if loads is not None else (model.loads or [None])
     n_modes = n_modes or model.config.n_modes
-    m0 = model.system.mass
-    free = solve_state(model, "free", n_modes=n_modes, progress=progress)
-    # coupled masses add local modes (a mass rocking on its mount) below the frame modes
-    extra = n_modes + 3 * len(model.masses) + 4
-    freqs = {"free": free.frequencies_hz.copy()}
-    macs = {"free": np.ones(free.frequencies_hz.size)}
-    results = {"free": free}
-    masses = solve_state(model, "free", n_modes=extra, masses=True, progress=progress)
-    results["masses"] = masses
-    freqs["masses"], macs["masses"] = _match(free, masses, m0)
-    for load in loads:
-        tag = load or "-"
-        sp_only = solve_state(model, "free", load=load, n_modes=extra, springs=True,
-                              progress=progress)
-        freqs[f"springs {tag}"], macs[f"springs {tag}"] = _match(free, sp_only, m0)
-        con = solve_state(model, "constrained", load=load, n_modes=extra, progress=progress)
-        freqs[f"constrained {tag}"], macs[f"constrained {tag}"] = _match(free, con, m0)
-        results[f"springs {tag}"] = sp_only
-        results[f"constrained {tag}"] = con
-    return StateComparison(labels=free.labels, frequencies_hz=freqs, mac=macs,
-                           loads=[load or "-" for load in loads], results=results)
+    k0, m0 = model.system.stiffness, model.system.mass
+    fixed = model.fixed if model.fixed.size else None
+    first = loads[0]
+    ks = {load: model.spring_stiffness(load) for load in loads}
+    ml = model.lumped_mass()
+    patches = [per[first] if first in per else per["*"]
+               for _, _, per in model.spring_parts
+               if (per.get(first, per.get("*")) is not None
+                   and per.get(first, per.get("*")).nnz)]
+    patches += [mm for _, mm in model.masses]
+    grounded = fixed is not None
+    basis = reduced_basis(k0, m0, model.mesh.points, patches, n_modes + 10, fixed=fixed,
+                          grounded=grounded, factorization=model.config.solver.factorization)
+    report(progress, "tracking", 0, 1)
+    stages = [Stage(f"springs {first or '-'}", project(basis, ks[first]), None, steps),
+              Stage("masses", None, project(basis, ml), steps)]
+    for prev, load in itertools.pairwise(loads):
+        stages.append(Stage(f"{prev}→{load}", project(basis, ks[load] - ks[prev]), None,
+                            max(4, steps // 3)))
+    n_window = n_modes + 3 * len(model.masses) + 10
+    m_r = project(basis, m0)
+    path = track_modes(project(basis, k0), m_r, stages, n_modes, n_window=n_window,
+                       mac_mass=m_r, progress=progress)
+    path.start_vectors = basis @ path.start_vectors
+    path.end_vectors = basis @ path.end_vectors
+    path.stage_vectors = [basis @ v for v in path.stage_vectors]
+    n_b = path.frequencies_hz.shape[1]
+    tag = [load or "-" for load in loads]
+    freqs = {"free": path.at_stage_end(-1), f"springs {tag[0]}": path.at_stage_end(0),
+             f"constrained {tag[0]}": path.at_stage_end(1)}
+    stage_end = {f"constrained {tag[0]}": 1}
+    for i, load in enumerate(tag[1:]):
+        freqs[f"constrained {load}"] = path.at_stage_end(2 + i)
+        stage_end[f"constrained {load}"] = 2 + i
+    macs = {}
+    for col in freqs:
+        upto = {"free": 0, f"springs {tag[0]}": 1}.get(col, stage_end.get(col, 0) + 1)
+        last = np.nonzero(path.stage_of_step <= upto - 1)[0][-1] if upto else 0
+        block = path.consecutive_mac[: last + 1]
+        seen = np.isfinite(block).any(axis=0)
+        macs[col] = np.full(block.shape[1], np.nan)
+        macs[col][seen] = np.nanmin(block[:, seen], axis=0)
+    free_labels = label_modes(model.mesh.points, m0, path.start_vectors[:, :n_modes])
+    labels = list(free_labels) + [
+        f"entered at {path.stage_names[path.stage_of_step[path.born[b]]]}"
+        for b in range(n_modes, n_b)]
+    end_labels, kinds, sens = {}, {}, {}
+    for col, si in stage_end.items():
+        load = loads[tag.index(col.split(" ", 1)[1])]
+        vecs = path.stage_vectors[si]
+        k = k0 + ks[load]
+        f = freqs[col]
+        alive = [j for j in range(n_b) if np.isfinite(f[j])]
+        shape_labels = dict(zip(alive, label_modes(model.mesh.points, m0, vecs[:, alive])
+                                if alive else [], strict=True))
+        end_labels[col], kinds[col], sens[col] = [], [], []
+        for j in range(n_b):
+            if j not in shape_labels:
+                end_labels[col].append("")
+                kinds[col].append("")
+                sens[col].append([])
+                continue
+            kind, lab = _kind_and_label(model, vecs[:, j], ks[load], k, shape_labels[j])
+            end_labels[col].append(lab)
+            kinds[col].append(kind)
+            sens[col].append(sensitivities(model, load, vecs[:, j], float(f[j])))
+    # the branch carrying each free mode's (springs-stage) shape at the first load
+    col0 = f"constrained {tag[0]}"
+    springs_vec = path.stage_vectors[0][:, :n_modes]
+    end_vec = path.stage_vectors[1]
+    frame = [b for b in range(n_b) if kinds[col0][b] == "frame"]
+    match = np.full(n_modes, -1)
+    match_mac = np.zeros(n_modes)
+    if frame:
+        cross = springs_vec.T @ (m0 @ end_vec[:, frame])
+        na = np.einsum("ij,ij->j", springs_vec, m0 @ springs_vec)
+        nb = np.einsum("ij,ij->j", end_vec[:, frame], m0 @ end_vec[:, frame])
+        mac = cross**2 / np.maximum(np.outer(na, nb), 1e-300)
+        best = mac.argmax(axis=1)
+        match_mac = mac[np.arange(n_modes), best]
+        match = np.where(match_mac >= min_shape_mac, np.array(frame)[best], -1)
+    results = {"free": solve_state(model, "free", n_modes=n_modes, progress=progress)}
+    for load, t in zip(loads, tag, strict=True):
+        results[f"constrained {t}"] = solve_state(model, "constrained", load=load,
+                                                  n_modes=n_window, progress=progress)
+    # accuracy of the reduced path: its frame modes against the full solves
+    errors = []
+    for t in tag:
+        full = np.sort(np.concatenate([results[f"constrained {t}"].suspension_frequencies_hz,
+                                       results[f"constrained {t}"].frequencies_hz]))
+        col = f"constrained {t}"
+        for b in range(n_b):
+            fb = freqs[col][b]
+            if kinds[col][b] == "frame" and np.isfinite(fb) and fb <= full[-1]:
+                errors.append(float(np.min(np.abs(full / fb - 1))))
+    return StateComparison(labels=labels, frequencies_hz=freqs, mac=macs, loads=tag,
+                           results=results, end_labels=end_labels, kinds=kinds,
+                           sensitivities=sens, path=path, shape_match=match,
+                           shape_mac=match_mac,
+                           reduction_error=max(errors) if errors else float("nan"))

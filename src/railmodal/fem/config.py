@@ -22,15 +22,19 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 __all__ = [
+    "AirSpringConfig",
     "FEConfig",
     "FrameConfig",
     "MassConfig",
     "MaterialConfig",
+    "RubberSpringConfig",
     "SelectConfig",
     "SensorConfig",
     "SolverConfig",
     "SpringConfig",
     "SupportConfig",
+    "SuspensionElementConfig",
+    "VehicleLoadConfig",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -157,6 +161,83 @@ class FrameConfig(_Strict):
     max_elements: int = Field(default=1_000_000, ge=1)
 
 
+class AirSpringConfig(_Strict):
+    """Air spring with auxiliary reservoir (:class:`railmodal.fem.suspension.AirSpring`).
+
+    Units: m², m²/m, m³, s, N/m per Pa (= m), N/m.
+    """
+
+    effective_area_m2: float = Field(gt=0)
+    effective_area_slope_m: float = 0.0
+    bag_volume_m3: float = Field(gt=0)
+    reservoir_volume_m3: float = Field(default=0.0, ge=0)
+    polytropic_exponent: float = Field(default=1.4, ge=1.0, le=1.4)
+    orifice_time_constant_s: float = Field(default=0.05, gt=0)
+    lateral_stiffness_per_pa_m: float = Field(default=0.0, ge=0)
+    lateral_stiffness_at_zero_n_per_m: float = Field(default=0.0, ge=0)
+
+
+class RubberSpringConfig(_Strict):
+    """Progressive rubber spring (:class:`railmodal.fem.suspension.RubberSpring`).
+
+    Units: N/m (x, y, z at zero preload; z the load axis), m, -, -, -.
+    """
+
+    initial_stiffness_n_per_m: Vec3
+    limit_deflection_m: float = Field(gt=0)
+    shear_exponent: float = Field(default=0.5, ge=0)
+    dynamic_ratio: float = Field(default=1.0, ge=1.0)
+    loss_factor: float = Field(default=0.1, ge=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> RubberSpringConfig:
+        _nonneg(self.initial_stiffness_n_per_m, "initial_stiffness_n_per_m")
+        if self.initial_stiffness_n_per_m[2] <= 0:
+            raise ValueError("initial_stiffness_n_per_m: the load-axis (z) stiffness must be > 0")
+        return self
+
+
+class SuspensionElementConfig(_Strict):
+    """A physical suspension element on a seat: exactly one of ``air_spring`` (carries
+    its share of the carbody) and ``rubber`` (carries its share of the carbody and of the
+    bogie's sprung mass)."""
+
+    name: str = Field(min_length=1)
+    select: SelectConfig
+    air_spring: AirSpringConfig | None = None
+    rubber: RubberSpringConfig | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> SuspensionElementConfig:
+        if (self.air_spring is None) == (self.rubber is None):
+            raise ValueError("give exactly one of air_spring, rubber")
+        return self
+
+
+class VehicleLoadConfig(_Strict):
+    """Passenger load conditions and the masses the suspension carries.
+
+    ``passengers`` maps a load condition (AW0 … AW3) to the passengers on board; the
+    carbody load is shared equally by the air springs of all ``bogies_per_car`` bogies,
+    the primary (rubber) springs carry the carbody share of their bogie plus the bogie's
+    sprung mass (default: the FE model's frame and lumped masses). Stiffnesses are
+    evaluated at ``evaluation_frequency_hz`` (Hz).
+    """
+
+    carbody_tare_mass_kg: float = Field(gt=0)
+    passenger_mass_kg: float = Field(gt=0)
+    passengers: dict[str, int] = Field(min_length=1)
+    bogies_per_car: int = Field(default=2, ge=1)
+    bogie_sprung_mass_kg: float | None = Field(default=None, ge=0)
+    evaluation_frequency_hz: float = Field(default=45.0, gt=0)
+
+    @model_validator(mode="after")
+    def _check(self) -> VehicleLoadConfig:
+        if any(n < 0 for n in self.passengers.values()):
+            raise ValueError("passengers must be ≥ 0")
+        return self
+
+
 class FEConfig(_Strict):
     """The whole FE modal configuration."""
 
@@ -171,6 +252,8 @@ class FEConfig(_Strict):
     band_hz: tuple[float, float] | None = None
     load_conditions: list[str] | None = None
     solver: SolverConfig = SolverConfig()
+    suspension: list[SuspensionElementConfig] = []
+    vehicle_load: VehicleLoadConfig | None = None
 
     @model_validator(mode="after")
     def _check(self) -> FEConfig:
@@ -178,6 +261,9 @@ class FEConfig(_Strict):
             raise ValueError("give exactly one of mesh (a file) and frame (built-in frame)")
         if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1]:
             raise ValueError("band_hz must be [f_lo, f_hi] with 0 ≤ f_lo < f_hi")
+        if self.suspension and self.vehicle_load is None:
+            raise ValueError("suspension elements need a vehicle_load section (the carbody "
+                             "mass and the passengers of each load condition)")
         loads = self.loads()
         for i, s in enumerate(self.springs):
             if s.stiffness_by_load_n_per_m is not None:
@@ -192,6 +278,8 @@ class FEConfig(_Strict):
         if self.load_conditions:
             return list(self.load_conditions)
         seen: list[str] = []
+        if self.suspension and self.vehicle_load is not None:
+            seen += list(self.vehicle_load.passengers)
         for s in self.springs:
             for k in s.stiffness_by_load_n_per_m or {}:
                 if k not in seen:

@@ -21,19 +21,53 @@ material: {youngs_modulus_pa: 2.06e11, poisson_ratio: 0.3, density_kg_m3: 7850}
 # {box: [[x0, y0, z0], [x1, y1, z1]]}. None here: the frame rests on its springs.
 supports: []
 
-# Grounded springs, distributed over the seat area (total stiffness of the seat).
-# The air springs stiffen with the carbody load: one triple per load condition.
-springs:
-  - {name: primary FL, select: {surface: primary_spring_fl}, stiffness_n_per_m: [8.0e6, 4.0e6, 1.2e6]}
-  - {name: primary FR, select: {surface: primary_spring_fr}, stiffness_n_per_m: [8.0e6, 4.0e6, 1.2e6]}
-  - {name: primary RL, select: {surface: primary_spring_rl}, stiffness_n_per_m: [8.0e6, 4.0e6, 1.2e6]}
-  - {name: primary RR, select: {surface: primary_spring_rr}, stiffness_n_per_m: [8.0e6, 4.0e6, 1.2e6]}
+# The suspension, from physics (railmodal.fem.suspension): each element is a grounded
+# spring distributed over its seat whose stiffness follows from the load it carries.
+# Every constant below is ASSUMED (typical of a B-type metro motor car; no value is given
+# by the paper, whose Table of design values is not in its text) unless a source is named.
+vehicle_load:
+  carbody_tare_mass_kg: 26000   # assumed: motor-car carbody without bogies
+  passenger_mass_kg: 60         # 60 kg per passenger, the Chinese metro convention (GB/T 7928)
+  # AW0 tare; AW1 seated (36 seats, assumed); AW2 + 6 standing/m²; AW3 + 9 standing/m²
+  # (the GB/T 7928 densities) on 35 m² of standing floor (assumed)
+  passengers: {AW0: 0, AW1: 36, AW2: 246, AW3: 351}
+  bogies_per_car: 2
+  evaluation_frequency_hz: 45   # stiffness evaluated near the paper's first mode (43.8-46.2 Hz)
+
+suspension:
+  # air springs: pressure = carbody share / effective area; vertical stiffness of the
+  # bellows alone at frame frequencies (the reservoir is cut off above 1/(2 pi tau) = 3 Hz)
   - name: air spring left
     select: {surface: air_spring_left}
-    stiffness_by_load_n_per_m: {AW0: [1.2e5, 1.2e5, 2.6e5], AW3: [1.8e5, 1.8e5, 4.4e5]}
+    air_spring: &air
+      effective_area_m2: 0.2          # assumed (effective diameter 0.50 m)
+      effective_area_slope_m: 0.05    # assumed dA/dz, area grows on compression
+      bag_volume_m3: 0.055            # assumed
+      reservoir_volume_m3: 0.08       # assumed auxiliary reservoir
+      polytropic_exponent: 1.4        # adiabatic: no heat exchange at tens of Hz
+      orifice_time_constant_s: 0.05   # assumed linearised orifice/pipe
+      lateral_stiffness_per_pa_m: 0.4 # assumed: 0.13 MN/m at AW0's 0.32 MPa
   - name: air spring right
     select: {surface: air_spring_right}
-    stiffness_by_load_n_per_m: {AW0: [1.2e5, 1.2e5, 2.6e5], AW3: [1.8e5, 1.8e5, 4.4e5]}
+    air_spring: *air
+  # primary springs: progressive conical rubber springs carrying the carbody share plus
+  # the bogie's sprung mass; their shear stiffness is that of the axle-box rubber joint
+  - name: primary FL
+    select: {surface: primary_spring_fl}
+    rubber: &rubber
+      initial_stiffness_n_per_m: [5.0e6, 2.5e6, 0.6e6]  # assumed, at zero preload
+      limit_deflection_m: 0.15        # assumed hardening limit (45 mm static at AW0)
+      shear_exponent: 0.5             # assumed: shear stiffens as the square root of axial
+      dynamic_ratio: 1.3              # assumed dynamic/static ratio of filled rubber
+  - name: primary FR
+    select: {surface: primary_spring_fr}
+    rubber: *rubber
+  - name: primary RL
+    select: {surface: primary_spring_rl}
+    rubber: *rubber
+  - name: primary RR
+    select: {surface: primary_spring_rr}
+    rubber: *rubber
 
 # Lumped masses with rotary inertia about their own centre (global axes), coupled to
 # their mount surface by kinematic averaging (RBE3 kind: no added stiffness).
