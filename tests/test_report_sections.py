@@ -247,17 +247,19 @@ def test_fem_section(fe, tmp_path):
     model, comparison, results = fe
     report = fem_section(Report("fe"), comparison, results, model)
     _, specs = _render(report, tmp_path)
-    compare, shifts, free, constrained = _tables(report)
-    for key in ("free", "masses", "springs AW0", "constrained AW3"):
-        np.testing.assert_array_equal([r[key] for r in compare.rows],
-                                      comparison.frequencies_hz[key])
-    parts = comparison.contributions("AW3")
-    assert shifts.rows == compare.rows
-    np.testing.assert_allclose([r["dspr AW3"] + r["dmass AW3"] + r["dint AW3"]
-                                for r in shifts.rows], parts["total"])
-    np.testing.assert_allclose([r["total AW3"] for r in shifts.rows],
-                               comparison.frequencies_hz["constrained AW3"]
-                               - comparison.frequencies_hz["free"])
+    frame, free, constrained = _tables(report)
+    # the frame table shows, per free mode, the tracked shape in every state
+    np.testing.assert_array_equal([r["free"] for r in frame.rows],
+                                  comparison.frequencies_hz["free"][:comparison.n_free])
+    for load in ("AW0", "AW3"):
+        np.testing.assert_array_equal(
+            [r[f"con {load}"] for r in frame.rows],
+            comparison.shape_frequencies(f"constrained {load}"))
+    # the stage shifts are read off the path, and each frame row names its sensitivities
+    np.testing.assert_allclose([r["dspr"] for r in frame.rows],
+                               comparison.contributions("AW3")["springs"])
+    assert all(isinstance(r["sens"], str) and r["sens"] for r in frame.rows)
+    assert any("RBE3" in getattr(item, "text", "") for item in report.sections[-1].items)
     np.testing.assert_array_equal([r["frequency_hz"] for r in free.rows],
                                   results[0].frequencies_hz)
     np.testing.assert_array_equal([r["frequency_hz"] for r in constrained.rows],

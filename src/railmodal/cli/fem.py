@@ -134,7 +134,7 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     echo(f"{time.perf_counter() - started:.1f} s")
     if report_out:
         # the states compare_states solved: the free frame and the first load, constrained
-        shown = [cmp.results["free"], cmp.results[f"constrained {loads[0]}"]]
+        shown = [cmp.results["free"], cmp.results[f"constrained {cmp.loads[0]}"]]
         _report(report_out, "railmodal fem frame", cfg, source, model, comparison=cmp,
                 results=shown)
 

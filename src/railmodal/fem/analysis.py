@@ -493,7 +493,8 @@ class StateComparison:
     loads : list of str
         Load conditions compared.
     results : dict of str to FEModeResult
-        The end states solved on their own (``free``, ``constrained AW0``...).
+        The end states solved in full on their own: ``free`` and ``constrained`` at the
+        first and the last load.
     end_labels : dict of str to list of str
         Label of each branch's shape in each constrained column.
     kinds : dict of str to list of str
@@ -779,12 +780,13 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         match_mac = mac[np.arange(n_modes), best]
         match = np.where(match_mac >= min_shape_mac, np.array(frame)[best], -1)
     results = {"free": solve_state(model, "free", n_modes=n_modes, progress=progress)}
-    for load, t in zip(loads, tag, strict=True):
+    ends = [(loads[0], tag[0])] + ([(loads[-1], tag[-1])] if len(loads) > 1 else [])
+    for load, t in ends:
         results[f"constrained {t}"] = solve_state(model, "constrained", load=load,
                                                   n_modes=n_window, progress=progress)
     # accuracy of the reduced path: its frame modes against the full solves
     errors = []
-    for t in tag:
+    for _, t in ends:
         full = np.sort(np.concatenate([results[f"constrained {t}"].suspension_frequencies_hz,
                                        results[f"constrained {t}"].frequencies_hz]))
         col = f"constrained {t}"

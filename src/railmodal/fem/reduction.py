@@ -31,7 +31,7 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
                   patch_matrices: Sequence[sp.spmatrix], n_modes: int, *,
                   fixed: np.ndarray | None = None, grounded: bool = False,
                   shift_hz: float = 1.0, factorization: str = "auto",
-                  rtol: float = 1e-10) -> np.ndarray:
+                  rtol: float = 1e-8) -> np.ndarray:
     """Mass-orthonormal basis (n_dof, r) of modes and attachment vectors.
 
     Parameters
@@ -54,8 +54,9 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
     factorization : str
         Direct solver.
     rtol : float
-        A vector whose M-norm falls below sqrt(rtol) of its own on orthogonalisation
-        against the basis so far is dropped (linearly dependent).
+        After orthogonalisation against the basis so far, directions of a block whose
+        M-Gram eigenvalue is below ``rtol`` (the columns being M-normalised first) are
+        dropped as linearly dependent.
     """
     n = stiffness.shape[0]
     sol = solve_modes(stiffness, mass, n_modes, fixed=fixed,
@@ -85,7 +86,11 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
         if rigid.size:
             forces = forces - mass @ (rigid @ (rigid.T @ forces))
         x = np.zeros((n, forces.shape[1]))
-        x[idx] = np.column_stack([solve(forces[idx, j]) for j in range(forces.shape[1])])
+        rhs = np.asfortranarray(forces[idx])
+        try:
+            x[idx] = np.asarray(solve(rhs)).reshape(rhs.shape)
+        except (ValueError, TypeError):  # a solver taking one right-hand side at a time
+            x[idx] = np.column_stack([solve(rhs[:, j]) for j in range(rhs.shape[1])])
         return relieved(x)
 
     blocks = []
@@ -96,28 +101,30 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
             blocks.append(solve_block(force[:, keep]))
     # second Krylov block: the static response to the inertia of the first one
     blocks += [solve_block(mass @ x) for x in list(blocks)]
+    mb = mass @ basis
     for x in blocks:
-        basis = _extend(basis, x, mass, rtol)
+        basis, mb = _extend(basis, mb, x, mass, rtol)
     return basis
 
 
-def _extend(basis: np.ndarray, block: np.ndarray, mass: sp.spmatrix, rtol: float
-            ) -> np.ndarray:
-    """Append the parts of ``block`` M-orthogonal to ``basis`` (two Gram–Schmidt passes),
-    M-normalised; columns reduced below ``rtol`` of their norm are dropped."""
-    out = [basis]
-    for j in range(block.shape[1]):
-        x = block[:, j].copy()
-        norm0 = np.sqrt(max(float(x @ (mass @ x)), 0.0))
-        if norm0 == 0:
-            continue
-        current = np.column_stack(out)
-        for _ in range(2):
-            x -= current @ (current.T @ (mass @ x))
-        norm = np.sqrt(max(float(x @ (mass @ x)), 0.0))
-        if norm > np.sqrt(rtol) * norm0:
-            out.append((x / norm)[:, None])
-    return np.column_stack(out)
+def _extend(basis: np.ndarray, mb: np.ndarray, block: np.ndarray, mass: sp.spmatrix,
+            rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Append the part of ``block`` M-orthogonal to ``basis`` (two block Gram–Schmidt
+    passes; ``mb`` = M · basis), M-orthonormalised through its Gram matrix; directions
+    whose Gram eigenvalue falls below ``rtol`` (columns M-normalised first) are dropped
+    as dependent. Returns the basis and M · basis."""
+    mx = mass @ block
+    x = block / np.sqrt(np.maximum(np.einsum("ij,ij->j", block, mx), 1e-300))
+    for _ in range(2):
+        x = x - basis @ (mb.T @ x)
+    mx = mass @ x
+    gram = x.T @ mx
+    lam, q = np.linalg.eigh(0.5 * (gram + gram.T))
+    keep = lam > rtol
+    if not keep.any():
+        return basis, mb
+    t = q[:, keep] / np.sqrt(lam[keep])
+    return np.column_stack([basis, x @ t]), np.column_stack([mb, mx @ t])
 
 
 def project(basis: np.ndarray, matrix: sp.spmatrix | None) -> np.ndarray | None:

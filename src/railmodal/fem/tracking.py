@@ -14,9 +14,11 @@ What this gives, and what it checks:
 
 * A frequency shift attributed stage by stage without jumps: a branch is one eigenvalue
   curve, so its shift is its own.
-* **Veering**: two branches whose shapes exchange between consecutive steps (the MAC of a
-  branch's previous shape with the *other* branch's new shape ≥ ``veer_mac``) while their
-  frequencies are close (relative gap < ``veer_gap``) are reported as a veering pair, at
+* **Veering**: two branches whose shapes rotate into each other while their frequencies
+  are close (the angles asin √MAC of each branch's previous shape with the *other*
+  branch's new shape, summed over the steps, give an exchange sin² ≥ ``veer_mac``; the
+  sum does not depend on the step size) (1e-6 < relative gap < ``veer_gap``; a repeated eigenvalue is
+  not a veering) are reported as a veering pair, at
   the step where their gap is smallest; the branch keeps its eigenvalue, its shape changes.
 * **Rayleigh monotonicity** by index: in a stage that only adds stiffness (ΔK ⪰ 0,
   ΔM = 0) no sorted eigenvalue may fall; in one that only adds mass none may rise. The
@@ -83,7 +85,7 @@ class Veering:
     frequencies_hz : (float, float)
         The two branches' frequencies there (Hz).
     exchange_mac : float
-        Largest cross-MAC between consecutive steps (0–1).
+        sin² of the summed shape rotation between the two (0–1; 1 = full exchange).
     """
 
     branches: tuple[int, int]
@@ -311,7 +313,8 @@ def track_modes(
                     cross = max(mac[r, c2], mac[r2, c])
                     fa, fb = f[c], f[c2]
                     gap = abs(fa - fb) / max(min(fa, fb), 1e-12)
-                    if cross >= veer_mac and gap < veer_gap:
+                    # a repeated eigenvalue (symmetry) mixes shapes at zero gap: no veering
+                    if cross > 1e-6 and 1e-6 < gap < veer_gap:
                         key = (alive[r], alive[r2])
                         veer_candidates.setdefault(key, []).append(
                             (gap, st.name, s, (float(fa), float(fb)), float(cross)))
@@ -394,8 +397,14 @@ def track_modes(
             hf[si, b] = err
     veerings = []
     for (a, b), hits in veer_candidates.items():
+        # the shapes' rotation into each other, summed over the steps (step-size
+        # independent, unlike one step's cross-MAC)
+        angle = float(sum(np.arcsin(np.sqrt(min(h[4], 1.0))) for h in hits))
+        exchange = float(np.sin(min(angle, np.pi / 2)) ** 2)
+        if exchange < veer_mac:
+            continue
         gap, name, s, fr, _ = min(hits)
-        veerings.append(Veering((a, b), name, float(s), fr, max(h[4] for h in hits)))
+        veerings.append(Veering((a, b), name, float(s), fr, exchange))
     veerings.sort(key=lambda v: (v.stage, v.s))
     end = np.zeros((branch_vec[0].size if branch_vec else 0, n_b))
     for b in alive:

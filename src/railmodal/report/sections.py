@@ -449,6 +449,102 @@ def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return nodes, mesh.points[nodes], local.reshape(tri.shape).astype(np.int64)
 
 
+def _attachment_text(model: Any) -> str:
+    """How the lumped equipment is attached to the structure."""
+    names = ", ".join(name for name, _ in model.masses)
+    return (f"Equipment masses ({names}) are attached by kinematic averaging (RBE3 kind): "
+            "each mass follows the area-weighted rigid-body motion of its mount surface "
+            "and adds no stiffness. The paper attaches motor and gearbox by stiff springs; "
+            "stiff-spring and RBE2 attachments are not available here.")
+
+
+def _suspension_table(section: Any, model: Any) -> None:
+    """Preload, pressure and stiffness of every physical suspension element per load."""
+    rows = []
+    for name, per_load in model.suspension_states.items():
+        for load, st in per_load.items():
+            kx, ky, kz = st.stiffness_n_per_m
+            rows.append({"element": name, "load": load, "preload": st.preload_n / 1e3,
+                         "pressure": None if st.pressure_pa is None else st.pressure_pa / 1e6,
+                         "kx": kx / 1e6, "ky": ky / 1e6, "kz": kz / 1e6,
+                         "kz0": st.static_stiffness_n_per_m[2] / 1e6})
+    vl = model.config.vehicle_load
+    section.add_table(table(
+        [("element", "element"), ("load", "load"), ("preload", "preload (kN)"),
+         ("pressure", "gauge pressure (MPa)"), ("kx", "k_x (MN/m)"), ("ky", "k_y (MN/m)"),
+         ("kz", "k_z (MN/m)"), ("kz0", "static k_z (MN/m)")],
+        rows,
+        caption=(f"Suspension from physics at {vl.evaluation_frequency_hz:g} Hz: carbody "
+                 f"{vl.carbody_tare_mass_kg:g} kg + {vl.passenger_mass_kg:g} kg per passenger "
+                 f"({', '.join(f'{k} {v}' for k, v in vl.passengers.items())} passengers), "
+                 f"sprung bogie mass {model.sprung_mass_kg:.0f} kg; the constants are "
+                 "stated (and marked assumed) in the configuration"),
+        digits={"preload": 4, "pressure": 3, "kx": 4, "ky": 4, "kz": 4, "kz0": 4},
+    ))
+
+
+def _frame_table(section: Any, comparison: Any) -> None:
+    """The frame table: free → springs → masses → load per free mode, with the load
+    effect, the sensitivities and the veering partners."""
+    loads = list(comparison.loads)
+    first, last = loads[0], loads[-1]
+    con = {load: comparison.shape_frequencies(f"constrained {load}") for load in loads}
+    parts = comparison.contributions(last)
+    rows = []
+    for j in range(comparison.n_free):
+        b = int(comparison.shape_match[j])
+        row: dict[str, Any] = {
+            "mode": j + 1, "label": comparison.labels[j],
+            "free": float(comparison.frequencies_hz["free"][j]),
+            "springs": float(comparison.frequencies_hz[f"springs {first}"][j]),
+            "dspr": float(parts["springs"][j]), "dmass": float(parts["masses"][j]),
+            "mac": float(comparison.shape_mac[j]),
+        }
+        for load in loads:
+            row[f"con {load}"] = float(con[load][j])
+        row["load"] = (float(100 * (con[last][j] / con[first][j] - 1))
+                       if np.isfinite(con[first][j]) else None)
+        sens = comparison.sensitivities[f"constrained {last}"][b][:3] if b >= 0 else []
+        row["sens"] = ", ".join(f"{x.parameter} {x.value:+.3f}" for x in sens) or "—"
+        row["veer"] = "; ".join(comparison.veered_with(j)) or "—"
+        rows.append(row)
+    columns = [("mode", "#"), ("label", "free mode"), ("free", "free (Hz)"),
+               ("springs", f"+springs {first} (Hz)")]
+    columns += [(f"con {load}", f"constrained {load} (Hz)") for load in loads]
+    columns += [("mac", "shape MAC"), ("dspr", "Δ springs (Hz)"), ("dmass", "Δ masses (Hz)"),
+                ("load", f"{last} vs {first} (%)"),
+                ("sens", f"moved most by, (∂f/f)/(∂p/p) at {last}"),
+                ("veer", "veers with (masses stage)")]
+    section.add_table(table(
+        columns, rows,
+        caption=("Frame modes followed continuously: bare frame → springs → equipment "
+                 "masses → passenger load. 'constrained' is the frame mode carrying the free "
+                 "mode's shape (best MAC ≥ 0.3); Δ springs and Δ masses are the shifts of the "
+                 "two stages; the load column is the load effect along that branch; the "
+                 "sensitivities name the boundary parameters that move the mode"),
+        digits={**{key: 5 for key, _ in columns[2:2 + 2 + len(loads)]}, "mac": 2,
+                "dspr": 3, "dmass": 3, "load": 2},
+    ))
+    text = []
+    b0 = comparison.first_frame_mode(first)
+    if b0 is not None:
+        f0 = comparison.frequencies_hz[f"constrained {first}"][b0]
+        f1 = comparison.frequencies_hz[f"constrained {last}"][b0]
+        text.append(f"First frame mode ({comparison.end_labels[f'constrained {first}'][b0]}): "
+                    f"{f0:.2f} Hz at {first}, {f1:.2f} Hz at {last} ({100 * (f1 / f0 - 1):+.1f} "
+                    "%) — the load stiffens the air springs (pressure) and the rubber "
+                    "springs (preload).")
+    path = comparison.path
+    if path is not None:
+        worst = max(path.monotonicity.values(), default=0.0)
+        text.append(f"Checks: Rayleigh monotonicity over every stage (largest relative "
+                    f"violation {worst:.1e}); reduced path against full solves "
+                    f"{100 * comparison.reduction_error:.3f} %; {path.t.size} steps, "
+                    f"{len(path.veerings)} veering pairs.")
+    if text:
+        section.add_text(" ".join(text))
+
+
 def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] = (),
                 model: Any = None, max_animated_modes: int = 6,
                 title: str = "Finite-element modes") -> Report:
@@ -479,43 +575,12 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
         mesh = model.mesh
         section.add_text(f"Mesh: {mesh.n_cells} {mesh.cell_type} elements, {mesh.n_nodes} "
                          f"nodes, {mesh.n_dof} DOF.")
+    if model is not None and getattr(model, "masses", None):
+        section.add_text(_attachment_text(model))
+    if model is not None and getattr(model, "suspension_states", None):
+        _suspension_table(section, model)
     if comparison is not None:
-        f = comparison.frequencies_hz
-        loads = list(comparison.loads)
-        columns: list[tuple[str, str]] = [("mode", "#"), ("label", "free mode"),
-                                          ("free", "free (Hz)"), ("masses", "+masses (Hz)")]
-        columns += [(f"springs {load}", f"+springs {load} (Hz)") for load in loads]
-        columns += [(f"constrained {load}", f"constrained {load} (Hz)") for load in loads]
-        shifts: list[tuple[str, str]] = [("mode", "#"), ("label", "free mode")]
-        for load in loads:
-            shifts += [(f"total {load}", f"free → constrained {load} (Hz)"),
-                       (f"dspr {load}", f"springs {load} (Hz)"),
-                       (f"dmass {load}", "masses (Hz)"),
-                       (f"dint {load}", f"interaction {load} (Hz)")]
-        parts = {load: comparison.contributions(load) for load in loads}
-        rows = []
-        for j, label in enumerate(comparison.labels):
-            row: dict[str, Any] = {"mode": j + 1, "label": label}
-            for key in f:
-                row[key] = float(f[key][j])
-            for load in loads:
-                row[f"total {load}"] = float(parts[load]["total"][j])
-                row[f"dspr {load}"] = float(parts[load]["springs"][j])
-                row[f"dmass {load}"] = float(parts[load]["masses"][j])
-                row[f"dint {load}"] = float(parts[load]["interaction"][j])
-            rows.append(row)
-        section.add_table(table(
-            columns, rows,
-            caption="Free vs constrained: each free elastic mode matched (mass-weighted MAC "
-                    "≥ 0.5) in every state (— : no match)",
-            digits={key: 5 for key, _ in columns[2:]},
-        ))
-        section.add_table(table(
-            shifts, rows,
-            caption="The free → constrained shift split into the springs alone, the masses "
-                    "alone and their interaction (signed: negative lowers the mode)",
-            digits={key: 4 for key, _ in shifts[2:]},
-        ))
+        _frame_table(section, comparison)
     for result in results:
         name = result.state + (f" {result.load}" if result.load else "")
         total = np.asarray(result.total_mass, dtype=float)
