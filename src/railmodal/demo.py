@@ -8,13 +8,17 @@ and PNG results and one HTML report into an output folder. Steps:
    identification of damped natural frequencies (the paper's Table 3, with ERA beside FFT);
 3. the default bogie frame's FE modes, free and constrained (air springs at AW0 and AW3,
    primary springs, motor and gearbox masses), with the part of each boundary condition;
-4. synthetic ambient recordings generated from the constrained FE modes at an
-   18-accelerometer layout (vertical and lateral) for the paper's four conditions
-   (AW0/AW3 × before/after wheel reprofiling; before reprofiling the worn wheels add
-   polygon harmonics), each identified with PolyMAX;
-5. test–FE correlation, free vs constrained (the paper's Table 5 comparison) — the "test"
-   being the synthetic AW0 identification, so the constrained deviation measures the
-   identification error and the free one the effect of the boundary conditions;
+4. synthetic ambient recordings of a **"true" frame that is not the FE model**
+   (:data:`TRUE_SYSTEM`: thinner walls at the plate tolerance, a stiffer rubber and a
+   larger air-spring area than the model assumes, a finer mesh in the full run, one
+   accelerometer mounted off its nominal point, 5 % sensor noise) at an 18-accelerometer
+   layout (vertical and lateral) for the paper's four conditions (AW0/AW3 × before/after
+   wheel reprofiling; before reprofiling the worn wheels add polygon harmonics), each
+   identified with PolyMAX;
+5. test–FE correlation, free vs constrained (the paper's Table 5 comparison): the "test"
+   (the true frame, identified) against the FE model, so the constrained deviation is a
+   genuine model error whose causes are the listed differences, and the free one adds
+   the effect of the boundary conditions;
 6. the frequency plan of the identified frame modes against wheel-polygon orders at
    100–120 km/h.
 
@@ -52,6 +56,21 @@ ACCELEROMETERS: tuple[str, ...] = (
 
 #: Assumed modal damping ratios of the frame modes used for the synthetic recordings.
 SYNTHETIC_DAMPING: tuple[float, ...] = (0.012, 0.018, 0.010, 0.022, 0.015, 0.009)
+
+#: How the demo's "true" frame (the one the synthetic recordings come from) differs from
+#: the FE model it is compared with. Each entry: what, model value, true value, why.
+TRUE_SYSTEM: tuple[tuple[str, str, str, str], ...] = (
+    ("side_beam_wall_m", "0.016", "0.0154", "plate at the lower thickness tolerance"),
+    ("rubber dynamic_ratio", "1.3", "1.45", "the rubber stiffens more at 40-50 Hz"),
+    ("air spring effective_area_m2", "0.2", "0.21", "bellows larger than catalogued"),
+    ("S05 position", "[-0.8, 1.0, 0.16]", "[-0.68, 1.0, 0.16]",
+     "accelerometer glued 0.12 m off its point"),
+    ("sensor noise", "0", "5 % of RMS", "measurement noise"),
+)
+#: The mis-placed accelerometer of the true system: (name, true position m).
+MISPLACED_SENSOR = ("S05", (-0.68, 1.0, 0.16))
+#: The load conditions the demo measures.
+DEMO_LOADS = ("AW0", "AW3")
 
 SPEED_RANGE_KMH = (100.0, 120.0)
 WHEEL_DIAMETER_M = 0.84
@@ -167,7 +186,9 @@ def _vehicle(run: _Run, quick: bool):
 
 
 # -- 3: FE -----------------------------------------------------------------------------------
-def _fe_config(quick: bool):
+def _fe_config(quick: bool, true_system: bool = False):
+    """The built-in frame configuration: the FE model, or (``true_system``) the frame the
+    synthetic recordings come from (:data:`TRUE_SYSTEM`)."""
     import yaml
 
     from railmodal.fem.config import FEConfig
@@ -178,9 +199,23 @@ def _fe_config(quick: bool):
     if quick:
         data["frame"]["mesh_size_m"] = 0.24
         data["frame"]["joint_mesh_size_m"] = 0.12
+    elif true_system:
+        data["frame"]["mesh_size_m"] = 0.11  # finer than the model
+        data["frame"]["joint_mesh_size_m"] = 0.055
     else:
         data["frame"]["mesh_size_m"] = 0.16
         data["frame"]["joint_mesh_size_m"] = 0.08
+    if true_system:
+        data["frame"]["side_beam_wall_m"] = 0.0154
+        for element in data["suspension"]:
+            if "rubber" in element:
+                element["rubber"] = {**element["rubber"], "dynamic_ratio": 1.45}
+            if "air_spring" in element:
+                element["air_spring"] = {**element["air_spring"], "effective_area_m2": 0.21}
+        name, position = MISPLACED_SENSOR
+        for sensor in data["sensors"]:
+            if sensor["name"] == name:
+                sensor["position_m"] = list(position)
     return validate_model(FEConfig, data, "built-in frame.yaml")
 
 
@@ -193,26 +228,27 @@ def _fem(run: _Run, quick: bool):
     comparison = None
     if quick:
         results = {"free": solve_state(model, "free", n_modes=n_modes)}
-        for load in model.loads:
+        for load in DEMO_LOADS:
             results[f"constrained {load}"] = solve_state(
                 model, "constrained", load=load, n_modes=n_modes + 16
             )
     else:
-        comparison = compare_states(model, n_modes=n_modes)
+        comparison = compare_states(model, n_modes=n_modes, loads=list(DEMO_LOADS))
         results = comparison.results
         rows = []
         for j, label in enumerate(comparison.labels):
             row: dict[str, Any] = {"free_mode": j + 1, "label": label}
             for column, values in comparison.frequencies_hz.items():
                 row[f"{column}_hz"] = float(values[j])
-            for load in comparison.loads:
-                for part, values in comparison.contributions(load).items():
-                    row[f"shift_{part}_{load}_hz"] = float(values[j])
+            if j < comparison.n_free:
+                for load in comparison.loads:
+                    for part, values in comparison.contributions(load).items():
+                        row[f"shift_{part}_{load}_hz"] = float(values[j])
             rows.append(row)
         atomic_write_text(run.path("fem/free_vs_constrained.csv"), rows_to_csv(rows))
     for name, result in results.items():
         write_json(run.path(f"fem/{name.replace(' ', '_')}.json"), result.to_dict())
-    loads = model.loads
+    loads = list(DEMO_LOADS)
     frames = {"free": _labelled(results["free"])}
     for load in loads:
         frames[f"constrained {load}"] = _frame_modes(
@@ -265,6 +301,30 @@ def _frame_modes(model, free, constrained) -> ModeSet:
     )
 
 
+def _true_frame(run: _Run, quick: bool):
+    """The frame the synthetic recordings come from: constrained modes at the demo's loads
+    (the frame modes, labelled), and the differences from the FE model."""
+    from railmodal.fem.analysis import build_model, solve_state
+
+    model = build_model(_fe_config(quick, true_system=True))
+    free = solve_state(model, "free", n_modes=8)
+    frames = {}
+    for load in DEMO_LOADS:
+        con = solve_state(model, "constrained", load=load, n_modes=24)
+        frames[f"constrained {load}"] = _frame_modes(model, free, con)
+        write_modeset_json(run.path(f"true_system/frame_modes_constrained_{load}.json"),
+                           frames[f"constrained {load}"])
+    run.result.summary["true_system"] = {
+        "differences": [{"what": w, "model": m, "true": t, "why": y}
+                        for w, m, t, y in TRUE_SYSTEM],
+        "n_dof": model.mesh.n_dof,
+        **{f"constrained_{load}_hz": [round(float(f), 2) for f in
+                                      frames[f"constrained {load}"].frequencies_hz[:4]]
+           for load in DEMO_LOADS},
+    }
+    return frames
+
+
 # -- 4: synthetic ambient recordings + PolyMAX -------------------------------------------------
 def _band_modes(modeset: ModeSet, fmin: float, fmax: float, count: int) -> ModeSet:
     keep = [m for m in modeset if fmin <= m.frequency_hz <= fmax][:count]
@@ -277,6 +337,7 @@ def _band_modes(modeset: ModeSet, fmin: float, fmax: float, count: int) -> ModeS
 
 
 def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024):
+    """Synthetic recordings from ``fe_frames`` (the true frame's modes) and PolyMAX."""
     from railmodal.io.writers import write_recording
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
     from railmodal.oma.compare import comparison_table
@@ -386,6 +447,11 @@ def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
         }
         for state, c in correlations.items()
     }
+    run.result.summary["correlation_cause"] = (
+        "the test frame is not the FE model: "
+        + "; ".join(f"{w} {m} → {t} ({y})" for w, m, t, y in TRUE_SYSTEM)
+        + "; plus the PolyMAX identification error. The free state adds the missing "
+        "boundary conditions.")
     return correlations
 
 
@@ -468,6 +534,8 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
             "vehicle preset": "metro",
             "accelerometers": ", ".join(ACCELEROMETERS),
             "synthetic damping (assumed)": list(SYNTHETIC_DAMPING),
+            "test article vs FE model": "; ".join(f"{w}: {m} → {t}" for w, m, t, _ in
+                                                  TRUE_SYSTEM),
             "speed range km/h": list(SPEED_RANGE_KMH),
             "wheel diameter m": WHEEL_DIAMETER_M,
         },
@@ -486,6 +554,15 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
                              wireframe=wireframe, coordinate_dofs=dofs)
     sections.oma_comparison_section(doc, parts["oma"])
     sections.correlation_section(doc, parts["correlation"])
+    c = parts["correlation"]["constrained AW0"]
+    doc.sections[-1].add_text(
+        "What this measures: the test article is not the FE model (it differs by "
+        + "; ".join(f"{w} {m} → {t}, {y}" for w, m, t, y in TRUE_SYSTEM)
+        + f"). The constrained deviation, mean {c.mean_abs_deviation_percent:.2f} % and "
+        f"max {c.max_abs_deviation_percent:.2f} %, is the FE model's error on that article "
+        "(plus the identification error); a user would conclude that the model's walls "
+        "or its suspension stiffness need updating before the FE frequencies are used for "
+        "planning, and that the free model is no substitute for the constrained one.")
     sections.plan_section(doc, parts["plan"])
     path = run.path("report.html")
     doc.render(path)
@@ -523,7 +600,7 @@ def run_demo(
         raise InputError(
             f"cannot create the output folder: {exc.strerror}", source=out_dir
         ) from None
-    run = _Run(Path(out_dir), progress, 7 if report_html else 6)
+    run = _Run(Path(out_dir), progress, 8 if report_html else 7)
     parts: dict[str, Any] = {}
     parts["vehicle_model"], parts["drop_study"] = run.stage(
         "vehicle and drop tests", lambda: _vehicle(run, quick)
@@ -531,8 +608,11 @@ def run_demo(
     (parts["fem_model"], parts["fem_comparison"], parts["fem_results"], parts["fem_frames"]) = (
         run.stage("FE modes", lambda: _fem(run, quick), blas_threads=None)
     )
+    parts["true_frames"] = run.stage(
+        "true frame (the test article)", lambda: _true_frame(run, quick), blas_threads=None
+    )
     parts["oma"], parts["oma_truth"] = run.stage(
-        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["fem_frames"], quick)
+        "synthetic recordings and PolyMAX", lambda: _oma(run, parts["true_frames"], quick)
     )
     parts["correlation"] = run.stage(
         "test-FE correlation", lambda: _correlation(run, parts["oma"], parts["fem_frames"])

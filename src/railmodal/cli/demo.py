@@ -50,6 +50,12 @@ def demo(out_dir: Path, quick: bool, no_report: bool) -> None:
                 if k.startswith("constrained")
             ),
         ),
+        (
+            "test article",
+            "not the FE model: "
+            + "; ".join(f"{d['what']} {d['model']} → {d['true']}"
+                        for d in s["true_system"]["differences"]),
+        ),
         *[
             (f"PolyMAX {name}", ", ".join(f"{f:g}" for f in freqs) + " Hz")
             for name, freqs in s["oma"].items()
