@@ -1,8 +1,9 @@
 """The main job end to end (quick form): every stage runs and its numbers hold together.
 
-The synthetic recordings are generated from the constrained FE frame modes, so PolyMAX
-must give those frequencies back, and the test–FE correlation must show a small
-constrained and a large free deviation.
+The synthetic recordings come from a "true" frame that is not the FE model (thinner
+walls, stiffer rubber, larger air springs, a mis-placed sensor, noise): PolyMAX must give
+the true frame's frequencies back, and the test–FE correlation must show a genuine,
+non-zero constrained deviation and a large free one.
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def test_report_is_one_offline_file(demo):
     assert not external, external[:3]
 
 
-def test_polymax_recovers_the_fe_modes_it_was_generated_from(demo):
+def test_polymax_recovers_the_true_modes_it_was_generated_from(demo):
     for name in CONDITIONS:
         slug = name.replace(" ", "_")
         doc = json.loads((demo.out_dir / f"oma/{slug}.json").read_text())
@@ -67,16 +68,41 @@ def test_polymax_recovers_the_fe_modes_it_was_generated_from(demo):
         assert doc["channels"] == list(ACCELEROMETERS)
         load = name.split()[0]
         truth = json.loads(
-            (demo.out_dir / f"fem/frame_modes_constrained_{load}.json").read_text())
+            (demo.out_dir / f"true_system/frame_modes_constrained_{load}.json").read_text())
         in_band = [m["frequency_hz"] for m in truth["modes"] if 20 <= m["frequency_hz"] <= 118]
         for f in in_band[:4]:
             assert np.min(np.abs(found / f - 1)) < 0.01, (name, f, found)
 
 
+def test_true_system_differs_from_the_fe_model(demo):
+    differences = demo.summary["true_system"]["differences"]
+    assert {d["what"] for d in differences} >= {"side_beam_wall_m", "rubber dynamic_ratio",
+                                                "S05 position"}
+    assert all(d["model"] != d["true"] for d in differences)
+    for load in ("AW0", "AW3"):
+        fe = json.loads((demo.out_dir / f"fem/frame_modes_constrained_{load}.json").read_text())
+        true = json.loads(
+            (demo.out_dir / f"true_system/frame_modes_constrained_{load}.json").read_text())
+        f_fe = np.array([m["frequency_hz"] for m in fe["modes"]][:4])
+        f_true = np.array([m["frequency_hz"] for m in true["modes"]][:4])
+        assert np.max(np.abs(f_true / f_fe - 1)) > 0.005, load
+    from railmodal.demo import MISPLACED_SENSOR, _fe_config
+
+    model_cfg, true_cfg = _fe_config(True), _fe_config(True, true_system=True)
+    name, position = MISPLACED_SENSOR
+    at = {s.name: s.position_m for s in model_cfg.sensors}
+    assert tuple(at[name]) != tuple(position)
+    assert tuple({s.name: s.position_m for s in true_cfg.sensors}[name]) == tuple(position)
+    assert true_cfg.frame.side_beam_wall_m < model_cfg.frame.side_beam_wall_m
+
+
 def test_correlation_free_versus_constrained(demo):
     summary = demo.summary["correlation"]
-    assert summary["constrained AW0"]["mean_abs_deviation_percent"] < 1.0
+    # a genuine model error: neither zero (as when the model is compared with itself) nor
+    # as large as the free model's
+    assert 0.3 < summary["constrained AW0"]["mean_abs_deviation_percent"] < 10.0
     assert summary["free"]["mean_abs_deviation_percent"] > 5.0
+    assert "side_beam_wall_m" in demo.summary["correlation_cause"]
 
 
 def test_drop_identification_and_plan(demo):

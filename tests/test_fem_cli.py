@@ -38,7 +38,7 @@ def test_template_is_a_valid_configuration():
     result = CliRunner().invoke(cli, ["fem", "template"])
     assert result.exit_code == 0
     cfg = FEConfig.model_validate(yaml.safe_load(result.output))
-    assert cfg.frame is not None and cfg.loads() == ["AW0", "AW3"]
+    assert cfg.frame is not None and cfg.loads() == ["AW0", "AW1", "AW2", "AW3"]
     assert "# " in result.output  # commented
 
 
@@ -127,7 +127,7 @@ def test_frame_comparison_table(tmp_path):
     assert "con AW0" in header and "con AW3" in header and "AW3-AW0" in header
     row = lines[lines.index(header) + 1].split()
     assert row[0] == "1" and row[1] == "torsion"
-    free, spr = float(row[2]), float(row[4])
+    free, spr = float(row[2]), float(row[3])
     assert spr >= free  # springs alone can only raise the mode
 
 

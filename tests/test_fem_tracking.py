@@ -62,11 +62,11 @@ def test_two_coupled_oscillators_veer_and_keep_their_eigenvalue_curves():
 def test_reduced_basis_reproduces_the_full_solution():
     from scipy.linalg import eigh
 
+    from railmodal.fem.assembly import Material, assemble
     from railmodal.fem.boundary import boundary_faces, mass_matrix, spring_matrix
+    from railmodal.fem.mesh import box_mesh
     from railmodal.fem.reduction import project, reduced_basis
     from railmodal.fem.solve import solve_modes
-    from railmodal.fem.assembly import Material, assemble
-    from railmodal.fem.mesh import box_mesh
 
     mesh = box_mesh((1.0, 0.2, 0.1), (6, 2, 1), "hexahedron20")
     sm = assemble(mesh, Material(2.1e11, 0.3, 7850))

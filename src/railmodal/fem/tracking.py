@@ -17,9 +17,9 @@ What this gives, and what it checks:
 * **Veering**: two branches whose shapes rotate into each other while their frequencies
   are close (the angles asin √MAC of each branch's previous shape with the *other*
   branch's new shape, summed over the steps, give an exchange sin² ≥ ``veer_mac``; the
-  sum does not depend on the step size) (1e-6 < relative gap < ``veer_gap``; a repeated eigenvalue is
-  not a veering) are reported as a veering pair, at
-  the step where their gap is smallest; the branch keeps its eigenvalue, its shape changes.
+  sum does not depend on the step size; relative gap between 1e-6 and ``veer_gap``: a
+  repeated eigenvalue is not a veering) are reported as a veering pair, at the step
+  where their gap is smallest; the branch keeps its eigenvalue, its shape changes.
 * **Rayleigh monotonicity** by index: in a stage that only adds stiffness (ΔK ⪰ 0,
   ΔM = 0) no sorted eigenvalue may fall; in one that only adds mass none may rise. The
   sorted spectra of every step are kept and checked (a violation means the solver missed
