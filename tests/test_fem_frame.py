@@ -70,8 +70,8 @@ def test_aw3_raises_the_first_frame_mode_by_2_to_8_percent(comparison):
     assert 1.02 < f3 / f0 < 1.08
     assert "torsion" in comparison.end_labels["constrained AW0"][b]
     # the primary springs' vertical stiffness moves it most among the springs
-    top = [x for x in comparison.sensitivities["constrained AW3"][b]
-           if not x.parameter.startswith("mass")][0]
+    top = next(x for x in comparison.sensitivities["constrained AW3"][b]
+               if not x.parameter.startswith("mass"))
     assert top.parameter == "primary springs z" and top.value > 0
 
 
