@@ -515,14 +515,9 @@ def run_demo(
     -------
     DemoResult
     """
-    from railmodal.errors import InputError
+    from railmodal.io.atomic import prepare_output_dir
 
-    try:
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(
-            f"cannot create the output folder: {exc.strerror}", source=out_dir
-        ) from None
+    prepare_output_dir(out_dir)
     run = _Run(Path(out_dir), progress, 7 if report_html else 6)
     parts: dict[str, Any] = {}
     parts["vehicle_model"], parts["drop_study"] = run.stage(

@@ -474,7 +474,7 @@ def _jsonable(value: Any) -> Any:
             return _jsonable(np.stack([value.real, value.imag], axis=-1).tolist())
         return _jsonable(value.tolist())
     if isinstance(value, np.generic):
-        return value.item()
+        return _jsonable(value.item())
     if isinstance(value, complex):
         return [value.real, value.imag]
     if isinstance(value, float) and not math.isfinite(value):

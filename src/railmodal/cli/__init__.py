@@ -13,6 +13,7 @@ import logging
 import sys
 
 import click
+from rich.console import Console
 
 from railmodal._version import __version__
 from railmodal.cli._common import CliState
@@ -34,6 +35,12 @@ COMMANDS: dict[str, str] = {
 
 class LazyGroup(click.Group):
     """A click group whose sub-commands are imported on first use."""
+
+    def invoke(self, ctx: click.Context) -> object:
+        rest = [*getattr(ctx, "_protected_args", []), *ctx.args]
+        _refuse_empty_outputs(rest)
+        ctx.meta["railmodal.document_to_stdout"] = _writes_to_stdout(rest)
+        return super().invoke(ctx)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         available = {name for name in COMMANDS if _module_exists(COMMANDS[name])}
@@ -62,12 +69,49 @@ def cli(ctx: click.Context, quiet: bool, verbose: int) -> None:
     All quantities are SI (m, kg, s, N, Hz, rad) unless an option says otherwise.
     """
     ctx.obj = CliState(quiet=quiet, verbose=verbose)
+    if ctx.meta.get("railmodal.document_to_stdout"):
+        # A document goes to stdout: tables and summaries go to stderr so it stays clean.
+        ctx.obj.console = Console(stderr=True, highlight=False)
+        ctx.obj.messages_to_stderr = True
     if verbose:
         logging.basicConfig(
             level=logging.DEBUG if verbose > 1 else logging.INFO,
             format="%(levelname)s %(name)s: %(message)s",
             stream=sys.stderr,
         )
+
+
+#: Options whose value ``-`` sends a document to standard output.
+_DOCUMENT_OPTIONS = ("--json", "--csv", "--report", "--out", "--stabilization", "--chart",
+                     "--plot")
+
+
+#: Options that name an output file or folder.
+_OUTPUT_OPTIONS = (*_DOCUMENT_OPTIONS, "--vtu", "--plots", "--shapes-dir", "--store")
+
+
+def _refuse_empty_outputs(args: list[str]) -> None:
+    """Refuse an output option given an empty name (``--json ''``) before anything runs."""
+    for i, arg in enumerate(args):
+        option, equals, value = arg.partition("=")
+        if option not in _OUTPUT_OPTIONS:
+            continue
+        if not equals:
+            if i + 1 >= len(args):
+                continue
+            value = args[i + 1]
+        if not value.strip():
+            raise click.UsageError(f"{option}: empty file name; expected a path")
+
+
+def _writes_to_stdout(args: list[str]) -> bool:
+    """True if one of the document options in ``args`` is given the value ``-``."""
+    for i, arg in enumerate(args):
+        if arg in _DOCUMENT_OPTIONS and i + 1 < len(args) and args[i + 1] == "-":
+            return True
+        if any(arg == f"{option}=-" for option in _DOCUMENT_OPTIONS):
+            return True
+    return False
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -77,8 +121,13 @@ def main(argv: list[str] | None = None) -> None:
     except click.exceptions.Abort:
         click.echo("railmodal: aborted", err=True)
         sys.exit(130)
+    except click.UsageError as exc:
+        # One line, like every other input error (click's own form has three).
+        where = f" (see `{exc.ctx.command_path} --help`)" if exc.ctx is not None else ""
+        click.echo(f"railmodal: error: {exc.format_message()}{where}", err=True)
+        sys.exit(exc.exit_code)
     except click.ClickException as exc:
-        exc.show()
+        click.echo(f"railmodal: error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
@@ -91,4 +140,18 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         click.echo("railmodal: interrupted", err=True)
         sys.exit(130)
+    except OSError as exc:
+        # The file system refused something (a permission, a full disk, a vanished file):
+        # the user's environment, not a bug; one line naming the file.
+        name = f"{exc.filename}: " if exc.filename else ""
+        click.echo(f"railmodal: error: {name}{exc.strerror or exc}", err=True)
+        sys.exit(2)
+    except Exception as exc:  # the last line of defence against tracebacks
+        logging.getLogger("railmodal").debug("internal error", exc_info=True)
+        click.echo(
+            f"railmodal: internal error: {type(exc).__name__}: {exc} (please report it; "
+            "-vv shows the traceback)",
+            err=True,
+        )
+        sys.exit(1)
     sys.exit(0)

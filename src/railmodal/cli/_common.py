@@ -20,6 +20,7 @@ class CliState:
 
     quiet: bool = False
     verbose: int = 0
+    messages_to_stderr: bool = False
     console: Console = field(
         default_factory=lambda: Console(
             highlight=False, width=None if sys.stdout.isatty() else 120
@@ -44,8 +45,9 @@ def state() -> CliState:
 
 def echo(message: str = "") -> None:
     """Print a summary line unless ``--quiet``."""
-    if not state().quiet:
-        click.echo(message)
+    st = state()
+    if not st.quiet:
+        click.echo(message, err=st.messages_to_stderr)
 
 
 def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:

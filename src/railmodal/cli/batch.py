@@ -247,7 +247,7 @@ def alarms_command(store_location: str, config_path: Path | None, config_hash: s
 
 
 @batch.command("synth")
-@click.argument("folder", type=click.Path(file_okay=False, path_type=Path))
+@click.argument("folder", type=click.Path(file_okay=False))
 @click.option("--vehicles", type=click.IntRange(1, 50), default=2, show_default=True)
 @click.option("--days", type=click.IntRange(1, 1000), default=5, show_default=True)
 @click.option("--conditions", default="AW0,AW3", show_default=True,
@@ -258,7 +258,7 @@ def alarms_command(store_location: str, config_path: Path | None, config_hash: s
               default=4.0, show_default=True, help="Window length in s.")
 @click.option("--drift", "drift_percent_per_day", type=float, default=-0.4, show_default=True,
               help="Drift of mode 1 of the last vehicle in % per day.")
-def synth_command(folder: Path, vehicles: int, days: int, conditions: str,
+def synth_command(folder: str, vehicles: int, days: int, conditions: str,
                   windows_per_recording: int, window_length_s: float,
                   drift_percent_per_day: float) -> None:
     """Write a synthetic fleet (NPZ recordings and manifest.csv) with known drifting modes.
@@ -268,6 +268,9 @@ def synth_command(folder: Path, vehicles: int, days: int, conditions: str,
     """
     from railmodal.batch.manifest import CONDITIONS
     from railmodal.batch.synthetic import FleetSpec, write_fleet
+    from railmodal.io.atomic import prepare_output_dir
+
+    prepare_output_dir(folder)
 
     names = tuple(c.strip() for c in conditions.split(",") if c.strip())
     bad = [c for c in names if c not in CONDITIONS]

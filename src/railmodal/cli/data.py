@@ -12,6 +12,7 @@ Bad input exits with code 2 and one line on stderr.
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 import click
@@ -19,6 +20,7 @@ import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar, state
 from railmodal.errors import InputError
+from railmodal.modal import jsonable
 from railmodal.recording import Recording
 
 
@@ -138,7 +140,7 @@ def info(
         ],
     }
     if as_json:
-        click.echo(json.dumps(summary, indent=2, allow_nan=True, default=str))
+        click.echo(json.dumps(jsonable(summary), indent=2, allow_nan=False, default=str))
     else:
         echo(
             f"{file}: {summary['format']}, {recording.n_channels} channels × "
@@ -170,6 +172,19 @@ def info(
     report.raise_if_fatal()
 
 
+def _check_prepare_options(
+    highpass: float | None, lowpass: float | None, decimate: int | None,
+    resample: float | None,
+) -> None:
+    """Refuse filter, decimation and resampling options that cannot be meant."""
+    for option, value in (("--highpass", highpass), ("--lowpass", lowpass),
+                          ("--resample", resample)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise InputError(f"{option} {value:g}: expected a frequency > 0 Hz")
+    if decimate is not None and decimate < 1:
+        raise InputError(f"--decimate {decimate}: expected an integer factor ≥ 1")
+
+
 def _prepare(
     recording: Recording,
     segment: tuple[float | None, float | None] | None,
@@ -181,21 +196,22 @@ def _prepare(
     resample: float | None,
 ) -> Recording:
     """Apply the convert options in their documented order."""
+    _check_prepare_options(highpass, lowpass, decimate, resample)
     if segment is not None:
         recording = recording.slice_time(*segment)
     if unit:
         recording = recording.converted(unit)
     if detrend:
         recording = recording.detrended(detrend)
-    if highpass and lowpass:
+    if highpass is not None and lowpass is not None:
         recording = recording.filtered("bandpass", (highpass, lowpass))
-    elif highpass:
+    elif highpass is not None:
         recording = recording.filtered("highpass", highpass)
-    elif lowpass:
+    elif lowpass is not None:
         recording = recording.filtered("lowpass", lowpass)
-    if decimate and decimate > 1:
+    if decimate is not None and decimate > 1:
         recording = recording.decimated(decimate)
-    if resample:
+    if resample is not None:
         recording = recording.resampled(resample)
     return recording
 
@@ -238,10 +254,13 @@ def convert(
     ascii_uff: bool,
 ) -> None:
     """Read SOURCE, select channels and a time segment, prepare, and write TARGET."""
+    from railmodal.io.atomic import check_output_target
     from railmodal.io.writers import output_format, write_recording
 
     window = _segment_option(segment)
     target_format = output_format(target, to_format)
+    _check_prepare_options(highpass, lowpass, decimate, resample)
+    check_output_target(target)  # before reading: a bad target wastes no work
     recording = _read(source, fmt, rate, channels, check=True)
     for issue in recording.checks.warnings if recording.checks else ():
         if not state().quiet:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
 from railmodal.cli._common import echo, print_table, progress_bar
@@ -13,8 +11,8 @@ from railmodal.cli._common import echo, print_table, progress_bar
 @click.option(
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("railmodal-demo"),
+    type=click.Path(file_okay=False),
+    default="railmodal-demo",
     show_default=True,
     help="Output folder.",
 )
@@ -22,7 +20,7 @@ from railmodal.cli._common import echo, print_table, progress_bar
     "--quick", is_flag=True, help="Short smoke-test run (coarse FE mesh, 15 s records): under 30 s."
 )
 @click.option("--no-report", is_flag=True, help="Skip the HTML report.")
-def demo(out_dir: Path, quick: bool, no_report: bool) -> None:
+def demo(out_dir: str, quick: bool, no_report: bool) -> None:
     """Vehicle modes, drop tests, FE modes, synthetic OMA, correlation and the frequency plan,
     with JSON/CSV/PNG results and one offline HTML report."""
     from railmodal.demo import run_demo

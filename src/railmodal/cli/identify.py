@@ -52,7 +52,13 @@ def decay(
     over model orders and a least-squares refinement.
     """
     from railmodal.identify.free_decay import identify_free_decay
+    from railmodal.io.atomic import check_output_target, prepare_output_dir
 
+    for target in (json_out, report_out):  # refuse a bad target before the analysis
+        if target is not None:
+            check_output_target(target)
+    if plots_dir is not None:
+        prepare_output_dir(plots_dir)
     data = load_recording(recording)
     names = [n.strip() for item in channels for n in item.split(",") if n.strip()]
     with progress_bar() as progress:
@@ -90,7 +96,6 @@ def decay(
             plot_time_histories,
         )
 
-        plots_dir.mkdir(parents=True, exist_ok=True)
         selected = data.select(list(result.channel_names))
         unit = selected.channels[0].unit or "unit"
         written = [
