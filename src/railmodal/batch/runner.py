@@ -34,7 +34,7 @@ import numpy as np
 from railmodal._version import __version__
 from railmodal.batch.config import BatchConfig
 from railmodal.batch.manifest import ManifestEntry
-from railmodal.batch.store import ResultStore, WindowJob, WindowResult
+from railmodal.batch.store import ResultStore, WindowJob, WindowResult, fingerprint, owner_token
 from railmodal.batch.windows import load_recording, plan_windows, probe_recording
 from railmodal.errors import InputError, RailmodalError
 from railmodal.progress import ProgressCallback, report
@@ -136,10 +136,6 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
     return results
 
 
-def _init_worker() -> None:
-    pin_blas_threads()
-
-
 # ---------------------------------------------------------------------------------------
 # engines
 # ---------------------------------------------------------------------------------------
@@ -154,6 +150,7 @@ class _PoolEngine:
         self.max_fruitless_restarts = max_fruitless_restarts
         self.fruitless = 0
         self.description = f"local process pool, {workers} worker(s)"
+        self._executor: Any = None
 
     def _pool(self) -> Any:
         import multiprocessing
@@ -164,24 +161,38 @@ class _PoolEngine:
             # after a killed worker starts in milliseconds, and no worker inherits the
             # driver's database connections.
             context = multiprocessing.get_context("forkserver")
-            context.set_forkserver_preload(["railmodal.batch.runner", "railmodal.oma.analysis"])
+            # The preload also makes the server die with the driver (see batch.lifeline).
+            context.set_forkserver_preload(["railmodal.batch.forkserver_preload"])
         else:
             context = multiprocessing.get_context("spawn")
-        return ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker)
+        from railmodal.batch.lifeline import worker_initializer
 
-    def run(self, blocks: list[Block], document: dict[str, Any]
+        return ProcessPoolExecutor(self.workers, mp_context=context,
+                                   initializer=worker_initializer, initargs=(os.getpid(),))
+
+    def run(self, blocks: list[Block], document: dict[str, Any],
+            refill: Callable[[], list[Block]] | None = None,
             ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
+        """Yield ``(block, results or exception)`` as blocks finish.
+
+        ``refill`` is called whenever fewer blocks than workers are in flight; the blocks
+        it returns are processed too (the driver leases windows as it goes).
+        """
         from concurrent.futures import FIRST_COMPLETED, wait
+
+        blocks = list(blocks)
         from concurrent.futures.process import BrokenProcessPool
 
         remaining = list(range(len(blocks)))
         while remaining:
             before = len(remaining)
-            pool = self._pool()
+            if self._executor is None:
+                self._executor = self._pool()
+            pool = self._executor
+            broken = False
             try:
                 futures = {pool.submit(process_block, blocks[i], document): i
                            for i in remaining}
-                broken = False
                 pending = set(futures)
                 while pending and not broken:
                     finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -196,13 +207,22 @@ class _PoolEngine:
                             outcome = exc
                         remaining.remove(index)
                         yield blocks[index], outcome
+                    if refill is not None and not broken and len(pending) < self.workers:
+                        for block in refill():
+                            blocks.append(block)
+                            remaining.append(len(blocks) - 1)
+                            future = pool.submit(process_block, block, document)
+                            futures[future] = len(blocks) - 1
+                            pending.add(future)
                 # results that arrived before the pool broke are kept, not recomputed
                 for future in pending:
                     if future.done() and not future.cancelled() and future.exception() is None:
                         remaining.remove(futures[future])
                         yield blocks[futures[future]], future.result()
             finally:
-                pool.shutdown(wait=False, cancel_futures=True)
+                if broken or remaining:  # broken, or the consumer stopped early
+                    pool.shutdown(wait=False, cancel_futures=True)
+                    self._executor = None
             if remaining:
                 self.fruitless = 0 if len(remaining) < before else self.fruitless + 1
                 logger.warning("a worker died; restarting the pool (%d blocks left)",
@@ -213,7 +233,10 @@ class _PoolEngine:
                         f"finishing a block; {len(remaining)} blocks left pending")
 
     def close(self) -> None:
-        """Nothing to release (each pool is shut down after use)."""
+        """Shut the pool down."""
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
 
 
 class _DaskEngine:
@@ -244,8 +267,11 @@ class _DaskEngine:
         n = len(self.client.scheduler_info().get("workers", {}))
         self.description = f"dask.distributed at {address}, {n} worker(s)"
 
-    def run(self, blocks: list[Block], document: dict[str, Any]
+    def run(self, blocks: list[Block], document: dict[str, Any],
+            refill: Callable[[], list[Block]] | None = None,
             ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
+        """Yield ``(block, results or exception)`` as blocks finish (``refill`` unused: the
+        driver leases the next round when this one is done)."""
         from distributed import as_completed
 
         futures = {}
@@ -287,13 +313,18 @@ class RunSummary:
     n_done, n_failed : int
         Windows finished by this run, successfully or with an error.
     n_left : int
-        Windows still pending after the run (a task raised; run again).
+        Windows still pending after the run (a task raised; run again), not counting
+        ``n_elsewhere``.
     elapsed_s : float
         Wall time of the processing phase in s.
     engine : str
         Description of the execution engine.
     errors : tuple of str
         Messages of blocks that raised unexpectedly (their windows stay pending).
+    n_elsewhere : int
+        Pending windows leased by another driver that is still running.
+    changed : tuple of str
+        Recordings processed again because their content changed.
     """
 
     config_hash: str
@@ -305,6 +336,8 @@ class RunSummary:
     elapsed_s: float
     engine: str
     errors: tuple[str, ...] = ()
+    n_elsewhere: int = 0
+    changed: tuple[str, ...] = ()
 
     @property
     def throughput_per_s(self) -> float:
@@ -313,32 +346,60 @@ class RunSummary:
         return n / self.elapsed_s if self.elapsed_s > 0 else math.nan
 
 
-def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
-               store: ResultStore) -> tuple[str, list[int]]:
-    """Register recordings and their windows in the catalogue (idempotent).
+@dataclass(frozen=True)
+class BatchPlan:
+    """Outcome of :func:`plan_batch`.
 
-    Returns
-    -------
+    Attributes
+    ----------
     config_hash : str
         Hash of the analysis configuration.
     recording_ids : list of int
         Catalogue ids of the entries.
+    changed : tuple of str
+        Recordings whose content (size or hash) differs from the stored one: their old
+        results were dropped and their windows planned again.
+    """
+
+    config_hash: str
+    recording_ids: list[int]
+    changed: tuple[str, ...] = ()
+
+
+def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
+               store: ResultStore) -> BatchPlan:
+    """Register recordings and their windows in the catalogue (idempotent).
+
+    A recording is identified by its path, size and content hash (see
+    :func:`~railmodal.batch.store.fingerprint`): a file replaced by other data is processed
+    again.
     """
     config_hash = config.config_hash()
     store.register_config(config_hash, config.hash_document())
     known = store.known_recordings()
     new_rows = []
+    fingerprints = {}
+    changed = []
     for entry in entries:
-        if entry.path in known:
+        row = known.get(entry.path)
+        fp = fingerprint(entry.path, row)
+        fingerprints[entry.path] = fp
+        if row is not None:
+            if row.get("content_hash") is None:  # a store of an older version
+                store.set_fingerprint(int(row["id"]), fp)
+            elif row["content_hash"] != fp.content_hash or row["size_bytes"] != fp.size_bytes:
+                info = _probe(entry, config)
+                store.replace_recording(int(row["id"]), entry, info.sample_rate_hz,
+                                        info.n_samples, info.channel_names, fp)
+                changed.append(entry.path)
+                logger.warning("%s: the file changed since its results were stored; "
+                               "processing it again", entry.path)
+            elif row.get("mtime_ns") != fp.mtime_ns:
+                store.set_fingerprint(int(row["id"]), fp)
             continue
-        info = probe_recording(entry.path)
-        if config.channels:
-            missing = [c for c in config.channels if c not in info.channel_names]
-            if missing:
-                raise InputError(f"channels {missing} not in the recording",
-                                 source=entry.path, field="channels")
+        info = _probe(entry, config)
         new_rows.append((entry, info.sample_rate_hz, info.n_samples, info.channel_names))
-    ids = store.add_recordings(new_rows)
+    ids = store.add_recordings(new_rows, fingerprints)
     known = store.known_recordings()
     windows = []
     for entry in entries:
@@ -348,7 +409,17 @@ def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
             windows.append((ids[entry.path], window.index, window.start_sample,
                             window.stop_sample))
     store.add_windows(config_hash, windows)
-    return config_hash, [ids[e.path] for e in entries]
+    return BatchPlan(config_hash, [ids[e.path] for e in entries], tuple(changed))
+
+
+def _probe(entry: ManifestEntry, config: BatchConfig) -> Any:
+    info = probe_recording(entry.path)
+    if config.channels:
+        missing = [c for c in config.channels if c not in info.channel_names]
+        if missing:
+            raise InputError(f"channels {missing} not in the recording",
+                             source=entry.path, field="channels")
+    return info
 
 
 def make_blocks(jobs: Sequence[WindowJob], block_size: int) -> list[Block]:
@@ -410,45 +481,69 @@ def run_batch(
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise InputError("must be at least 1", field="workers")
-    config_hash, recording_ids = plan_batch(entries, config, store)
+    plan = plan_batch(entries, config, store)
+    config_hash, recording_ids = plan.config_hash, plan.recording_ids
     document = config.analysis_document()
-    jobs = store.pending_jobs(config_hash, recording_ids, retry_failed=retry_failed)
+    n_pending = len(store.pending_jobs(config_hash, recording_ids, retry_failed=retry_failed))
     total = store.count_windows(config_hash, recording_ids)
-    skipped = total - len(jobs)
+    skipped = total - n_pending
     run_id = store.start_run(config_hash, CODE_VERSION, ",".join(e.path for e in entries[:3])
                              + (" …" if len(entries) > 3 else ""), total)
     n_done = n_failed = 0
     errors: list[str] = []
+    raised: set[int] = set()
     start = time.perf_counter()
     engine_name = "nothing to do"
     report(progress, "windows", skipped, total)
-    if jobs:
-        size = block_size or default_block_size(len(jobs), workers)
-        blocks = make_blocks(jobs, size)
-        import pyarrow.parquet  # noqa: F401  (imported before the first result arrives)
+    owner = owner_token()
+    size = block_size or default_block_size(n_pending, workers)
+    engine: Any = None
+    in_flight: set[int] = set()
 
-        engine: Any = _PoolEngine(workers) if scheduler is None else \
-            _DaskEngine(scheduler, workers)
-        engine_name = engine.description
-        try:
-            for block, outcome in engine.run(blocks, document):
+    def lease() -> list[Block]:
+        """Lease the next windows (two blocks per worker) to this driver."""
+        jobs = store.claim_jobs(config_hash, recording_ids, owner, limit=size * 2 * workers,
+                                retry_failed=retry_failed, exclude=raised | in_flight)
+        in_flight.update(job.window_id for job in jobs)
+        return make_blocks(jobs, size)
+
+    try:
+        # Concurrent drivers on one store each lease different windows; a driver leases
+        # more as its blocks finish, and rounds end when nothing is left to lease.
+        blocks = lease()
+        while blocks:
+            if engine is None:
+                import pyarrow.parquet  # noqa: F401  (imported before the first result)
+
+                engine = _PoolEngine(workers) if scheduler is None else \
+                    _DaskEngine(scheduler, workers)
+                engine_name = engine.description
+            for block, outcome in engine.run(blocks, document, refill=lease):
+                in_flight.difference_update(job.window_id for job in block)
                 if isinstance(outcome, BaseException):
                     errors.append(f"{block[0].path} windows {block[0].window_index}–"
                                   f"{block[-1].window_index}: {type(outcome).__name__}: "
                                   f"{outcome}")
+                    raised.update(job.window_id for job in block)
                     continue
                 indices = {job.window_id: job.window_index for job in block}
                 store.commit_block(config_hash, CODE_VERSION, block[0].recording_id,
                                    indices, outcome)
+                store.renew_leases(owner)
                 n_done += sum(r.status == "done" for r in outcome)
                 n_failed += sum(r.status == "failed" for r in outcome)
                 report(progress, "windows", skipped + n_done + n_failed, total)
                 if on_block is not None:
                     on_block(len(outcome))
-        finally:
+            in_flight.clear()
+            blocks = lease()
+    finally:
+        if engine is not None:
             engine.close()
+        store.release_leases(owner)
     elapsed = time.perf_counter() - start
     store.finish_run(run_id, n_done + n_failed)
-    left = len(store.pending_jobs(config_hash, recording_ids))
+    elsewhere = store.count_leased_elsewhere(config_hash, recording_ids, owner)
+    left = len(store.pending_jobs(config_hash, recording_ids)) - elsewhere
     return RunSummary(config_hash, total, skipped, n_done, n_failed, left, elapsed,
-                      engine_name, tuple(errors))
+                      engine_name, tuple(errors), elsewhere, plan.changed)

@@ -36,9 +36,11 @@ by :meth:`ResultStore.remove_orphan_shapes` at the end of a run.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
-from collections.abc import Iterable, Sequence
+import time
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
@@ -101,6 +103,9 @@ recordings_table = sa.Table(
     sa.Column("sample_rate_hz", sa.Float, nullable=False),
     sa.Column("n_samples", sa.BigInteger, nullable=False),
     sa.Column("channels_json", sa.Text, nullable=False),
+    sa.Column("size_bytes", sa.BigInteger),
+    sa.Column("mtime_ns", sa.BigInteger),
+    sa.Column("content_hash", sa.String(64)),
 )
 
 windows_table = sa.Table(
@@ -119,6 +124,8 @@ windows_table = sa.Table(
     sa.Column("elapsed_s", sa.Float),
     sa.Column("cpu_s", sa.Float),
     sa.Column("updated_at", sa.String(40)),
+    sa.Column("lease_owner", sa.String(200)),
+    sa.Column("lease_expires", sa.Float),
     sa.UniqueConstraint("recording_id", "config_hash", "window_index", name="uq_window"),
     sa.CheckConstraint("status IN ('pending', 'done', 'failed')", name="ck_status"),
 )
@@ -139,8 +146,90 @@ _UPDATE_WINDOW = (
         status=sa.bindparam("new_status"), code_version=sa.bindparam("version"),
         error=sa.bindparam("message"), n_modes=sa.bindparam("count"),
         shapes_file=sa.bindparam("file"), elapsed_s=sa.bindparam("wall"),
-        cpu_s=sa.bindparam("cpu"), updated_at=sa.bindparam("now"))
+        cpu_s=sa.bindparam("cpu"), updated_at=sa.bindparam("now"), lease_owner=None,
+        lease_expires=None)
 )
+
+#: Columns added after the first release: (table, column) added to older stores on open.
+_ADDED_COLUMNS = (
+    (recordings_table, "size_bytes"), (recordings_table, "mtime_ns"),
+    (recordings_table, "content_hash"), (windows_table, "lease_owner"),
+    (windows_table, "lease_expires"),
+)
+
+SQLITE_HEADER = b"SQLite format 3\x00"
+"""First 16 bytes of every SQLite database file."""
+
+LEASE_S = 900.0
+"""Lease (s) of a driver on the windows it claimed; renewed after each stored block."""
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(getattr(exc, "orig", None) or exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+@contextlib.contextmanager
+def store_errors(location: str) -> Iterator[None]:
+    """Turn database errors into one :class:`InputError` line naming the store."""
+    try:
+        yield
+    except sa.exc.SQLAlchemyError as exc:
+        raise InputError(f"the store cannot be used: {_first_line(exc)}",
+                         source=location) from None
+
+
+def _check_sqlite_file(db_path: Path, create: bool) -> None:
+    """Refuse a folder, a non-SQLite file or a read-only store before SQLite touches it."""
+    if db_path.is_dir():
+        raise InputError("is a folder; expected a store file (fleet.db)", source=db_path)
+    if db_path.exists():
+        try:
+            with open(db_path, "rb") as handle:
+                header = handle.read(16)
+        except OSError as exc:
+            raise InputError(f"cannot read the store: {exc.strerror}", source=db_path) \
+                from None
+        if header and header != SQLITE_HEADER:
+            raise InputError("not a railmodal batch store (not an SQLite database)",
+                             source=db_path)
+        if create and not os.access(db_path, os.W_OK):
+            raise InputError("the store is read-only; cannot record results",
+                             source=db_path)
+    if create:
+        from railmodal.io.atomic import prepare_output_dir
+
+        try:
+            prepare_output_dir(db_path.parent)
+        except InputError as exc:
+            raise InputError(exc.detail, source=db_path) from None
+
+
+def owner_token() -> str:
+    """This driver's lease name: ``host:pid:random``."""
+    import secrets
+    import socket
+
+    return f"{socket.gethostname()}:{os.getpid()}:{secrets.token_hex(4)}"
+
+
+def _owner_gone(owner: str) -> bool:
+    """True if ``owner`` is a driver on this host whose process no longer runs."""
+    import socket
+
+    parts = owner.rsplit(":", 2)
+    if len(parts) != 3 or parts[0] != socket.gethostname() or not parts[1].isdigit():
+        return False
+    pid = int(parts[1])
+    if pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except (PermissionError, OverflowError):
+        return False
+    return False
 
 
 @dataclass(frozen=True)
@@ -194,6 +283,50 @@ class WindowResult:
     error: str = ""
 
 
+@dataclass(frozen=True)
+class Fingerprint:
+    """What identifies a recording's content: size (bytes), mtime (ns), BLAKE2b hash."""
+
+    size_bytes: int
+    mtime_ns: int
+    content_hash: str
+
+
+def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = None
+                ) -> Fingerprint:
+    """Size, modification time and content hash of a file.
+
+    The hash (BLAKE2b-160 over the whole file) is computed again only when the size or the
+    modification time differs from the stored row ``known``.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read.
+    """
+    import hashlib
+
+    try:
+        info = os.stat(path)
+        if known and known.get("content_hash") and known.get("size_bytes") == info.st_size \
+                and known.get("mtime_ns") == info.st_mtime_ns:
+            return Fingerprint(info.st_size, info.st_mtime_ns, str(known["content_hash"]))
+        digest = hashlib.blake2b(digest_size=20)
+        with open(path, "rb") as handle:
+            while chunk := handle.read(1 << 20):
+                digest.update(chunk)
+    except OSError as exc:
+        raise InputError(f"cannot read the recording: {exc.strerror}", source=path) from None
+    return Fingerprint(info.st_size, info.st_mtime_ns, digest.hexdigest())
+
+
+def _fingerprint_values(fp: Fingerprint | None) -> dict[str, Any]:
+    if fp is None:
+        return {"size_bytes": None, "mtime_ns": None, "content_hash": None}
+    return {"size_bytes": fp.size_bytes, "mtime_ns": fp.mtime_ns,
+            "content_hash": fp.content_hash}
+
+
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
@@ -237,12 +370,13 @@ class ResultStore:
         self.location = str(location)
         url = sa.engine.make_url(self.url)
         self.is_sqlite = url.get_backend_name() == "sqlite"
+        db_path = None
         if self.is_sqlite:
             db_path = Path(url.database or "")
             if not create and not db_path.is_file():
                 raise InputError("no store at this path (run `railmodal batch run` first)",
                                  source=db_path)
-            db_path.parent.mkdir(parents=True, exist_ok=True)
+            _check_sqlite_file(db_path, create)
             self.engine: Engine = sa.create_engine(self.url)
             sa.event.listen(self.engine, "connect", _on_sqlite_connect)
         else:
@@ -252,15 +386,43 @@ class ResultStore:
                 raise InputError(f"cannot use this database URL: {exc}",
                                  source=self.location) from None
         try:
+            inspector = sa.inspect(self.engine)
+            tables = set(inspector.get_table_names())
+            if "windows" not in tables:
+                if not create:
+                    raise InputError("not a railmodal batch store", source=self.location)
+                if tables:
+                    raise InputError(
+                        f"not a railmodal batch store (it holds other tables: "
+                        f"{', '.join(sorted(tables)[:5])})", source=self.location)
             if create:
                 metadata.create_all(self.engine)
-            elif not sa.inspect(self.engine).has_table("windows"):
-                raise InputError("not a railmodal batch store", source=self.location)
-        except sa.exc.OperationalError as exc:
-            raise InputError(f"cannot open the store: {exc.orig}", source=self.location) \
-                from None
-        self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path if self.is_sqlite
-                                                   else None)
+            self._add_missing_columns()
+            self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path)
+        except sa.exc.SQLAlchemyError as exc:
+            self.engine.dispose()
+            raise InputError(f"cannot open the store: {_first_line(exc)}",
+                             source=self.location) from None
+        except InputError:
+            self.engine.dispose()
+            raise
+        if create:
+            from railmodal.io.atomic import prepare_output_dir
+
+            prepare_output_dir(self.shapes_dir)
+
+    def _add_missing_columns(self) -> None:
+        """Add the columns of later versions to an older store (idempotent)."""
+        inspector = sa.inspect(self.engine)
+        for table, column in _ADDED_COLUMNS:
+            if not inspector.has_table(table.name):
+                continue
+            present = {c["name"] for c in inspector.get_columns(table.name)}
+            if column in present:
+                continue
+            kind = table.c[column].type.compile(dialect=self.engine.dialect)
+            with self.engine.begin() as conn:
+                conn.exec_driver_sql(f"ALTER TABLE {table.name} ADD COLUMN {column} {kind}")
 
     # -- set-up --------------------------------------------------------------------------
     def _resolve_shapes_dir(self, given: str | os.PathLike[str] | None,
@@ -317,20 +479,110 @@ class ResultStore:
             rows = conn.execute(sa.select(recordings_table)).mappings().all()
         return {row["path"]: dict(row) for row in rows}
 
-    def add_recordings(self, rows: Iterable[tuple[ManifestEntry, float, int, Sequence[str]]]
-                       ) -> dict[str, int]:
+    def add_recordings(self, rows: Iterable[tuple[ManifestEntry, float, int, Sequence[str]]],
+                       fingerprints: dict[str, Fingerprint] | None = None) -> dict[str, int]:
         """Insert recordings (entry, sample rate Hz, samples, channels) if new; ids by path.
 
-        An existing row keeps its values (the catalogue identifies a file by its path).
+        An existing row keeps its values (see :meth:`replace_recording` for a file whose
+        content changed). ``fingerprints`` (by path) are stored with new rows.
         """
+        fingerprints = fingerprints or {}
         values = [{**entry.to_dict(), "sample_rate_hz": float(fs), "n_samples": int(n),
-                   "channels_json": json.dumps(list(channels))}
+                   "channels_json": json.dumps(list(channels)),
+                   **_fingerprint_values(fingerprints.get(entry.path))}
                   for entry, fs, n, channels in rows]
         with self.engine.begin() as conn:
             for chunk in _chunks(values, 500):
                 conn.execute(self._insert_ignore(recordings_table, ["path"]), chunk)
             result = conn.execute(sa.select(recordings_table.c.path, recordings_table.c.id))
             return {path: rid for path, rid in result}
+
+    def set_fingerprint(self, recording_id: int, fingerprint: Fingerprint) -> None:
+        """Record the size, modification time and content hash of a recording."""
+        with self.engine.begin() as conn:
+            conn.execute(recordings_table.update().where(recordings_table.c.id == recording_id)
+                         .values(**_fingerprint_values(fingerprint)))
+
+    def replace_recording(self, recording_id: int, entry: ManifestEntry, sample_rate_hz: float,
+                          n_samples: int, channels: Sequence[str],
+                          fingerprint: Fingerprint) -> None:
+        """A recording's file now holds other data: forget its windows and modes (all
+        configurations) and store its new properties; its windows are planned again."""
+        w, m = windows_table, modes_table
+        with self.engine.begin() as conn:
+            ids = sa.select(w.c.id).where(w.c.recording_id == recording_id)
+            conn.execute(m.delete().where(m.c.window_id.in_(ids)))
+            conn.execute(w.delete().where(w.c.recording_id == recording_id))
+            conn.execute(recordings_table.update().where(recordings_table.c.id == recording_id)
+                         .values(**entry.to_dict(), sample_rate_hz=float(sample_rate_hz),
+                                 n_samples=int(n_samples),
+                                 channels_json=json.dumps(list(channels)),
+                                 **_fingerprint_values(fingerprint)))
+
+    # -- leases --------------------------------------------------------------------------
+    def claim_jobs(self, config_hash: str, recording_ids: Sequence[int], owner: str,
+                   limit: int, retry_failed: bool = False, exclude: Iterable[int] = (),
+                   lease_s: float = LEASE_S) -> list[WindowJob]:
+        """Lease up to ``limit`` windows to ``owner`` and return them.
+
+        A window can be leased when it is pending (or failed with ``retry_failed``) and has
+        no lease, an expired one, one of ``owner`` itself, or one of a driver on this host
+        whose process no longer runs. The lease is taken by one ``UPDATE`` so that two
+        drivers never get the same window.
+        """
+        w, r = windows_table, recordings_table
+        statuses = ["pending", "failed"] if retry_failed else ["pending"]
+        now = time.time()
+        ids = list(recording_ids)
+        excluded = list(exclude)
+        with self.engine.connect() as conn:
+            owners = [row[0] for row in conn.execute(
+                sa.select(w.c.lease_owner).distinct().where(
+                    w.c.config_hash == config_hash, w.c.status.in_(statuses),
+                    w.c.lease_owner.is_not(None), w.c.lease_expires >= now))]
+        gone = [o for o in owners if o != owner and _owner_gone(o)]
+        free = sa.or_(w.c.lease_owner.is_(None), w.c.lease_expires < now,
+                      w.c.lease_owner == owner, w.c.lease_owner.in_(gone or [""]))
+        candidates = (sa.select(w.c.id).where(
+            w.c.config_hash == config_hash, w.c.status.in_(statuses),
+            w.c.recording_id.in_(ids), free, w.c.id.not_in(excluded or [-1]))
+            .order_by(w.c.recording_id, w.c.window_index).limit(int(limit)))
+        with self.engine.begin() as conn:
+            conn.execute(w.update().where(w.c.id.in_(candidates.scalar_subquery()))
+                         .values(lease_owner=owner, lease_expires=now + lease_s))
+            query = (sa.select(w.c.id, w.c.recording_id, r.c.path, w.c.window_index,
+                               w.c.start_sample, w.c.stop_sample)
+                     .join(r, r.c.id == w.c.recording_id)
+                     .where(w.c.config_hash == config_hash, w.c.status.in_(statuses),
+                            w.c.lease_owner == owner, w.c.id.not_in(excluded or [-1]))
+                     .order_by(w.c.recording_id, w.c.window_index))
+            return [WindowJob(*row) for row in conn.execute(query)]
+
+    def renew_leases(self, owner: str, lease_s: float = LEASE_S) -> None:
+        """Extend every lease of ``owner``."""
+        w = windows_table
+        with self.engine.begin() as conn:
+            conn.execute(w.update().where(w.c.lease_owner == owner)
+                         .values(lease_expires=time.time() + lease_s))
+
+    def release_leases(self, owner: str) -> None:
+        """Give back the windows ``owner`` leased but did not finish."""
+        w = windows_table
+        with self.engine.begin() as conn:
+            conn.execute(w.update().where(w.c.lease_owner == owner)
+                         .values(lease_owner=None, lease_expires=None))
+
+    def count_leased_elsewhere(self, config_hash: str, recording_ids: Sequence[int],
+                               owner: str) -> int:
+        """Pending windows of these recordings under a live lease of another driver."""
+        w = windows_table
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(w.c.lease_owner, sa.func.count()).where(
+                w.c.config_hash == config_hash, w.c.status == "pending",
+                w.c.recording_id.in_(list(recording_ids)), w.c.lease_owner.is_not(None),
+                w.c.lease_owner != owner, w.c.lease_expires >= time.time())
+                .group_by(w.c.lease_owner)).all()
+        return sum(int(n) for who, n in rows if not _owner_gone(who))
 
     def add_windows(self, config_hash: str,
                     windows: Iterable[tuple[int, int, int, int]]) -> int:

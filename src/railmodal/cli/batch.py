@@ -26,7 +26,15 @@ def _store_option(func):
 def _open_store(location: str, create: bool, shapes_dir: Path | None = None):
     from railmodal.batch.store import ResultStore
 
-    return ResultStore(location, shapes_dir=shapes_dir, create=create)
+    with store_errors(location):
+        return ResultStore(location, shapes_dir=shapes_dir, create=create)
+
+
+def store_errors(location: str):
+    """Database errors as one line naming the store (see batch.store.store_errors)."""
+    from railmodal.batch.store import store_errors as errors
+
+    return errors(location)
 
 
 @click.group()
@@ -43,8 +51,9 @@ def batch() -> None:
 
 @batch.command("run")
 @click.argument("source")
-@click.option("--config", "config_path", required=True, type=_FILE,
-              help="oma.yaml: OMA, window, tracking and alarm settings.")
+@click.option("--config", "config_path", type=_FILE,
+              help="oma.yaml: OMA, window, tracking and alarm settings (default: the "
+                   "defaults of `railmodal batch` documented in docs/batch.md).")
 @_store_option
 @click.option("--shapes-dir", type=click.Path(file_okay=False, path_type=Path),
               help="Folder of the Parquet shape files (needed for a new PostgreSQL store; "
@@ -57,7 +66,7 @@ def batch() -> None:
 @click.option("--block-size", type=click.IntRange(min=1),
               help="Windows per task (default: automatic, at most 16).")
 @click.option("--retry-failed", is_flag=True, help="Process failed windows again.")
-def run_command(source: str, config_path: Path, store_location: str, shapes_dir: Path | None,
+def run_command(source: str, config_path: Path | None, store_location: str, shapes_dir: Path | None,
                 scheduler: str | None, workers: int | None, block_size: int | None,
                 retry_failed: bool) -> None:
     """Identify the modes of every window of the recordings in SOURCE.
@@ -66,33 +75,50 @@ def run_command(source: str, config_path: Path, store_location: str, shapes_dir:
     timestamp, wheel_state) or a glob of recordings ("data/**/*.npz", quoted). Windows
     already done with the same configuration are skipped: a killed run resumes.
     """
-    from railmodal.batch.config import load_batch_config
+    from railmodal.batch.config import BatchConfig, load_batch_config
     from railmodal.batch.manifest import resolve_recordings
     from railmodal.batch.runner import run_batch
 
-    config = load_batch_config(config_path)
+    config = load_batch_config(config_path) if config_path else BatchConfig()
     entries = resolve_recordings(source)
+    if not entries:
+        raise InputError("no recording found", source=source)
     if scheduler is not None and scheduler != "local" and "://" not in scheduler:
         raise InputError("expected tcp://host:port or 'local'", field="--scheduler")
-    store = _open_store(store_location, create=True, shapes_dir=shapes_dir)
-    try:
-        with progress_bar() as progress:
-            summary = run_batch(entries, config, store, workers=workers, scheduler=scheduler,
-                                block_size=block_size, retry_failed=retry_failed,
-                                progress=progress)
-        store.remove_orphan_shapes()
-    finally:
-        store.dispose()
+    with store_errors(store_location):
+        store = _open_store(store_location, create=True, shapes_dir=shapes_dir)
+        try:
+            with progress_bar() as progress:
+                summary = run_batch(entries, config, store, workers=workers,
+                                    scheduler=scheduler, block_size=block_size,
+                                    retry_failed=retry_failed, progress=progress)
+            store.remove_orphan_shapes()
+        finally:
+            store.dispose()
+    for path in summary.changed:
+        click.echo(f"railmodal: warning: {path}: changed since its results were stored; "
+                   "processed again", err=True)
     processed = summary.n_done + summary.n_failed
     rate = f", {summary.throughput_per_s:.2f} windows/s" if processed else ""
-    echo(f"{len(entries)} recording(s), {summary.n_windows} window(s): "
-         f"{summary.n_skipped} already stored, {summary.n_done} done, "
-         f"{summary.n_failed} failed, {summary.n_left} left "
-         f"[{summary.engine}{rate}; config {summary.config_hash[:12]}]")
+    elsewhere = f", {summary.n_elsewhere} with another driver" if summary.n_elsewhere else ""
+    line = (f"{len(entries)} recording(s), {summary.n_windows} window(s): "
+            f"{summary.n_skipped} already stored, {summary.n_done} done, "
+            f"{summary.n_failed} failed, {summary.n_left} left{elsewhere} "
+            f"[{summary.engine}{rate}; config {summary.config_hash[:12]}]")
+    echo(line)
     for message in summary.errors[:10]:
         click.echo(f"railmodal: task error: {message}", err=True)
+    if summary.n_windows == 0:
+        click.echo("railmodal: error: no analysis window in the recordings (each is shorter "
+                   "than one window?); nothing was identified", err=True)
+        sys.exit(1)
     if summary.n_left:
         click.echo(f"railmodal: {summary.n_left} window(s) not processed; run again to resume",
+                   err=True)
+        sys.exit(1)
+    if summary.n_failed:
+        click.echo(f"railmodal: error: {summary.n_failed} of {processed} window(s) failed "
+                   "(`railmodal batch status` lists them; --retry-failed runs them again)",
                    err=True)
         sys.exit(1)
 
@@ -104,11 +130,12 @@ def status_command(store_location: str, config_hash: str | None) -> None:
     """Runs and window counts (done / failed / pending) per vehicle and condition."""
     store = _open_store(store_location, create=False)
     try:
-        runs = store.runs()
-        if config_hash:
-            config_hash = store.resolve_config_hash(config_hash)
-        counts = store.status_counts(config_hash)
-        failures = store.failures(config_hash or store.latest_config_hash())
+        with store_errors(store_location):
+            runs = store.runs()
+            if config_hash:
+                config_hash = store.resolve_config_hash(config_hash)
+            counts = store.status_counts(config_hash)
+            failures = store.failures(config_hash or store.latest_config_hash())
     finally:
         store.dispose()
     print_table("runs", ["run", "config", "version", "started", "finished", "windows",
@@ -139,8 +166,9 @@ def _analysis(store_location: str, config_path: Path | None, vehicle: str | None
     plan = load_alarm_plan(config)
     store = _open_store(store_location, create=False)
     try:
-        full_hash = store.resolve_config_hash(config_hash)
-        windows = store.window_modes(full_hash, vehicle)
+        with store_errors(store_location):
+            full_hash = store.resolve_config_hash(config_hash)
+            windows = store.window_modes(full_hash, vehicle)
     finally:
         store.dispose()
     if vehicle is not None and not windows:

@@ -85,13 +85,17 @@ def _host_tag() -> str:
     return hashlib.sha1(socket.gethostname().encode("utf-8", "replace")).hexdigest()[:6]
 
 
-def check_output_target(path: str | os.PathLike[str]) -> OutputTarget:
+def check_output_target(path: str | os.PathLike[str], probe: bool = True) -> OutputTarget:
     """Check that ``path`` can be written, creating its folder if needed.
 
     Parameters
     ----------
     path : str or path-like
         The destination; ``"-"`` means standard output.
+    probe : bool
+        Also create and remove a file in the folder (what :func:`os.access` cannot tell:
+        read-only file systems, root, network shares). The writers skip it: their own
+        temporary file is the probe.
 
     Returns
     -------
@@ -133,11 +137,11 @@ def check_output_target(path: str | os.PathLike[str]) -> OutputTarget:
             return OutputTarget(given, "special", real)
         if not os.access(real, os.W_OK):
             raise InputError("the file is read-only; not replacing it", source=given)
-    _check_folder(real.parent, given)
+    _check_folder(real.parent, given, probe)
     return OutputTarget(given, "file", real)
 
 
-def _check_folder(folder: Path, given: str) -> None:
+def _check_folder(folder: Path, given: str, probe: bool = True) -> None:
     """Create ``folder`` if missing and check that files can be created in it."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -155,14 +159,16 @@ def _check_folder(folder: Path, given: str) -> None:
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"cannot write to the folder {folder}: permission denied",
                          source=given)
-    probe = _temp_name(folder, "probe", ".tmp")  # what access() cannot tell (read-only
-    try:  # file systems, root, network shares)
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+    if not probe:
+        return
+    probe_file = _temp_name(folder, "probe", ".tmp")
+    try:
+        os.close(os.open(probe_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
     except OSError as exc:
         raise InputError(f"cannot write to the folder {folder}: {_reason(exc)}",
                          source=given) from None
     with contextlib.suppress(OSError):
-        os.unlink(probe)
+        os.unlink(probe_file)
 
 
 def prepare_output_dir(path: str | os.PathLike[str]) -> Path:
@@ -411,7 +417,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **open_kwargs) -
     InputError
         The target cannot be written (checked before the block runs).
     """
-    target = check_output_target(path)
+    target = check_output_target(path, probe=False)
     if "b" not in mode:
         open_kwargs.setdefault("encoding", "utf-8")
     with _staged(target, ".tmp") as tmp:
@@ -445,7 +451,7 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = "") -> Iterator[Path
     InputError
         The target cannot be written (checked before the block runs).
     """
-    target = check_output_target(path)
+    target = check_output_target(path, probe=False)
     default_suffix = Path(target.given).suffix if target.kind != "stdout" else ""
     with _staged(target, suffix or default_suffix) as tmp:
         try:  # create it now, so that a folder refusing new files is reported as such
