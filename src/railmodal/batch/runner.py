@@ -543,7 +543,6 @@ def run_batch(
         store.release_leases(owner)
     elapsed = time.perf_counter() - start
     store.finish_run(run_id, n_done + n_failed)
-    elsewhere = store.count_leased_elsewhere(config_hash, recording_ids, owner)
-    left = len(store.pending_jobs(config_hash, recording_ids)) - elsewhere
+    left, elsewhere = store.count_pending(config_hash, recording_ids, owner)
     return RunSummary(config_hash, total, skipped, n_done, n_failed, left, elapsed,
                       engine_name, tuple(errors), elsewhere, plan.changed)

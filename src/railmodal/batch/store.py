@@ -572,17 +572,25 @@ class ResultStore:
             conn.execute(w.update().where(w.c.lease_owner == owner)
                          .values(lease_owner=None, lease_expires=None))
 
-    def count_leased_elsewhere(self, config_hash: str, recording_ids: Sequence[int],
-                               owner: str) -> int:
-        """Pending windows of these recordings under a live lease of another driver."""
+    def count_pending(self, config_hash: str, recording_ids: Sequence[int],
+                      owner: str) -> tuple[int, int]:
+        """Pending windows of these recordings: (left to do, under a live lease of another
+        driver), counted in one query."""
         w = windows_table
+        now = time.time()
         with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(w.c.lease_owner, sa.func.count()).where(
-                w.c.config_hash == config_hash, w.c.status == "pending",
-                w.c.recording_id.in_(list(recording_ids)), w.c.lease_owner.is_not(None),
-                w.c.lease_owner != owner, w.c.lease_expires >= time.time())
-                .group_by(w.c.lease_owner)).all()
-        return sum(int(n) for who, n in rows if not _owner_gone(who))
+            rows = conn.execute(sa.select(w.c.lease_owner, w.c.lease_expires, sa.func.count())
+                                .where(w.c.config_hash == config_hash, w.c.status == "pending",
+                                       w.c.recording_id.in_(list(recording_ids)))
+                                .group_by(w.c.lease_owner, w.c.lease_expires)).all()
+        left = elsewhere = 0
+        for who, expires, n in rows:
+            if who is not None and who != owner and expires is not None and expires >= now \
+                    and not _owner_gone(who):
+                elsewhere += int(n)
+            else:
+                left += int(n)
+        return left, elsewhere
 
     def add_windows(self, config_hash: str,
                     windows: Iterable[tuple[int, int, int, int]]) -> int:
