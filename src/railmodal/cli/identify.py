@@ -64,8 +64,10 @@ def decay(
     with progress_bar() as progress:
         result = identify_free_decay(
             data, channels=names or None, start_s=start_s, stop_s=stop_s, fmin_hz=fmin_hz,
-            fmax_hz=fmax_hz, progress=progress,
+            fmax_hz=fmax_hz, progress=progress, source_name=str(recording),
         )
+    for finding in result.findings:
+        click.echo(f"railmodal: warning: {finding.line()}", err=True)
     rows = [
         (
             row["method"],
@@ -131,7 +133,8 @@ def load_recording(path: Path) -> Recording:
         from railmodal.io.readers import read_recording
     except ImportError:
         return _read_npz(path)
-    return read_recording(path)
+    # NaN channels are left out by the quality gate rather than refusing the whole file.
+    return read_recording(path, check=False)
 
 
 def _read_npz(path: Path) -> Recording:

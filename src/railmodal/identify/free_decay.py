@@ -29,6 +29,7 @@ from railmodal.identify.fft_peaks import SpectrumPeaks, fft_peak_frequencies
 from railmodal.identify.parametric import EraResult, era_free_decay
 from railmodal.modal import ModeSet
 from railmodal.progress import ProgressCallback
+from railmodal.quality import DecayTest, QualityFinding, decay_test, gate_channels
 from railmodal.recording import Recording
 
 
@@ -54,6 +55,10 @@ class FreeDecayIdentification:
         End of the analysed window in s (same axis).
     settings : dict
         Options used by each method.
+    findings : tuple of QualityFinding
+        What the quality gate found (excluded channels and warnings).
+    decay : DecayTest or None
+        The free-decay test of the window (None without the gate).
     """
 
     parametric: ModeSet
@@ -64,6 +69,8 @@ class FreeDecayIdentification:
     start_s: float
     stop_s: float
     settings: dict[str, Any] = field(default_factory=dict)
+    findings: tuple[QualityFinding, ...] = ()
+    decay: DecayTest | None = None
 
     def modes_table(self) -> list[dict[str, Any]]:
         """One row per identified mode and method (JSON-ready), increasing frequency.
@@ -111,6 +118,8 @@ class FreeDecayIdentification:
             "stop_s": self.stop_s,
             "channels": list(self.channel_names),
             "settings": self.settings,
+            "quality": [asdict(f) for f in self.findings],
+            "decay_test": None if self.decay is None else asdict(self.decay),
             "modes": self.modes_table(),
             "era_modes": self.parametric.to_dict(),
         }
@@ -167,6 +176,8 @@ def identify_free_decay(
     fft_options: Mapping[str, Any] | None = None,
     era_options: Mapping[str, Any] | None = None,
     progress: ProgressCallback | None = None,
+    quality_gate: bool = True,
+    source_name: str | None = None,
 ) -> FreeDecayIdentification:
     """Identify the modes of a free decay with FFT peak picking and with ERA.
 
@@ -193,10 +204,22 @@ def identify_free_decay(
         Extra keyword arguments of :func:`~railmodal.identify.parametric.era_free_decay`.
     progress : ProgressCallback, optional
         Passed to ERA.
+    quality_gate : bool
+        Check the window first (:mod:`railmodal.quality`): dead, NaN, clipped and duplicated
+        channels are left out (the findings are in the result), and a window that holds
+        no usable channel, is too short for ``fmin_hz``, or whose band energy does not
+        fall significantly over time (stationary noise, not a free decay) is refused.
+    source_name : str, optional
+        File named in a refusal.
 
     Returns
     -------
     FreeDecayIdentification
+
+    Raises
+    ------
+    InputError
+        Bad window or band, or a refusal of the quality gate.
     """
     recording = _as_recording(source, sample_rate_hz)
     if channels:
@@ -213,13 +236,31 @@ def identify_free_decay(
         )
     offset_start = start - first_time
     offset_stop = None if stop_s is None else stop - first_time
+    first = round(offset_start * rate)
+    last = recording.n_samples if offset_stop is None else round(offset_stop * rate)
+    gate = None
+    decay = None
+    if quality_gate:
+        window = Recording(data=recording.data[:, first:last], sample_rate_hz=rate,
+                           channels=recording.channels, start_time_s=start)
+        gate = gate_channels(window, fmin_hz=fmin_hz, source=source_name)
+        if len(gate.usable) < recording.n_channels:
+            recording = recording.select(list(gate.usable))
+        decay = decay_test(recording.data[:, first:last], rate, fmin_hz,
+                           min(fmax_hz, rate / 2))
+        if not decay.significant:
+            ratio = "n/a" if math.isnan(decay.energy_ratio) else f"{decay.energy_ratio:.3g}"
+            raise InputError(
+                f"no free decay in {fmin_hz:g}–{fmax_hz:g} Hz: the band energy does not fall "
+                f"over the window (fitted first/last segment energy ratio {ratio}, t = "
+                f"{decay.t_statistic:.3g}, needs < {decay.threshold:.3g}); no mode can be told "
+                "from the noise (for ambient vibration use `railmodal oma`)",
+                source=source_name)
     era = era_free_decay(
         recording.data, rate, channel_names=recording.channel_names, start_s=offset_start,
         stop_s=offset_stop, fmin_hz=fmin_hz, fmax_hz=fmax_hz, progress=progress,
         **dict(era_options or {}),
     )
-    first = round(offset_start * rate)
-    last = recording.n_samples if offset_stop is None else round(offset_stop * rate)
     fft = fft_peak_frequencies(
         recording.data[:, first:last], rate, fmin_hz=fmin_hz,
         fmax_hz=min(fmax_hz, rate / 2), **dict(fft_options or {}),
@@ -233,6 +274,8 @@ def identify_free_decay(
         start_s=start,
         stop_s=stop,
         settings={"era": era.settings, "fft": fft.settings},
+        findings=() if gate is None else gate.findings,
+        decay=decay,
     )
 
 
