@@ -81,6 +81,21 @@ def _recording(path: str, channels: Sequence[str] | None) -> Any:
     return cached[1]
 
 
+def _usable(recording: Any, path: str) -> Any:
+    """The recording restricted to the channels the quality gate accepts (cached)."""
+    from railmodal.quality import gate_channels
+
+    key = (path, id(recording))
+    cached = _WORKER_STATE.get("gated")
+    if cached is None or cached[0] != key:
+        gate = gate_channels(recording, source=path)
+        usable = recording if len(gate.usable) == recording.n_channels else \
+            recording.select(list(gate.usable))
+        cached = (key, usable)
+        _WORKER_STATE["gated"] = cached
+    return cached[1]
+
+
 def _failed(job: WindowJob, message: str) -> WindowResult:
     empty = np.zeros(0)
     return WindowResult(job.window_id, "failed", empty, empty, error=message)
@@ -110,6 +125,10 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
         recording = _recording(jobs[0].path, channels)
     except (RailmodalError, OSError) as exc:
         return [_failed(job, f"cannot read the recording: {exc}") for job in jobs]
+    try:  # dead, NaN, clipped and duplicated channels are left out (railmodal.quality)
+        recording = _usable(recording, jobs[0].path)
+    except InputError as exc:
+        return [_failed(job, str(exc)) for job in jobs]
     names = tuple(recording.channel_names)
     results = []
     for job in jobs:

@@ -396,7 +396,7 @@ class ResultStore:
                         f"not a railmodal batch store (it holds other tables: "
                         f"{', '.join(sorted(tables)[:5])})", source=self.location)
             if create:
-                metadata.create_all(self.engine)
+                self._create_tables()
             self._add_missing_columns()
             self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path)
         except sa.exc.SQLAlchemyError as exc:
@@ -411,6 +411,18 @@ class ResultStore:
 
             prepare_output_dir(self.shapes_dir)
 
+    def _create_tables(self) -> None:
+        """Create missing tables; another driver creating them at the same time is fine."""
+        for attempt in range(5):
+            try:
+                metadata.create_all(self.engine)
+                return
+            except (sa.exc.OperationalError, sa.exc.IntegrityError,
+                    sa.exc.ProgrammingError) as exc:
+                if "already exists" not in str(exc) or attempt == 4:
+                    raise
+                time.sleep(0.05 * (attempt + 1))
+
     def _add_missing_columns(self) -> None:
         """Add the columns of later versions to an older store (idempotent)."""
         inspector = sa.inspect(self.engine)
@@ -421,8 +433,14 @@ class ResultStore:
             if column in present:
                 continue
             kind = table.c[column].type.compile(dialect=self.engine.dialect)
-            with self.engine.begin() as conn:
-                conn.exec_driver_sql(f"ALTER TABLE {table.name} ADD COLUMN {column} {kind}")
+            try:
+                with self.engine.begin() as conn:
+                    conn.exec_driver_sql(
+                        f"ALTER TABLE {table.name} ADD COLUMN {column} {kind}")
+            except (sa.exc.OperationalError, sa.exc.ProgrammingError) as exc:
+                if "duplicate column" not in str(exc).lower() and \
+                        "already exists" not in str(exc):
+                    raise  # another driver added it at the same time otherwise
 
     # -- set-up --------------------------------------------------------------------------
     def _resolve_shapes_dir(self, given: str | os.PathLike[str] | None,
