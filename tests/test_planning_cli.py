@@ -124,7 +124,7 @@ BAD_PLANS = {
     "negative speed": (
         "speed_kmh: {start: -10, stop: 120, step: 1}\nexcitations: [{kind: wheel_polygon}]\n"
         "components: [{name: f, modes: [43.8]}]\n",
-        "speed_kmh", "start must be a number ≥ 0 km/h"),
+        "speed_kmh", "start must be a number within 0–600 km/h"),
     "missing mode file": (
         "speed_kmh: 100\nexcitations: [{kind: wheel_polygon}]\n"
         "components: [{name: f, modes_file: nowhere.json}]\n",
@@ -135,7 +135,7 @@ BAD_PLANS = {
         "speeds", "unknown key"),
     "unknown excitation": (
         "speed_kmh: 100\nexcitations: [{kind: magnet}]\ncomponents: [{name: f, modes: [4]}]\n",
-        "excitations.0", "magnet"),
+        "excitations", "(item 1)"),
     "bad orders": (
         "speed_kmh: 100\nexcitations: [{kind: wheel_polygon, orders: '5-1'}]\n"
         "components: [{name: f, modes: [43.8]}]\n",
@@ -143,8 +143,20 @@ BAD_PLANS = {
     "zero diameter": (
         "speed_kmh: 100\ndiameter_m: 0\nexcitations: [{kind: wheel_polygon}]\n"
         "components: [{name: f, modes: [43.8]}]\n",
-        "diameter_m", "expected numbers > 0 m"),
+        "diameter_m", "expected numbers within 0.3–1.5 m"),
     "bad yaml": ("speed_kmh: [100\n", "", "not valid YAML"),
+    "84 m wheel": (
+        "speed_kmh: 100\ndiameter_m: 84\nexcitations: [{kind: wheel_polygon}]\n"
+        "components: [{name: f, modes: [43.8]}]\n",
+        "diameter_m", "within 0.3–1.5 m"),
+    "duplicate key": (
+        "speed_kmh: 100\nspeed_kmh: 120\nexcitations: [{kind: wheel_polygon}]\n"
+        "components: [{name: f, modes: [43.8]}]\n",
+        "", "key 'speed_kmh' given twice (lines 1 and 2)"),
+    "boolean speed": (
+        "speed_kmh: true\nexcitations: [{kind: wheel_polygon}]\n"
+        "components: [{name: f, modes: [43.8]}]\n",
+        "speed_kmh", "expected a number, got a boolean"),
     "no modes left": (
         "speed_kmh: 100\nexcitations: [{kind: wheel_polygon}]\n"
         "components: [{name: f, modes: [43.8], frequency_range_hz: [50, 60]}]\n",

@@ -38,12 +38,14 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from railmodal import bounds
 from railmodal.errors import InputError
 from railmodal.io.config import load_config_file, validate_model
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    _no_bools = bounds.reject_bools()
 
 
 class OmaConfig(_Strict):

@@ -26,7 +26,9 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from railmodal import bounds
 from railmodal.errors import InputError
+from railmodal.io.config import _field_path, load_yaml_text
 
 CONDITIONS = ("AW0", "AW1", "AW2", "AW3")
 """Accepted load conditions (empty string: unknown)."""
@@ -70,15 +72,16 @@ class ManifestEntry:
 
 class _EntrySpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    _no_bools = bounds.reject_bools()
 
     path: str = Field(min_length=1)
     vehicle: str = ""
     bogie: str = ""
     condition: Literal["", "AW0", "AW1", "AW2", "AW3"] = ""
-    speed_kmh: float | None = Field(default=None, ge=0)
+    speed_kmh: bounds.Speed | None = None
     timestamp: str = ""
     wheel_state: str = ""
-    wheel_diameter_m: float | None = Field(default=None, gt=0)
+    wheel_diameter_m: bounds.WheelDiameter | None = None
 
     @field_validator("vehicle", "bogie", "wheel_state", "timestamp", "condition", mode="before")
     @classmethod
@@ -111,10 +114,14 @@ def entry_from_mapping(data: dict[str, Any], base_dir: Path, where: str) -> Mani
         spec = _EntrySpec.model_validate(data)
     except ValidationError as exc:
         error = exc.errors()[0]
-        field = ".".join(str(p) for p in error["loc"])
+        field, _ = _field_path(tuple(error["loc"]), data, error["type"])
         message = ("unknown column" if error["type"] == "extra_forbidden"
                    else "required column is missing" if error["type"] == "missing"
-                   else error["msg"])
+                   else str(error["msg"]).removeprefix("Value error, "))
+        if message.startswith("[") and "] " in message:
+            field, message = message[1:].split("] ", 1)
+        if error["type"] not in ("extra_forbidden", "missing") and ", got " not in message:
+            message += f", got {error.get('input')!r}"
         raise InputError(message, source=where, field=field) from None
     path = Path(os.path.expanduser(spec.path))
     if not path.is_absolute():
@@ -149,7 +156,7 @@ def read_manifest(path: str | os.PathLike[str]) -> list[ManifestEntry]:
         rows = [dict(row) for row in reader]
     elif suffix in (".yaml", ".yml"):
         try:
-            data = yaml.safe_load(text)
+            data = load_yaml_text(text, source)
         except yaml.YAMLError as exc:
             raise InputError(f"not valid YAML: {exc}", source=source) from None
         if isinstance(data, dict) and "recordings" in data:
@@ -172,12 +179,12 @@ def read_manifest(path: str | os.PathLike[str]) -> list[ManifestEntry]:
 
 
 def _no_duplicates(entries: list[ManifestEntry], source: str) -> None:
-    seen: set[str] = set()
-    for entry in entries:
+    seen: dict[str, int] = {}
+    for row, entry in enumerate(entries, start=1):
         if entry.path in seen:
-            raise InputError(f"recording listed twice: {entry.path}", source=source,
-                             field="path")
-        seen.add(entry.path)
+            raise InputError(f"recording listed twice (rows {seen[entry.path]} and {row}): "
+                             f"{entry.path}", source=source, field="path")
+        seen[entry.path] = row
 
 
 def expand_glob(pattern: str) -> list[ManifestEntry]:

@@ -36,9 +36,10 @@ def _quick_plan(modes, mode_files, speed, diameters, orders, criteria, component
     if speed is None:
         raise InputError("the quick form needs --speed (km/h: 100, 100:120 or 100:120:5)",
                          field="--speed")
-    speeds = parse_range(speed, "--speed", default_step=1.0, minimum=0.0)
-    grids = [parse_range(d, "--diameter", default_step=0.01, minimum=0.0,
-                         strictly_positive=True) for d in (diameters or ("0.84",))]
+    speeds = parse_range(speed, "--speed", default_step=1.0, minimum=0.0, maximum=600.0,
+                         unit="km/h")
+    grids = [parse_range(d, "--diameter", default_step=0.01, minimum=0.3, maximum=1.5,
+                         unit="m") for d in (diameters or ("0.84",))]
     diameter_grid = np.unique(np.concatenate(grids))
     chosen = resolve_criteria(criteria, builtin_criteria(), "--criterion")
     cases = []
@@ -260,10 +261,12 @@ def _override_grid(frequency_plan, speed, diameters):
 
     changes = {}
     if speed is not None:
-        changes["speeds_kmh"] = parse_range(speed, "--speed", 1.0, 0.0)
+        changes["speeds_kmh"] = parse_range(speed, "--speed", 1.0, 0.0, maximum=600.0,
+                                            unit="km/h")
     if diameters:
         changes["diameters_m"] = np.unique(np.concatenate(
-            [parse_range(d, "--diameter", 0.01, 0.0, strictly_positive=True) for d in diameters]
+            [parse_range(d, "--diameter", 0.01, 0.3, maximum=1.5, unit="m")
+             for d in diameters]
         ))
     return replace(frequency_plan, **changes)
 

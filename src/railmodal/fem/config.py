@@ -21,6 +21,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from railmodal import bounds
+
 __all__ = [
     "FEConfig",
     "FrameConfig",
@@ -38,6 +40,7 @@ Vec3 = tuple[float, float, float]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    _no_bools = bounds.reject_bools()
 
 
 class SelectConfig(_Strict):
@@ -58,9 +61,9 @@ class SelectConfig(_Strict):
 class MaterialConfig(_Strict):
     """Isotropic material (Pa, -, kg/m³)."""
 
-    youngs_modulus_pa: float = Field(gt=0)
+    youngs_modulus_pa: bounds.Modulus
     poisson_ratio: float = Field(gt=-1, lt=0.5)
-    density_kg_m3: float = Field(gt=0)
+    density_kg_m3: bounds.Density
 
 
 class SupportConfig(_Strict):
@@ -103,7 +106,7 @@ class MassConfig(_Strict):
     """Lumped mass with rotary inertia (about its centre, global axes), RBE3-coupled."""
 
     name: str | None = None
-    mass_kg: float = Field(gt=0)
+    mass_kg: bounds.Mass
     inertia_kg_m2: Vec3 = (0.0, 0.0, 0.0)
     position_m: Vec3
     attach: SelectConfig

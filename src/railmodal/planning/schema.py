@@ -23,6 +23,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from railmodal import bounds
 from railmodal.errors import InputError
 from railmodal.io.config import load_config_file, validate_model
 from railmodal.io.results import read_modeset
@@ -55,6 +56,7 @@ _MAX_GRID = 1_000_000
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    _no_bools = bounds.reject_bools()
 
 
 def parse_orders(text: str | int | list[int], field: str = "orders") -> tuple[int, ...]:
@@ -92,7 +94,8 @@ def parse_orders(text: str | int | list[int], field: str = "orders") -> tuple[in
 
 
 def parse_range(text: str, field: str, default_step: float, minimum: float,
-                strictly_positive: bool = False) -> np.ndarray:
+                strictly_positive: bool = False, maximum: float = math.inf,
+                unit: str = "") -> np.ndarray:
     """Parse ``"a"`` or ``"a:b"`` or ``"a:b:step"`` into a grid (both ends included).
 
     Parameters
@@ -107,6 +110,10 @@ def parse_range(text: str, field: str, default_step: float, minimum: float,
         Smallest allowed value.
     strictly_positive : bool
         If True, values must be > ``minimum``.
+    maximum : float
+        Largest allowed value (physically plausible bound).
+    unit : str
+        Unit named in the message.
     """
     parts = str(text).split(":")
     try:
@@ -126,6 +133,9 @@ def parse_range(text: str, field: str, default_step: float, minimum: float,
     if np.any(bad):
         op = ">" if strictly_positive else "≥"
         raise InputError(f"values must be {op} {minimum:g}, got {text!r}", field=field)
+    if np.any(grid > maximum):
+        raise InputError(f"expected values within {minimum:g}–{maximum:g} {unit}, got "
+                         f"{text!r}".replace("  ", " "), field=field)
     return grid
 
 
@@ -325,11 +335,12 @@ class PlanSpec(_Strict):
         """Check a grid before the union is tried, so errors name the real problem."""
         positive = info.field_name == "diameter_m"
         unit = "m" if positive else "km/h"
-        limit = "> 0" if positive else "≥ 0"
+        low, high = (0.3, 1.5) if positive else (0.0, 600.0)
+        limit = f"within {low:g}–{high:g}"
 
         def bad(x) -> bool:
             return (isinstance(x, bool) or not isinstance(x, int | float)
-                    or not math.isfinite(x) or (x <= 0 if positive else x < 0))
+                    or not math.isfinite(x) or not low <= x <= high)
 
         if isinstance(value, dict):
             unknown = sorted(set(value) - {"start", "stop", "step", "count"})

@@ -21,6 +21,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from railmodal import bounds
+
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
@@ -28,14 +30,15 @@ FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+    _no_bools = bounds.reject_bools()
 
 
 class RigidBody(_Strict):
     """Mass and inertias of a rigid body about its centre of gravity."""
 
-    mass_kg: PositiveFloat = Field(description="mass (kg)")
-    roll_inertia_kg_m2: PositiveFloat = Field(description="roll inertia about x (kg·m²)")
-    pitch_inertia_kg_m2: PositiveFloat = Field(description="pitch inertia about y (kg·m²)")
+    mass_kg: bounds.Mass = Field(description="mass (kg)")
+    roll_inertia_kg_m2: bounds.Inertia = Field(description="roll inertia about x (kg·m²)")
+    pitch_inertia_kg_m2: bounds.Inertia = Field(description="pitch inertia about y (kg·m²)")
 
 
 class Carbody(RigidBody):
@@ -49,22 +52,22 @@ class BogieFrame(RigidBody):
 class Equipment(RigidBody):
     """Under-chassis equipment box, elastically mounted under the carbody floor."""
 
-    position_x_m: FiniteFloat = Field(
+    position_x_m: bounds.Position = Field(
         0.0, description="longitudinal position of its CoG from the carbody centre, + forward (m)"
     )
-    position_y_m: FiniteFloat = Field(
+    position_y_m: bounds.Position = Field(
         0.0, description="lateral position of its CoG from the carbody centre line, + left (m)"
     )
-    mount_semi_length_m: PositiveFloat = Field(
+    mount_semi_length_m: bounds.Length = Field(
         description="half the longitudinal distance between its mounts (m); four mounts"
     )
-    mount_semi_width_m: PositiveFloat = Field(
+    mount_semi_width_m: bounds.Length = Field(
         description="half the lateral distance between its mounts (m)"
     )
-    mount_stiffness_n_per_m: PositiveFloat = Field(
+    mount_stiffness_n_per_m: bounds.Stiffness = Field(
         description="vertical stiffness of each of the four mounts (N/m)"
     )
-    mount_damping_n_s_per_m: NonNegativeFloat = Field(
+    mount_damping_n_s_per_m: bounds.Damping = Field(
         description="vertical viscous damping of each mount (N·s/m)"
     )
 
@@ -72,16 +75,16 @@ class Equipment(RigidBody):
 class Suspension(_Strict):
     """Vertical suspension: primary per axle box, secondary (air spring) per spring."""
 
-    primary_stiffness_n_per_m: PositiveFloat = Field(
+    primary_stiffness_n_per_m: bounds.Stiffness = Field(
         description="primary vertical stiffness per axle box (N/m); 8 axle boxes"
     )
-    primary_damping_n_s_per_m: NonNegativeFloat = Field(
+    primary_damping_n_s_per_m: bounds.Damping = Field(
         description="primary vertical damping per axle box (N·s/m)"
     )
-    secondary_stiffness_n_per_m: PositiveFloat = Field(
+    secondary_stiffness_n_per_m: bounds.Stiffness = Field(
         description="secondary (air spring) vertical stiffness per spring (N/m); 2 per bogie"
     )
-    secondary_damping_n_s_per_m: NonNegativeFloat = Field(
+    secondary_damping_n_s_per_m: bounds.Damping = Field(
         description="secondary vertical damping per air spring (N·s/m)"
     )
 
@@ -89,14 +92,14 @@ class Suspension(_Strict):
 class Geometry(_Strict):
     """Longitudinal and lateral positions of the suspension elements."""
 
-    bogie_semi_distance_m: PositiveFloat = Field(
+    bogie_semi_distance_m: bounds.Length = Field(
         description="half the distance between the bogie centres (m)"
     )
-    semi_wheelbase_m: PositiveFloat = Field(description="half the bogie wheelbase (m)")
-    primary_lateral_semi_span_m: PositiveFloat = Field(
+    semi_wheelbase_m: bounds.Length = Field(description="half the bogie wheelbase (m)")
+    primary_lateral_semi_span_m: bounds.Length = Field(
         description="half the lateral distance between the primary springs of an axle (m)"
     )
-    secondary_lateral_semi_span_m: PositiveFloat = Field(
+    secondary_lateral_semi_span_m: bounds.Length = Field(
         description="half the lateral distance between the two air springs of a bogie (m)"
     )
 
@@ -113,7 +116,7 @@ class VehicleParameters(_Strict):
     assumptions: tuple[str, ...] = Field(
         (), description="values that are assumed rather than published, and why"
     )
-    gravity_m_s2: PositiveFloat = Field(9.81, description="gravitational acceleration (m/s²)")
+    gravity_m_s2: bounds.Gravity = Field(9.81, description="gravitational acceleration (m/s²)")
     carbody: Carbody
     bogie: BogieFrame
     equipment: Equipment | None = None
