@@ -13,7 +13,8 @@ Pairing
   torsion"); within equal labels, by frequency. Modes without a match stay unpaired.
 - ``"auto"``: ``"mac"`` if the sets share at least two coordinates and every mode has a
   non-zero shape on them; else ``"label"`` if at least one label occurs in both sets;
-  else ``"frequency"``.
+  else ``"frequency"`` — but only when a set has no shapes (a frequency table): two sets
+  that both carry shapes on points they do not share are refused.
 
 ``max_deviation_percent`` removes pairs further apart than that in frequency.
 
@@ -182,6 +183,11 @@ def _has_shapes(modes: ModeSet) -> bool:
     return shapes.size > 0 and bool(np.all(np.any(np.abs(shapes) > 0, axis=0)))
 
 
+def _names(names: tuple[str, ...], shown: int = 4) -> str:
+    head = ", ".join(names[:shown])
+    return head + (f", … ({len(names)} in all)" if len(names) > shown else "")
+
+
 def correlate_modes(
     test: ModeSet, fe: ModeSet, method: PairingMethod = "auto", min_mac: float = 0.5,
     max_deviation_percent: float | None = None, frequency_weight: float = 1.0,
@@ -242,6 +248,15 @@ def correlate_modes(
     if method == "label" and not same_label.any():
         raise InputError("label pairing needs at least one label present in both sets",
                          field="method")
+    if method == "auto" and not shapes_ok and not same_label.any() \
+            and _has_shapes(test) and _has_shapes(fe):
+        # Both sets carry shapes, yet on different points: pairing by frequency alone
+        # would cross modes (as `oma compare` does, refuse rather than guess).
+        raise InputError(
+            f"the two mode sets have shapes but share {len(common)} coordinate(s) "
+            f"(test: {_names(test.coordinates)}; FE: {_names(fe.coordinates)}); MAC needs "
+            "at least two common names. Rename the coordinates to match, or pass "
+            "--method frequency to pair by frequency alone", field="method")
     if method == "auto":
         used = "mac" if shapes_ok else ("label" if same_label.any() else "frequency")
     else:

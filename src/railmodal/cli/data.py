@@ -62,7 +62,7 @@ def _read(
     fmt = fmt or detect_format(path)
     with progress_bar() as progress:
         options = {"progress": progress} if fmt == "tdms" and progress is not None else {}
-        return read_recording(
+        recording = read_recording(
             path,
             format=fmt,
             channels=_channels_option(channels),
@@ -70,6 +70,11 @@ def _read(
             check=check,
             **options,
         )
+    for key in ("sample_rate_note", "reader_warning"):
+        note = recording.metadata.get(key)
+        if note and not state().quiet:
+            click.echo(f"railmodal: warning: {path}: {note}", err=True)
+    return recording
 
 
 _read_options = [

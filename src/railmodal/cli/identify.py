@@ -134,7 +134,12 @@ def load_recording(path: Path) -> Recording:
     except ImportError:
         return _read_npz(path)
     # NaN channels are left out by the quality gate rather than refusing the whole file.
-    return read_recording(path, check=False)
+    recording = read_recording(path, check=False)
+    for key in ("sample_rate_note", "reader_warning"):
+        note = recording.metadata.get(key)
+        if note:
+            click.echo(f"railmodal: warning: {path}: {note}", err=True)
+    return recording
 
 
 def _read_npz(path: Path) -> Recording:

@@ -380,13 +380,71 @@ def recording_from_variables(
     )
 
 
-def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time") -> float:
+def printed_resolution(texts: Any) -> Any:
+    """Half the unit of the last printed digit of each number, e.g. ``"12.3457"`` → 5e-5.
+
+    Parameters
+    ----------
+    texts : sequence of str
+        Numbers as printed (``"1.5"``, ``"1.23457e+01"``, ``"12,5"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Rounding resolution of each value (0 where the text cannot be read).
+    """
+    import numpy as np
+
+    out = np.zeros(len(texts))
+    for i, text in enumerate(texts):
+        body = str(text).strip().strip('"').lower().replace(",", ".")
+        mantissa, _, exponent = body.partition("e")
+        try:
+            power = int(exponent) if exponent else 0
+        except ValueError:
+            continue
+        decimals = len(mantissa.split(".", 1)[1]) if "." in mantissa else 0
+        out[i] = 0.5 * 10.0 ** (power - decimals)
+    return out
+
+
+def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
+                   resolution_s: Any = None) -> float:
     """Sampling rate in Hz from a time vector in s; it must be evenly spaced.
+
+    Parameters
+    ----------
+    time_s : array_like
+        Times in s.
+    source : str or Path or None
+        File named in errors.
+    key : str
+        Field named in errors.
+    resolution_s : array_like, optional
+        Rounding of each time as printed (:func:`printed_resolution`): a deviation from
+        the uniform grid within it is the printing, not the sampling. The rate is then
+        estimated by a least-squares fit of the times (see :func:`time_rate`).
 
     Raises
     ------
     InputError
-        Fewer than two times, non-increasing or uneven steps (more than 1 % of a step).
+        Fewer than two times, non-increasing or uneven steps (more than 1 % of a step
+        beyond the printed resolution).
+    """
+    return time_rate(time_s, source, key, resolution_s)[0]
+
+
+def time_rate(time_s: Any, source: str | Path | None, key: str = "time",
+              resolution_s: Any = None) -> tuple[float, bool]:
+    """Like :func:`rate_from_time`, also saying whether the rate had to be estimated.
+
+    Returns
+    -------
+    rate_hz : float
+        Sampling rate in Hz.
+    estimated : bool
+        True when the times deviate from a uniform grid by more than 1 % of a step but
+        within their printed resolution: the rate is the least-squares slope.
     """
     import numpy as np
 
@@ -399,7 +457,18 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time") ->
     if not span > 0:
         raise InputError("time values do not increase", source=source, field=key)
     step = span / (t.size - 1)
-    deviation = np.max(np.abs(t - (t[0] + step * np.arange(t.size))))
+    index = np.arange(t.size)
+    offsets = np.abs(t - (t[0] + step * index))
+    estimated = False
+    if np.max(offsets) > 0.01 * step + 1e-12 and resolution_s is not None:
+        resolution = np.broadcast_to(np.asarray(resolution_s, dtype=float), t.shape)
+        slope, intercept = np.polyfit(index.astype(float), t, 1)
+        residual = np.abs(t - (intercept + slope * index))
+        # each time within its own rounding (both ends rounded too) of a uniform grid
+        if slope > 0 and np.all(residual <= 0.01 * slope + 2.0 * resolution + 1e-12):
+            step, estimated = float(slope), True
+            offsets = np.zeros_like(offsets)
+    deviation = np.max(offsets)
     if deviation > 0.01 * step + 1e-12:
         worst = int(np.argmax(np.abs(np.diff(t) - step)))
         raise InputError(
@@ -410,7 +479,7 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time") ->
         )
     rate = 1.0 / step
     rounded = round(rate, 3)
-    return float(rounded if abs(rounded - rate) <= 1e-6 * rate else rate)
+    return float(rounded if abs(rounded - rate) <= 1e-6 * rate else rate), estimated
 
 
 class LogCollector(logging.Handler):

@@ -30,9 +30,10 @@ from railmodal.errors import InputError
 from railmodal.io.readers._common import (
     build_channels,
     optional_float,
-    rate_from_time,
+    printed_resolution,
     reading,
 )
+from railmodal.io.readers._common import time_rate as time_rate_from
 from railmodal.recording import Recording
 
 _UNIT_IN_NAME = re.compile(r"^(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
@@ -219,8 +220,14 @@ def read_csv(
                 )
             break
     start = optional_float(comments.get("start_time_s")) or 0.0
+    rate_note = ""
     if time_column is not None:
-        time_rate = rate_from_time(values[:, 0], path, f"column {header[0]}")
+        time_rate, estimated = time_rate_from(
+            values[:, 0], path, f"column {header[0]}",
+            printed_resolution([row[0] for row in cells]))
+        if estimated:
+            rate_note = (f"sample rate {time_rate:.9g} Hz estimated from the time column "
+                         "(its steps vary only by the printed rounding)")
         if rate is not None and abs(time_rate - rate) > 1e-6 * rate:
             raise InputError(
                 f"time column gives {time_rate:g} Hz but the header says {rate:g} Hz",
@@ -268,6 +275,9 @@ def read_csv(
         k: v for k, v in comments.items() if k not in (*_RATE_KEYS, "start_time_s", *_PER_COLUMN)
     }
     metadata.update({"source_file": str(path), "source_format": "csv"})
+    if rate_note:
+        metadata["sample_rate_estimated"] = True
+        metadata["sample_rate_note"] = rate_note
     recording = Recording(
         data=np.ascontiguousarray(values[:, first_data:].T),
         sample_rate_hz=rate,

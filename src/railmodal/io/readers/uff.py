@@ -276,11 +276,12 @@ def parse_numbers(
         pass
     out: list[bytes] = []
     for offset, line in enumerate(lines):
-        for token in line.replace(b"D", b"E").replace(b"d", b"e").split():
+        for written in line.split():
+            token = written.replace(b"D", b"E").replace(b"d", b"e")
             parts = _NUMBER.findall(token)
             if not parts or b"".join(parts) != token:
-                raise InputError(
-                    f"line {first_line + offset}: {as_text(token[:30])!r} is not a number",
+                raise InputError(  # quote the text as written, not as normalised
+                    f"line {first_line + offset}: {as_text(written[:30])!r} is not a number",
                     source=source,
                     field=where,
                 )

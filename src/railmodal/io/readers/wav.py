@@ -54,6 +54,13 @@ def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -
     else:
         data = samples
     data = data.T if data.ndim == 2 else data[None, :]
+    metadata: dict = {}
+    promised = _promised_frames(path, samples.itemsize * data.shape[0])
+    if promised is not None and promised > data.shape[1]:
+        metadata["reader_warning"] = (
+            f"truncated file: the header promises {promised} frames, the file holds "
+            f"{data.shape[1]}; read the {data.shape[1]} frames present")
+        metadata["wav_promised_frames"] = promised
     recording = Recording(
         data=np.ascontiguousarray(data),
         sample_rate_hz=float(rate),
@@ -62,6 +69,30 @@ def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -
             "source_format": "wav",
             "wav_full_scale": full_scale,
             "wav_notes": notes,
+            **metadata,
         },
     )
     return recording if channels is None else recording.select(list(channels))
+
+
+def _promised_frames(path: str | Path, frame_bytes: int) -> int | None:
+    """Frames the ``data`` chunk header of a RIFF/WAVE file announces (None if unknown)."""
+    import struct
+
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(12)
+            if len(head) < 12 or head[:4] not in (b"RIFF", b"RIFX") or head[8:12] != b"WAVE":
+                return None
+            order = "<" if head[:4] == b"RIFF" else ">"
+            for _ in range(64):  # chunks before "data" (fmt, LIST, fact ...)
+                chunk = handle.read(8)
+                if len(chunk) < 8:
+                    return None
+                size = struct.unpack(f"{order}I", chunk[4:8])[0]
+                if chunk[:4] == b"data":
+                    return size // frame_bytes if frame_bytes > 0 else None
+                handle.seek(size + (size & 1), 1)
+    except OSError:
+        return None
+    return None
