@@ -142,8 +142,10 @@ def test_data_convert_refuses_meaningless_options(tmp_path, capsys, option, valu
 
 # --- readers ------------------------------------------------------------------------------
 def test_printed_resolution():
-    np.testing.assert_allclose(printed_resolution(["12.3457", "1.5e-03", "7", "3,25"]),
-                               [5e-5, 5e-5, 0.5, 5e-3])
+    # the column's most significant digits (6) apply to every value (%g drops zeros)
+    np.testing.assert_allclose(printed_resolution(["12.3457", "0.3", "0", "1.5e-03"]),
+                               [5e-5, 5e-7, 0.0, 5e-9])
+    np.testing.assert_allclose(printed_resolution(["3,25", "7"]), [5e-3, 5e-3])
 
 
 def test_spreadsheet_csv_time_column_is_accepted_with_an_estimated_rate(tmp_path):

@@ -381,7 +381,12 @@ def recording_from_variables(
 
 
 def printed_resolution(texts: Any) -> Any:
-    """Half the unit of the last printed digit of each number, e.g. ``"12.3457"`` → 5e-5.
+    """Rounding of printed numbers: half a unit of the last significant digit.
+
+    Exports such as spreadsheets print a fixed number of significant digits and drop
+    trailing zeros (``%g``), so the column's largest count of significant digits ``N``
+    applies to every value: the resolution of ``t`` is ``0.5 · 10^(⌊log10 |t|⌋ − N + 1)``
+    (``"12.3457"`` among 6-digit values → 5e-5 s; ``"0.3"`` → 5e-7 s). Zero is exact.
 
     Parameters
     ----------
@@ -391,20 +396,28 @@ def printed_resolution(texts: Any) -> Any:
     Returns
     -------
     numpy.ndarray
-        Rounding resolution of each value (0 where the text cannot be read).
+        Rounding resolution of each value (0 for zero or unreadable text).
     """
     import numpy as np
 
-    out = np.zeros(len(texts))
-    for i, text in enumerate(texts):
+    digits = []
+    values = []
+    for text in texts:
         body = str(text).strip().strip('"').lower().replace(",", ".")
-        mantissa, _, exponent = body.partition("e")
+        mantissa = body.partition("e")[0].lstrip("+-")
+        significant = mantissa.replace(".", "").lstrip("0")
+        digits.append(len(significant))
         try:
-            power = int(exponent) if exponent else 0
+            values.append(abs(float(body)))
         except ValueError:
-            continue
-        decimals = len(mantissa.split(".", 1)[1]) if "." in mantissa else 0
-        out[i] = 0.5 * 10.0 ** (power - decimals)
+            values.append(0.0)
+    n = max(digits, default=0)
+    out = np.zeros(len(values))
+    if n == 0:
+        return out
+    v = np.asarray(values)
+    nonzero = v > 0
+    out[nonzero] = 0.5 * 10.0 ** (np.floor(np.log10(v[nonzero])) - n + 1)
     return out
 
 
@@ -464,8 +477,10 @@ def time_rate(time_s: Any, source: str | Path | None, key: str = "time",
         resolution = np.broadcast_to(np.asarray(resolution_s, dtype=float), t.shape)
         slope, intercept = np.polyfit(index.astype(float), t, 1)
         residual = np.abs(t - (intercept + slope * index))
-        # each time within its own rounding (both ends rounded too) of a uniform grid
-        if slope > 0 and np.all(residual <= 0.01 * slope + 2.0 * resolution + 1e-12):
+        # each time within its own rounding (both ends rounded too) of a uniform grid,
+        # and the rounding small against a step (else the times cannot give the rate)
+        if slope > 0 and 4.0 * float(np.max(resolution)) <= slope and \
+                np.all(residual <= 0.01 * slope + 2.0 * resolution + 1e-12):
             step, estimated = float(slope), True
             offsets = np.zeros_like(offsets)
     deviation = np.max(offsets)
