@@ -81,6 +81,11 @@ def cli(ctx: click.Context, quiet: bool, verbose: int) -> None:
         )
 
 
+def _one_line(text: str) -> str:
+    """``text`` with line breaks and other control characters escaped (one line)."""
+    return "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in text)
+
+
 #: Options whose value ``-`` sends a document to standard output.
 _DOCUMENT_OPTIONS = ("--json", "--csv", "--report", "--out", "--stabilization", "--chart",
                      "--plot")
@@ -132,10 +137,10 @@ def main(argv: list[str] | None = None) -> None:
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except InputError as exc:
-        click.echo(f"railmodal: error: {exc}", err=True)
+        click.echo(f"railmodal: error: {_one_line(str(exc))}", err=True)
         sys.exit(2)
     except RailmodalError as exc:
-        click.echo(f"railmodal: error: {exc}", err=True)
+        click.echo(f"railmodal: error: {_one_line(str(exc))}", err=True)
         sys.exit(1)
     except KeyboardInterrupt:
         click.echo("railmodal: interrupted", err=True)
@@ -144,7 +149,7 @@ def main(argv: list[str] | None = None) -> None:
         # The file system refused something (a permission, a full disk, a vanished file):
         # the user's environment, not a bug; one line naming the file.
         name = f"{exc.filename}: " if exc.filename else ""
-        click.echo(f"railmodal: error: {name}{exc.strerror or exc}", err=True)
+        click.echo(f"railmodal: error: {_one_line(f'{name}{exc.strerror or exc}')}", err=True)
         sys.exit(2)
     except Exception as exc:  # the last line of defence against tracebacks
         logging.getLogger("railmodal").debug("internal error", exc_info=True)

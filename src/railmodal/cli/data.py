@@ -118,9 +118,9 @@ def info(
     for row, channel in enumerate(recording.channels):
         values = np.asarray(recording.data[row], dtype=np.float64)
         finite = values[np.isfinite(values)]
-        rms = (
-            float(np.sqrt(np.mean((finite - finite.mean()) ** 2))) if finite.size else float("nan")
-        )
+        with np.errstate(over="ignore", invalid="ignore"):  # 1e308 samples: inf, not a warning
+            rms = (float(np.sqrt(np.mean((finite - finite.mean()) ** 2))) if finite.size
+                   else float("nan"))
         rows.append(
             {
                 **recording.channel_table()[row],
