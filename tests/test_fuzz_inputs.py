@@ -282,9 +282,9 @@ def test_mutated_manifests(tmp_path, rows):
         assert "row" in str(exc) or "manifest" in str(exc) or "m.csv" in str(exc)
 
 
-@fuzz(15)
+@fuzz(30)
 @given(target=st.sampled_from(["", "-", ".", "/", "/proc/x.json", "/dev/full", "a/../",
-                               "nul\x00l.json", "/proc/self/none/x.json"]),
+                               "nul\x00l.json", "/proc/self/none/x.json", "line\nbreak.json"]),
        option=st.sampled_from(["--json", "--csv", "--report"]))
 def test_output_targets(tmp_path, target, option):
     code, _, err, elapsed = run_cli(["vehicle", "modes", "--preset", "metro", option, target])

@@ -295,6 +295,7 @@ _BAD_TARGETS = {
     "under a file": lambda d: str(d / "afile" / "out.csv"),
     "uncreatable folder": lambda d: "/proc/railmodal-none/out.csv",
     "unwritable folder": lambda d: "/proc/out.csv",
+    "NUL in the name": lambda d: str(d / "a\x00b.csv"),
 }
 
 

@@ -30,8 +30,9 @@ class InputError(RailmodalError, ValueError):
     def __init__(
         self, message: str, *, source: str | Path | None = None, field: str | None = None
     ) -> None:
-        self.source = None if source is None else str(source)
-        self.field = field
+        self.source = None if source is None else _printable(str(source))
+        self.field = None if field is None else _printable(str(field))
+        message = _printable(message)
         self.detail = message
         parts = []
         if self.source:
@@ -40,6 +41,13 @@ class InputError(RailmodalError, ValueError):
             parts.append(f"field '{field}'")
         prefix = ": ".join(parts)
         super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+def _printable(text: str) -> str:
+    """``text`` on one line: line breaks and other control characters escaped."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in text)
 
 
 class NumericalError(RailmodalError, ArithmeticError):

@@ -81,6 +81,17 @@ def cli(ctx: click.Context, quiet: bool, verbose: int) -> None:
         )
 
 
+def _internal_error(exc: BaseException) -> None:
+    """One line for a bug (exit 1); ``-vv`` logs the traceback."""
+    logging.getLogger("railmodal").debug("internal error", exc_info=exc)
+    click.echo(
+        f"railmodal: internal error: {type(exc).__name__}: {_one_line(str(exc))} (please "
+        "report it; -vv shows the traceback)",
+        err=True,
+    )
+    sys.exit(1)
+
+
 def _one_line(text: str) -> str:
     """``text`` with line breaks and other control characters escaped (one line)."""
     return "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in text)
@@ -151,12 +162,11 @@ def main(argv: list[str] | None = None) -> None:
         name = f"{exc.filename}: " if exc.filename else ""
         click.echo(f"railmodal: error: {_one_line(f'{name}{exc.strerror or exc}')}", err=True)
         sys.exit(2)
+    except ValueError as exc:
+        if "null byte" not in str(exc):
+            _internal_error(exc)
+        click.echo("railmodal: error: a file name contains a NUL character", err=True)
+        sys.exit(2)
     except Exception as exc:  # the last line of defence against tracebacks
-        logging.getLogger("railmodal").debug("internal error", exc_info=True)
-        click.echo(
-            f"railmodal: internal error: {type(exc).__name__}: {exc} (please report it; "
-            "-vv shows the traceback)",
-            err=True,
-        )
-        sys.exit(1)
+        _internal_error(exc)
     sys.exit(0)

@@ -51,9 +51,16 @@ def decay(
     Runs FFT peak picking (the drop-test paper's method) and ERA with a stability check
     over model orders and a least-squares refinement.
     """
+    import math
+
     from railmodal.identify.free_decay import identify_free_decay
     from railmodal.io.atomic import check_output_target, prepare_output_dir
 
+    if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
+        raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="--fmin")
+    if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
+        raise InputError(f"expected a frequency above --fmin {fmin_hz:g} Hz, got "
+                         f"{fmax_hz:g}", field="--fmax")
     for target in (json_out, report_out):  # refuse a bad target before the analysis
         if target is not None:
             check_output_target(target)

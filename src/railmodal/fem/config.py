@@ -74,9 +74,9 @@ class SupportConfig(_Strict):
     fix: list[Literal["x", "y", "z"]] = Field(min_length=1)
 
 
-def _nonneg(v: Vec3, what: str) -> Vec3:
-    if any(c < 0 for c in v):
-        raise ValueError(f"{what} must be ≥ 0")
+def _nonneg(v: Vec3, what: str, high: float = 1e12) -> Vec3:
+    if any(not (0 <= c <= high) for c in v):  # bounds: railmodal.bounds (1e12 N/m, kg·m²)
+        raise ValueError(f"{what} must be within 0–{high:g}, got {list(v)}")
     return v
 
 

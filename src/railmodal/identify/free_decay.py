@@ -221,6 +221,11 @@ def identify_free_decay(
     InputError
         Bad window or band, or a refusal of the quality gate.
     """
+    if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
+        raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="fmin_hz")
+    if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
+        raise InputError(f"expected a frequency above fmin_hz = {fmin_hz:g} Hz, got "
+                         f"{fmax_hz:g}", field="fmax_hz")
     recording = _as_recording(source, sample_rate_hz)
     if channels:
         recording = recording.select(list(channels))

@@ -115,6 +115,8 @@ def check_output_target(path: str | os.PathLike[str], probe: bool = True) -> Out
         raise InputError("empty output file name; expected a file path or '-' for stdout")
     if given == "-":
         return OutputTarget(given, "stdout", None)
+    if "\x00" in given:
+        raise InputError("the file name contains a NUL character", source=repr(given)[1:-1])
     if given.endswith(("/", os.sep)):
         raise InputError("names a folder; expected a file name", source=given)
     real = Path(os.path.realpath(given))
@@ -195,6 +197,8 @@ def prepare_output_dir(path: str | os.PathLike[str]) -> Path:
         given = os.fsdecode(given)
     if not given.strip():
         raise InputError("empty output folder name; expected a folder path")
+    if "\x00" in given:
+        raise InputError("the folder name contains a NUL character", source=repr(given)[1:-1])
     folder = Path(given)
     if folder.exists() and not folder.is_dir():
         raise InputError("is a file; expected a folder", source=given)
