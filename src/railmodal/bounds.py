@@ -18,7 +18,7 @@ type                   range                   used for
 ``Damping``            0 … 10⁹ N·s/m           viscous dampers
 ``Length``             > 0 … 100 m             dimensions, distances, lengths
 ``Position``           −1000 … 1000 m          coordinates
-``Modulus``            10⁵ … 10¹³ Pa           Young's modulus (rubber to diamond)
+``Modulus``            10⁵ … 10¹⁶ Pa           Young's modulus (rubber to quasi-rigid parts)
 ``Density``            1 … 25 000 kg/m³        material density
 ``WheelDiameter``      0.3 … 1.5 m             wheel rolling diameters
 ``Speed``              0 … 600 km/h            running speeds
@@ -136,7 +136,7 @@ StiffnessOrZero = bounded(0.0, 1e12, "N/m", "a stiffness")
 Damping = bounded(0.0, 1e9, "N·s/m", "a damping coefficient")
 Length = bounded(0.0, 100.0, "m", "a length", low_open=True)
 Position = bounded(-1000.0, 1000.0, "m", "a coordinate")
-Modulus = bounded(1e5, 1e13, "Pa", "a Young's modulus")
+Modulus = bounded(1e5, 1e16, "Pa", "a Young's modulus")
 Density = bounded(1.0, 25000.0, "kg/m³", "a density")
 WheelDiameter = bounded(0.3, 1.5, "m", "a wheel diameter")
 Speed = bounded(0.0, 600.0, "km/h", "a speed")
