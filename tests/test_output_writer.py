@@ -217,12 +217,14 @@ _KILL_SCRIPT = textwrap.dedent(
             handle.write("x" * 100000)
             handle.flush()
             print("writing", flush=True)
-            time.sleep(60)
+            for _ in range(600):  # short sleeps: a signal that a BLAS thread received
+                time.sleep(0.1)   # is acted on at the next return to the interpreter
     else:
         with atomic_path(target) as tmp:
             tmp.write_bytes(b"p" * 1000)
             print("writing", flush=True)
-            time.sleep(60)
+            for _ in range(600):
+                time.sleep(0.1)
     """
 )
 
