@@ -22,8 +22,9 @@ from railmodal.cli import main
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
-SPEC = FleetSpec(vehicles=("V1", "V2"), conditions=("AW0",), days=2, windows_per_recording=12,
-                 seed=5)
+SPEC = FleetSpec(
+    vehicles=("V1", "V2"), conditions=("AW0",), days=2, windows_per_recording=12, seed=5
+)
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +37,20 @@ def fleet(tmp_path_factory):
 
 
 def _command(manifest, config, store, *extra):
-    return [sys.executable, "-m", "railmodal", "-q", "batch", "run", str(manifest),
-            "--config", str(config), "--store", str(store), *extra]
+    return [
+        sys.executable,
+        "-m",
+        "railmodal",
+        "-q",
+        "batch",
+        "run",
+        str(manifest),
+        "--config",
+        str(config),
+        "--store",
+        str(store),
+        *extra,
+    ]
 
 
 def _done(store: Path) -> int:
@@ -56,8 +69,7 @@ def _session_members(sid: int) -> list[tuple[int, str, str]]:
             continue
         try:
             fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(
-                errors="replace")
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
         except (OSError, IndexError):
             continue
         if int(fields[3]) == sid and fields[0] != "Z":
@@ -76,16 +88,22 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
     kills = []
     for _ in range(5):
         before = _done(store)
-        proc = subprocess.Popen(_command(manifest, config, store, "--workers", "1",
-                                         "--block-size", "1"),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV,
-                                start_new_session=True)
+        proc = subprocess.Popen(
+            _command(manifest, config, store, "--workers", "1", "--block-size", "1"),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            env=ENV,
+            start_new_session=True,
+        )
         sid = proc.pid
         try:
             deadline = time.monotonic() + 120
             # kill while the pool works: helpers running and at least one new window stored
-            while time.monotonic() < deadline and proc.poll() is None and not (
-                    _helpers_running(sid, proc.pid) and _done(store) > before):
+            while (
+                time.monotonic() < deadline
+                and proc.poll() is None
+                and not (_helpers_running(sid, proc.pid) and _done(store) > before)
+            ):
                 time.sleep(0.02)
             assert proc.poll() is None, "the run ended before it could be killed"
             helpers = [m for m in _session_members(sid) if m[0] != proc.pid]
@@ -102,8 +120,13 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
             if _session_members(sid):
                 os.killpg(sid, signal.SIGKILL)
     assert len(kills) == 5
-    result = subprocess.run(_command(manifest, config, store, "--workers", "2"),
-                            capture_output=True, text=True, env=ENV, timeout=300)
+    result = subprocess.run(
+        _command(manifest, config, store, "--workers", "2"),
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
     assert result.returncode == 0, result.stderr
     assert _done(store) == SPEC.n_windows
 
@@ -111,18 +134,28 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
 def _summary(text: str) -> dict[str, int]:
     match = re.search(r"(\d+) already stored, (\d+) done, (\d+) failed, (\d+) left", text)
     assert match, text
-    return dict(zip(("stored", "done", "failed", "left"), map(int, match.groups()),
-                    strict=True))
+    return dict(zip(("stored", "done", "failed", "left"), map(int, match.groups()), strict=True))
 
 
 def test_concurrent_drivers_split_the_windows(fleet):
     folder, manifest, config = fleet
     store = folder / "concurrent.db"
-    command = [a for a in _command(manifest, config, store, "--workers", "1",
-                                   "--block-size", "2") if a != "-q"]
-    procs = [subprocess.Popen(command,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                              env=ENV, start_new_session=True) for _ in range(3)]
+    command = [
+        a
+        for a in _command(manifest, config, store, "--workers", "1", "--block-size", "2")
+        if a != "-q"
+    ]
+    procs = [
+        subprocess.Popen(
+            command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=ENV,
+            start_new_session=True,
+        )
+        for _ in range(3)
+    ]
     outputs = [p.communicate(timeout=300) for p in procs]
     for proc, (_out, err) in zip(procs, outputs, strict=True):
         assert proc.returncode == 0, err
@@ -133,8 +166,10 @@ def test_concurrent_drivers_split_the_windows(fleet):
     assert sum(s["done"] > 0 for s in summaries) >= 2, summaries  # the work was shared
     assert _done(store) == SPEC.n_windows
     with sqlite3.connect(store) as conn:
-        assert conn.execute("SELECT count(*) FROM windows WHERE lease_owner IS NOT NULL"
-                            ).fetchone()[0] == 0
+        assert (
+            conn.execute("SELECT count(*) FROM windows WHERE lease_owner IS NOT NULL").fetchone()[0]
+            == 0
+        )
 
 
 def _cli(args, capsys):
@@ -145,8 +180,7 @@ def _cli(args, capsys):
 
 
 def test_replaced_recording_is_processed_again(tmp_path, capsys):
-    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=2,
-                     seed=1)
+    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=2, seed=1)
     manifest = write_fleet(spec, tmp_path / "data")
     config = tmp_path / "oma.yaml"
     config.write_text(fast_config_text(length_s=spec.window_length_s))
@@ -156,9 +190,17 @@ def test_replaced_recording_is_processed_again(tmp_path, capsys):
     assert code == 0, err
     first = _frequencies(store)
     # the same file name now holds another vehicle's data (other seed and drift)
-    other = write_fleet(FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1,
-                                  windows_per_recording=2, seed=99,
-                                  drift_per_day={"V1": (0.2, 0.0, 0.0)}), tmp_path / "other")
+    other = write_fleet(
+        FleetSpec(
+            vehicles=("V1",),
+            conditions=("AW0",),
+            days=1,
+            windows_per_recording=2,
+            seed=99,
+            drift_per_day={"V1": (0.2, 0.0, 0.0)},
+        ),
+        tmp_path / "other",
+    )
     recording = next((tmp_path / "data").glob("*.npz"))
     replacement = next(other.parent.glob("*.npz"))
     assert recording.stat().st_size == replacement.stat().st_size  # only the hash tells
@@ -183,8 +225,14 @@ def _frequencies(store) -> np.ndarray:
 
 
 def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
-    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1,
-                     window_length_s=2.0, seed=1)
+    spec = FleetSpec(
+        vehicles=("V1",),
+        conditions=("AW0",),
+        days=1,
+        windows_per_recording=1,
+        window_length_s=2.0,
+        seed=1,
+    )
     manifest = write_fleet(spec, tmp_path / "data")
     store = tmp_path / "s.db"
     # no --config: the defaults' window (longer than the 2 s record) finds no window
@@ -195,27 +243,50 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
     data = np.random.default_rng(0).standard_normal((4, 1600))
     data[:, ::7] = np.nan
     (tmp_path / "nan").mkdir()
-    np.savez(tmp_path / "nan" / "r1.npz", data=data, fs=400.0,
-             channels=np.array(["a", "b", "c", "d"]))
+    np.savez(
+        tmp_path / "nan" / "r1.npz", data=data, fs=400.0, channels=np.array(["a", "b", "c", "d"])
+    )
     config = tmp_path / "oma.yaml"
     config.write_text(fast_config_text(length_s=2.0))
-    code, out, err = _cli(["batch", "run", f"{tmp_path / 'nan'}/*.npz", "--config", config,
-                           "--store", tmp_path / "f.db", "--workers", "1"], capsys)
+    code, out, err = _cli(
+        [
+            "batch",
+            "run",
+            f"{tmp_path / 'nan'}/*.npz",
+            "--config",
+            config,
+            "--store",
+            tmp_path / "f.db",
+            "--workers",
+            "1",
+        ],
+        capsys,
+    )
     assert code == 1, (out, err)
     assert "2 of 2 window(s) failed" in err
     assert _summary(out)["failed"] == 2
 
 
-@pytest.mark.parametrize("content", [b"", b"text, not a database\n",
-                                     bytes(range(256)) * 40, None])
+@pytest.mark.parametrize("content", [b"", b"text, not a database\n", bytes(range(256)) * 40, None])
 def test_bad_store_gives_one_line(tmp_path, capsys, content):
-    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1,
-                     seed=1)
+    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1, seed=1)
     manifest = write_fleet(spec, tmp_path / "data")
     store = tmp_path / "s.db"
     if content is None:  # a store whose pages were overwritten
-        code, _, err = _cli(["batch", "run", manifest, "--config", _config(tmp_path, spec),
-                             "--store", store, "--workers", "1"], capsys)
+        code, _, err = _cli(
+            [
+                "batch",
+                "run",
+                manifest,
+                "--config",
+                _config(tmp_path, spec),
+                "--store",
+                store,
+                "--workers",
+                "1",
+            ],
+            capsys,
+        )
         assert code == 0, err
         data = bytearray(store.read_bytes())
         data[100:4000] = b"\xff" * 3900
@@ -226,10 +297,12 @@ def test_bad_store_gives_one_line(tmp_path, capsys, content):
         store.write_bytes(content)
     else:
         os.mkdir(store)
-    for args in (["batch", "run", manifest, "--store", store],
-                 ["batch", "status", "--store", store],
-                 ["batch", "trends", "--store", store, "--vehicle", "V1"],
-                 ["batch", "alarms", "--store", store]):
+    for args in (
+        ["batch", "run", manifest, "--store", store],
+        ["batch", "status", "--store", store],
+        ["batch", "trends", "--store", store, "--vehicle", "V1"],
+        ["batch", "alarms", "--store", store],
+    ):
         code, _, err = _cli(args, capsys)
         lines = [line for line in err.splitlines() if line.strip()]
         assert code == 2 and len(lines) == 1 and "railmodal: error:" in lines[0], (args, err)
@@ -259,6 +332,16 @@ def test_unwritable_store_folder_and_shapes_folder(tmp_path, capsys):
     manifest = write_fleet(spec, tmp_path / "data")
     code, _, err = _cli(["batch", "run", manifest, "--store", "/proc/railmodal/s.db"], capsys)
     assert code == 2 and err.count("\n") == 1, err
-    code, _, err = _cli(["batch", "run", manifest, "--store", tmp_path / "s.db",
-                         "--shapes-dir", "/proc/railmodal-shapes"], capsys)
+    code, _, err = _cli(
+        [
+            "batch",
+            "run",
+            manifest,
+            "--store",
+            tmp_path / "s.db",
+            "--shapes-dir",
+            "/proc/railmodal-shapes",
+        ],
+        capsys,
+    )
     assert code == 2 and err.count("\n") == 1, err

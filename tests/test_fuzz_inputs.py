@@ -32,13 +32,16 @@ from railmodal.recording import Channel, Recording
 TIME_LIMIT_S = 20.0
 """Longest a single corrupted input may take to be read or refused (s)."""
 
+
 def fuzz(examples: int):
     """Hypothesis settings of one fuzz test: ``examples`` per CI run, times the factor in
     ``RAILMODAL_FUZZ_FACTOR`` (for exploring runs)."""
     factor = max(1, int(os.environ.get("RAILMODAL_FUZZ_FACTOR", "1") or 1))
-    return settings(max_examples=examples * factor, deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                           HealthCheck.too_slow])
+    return settings(
+        max_examples=examples * factor,
+        deadline=None,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
 
 
 def run_cli(args) -> tuple[int, str, str, float]:
@@ -60,8 +63,11 @@ def assert_refused_or_valid(code, err, elapsed, context=""):
     assert elapsed < TIME_LIMIT_S, (context, elapsed)
     if code == 0:
         return
-    lines = [line for line in err.splitlines() if line.strip()
-             and not line.startswith("railmodal: warning:")]
+    lines = [
+        line
+        for line in err.splitlines()
+        if line.strip() and not line.startswith("railmodal: warning:")
+    ]
     assert code == 2, (context, code, err)
     assert len(lines) == 1 and lines[0].startswith("railmodal: error:"), (context, err)
 
@@ -71,8 +77,11 @@ def _recording() -> Recording:
     rng = np.random.default_rng(3)
     t = np.arange(256) / 128.0
     data = np.vstack([np.sin(2 * math.pi * 5 * t), 0.5 * rng.standard_normal(t.size)])
-    return Recording(data=data, sample_rate_hz=128.0,
-                     channels=(Channel("a1", unit="m/s^2"), Channel("a2", unit="m/s^2")))
+    return Recording(
+        data=data,
+        sample_rate_hz=128.0,
+        channels=(Channel("a1", unit="m/s^2"), Channel("a2", unit="m/s^2")),
+    )
 
 
 def _wav(path: Path) -> None:
@@ -104,20 +113,25 @@ def originals(tmp_path_factory):
 
 corruptions = st.one_of(
     st.tuples(st.just("truncate"), st.floats(0.0, 1.0)),
-    st.tuples(st.just("flip"), st.lists(st.tuples(st.floats(0.0, 1.0),
-                                                  st.integers(1, 255)),
-                                        min_size=1, max_size=12)),
+    st.tuples(
+        st.just("flip"),
+        st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 255)), min_size=1, max_size=12),
+    ),
     st.tuples(st.just("insert"), st.floats(0.0, 1.0), st.binary(min_size=1, max_size=64)),
-    st.tuples(st.just("replace-text"), st.floats(0.0, 1.0),
-              st.sampled_from([b"nan", b"-1", b"1e308", b"\x00", b"abc", b",", b"\n",
-                               b"-1e-320", b"99999999999"])),
+    st.tuples(
+        st.just("replace-text"),
+        st.floats(0.0, 1.0),
+        st.sampled_from(
+            [b"nan", b"-1", b"1e308", b"\x00", b"abc", b",", b"\n", b"-1e-320", b"99999999999"]
+        ),
+    ),
 )
 
 
 def corrupt(data: bytes, how) -> bytes:
     kind = how[0]
     if kind == "truncate":
-        return data[:int(how[1] * len(data))]
+        return data[: int(how[1] * len(data))]
     if kind == "flip":
         out = bytearray(data)
         for where, mask in how[1]:
@@ -127,7 +141,7 @@ def corrupt(data: bytes, how) -> bytes:
     i = int(how[1] * len(data))
     if kind == "insert":
         return data[:i] + how[2] + data[i:]
-    return data[:i] + how[2] + data[i + len(how[2]):]
+    return data[:i] + how[2] + data[i + len(how[2]) :]
 
 
 @pytest.mark.parametrize("fmt", ["npz", "csv", "h5", "uff", "wav", "mat"])
@@ -146,10 +160,13 @@ def test_corrupted_recordings(originals, tmp_path, fmt, how):
 
 # --- configuration documents -------------------------------------------------------------
 odd_values = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**12, 10**12),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
     st.sampled_from([0, -1, 1e308, -1e308, 1e-320, math.inf, -math.inf, math.nan, 1e12, 84]),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.text(max_size=12), st.lists(st.integers(-5, 5), max_size=4),
+    st.text(max_size=12),
+    st.lists(st.integers(-5, 5), max_size=4),
     st.dictionaries(st.text(max_size=5), st.integers(), max_size=2),
 )
 
@@ -259,18 +276,30 @@ def test_mutated_batch_configs(tmp_path, data):
 
 
 @fuzz(25)
-@given(rows=st.lists(st.fixed_dictionaries({
-    "path": st.sampled_from(["a.npz", "missing.npz", "", "a.npz"]),
-    "speed_kmh": st.one_of(st.just(""), odd_values.map(str)),
-    "wheel_diameter_m": st.one_of(st.just(""), odd_values.map(str)),
-    "condition": st.sampled_from(["AW0", "AW4", "", "x"]),
-}), min_size=1, max_size=4))
+@given(
+    rows=st.lists(
+        st.fixed_dictionaries(
+            {
+                "path": st.sampled_from(["a.npz", "missing.npz", "", "a.npz"]),
+                "speed_kmh": st.one_of(st.just(""), odd_values.map(str)),
+                "wheel_diameter_m": st.one_of(st.just(""), odd_values.map(str)),
+                "condition": st.sampled_from(["AW0", "AW4", "", "x"]),
+            }
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
 def test_mutated_manifests(tmp_path, rows):
     np.savez(tmp_path / "a.npz", data=np.zeros((1, 10)), fs=100.0)
     text = "path,speed_kmh,wheel_diameter_m,condition\n" + "".join(
-        ",".join(str(r[k]).replace(",", ";").replace("\n", " ") for k in
-                 ("path", "speed_kmh", "wheel_diameter_m", "condition")) + "\n"
-        for r in rows)
+        ",".join(
+            str(r[k]).replace(",", ";").replace("\n", " ")
+            for k in ("path", "speed_kmh", "wheel_diameter_m", "condition")
+        )
+        + "\n"
+        for r in rows
+    )
     manifest = tmp_path / "m.csv"
     manifest.write_text(text)
     from railmodal.batch.manifest import read_manifest
@@ -283,9 +312,24 @@ def test_mutated_manifests(tmp_path, rows):
 
 
 @fuzz(30)
-@given(target=st.sampled_from(["", "-", ".", "/", "/proc/x.json", "/dev/full", "a/../",
-                               "nul\x00l.json", "/proc/self/none/x.json", "line\nbreak.json"]),
-       option=st.sampled_from(["--json", "--csv", "--report"]))
+@given(
+    target=st.sampled_from(
+        [
+            "",
+            "-",
+            ".",
+            "/",
+            "/proc/x.json",
+            "/dev/full",
+            "a/../",
+            "nul\x00l.json",
+            "/proc/self/none/x.json",
+            "line\nbreak.json",
+        ]
+    ),
+    option=st.sampled_from(["--json", "--csv", "--report"]),
+)
 def test_output_targets(tmp_path, target, option):
-    code, _, err, elapsed = run_cli(["vehicle", "modes", "--preset", "metro", option, target])
+    with contextlib.chdir(tmp_path):  # relative names land in the test's folder
+        code, _, err, elapsed = run_cli(["vehicle", "modes", "--preset", "metro", option, target])
     assert_refused_or_valid(code, err, elapsed, (option, target))

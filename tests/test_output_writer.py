@@ -59,8 +59,7 @@ def _write_decay(path, rate=200.0, duration=6.0):
     data = np.zeros((3, t.size))
     for f, zeta in ((2.0, 0.03), (7.0, 0.02)):
         wd = 2 * math.pi * f
-        data += np.outer(rng.standard_normal(3),
-                         np.exp(-zeta * wd * t) * np.cos(wd * t + 0.2))
+        data += np.outer(rng.standard_normal(3), np.exp(-zeta * wd * t) * np.cos(wd * t + 0.2))
     np.savez(path, data=data, fs=rate, channels=np.array(["a1", "a2", "a3"]))
     return path
 
@@ -186,8 +185,12 @@ def test_existing_file_keeps_its_permissions(tmp_path):
 def test_stale_temporaries_are_pruned_live_ones_kept(tmp_path):
     target = tmp_path / "big.csv"
     host = _host_tag()
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
-                          capture_output=True, text=True, check=True).stdout.strip()
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
     stale = tmp_path / f".big.csv.{TEMP_TAG}-{host}-{dead}-0123abcd.tmp"
     live = tmp_path / f".big.csv.{TEMP_TAG}-{host}-{os.getpid()}-0123abce.tmp"
     other_host = tmp_path / f".big.csv.{TEMP_TAG}-ffffff-{dead}-0123abcf.tmp"
@@ -235,8 +238,13 @@ def test_signal_during_write_removes_the_temporary(tmp_path, signum, kind):
     target = tmp_path / "out.csv"
     target.write_text("old")
     env = {**os.environ, "PYTHONPATH": str(SRC)}
-    proc = subprocess.Popen([sys.executable, "-c", _KILL_SCRIPT, str(target), kind],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _KILL_SCRIPT, str(target), kind],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        text=True,
+    )
     assert proc.stdout.readline().strip() == "writing"
     assert len(list(tmp_path.iterdir())) == 2  # the target and its temporary
     proc.send_signal(signum)
@@ -255,8 +263,11 @@ def inputs(tmp_path_factory):
     _write_decay(folder / "drop.npz")
     modes = {
         "modes": [
-            {"frequency_hz": f, "damping_ratio": 0.02,
-             "shape": {"n1:z": 1.0, "n2:z": s, "n3:z": 0.5}}
+            {
+                "frequency_hz": f,
+                "damping_ratio": 0.02,
+                "shape": {"n1:z": 1.0, "n2:z": s, "n3:z": 0.5},
+            }
             for f, s in ((5.0, 1.0), (9.0, -1.0))
         ]
     }
@@ -272,20 +283,16 @@ def _commands(d: Path) -> dict[str, list[str]]:
         "vehicle modes --json": ["vehicle", "modes", "--preset", "metro", "--json"],
         "vehicle modes --csv": ["vehicle", "modes", "--preset", "metro", "--csv"],
         "vehicle modes --report": ["vehicle", "modes", "--preset", "metro", "--report"],
-        "identify --json": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10",
-                            "--json"],
-        "identify --report": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10",
-                              "--report"],
-        "identify --plots": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10",
-                             "--plots"],
+        "identify --json": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10", "--json"],
+        "identify --report": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10", "--report"],
+        "identify --plots": ["identify", "decay", str(d / "drop.npz"), "--fmax", "10", "--plots"],
         "plan --json": ["plan", "--mode", "10", "--speed", "100", "--json"],
         "plan --csv": ["plan", "--mode", "10", "--speed", "100", "--csv"],
         "plan --chart": ["plan", "--mode", "10", "--speed", "100", "--chart"],
         "correlate --json": ["correlate", str(d / "a.json"), str(d / "b.json"), "--json"],
         "correlate --csv": ["correlate", str(d / "a.json"), str(d / "b.json"), "--csv"],
         "data convert": ["data", "convert", str(d / "drop.npz")],
-        "oma compare --json": ["oma", "compare", str(d / "a.json"), str(d / "b.json"),
-                               "--json"],
+        "oma compare --json": ["oma", "compare", str(d / "a.json"), str(d / "b.json"), "--json"],
         "batch synth": ["batch", "synth", "--vehicles", "1", "--days", "1", "--windows", "1"],
         "demo --out": ["demo", "--quick", "--no-report", "--out"],
     }
@@ -313,8 +320,9 @@ def test_bad_output_target_gives_one_line(inputs, capsys, command, bad):
 
 
 def test_json_dash_writes_the_document_to_stdout(inputs):
-    result = CliRunner().invoke(cli, ["identify", "decay", str(inputs / "drop.npz"),
-                                      "--fmax", "10", "--json", "-"])
+    result = CliRunner().invoke(
+        cli, ["identify", "decay", str(inputs / "drop.npz"), "--fmax", "10", "--json", "-"]
+    )
     assert result.exit_code == 0, result.output
     document = json.loads(result.stdout)
     assert document["channels"] == ["a1", "a2", "a3"]
@@ -328,8 +336,7 @@ def test_json_to_a_symlink_keeps_the_link(inputs, tmp_path):
     real.write_text("{}")
     link = tmp_path / "link.json"
     link.symlink_to(real)
-    result = CliRunner().invoke(cli, ["vehicle", "modes", "--preset", "metro", "--json",
-                                      str(link)])
+    result = CliRunner().invoke(cli, ["vehicle", "modes", "--preset", "metro", "--json", str(link)])
     assert result.exit_code == 0, result.output
     assert link.is_symlink()
     assert json.loads(real.read_text())["modes"]

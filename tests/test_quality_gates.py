@@ -29,8 +29,10 @@ def _decay(modes=((2.0, 0.03), (7.0, 0.02)), duration=8.0, noise=0.0, seed=0, n_
     for f, zeta in modes:
         wd = 2 * math.pi * f
         sigma = zeta * wd / math.sqrt(1 - zeta**2)
-        data += np.outer(rng.uniform(0.5, 1.5, n_ch) * rng.choice([-1, 1], n_ch),
-                         np.exp(-sigma * t) * np.cos(wd * t + 0.3))
+        data += np.outer(
+            rng.uniform(0.5, 1.5, n_ch) * rng.choice([-1, 1], n_ch),
+            np.exp(-sigma * t) * np.cos(wd * t + 0.3),
+        )
     return data + noise * rng.standard_normal(data.shape)
 
 
@@ -65,8 +67,9 @@ def test_no_modes_from_garbage(tmp_path, capsys, kind):
     else:  # 1 s: shorter than one period of the default fmin 0.3 Hz
         data = _decay(duration=1.0)
     out_json = tmp_path / "modes.json"
-    code, out, err = _run(["identify", "decay", _save(tmp_path / "r.npz", data),
-                           "--json", out_json], capsys)
+    code, out, err = _run(
+        ["identify", "decay", _save(tmp_path / "r.npz", data), "--json", out_json], capsys
+    )
     assert _refused(code, err), (code, err, out)
     assert not out_json.exists()
     assert "Traceback" not in err
@@ -79,13 +82,29 @@ def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path, capsys):
     with_nan[50:60] = np.nan
     full = np.vstack([data, data[0], np.full(data.shape[1], 0.7), clipped, with_nan])
     names = ["a1", "a2", "a3", "copy", "dead", "clip", "nan"]
-    code, _, err = _run(["identify", "decay", _save(tmp_path / "r.npz", full, names),
-                           "--fmax", "10", "--json", tmp_path / "m.json"], capsys)
+    code, _, err = _run(
+        [
+            "identify",
+            "decay",
+            _save(tmp_path / "r.npz", full, names),
+            "--fmax",
+            "10",
+            "--json",
+            tmp_path / "m.json",
+        ],
+        capsys,
+    )
     assert code == 0, err
-    for name, word in (("copy", "same samples as channel a1"), ("dead", "equal"),
-                       ("clip", "clipped"), ("nan", "non-finite")):
-        assert any(line.startswith(f"railmodal: warning: {name}: ") and word in line
-                   and "excluded" in line for line in err.splitlines()), (name, err)
+    for name, word in (
+        ("copy", "same samples as channel a1"),
+        ("dead", "equal"),
+        ("clip", "clipped"),
+        ("nan", "non-finite"),
+    ):
+        assert any(
+            line.startswith(f"railmodal: warning: {name}: ") and word in line and "excluded" in line
+            for line in err.splitlines()
+        ), (name, err)
     import json
 
     document = json.loads((tmp_path / "m.json").read_text())
@@ -93,13 +112,18 @@ def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path, capsys):
     era = sorted(m["damped_frequency_hz"] for m in document["modes"] if m["method"] == "era")
     assert era == pytest.approx([2.0, 7.0], rel=1e-3)
     assert {q["channel"] for q in document["quality"] if q["excluded"]} == {
-        "copy", "dead", "clip", "nan"}
+        "copy",
+        "dead",
+        "clip",
+        "nan",
+    }
 
 
 def test_decay_test_false_alarm_rate_on_white_noise():
     rng = np.random.default_rng(12)
-    hits = sum(decay_test(rng.standard_normal((3, 1600)), RATE, 0.3, 20.0).significant
-               for _ in range(300))
+    hits = sum(
+        decay_test(rng.standard_normal((3, 1600)), RATE, 0.3, 20.0).significant for _ in range(300)
+    )
     # two tests at 1 % each: at most ~2 % expected; 5 % leaves room for 300 draws
     assert hits / 300 <= 0.05, hits
 
@@ -112,8 +136,7 @@ def test_decay_test_detects_true_decays(zeta, noise):
     assert result.significant, result
     # the fitted decay rate of the energy is 2 ζ ω for a noise-free, lightly damped mode
     if noise == 0 and zeta <= 0.02:
-        assert result.decay_rate_per_s == pytest.approx(2 * zeta * 2 * math.pi * 3.0,
-                                                        rel=0.05)
+        assert result.decay_rate_per_s == pytest.approx(2 * zeta * 2 * math.pi * 3.0, rel=0.05)
 
 
 def test_spike_count_ignores_smooth_signals_and_finds_spikes():
@@ -127,8 +150,9 @@ def test_spike_count_ignores_smooth_signals_and_finds_spikes():
 
 
 def test_gate_refuses_when_nothing_is_left():
-    rec = Recording(data=np.zeros((2, 1000)), sample_rate_hz=RATE,
-                    channels=(Channel("x"), Channel("y")))
+    rec = Recording(
+        data=np.zeros((2, 1000)), sample_rate_hz=RATE, channels=(Channel("x"), Channel("y"))
+    )
     with pytest.raises(InputError, match=r"no usable channel left \(constant"):
         gate_channels(rec, fmin_hz=0.3)
     with pytest.raises(InputError, match="need at least 64"):

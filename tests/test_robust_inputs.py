@@ -45,14 +45,27 @@ def vehicle_text():
     return parameter_template(preset_data("metro"))
 
 
-@pytest.mark.parametrize(("old", "new", "words"), [
-    ("  mass_kg: 22000.0", "  mass_kg: true", ("carbody.mass_kg", "got a boolean")),
-    ("  mass_kg: 22000.0", "  mass_kg: 1.0e308", ("carbody.mass_kg", "between 0.001 and 1e+06 kg")),
-    ("  primary_stiffness_n_per_m: 1700000.0", "  primary_stiffness_n_per_m: 1.0e308",
-     ("suspension.primary_stiffness_n_per_m", "1e+12 N/m")),
-    ("  primary_stiffness_n_per_m: 1700000.0", "  primary_stiffness_n_per_m: -5.0",
-     ("primary_stiffness_n_per_m", "got -5")),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("  mass_kg: 22000.0", "  mass_kg: true", ("carbody.mass_kg", "got a boolean")),
+        (
+            "  mass_kg: 22000.0",
+            "  mass_kg: 1.0e308",
+            ("carbody.mass_kg", "between 0.001 and 1e+06 kg"),
+        ),
+        (
+            "  primary_stiffness_n_per_m: 1700000.0",
+            "  primary_stiffness_n_per_m: 1.0e308",
+            ("suspension.primary_stiffness_n_per_m", "1e+12 N/m"),
+        ),
+        (
+            "  primary_stiffness_n_per_m: 1700000.0",
+            "  primary_stiffness_n_per_m: -5.0",
+            ("primary_stiffness_n_per_m", "got -5"),
+        ),
+    ],
+)
 def test_vehicle_parameter_bounds_and_types(tmp_path, capsys, vehicle_text, old, new, words):
     assert old in vehicle_text
     path = tmp_path / "v.yaml"
@@ -64,8 +77,9 @@ def test_vehicle_parameter_bounds_and_types(tmp_path, capsys, vehicle_text, old,
 def test_duplicate_yaml_keys_name_both_lines(tmp_path, capsys, vehicle_text):
     path = tmp_path / "v.yaml"
     path.write_text(vehicle_text + "name: second\n")
-    first = next(i for i, line in enumerate(vehicle_text.splitlines(), 1)
-                 if line.startswith("name:"))
+    first = next(
+        i for i, line in enumerate(vehicle_text.splitlines(), 1) if line.startswith("name:")
+    )
     last = len(vehicle_text.splitlines()) + 1
     code, _, err = _run(["vehicle", "modes", "--vehicle", path], capsys)
     _one_line(code, err, f"key 'name' given twice (lines {first} and {last})")
@@ -78,12 +92,16 @@ def test_duplicate_yaml_keys_name_both_lines(tmp_path, capsys, vehicle_text):
 def test_fe_material_bounds_and_booleans(tmp_path):
     from railmodal.fem.config import FEConfig
 
-    base = {"mesh": "frame.inp", "material": {"youngs_modulus_pa": 2.1e11,
-                                              "poisson_ratio": 0.3, "density_kg_m3": 7850}}
+    base = {
+        "mesh": "frame.inp",
+        "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3, "density_kg_m3": 7850},
+    }
     validate_model(FEConfig, base, "fe.yaml")
-    for key, value, word in (("youngs_modulus_pa", 1e300, "Young's modulus"),
-                             ("density_kg_m3", True, "boolean"),
-                             ("density_kg_m3", 1e9, "density")):
+    for key, value, word in (
+        ("youngs_modulus_pa", 1e300, "Young's modulus"),
+        ("density_kg_m3", True, "boolean"),
+        ("density_kg_m3", 1e9, "density"),
+    ):
         bad = json.loads(json.dumps(base))
         bad["material"][key] = value
         with pytest.raises(InputError, match=word) as info:
@@ -118,19 +136,29 @@ def test_manifest_errors_name_their_row(tmp_path):
         read_manifest(manifest)
 
 
-@pytest.mark.parametrize("args", [
-    ["--mode", "10", "--speed", "100", "--diameter", "1e9"],
-    ["--mode", "10", "--speed", "100", "--diameter", "84"],
-    ["--mode", "10", "--speed", "100:2000"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--mode", "10", "--speed", "100", "--diameter", "1e9"],
+        ["--mode", "10", "--speed", "100", "--diameter", "84"],
+        ["--mode", "10", "--speed", "100:2000"],
+    ],
+)
 def test_plan_options_are_bounded(capsys, args):
     code, _, err = _run(["plan", *args], capsys)
     _one_line(code, err, "expected values within")
 
 
-@pytest.mark.parametrize(("option", "value"), [("--decimate", "0"), ("--decimate", "-3"),
-                                               ("--lowpass", "0"), ("--highpass", "-1"),
-                                               ("--resample", "nan")])
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("--decimate", "0"),
+        ("--decimate", "-3"),
+        ("--lowpass", "0"),
+        ("--highpass", "-1"),
+        ("--resample", "nan"),
+    ],
+)
 def test_data_convert_refuses_meaningless_options(tmp_path, capsys, option, value):
     source = tmp_path / "r.npz"
     np.savez(source, data=np.random.default_rng(0).standard_normal((1, 500)), fs=100.0)
@@ -143,8 +171,9 @@ def test_data_convert_refuses_meaningless_options(tmp_path, capsys, option, valu
 # --- readers ------------------------------------------------------------------------------
 def test_printed_resolution():
     # the column's most significant digits (6) apply to every value (%g drops zeros)
-    np.testing.assert_allclose(printed_resolution(["12.3457", "0.3", "0", "1.5e-03"]),
-                               [5e-5, 5e-7, 0.0, 5e-9])
+    np.testing.assert_allclose(
+        printed_resolution(["12.3457", "0.3", "0", "1.5e-03"]), [5e-5, 5e-7, 0.0, 5e-9]
+    )
     np.testing.assert_allclose(printed_resolution(["3,25", "7"]), [5e-3, 5e-3])
 
 
@@ -153,8 +182,10 @@ def test_spreadsheet_csv_time_column_is_accepted_with_an_estimated_rate(tmp_path
     t = np.arange(round(rate * 30)) / rate
     x = np.sin(2 * math.pi * 5 * t)
     path = tmp_path / "sheet.csv"
-    path.write_text("time [s],a1 [m/s^2]\n" + "".join(
-        f"{ti:.6g},{xi:.6g}\n" for ti, xi in zip(t, x, strict=True)))
+    path.write_text(
+        "time [s],a1 [m/s^2]\n"
+        + "".join(f"{ti:.6g},{xi:.6g}\n" for ti, xi in zip(t, x, strict=True))
+    )
     recording = read_recording(path)
     assert recording.sample_rate_hz == pytest.approx(rate, rel=1e-9)
     assert recording.metadata["sample_rate_estimated"] is True
@@ -162,8 +193,9 @@ def test_spreadsheet_csv_time_column_is_accepted_with_an_estimated_rate(tmp_path
     # a real gap (0.4 ms at 2048 Hz) is still refused: it is far beyond the rounding
     times = [f"{ti:.6g}" for ti in t]
     times[20000] = f"{t[20000] + 0.0004:.6g}"
-    (tmp_path / "gap.csv").write_text("time [s],a1\n" + "".join(
-        f"{ti},{xi:.6g}\n" for ti, xi in zip(times, x, strict=True)))
+    (tmp_path / "gap.csv").write_text(
+        "time [s],a1\n" + "".join(f"{ti},{xi:.6g}\n" for ti, xi in zip(times, x, strict=True))
+    )
     with pytest.raises(InputError, match="not evenly sampled"):
         read_recording(tmp_path / "gap.csv")
 
@@ -171,14 +203,16 @@ def test_spreadsheet_csv_time_column_is_accepted_with_an_estimated_rate(tmp_path
 def test_exact_time_column_is_not_estimated():
     t = np.arange(100) / 100.0
     assert time_rate(t, "x", resolution_s=printed_resolution([f"{v:.6g}" for v in t])) == (
-        100.0, False)
+        100.0,
+        False,
+    )
 
 
 def test_wav_shorter_than_its_header_is_read_with_a_warning(tmp_path, capsys):
     x = (np.sin(np.arange(8000) / 5) * 20000).astype(np.int16)
     wavfile.write(tmp_path / "full.wav", 8000, np.stack([x, x], 1))
     raw = (tmp_path / "full.wav").read_bytes()
-    (tmp_path / "cut.wav").write_bytes(raw[:44 + 239 * 4])
+    (tmp_path / "cut.wav").write_bytes(raw[: 44 + 239 * 4])
     recording = read_recording(tmp_path / "cut.wav")
     assert recording.n_samples == 239
     assert "promises 8000 frames" in recording.metadata["reader_warning"]
@@ -192,8 +226,7 @@ def test_uff_text_error_quotes_the_text_as_written(tmp_path):
     from railmodal.io.writers import write_recording
     from railmodal.recording import Recording
 
-    rec = Recording(data=np.random.default_rng(0).standard_normal((1, 64)),
-                    sample_rate_hz=100.0)
+    rec = Recording(data=np.random.default_rng(0).standard_normal((1, 64)), sample_rate_hz=100.0)
     write_recording(rec, tmp_path / "ok.uff", binary=False)
     lines = (tmp_path / "ok.uff").read_text().splitlines(keepends=True)
     lines[13] = "  abcdefghijkl\n"
@@ -204,9 +237,16 @@ def test_uff_text_error_quotes_the_text_as_written(tmp_path):
 
 # --- correlation and JSON ---------------------------------------------------------------
 def _modes(path, coords, freqs):
-    document = {"modes": [{"frequency_hz": f, "damping_ratio": 0.02,
-                           "shape": {c: [(1.0 + i) * (-1) ** k, 0.0] for k, c in enumerate(coords)}}
-                          for i, f in enumerate(freqs)]}
+    document = {
+        "modes": [
+            {
+                "frequency_hz": f,
+                "damping_ratio": 0.02,
+                "shape": {c: [(1.0 + i) * (-1) ** k, 0.0] for k, c in enumerate(coords)},
+            }
+            for i, f in enumerate(freqs)
+        ]
+    }
     path.write_text(json.dumps(document))
     return path
 
@@ -225,8 +265,9 @@ def test_correlate_refuses_sets_without_common_coordinates(tmp_path, capsys):
 
 def test_json_writers_never_write_a_bare_nan(tmp_path, capsys):
     path = tmp_path / "x.json"
-    write_json(path, {"a": np.float64("nan"), "b": [np.float32("inf"), 1.0],
-                      "c": np.array([np.nan, 2.0])})
+    write_json(
+        path, {"a": np.float64("nan"), "b": [np.float32("inf"), 1.0], "c": np.array([np.nan, 2.0])}
+    )
     text = path.read_text()
     assert "NaN" not in text and "Infinity" not in text
     assert json.loads(text) == {"a": None, "b": [None, 1.0], "c": [None, 2.0]}

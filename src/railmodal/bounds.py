@@ -47,8 +47,7 @@ def _accepts_bool(annotation: Any) -> bool:
     if origin is typing.Literal:
         return any(isinstance(a, bool) for a in typing.get_args(annotation))
     args = typing.get_args(annotation)
-    if origin in (typing.Union, types.UnionType) or origin in (list, tuple, dict, set,
-                                                               frozenset):
+    if origin in (typing.Union, types.UnionType) or origin in (list, tuple, dict, set, frozenset):
         return any(_accepts_bool(a) for a in args if a is not type(None) and a is not ...)
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return False
@@ -70,8 +69,7 @@ def _no_bool_for_numbers(cls: type[BaseModel], data: Any) -> Any:
         field = cls.model_fields.get(key) if isinstance(key, str) else None
         if field is not None and _has_bool(value) and not _accepts_bool(field.annotation):
             # "[key] " lets railmodal.io.config.validate_model name the field itself
-            raise ValueError(f"[{key}] expected a number, got a boolean "
-                             f"({str(value).lower()})")
+            raise ValueError(f"[{key}] expected a number, got a boolean ({str(value).lower()})")
     return data
 
 
@@ -95,8 +93,9 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
-def bounded(low: float, high: float, unit: str, what: str, *, low_open: bool = False,
-            integer: bool = False) -> Any:
+def bounded(
+    low: float, high: float, unit: str, what: str, *, low_open: bool = False, integer: bool = False
+) -> Any:
     """An annotated float (or int) within ``low … high`` (``low`` excluded if ``low_open``).
 
     Parameters
@@ -118,14 +117,18 @@ def bounded(low: float, high: float, unit: str, what: str, *, low_open: bool = F
         bad_low = v <= low if low_open else v < low
         if not math.isfinite(v) or bad_low or v > high:
             lo = f"above {_fmt(low)}" if low_open else f"between {_fmt(low)}"
-            range_text = (f"{lo} and {_fmt(high)} {unit}" if not low_open
-                          else f"{lo} and at most {_fmt(high)} {unit}")
+            range_text = (
+                f"{lo} and {_fmt(high)} {unit}"
+                if not low_open
+                else f"{lo} and at most {_fmt(high)} {unit}"
+            )
             raise ValueError(f"expected {what} {range_text}, got {_fmt(v)}")
         return value
 
     base = int if integer else float
-    return Annotated[base, Field(allow_inf_nan=False) if not integer else Field(),
-                     AfterValidator(check)]
+    return Annotated[
+        base, Field(allow_inf_nan=False) if not integer else Field(), AfterValidator(check)
+    ]
 
 
 Mass = bounded(1e-3, 1e6, "kg", "a mass", low_open=False)
@@ -148,6 +151,7 @@ def check_value(value: float, low: float, high: float, unit: str, what: str) -> 
     """Check one value outside a schema (e.g. a command-line option); ValueError if out."""
     v = float(value)
     if not (math.isfinite(v) and low <= v <= high):
-        raise ValueError(f"expected {what} between {_fmt(low)} and {_fmt(high)} {unit}, "
-                         f"got {_fmt(v)}")
+        raise ValueError(
+            f"expected {what} between {_fmt(low)} and {_fmt(high)} {unit}, got {_fmt(v)}"
+        )
     return v

@@ -38,8 +38,12 @@ from railmodal.checks import check_recording
 from railmodal.errors import InputError
 from railmodal.recording import Recording
 
-_LABELS = {"non_finite": "NaN/Inf samples", "zero_variance": "constant (dead or disconnected)",
-           "clipping": "clipped", "duplicate": "duplicate of another channel"}
+_LABELS = {
+    "non_finite": "NaN/Inf samples",
+    "zero_variance": "constant (dead or disconnected)",
+    "clipping": "clipped",
+    "duplicate": "duplicate of another channel",
+}
 
 MIN_SAMPLES = 64
 """Fewest samples of a record that an identification is attempted on."""
@@ -119,7 +123,7 @@ def spike_count(values: np.ndarray, threshold: float = 12.0, block: int = 64) ->
     residual = np.abs(x - median_filter(x, size=5, mode="nearest"))
     step = np.abs(np.diff(x, append=x[-1]))
     n_blocks = x.size // block
-    head = step[:n_blocks * block].reshape(n_blocks, block)
+    head = step[: n_blocks * block].reshape(n_blocks, block)
     scale = 1.4826 * np.median(head, axis=1)
     local = np.repeat(scale, block)
     local = np.concatenate([local, np.full(x.size - local.size, scale[-1])])
@@ -128,10 +132,15 @@ def spike_count(values: np.ndarray, threshold: float = 12.0, block: int = 64) ->
     return int(np.count_nonzero(spikes))
 
 
-def gate_channels(recording: Recording, *, fmin_hz: float | None = None,
-                  source: str | None = None, min_cycles: float = 1.0,
-                  max_clipped_fraction: float = 0.005,
-                  spike_threshold: float = 12.0) -> QualityGate:
+def gate_channels(
+    recording: Recording,
+    *,
+    fmin_hz: float | None = None,
+    source: str | None = None,
+    min_cycles: float = 1.0,
+    max_clipped_fraction: float = 0.005,
+    spike_threshold: float = 12.0,
+) -> QualityGate:
     """Decide which channels of ``recording`` an identification may use.
 
     Parameters
@@ -161,13 +170,16 @@ def gate_channels(recording: Recording, *, fmin_hz: float | None = None,
     n = recording.n_samples
     rate = recording.sample_rate_hz
     if n < MIN_SAMPLES:
-        raise InputError(f"only {n} samples in the analysis window; need at least "
-                         f"{MIN_SAMPLES}", source=source)
+        raise InputError(
+            f"only {n} samples in the analysis window; need at least {MIN_SAMPLES}", source=source
+        )
     if fmin_hz is not None and fmin_hz > 0 and n / rate * fmin_hz < min_cycles:
         raise InputError(
             f"the analysis window ({n / rate:.4g} s) is shorter than "
             f"{min_cycles:g} period(s) of fmin = {fmin_hz:g} Hz; need ≥ "
-            f"{min_cycles / fmin_hz:.4g} s or a higher --fmin", source=source)
+            f"{min_cycles / fmin_hz:.4g} s or a higher --fmin",
+            source=source,
+        )
     report = check_recording(recording)
     findings: list[QualityFinding] = []
     excluded: set[str] = set()
@@ -178,9 +190,14 @@ def gate_channels(recording: Recording, *, fmin_hz: float | None = None,
         elif issue.kind == "clipping":
             fraction = issue.n_samples / max(n, 1)
             drop = fraction > max_clipped_fraction
-            findings.append(QualityFinding(
-                issue.kind, issue.channel,
-                f"clipped: {issue.message} ({100 * fraction:.2g} % of the samples)", drop))
+            findings.append(
+                QualityFinding(
+                    issue.kind,
+                    issue.channel,
+                    f"clipped: {issue.message} ({100 * fraction:.2g} % of the samples)",
+                    drop,
+                )
+            )
             if drop:
                 excluded.add(issue.channel)
         elif issue.kind == "dropout":
@@ -191,18 +208,26 @@ def gate_channels(recording: Recording, *, fmin_hz: float | None = None,
         if name in excluded:
             continue
         values = recording.data[row]
-        duplicate_of = next((names[k] for k in kept_rows
-                             if np.array_equal(recording.data[k], values)), None)
+        duplicate_of = next(
+            (names[k] for k in kept_rows if np.array_equal(recording.data[k], values)), None
+        )
         if duplicate_of is not None:
-            findings.append(QualityFinding("duplicate", name,
-                                           f"same samples as channel {duplicate_of}", True))
+            findings.append(
+                QualityFinding("duplicate", name, f"same samples as channel {duplicate_of}", True)
+            )
             excluded.add(name)
             continue
         spikes = spike_count(values, spike_threshold)
         if spikes:
-            findings.append(QualityFinding(
-                "spikes", name, f"{spikes} isolated spike(s) above {spike_threshold:g} "
-                "robust standard deviations", False))
+            findings.append(
+                QualityFinding(
+                    "spikes",
+                    name,
+                    f"{spikes} isolated spike(s) above {spike_threshold:g} "
+                    "robust standard deviations",
+                    False,
+                )
+            )
         kept_rows.append(row)
     findings.sort(key=lambda f: not f.excluded)
     usable = tuple(names[r] for r in kept_rows)
@@ -211,7 +236,8 @@ def gate_channels(recording: Recording, *, fmin_hz: float | None = None,
         for finding in findings:
             if finding.excluded:
                 groups.setdefault(_LABELS.get(finding.kind, finding.kind), []).append(
-                    finding.channel)
+                    finding.channel
+                )
         reasons = "; ".join(f"{label}: {', '.join(chans)}" for label, chans in groups.items())
         raise InputError(f"no usable channel left ({reasons})", source=source)
     return QualityGate(usable, tuple(findings))
@@ -243,8 +269,14 @@ class DecayTest:
     significant: bool
 
 
-def decay_test(data: np.ndarray, sample_rate_hz: float, fmin_hz: float, fmax_hz: float,
-               n_segments: int = 8, alpha: float = 0.01) -> DecayTest:
+def decay_test(
+    data: np.ndarray,
+    sample_rate_hz: float,
+    fmin_hz: float,
+    fmax_hz: float,
+    n_segments: int = 8,
+    alpha: float = 0.01,
+) -> DecayTest:
     """Test whether the band energy of a record falls over time (a free decay).
 
     The record is cut into ``n_segments`` equal segments; the energy in ``fmin_hz``–
@@ -285,7 +317,7 @@ def decay_test(data: np.ndarray, sample_rate_hz: float, fmin_hz: float, fmax_hz:
     energies = []
     mean_spectrum = np.zeros(int(np.count_nonzero(band)))
     for k in range(m):
-        segment = x[:, k * length:(k + 1) * length]
+        segment = x[:, k * length : (k + 1) * length]
         segment = segment - segment.mean(axis=1, keepdims=True)
         spectrum = (np.abs(np.fft.rfft(segment, axis=1)) ** 2)[:, band].sum(axis=0)
         mean_spectrum += spectrum / m
@@ -306,7 +338,7 @@ def decay_test(data: np.ndarray, sample_rate_hz: float, fmin_hz: float, fmax_hz:
     # with the noise-only estimate of the last half instead (F test, Satterthwaite dof of
     # the band energy from the mean spectrum).
     dof = max(2.0, 2.0 * mean_spectrum.sum() ** 2 / float(np.sum(mean_spectrum**2)))
-    tail = float(np.median(energy[m // 2:]))
+    tail = float(np.median(energy[m // 2 :]))
     f_ratio = energy[0] / tail
     if f_ratio > float(stats.f.isf(alpha, dof, dof * (m - m // 2))):
         significant = True

@@ -131,9 +131,7 @@ def check_output_target(path: str | os.PathLike[str], probe: bool = True) -> Out
             raise InputError("is a folder; expected a file name", source=given)
         if stat.S_ISSOCK(info.st_mode):
             raise InputError("is a socket; expected a file name", source=given)
-        if stat.S_ISFIFO(info.st_mode) or stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(
-            info.st_mode
-        ):
+        if stat.S_ISFIFO(info.st_mode) or stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode):
             if not os.access(real, os.W_OK):
                 raise InputError("cannot write: permission denied", source=given)
             return OutputTarget(given, "special", real)
@@ -159,16 +157,16 @@ def _check_folder(folder: Path, given: str, probe: bool = True) -> None:
     if not folder.is_dir():
         raise InputError(f"the output folder {folder} is not a folder", source=given)
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise InputError(f"cannot write to the folder {folder}: permission denied",
-                         source=given)
+        raise InputError(f"cannot write to the folder {folder}: permission denied", source=given)
     if not probe:
         return
     probe_file = _temp_name(folder, "probe", ".tmp")
     try:
         os.close(os.open(probe_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
     except OSError as exc:
-        raise InputError(f"cannot write to the folder {folder}: {_reason(exc)}",
-                         source=given) from None
+        raise InputError(
+            f"cannot write to the folder {folder}: {_reason(exc)}", source=given
+        ) from None
     with contextlib.suppress(OSError):
         os.unlink(probe_file)
 
@@ -323,9 +321,7 @@ def prune_stale_temporaries(target: str | os.PathLike[str]) -> list[Path]:
         if match:
             pid = int(match["pid"])
             mine = match["host"] == host
-            stale = age > STALE_AGE_S or (
-                mine and pid != os.getpid() and not _pid_running(pid)
-            )
+            stale = age > STALE_AGE_S or (mine and pid != os.getpid() and not _pid_running(pid))
         elif legacy.match(name):
             stale = age > _LEGACY_AGE_S
         if stale and candidate.is_file() and not candidate.is_symlink():
@@ -362,8 +358,16 @@ def _as_input_error(exc: OSError, target: OutputTarget) -> InputError:
     return InputError(f"cannot write: {_reason(exc)}", source=target.given)
 
 
-_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM,
-                 errno.EFBIG, errno.EPIPE, errno.EIO}
+_WRITE_ERRNOS = {
+    errno.ENOSPC,
+    errno.EDQUOT,
+    errno.EROFS,
+    errno.EACCES,
+    errno.EPERM,
+    errno.EFBIG,
+    errno.EPIPE,
+    errno.EIO,
+}
 
 
 @contextlib.contextmanager
