@@ -264,6 +264,7 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
     )
     assert code == 1, (out, err)
     assert "2 of 2 window(s) failed" in err
+    assert "railmodal: warning: 2 window(s): " in err and "NaN" in err  # the reason
     assert _summary(out)["failed"] == 2
 
 

@@ -93,6 +93,8 @@ def run_command(source: str, config_path: Path | None, store_location: str, shap
                                     scheduler=scheduler, block_size=block_size,
                                     retry_failed=retry_failed, progress=progress)
             store.remove_orphan_shapes()
+            failures = store.failures(summary.config_hash, limit=200) if summary.n_failed \
+                else []
         finally:
             store.dispose()
     for path in summary.changed:
@@ -116,6 +118,11 @@ def run_command(source: str, config_path: Path | None, store_location: str, shap
         click.echo(f"railmodal: {summary.n_left} window(s) not processed; run again to resume",
                    err=True)
         sys.exit(1)
+    reasons: dict[str, int] = {}
+    for failure in failures:
+        reasons[failure["error"] or "?"] = reasons.get(failure["error"] or "?", 0) + 1
+    for reason, count in list(reasons.items())[:3]:
+        click.echo(f"railmodal: warning: {count} window(s): {reason}", err=True)
     if summary.n_failed:
         click.echo(f"railmodal: error: {summary.n_failed} of {processed} window(s) failed "
                    "(`railmodal batch status` lists them; --retry-failed runs them again)",
