@@ -395,9 +395,9 @@ class ResultStore:
                     raise InputError(
                         f"not a railmodal batch store (it holds other tables: "
                         f"{', '.join(sorted(tables)[:5])})", source=self.location)
-            if create:
-                self._create_tables()
-            self._add_missing_columns()
+            if create:  # (reading commands use no column added since, so they need no
+                self._create_tables()  # write access to an older store)
+                self._add_missing_columns()
             self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path)
         except sa.exc.SQLAlchemyError as exc:
             self.engine.dispose()
