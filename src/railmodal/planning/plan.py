@@ -83,7 +83,7 @@ class PlanCase:
         if not np.all(np.isfinite(freqs)) or np.any(freqs <= 0):
             bad = freqs[~(np.isfinite(freqs) & (freqs > 0))][0]
             raise InputError(
-                f"mode frequencies must be finite and > 0 Hz, got {bad!r} "
+                f"mode frequencies must be finite and > 0 Hz, got {float(bad):g} Hz "
                 "(select a frequency range to drop rigid-body modes)", field=where,
             )
         labels = tuple(self.labels) if self.labels else ("",) * freqs.size
