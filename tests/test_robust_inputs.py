@@ -284,3 +284,14 @@ def test_yaml_loader_is_safe(tmp_path):
     with pytest.raises(InputError):
         load_config_file(path)
     assert yaml.__name__ == "yaml"
+
+
+def test_control_characters_in_a_key_stay_on_one_line(tmp_path):
+    from railmodal.batch.config import load_batch_config
+
+    path = tmp_path / "oma.yaml"
+    path.write_text('oma:\n  "\\n\\r": null\n')
+    with pytest.raises(InputError) as info:
+        load_batch_config(path)
+    assert "\n" not in str(info.value) and "\r" not in str(info.value)
+    assert "field 'oma.\\n\\r'" in str(info.value)

@@ -37,8 +37,8 @@ class InputError(RailmodalError, ValueError):
         parts = []
         if self.source:
             parts.append(self.source)
-        if field:
-            parts.append(f"field '{field}'")
+        if self.field:
+            parts.append(f"field '{self.field}'")
         prefix = ": ".join(parts)
         super().__init__(f"{prefix}: {message}" if prefix else message)
 
