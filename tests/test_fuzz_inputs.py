@@ -27,10 +27,12 @@ from hypothesis import strategies as st
 
 from railmodal.cli import main
 from railmodal.errors import InputError
+from railmodal.io.readers.hdf5_probe import PROBE_BASE_TIMEOUT_S
 from railmodal.recording import Channel, Recording
 
-TIME_LIMIT_S = 20.0
-"""Longest a single corrupted input may take to be read or refused (s)."""
+TIME_LIMIT_S = PROBE_BASE_TIMEOUT_S + 10.0
+"""Longest a single corrupted input may take to be read or refused (s): a corrupt HDF5
+header that loops the HDF5 library is refused when its structure probe times out (20 s)."""
 
 
 def fuzz(examples: int):
