@@ -30,16 +30,24 @@ class InputError(RailmodalError, ValueError):
     def __init__(
         self, message: str, *, source: str | Path | None = None, field: str | None = None
     ) -> None:
-        self.source = None if source is None else str(source)
-        self.field = field
+        self.source = None if source is None else _printable(str(source))
+        self.field = None if field is None else _printable(str(field))
+        message = _printable(message)
         self.detail = message
         parts = []
         if self.source:
             parts.append(self.source)
-        if field:
-            parts.append(f"field '{field}'")
+        if self.field:
+            parts.append(f"field '{self.field}'")
         prefix = ": ".join(parts)
         super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+def _printable(text: str) -> str:
+    """``text`` on one line: line breaks and other control characters escaped."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in text)
 
 
 class NumericalError(RailmodalError, ArithmeticError):

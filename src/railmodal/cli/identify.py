@@ -51,15 +51,30 @@ def decay(
     Runs FFT peak picking (the drop-test paper's method) and ERA with a stability check
     over model orders and a least-squares refinement.
     """
-    from railmodal.identify.free_decay import identify_free_decay
+    import math
 
+    from railmodal.identify.free_decay import identify_free_decay
+    from railmodal.io.atomic import check_output_target, prepare_output_dir
+
+    if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
+        raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="--fmin")
+    if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
+        raise InputError(f"expected a frequency above --fmin {fmin_hz:g} Hz, got "
+                         f"{fmax_hz:g}", field="--fmax")
+    for target in (json_out, report_out):  # refuse a bad target before the analysis
+        if target is not None:
+            check_output_target(target)
+    if plots_dir is not None:
+        prepare_output_dir(plots_dir)
     data = load_recording(recording)
     names = [n.strip() for item in channels for n in item.split(",") if n.strip()]
     with progress_bar() as progress:
         result = identify_free_decay(
             data, channels=names or None, start_s=start_s, stop_s=stop_s, fmin_hz=fmin_hz,
-            fmax_hz=fmax_hz, progress=progress,
+            fmax_hz=fmax_hz, progress=progress, source_name=str(recording),
         )
+    for finding in result.findings:
+        click.echo(f"railmodal: warning: {finding.line()}", err=True)
     rows = [
         (
             row["method"],
@@ -90,7 +105,6 @@ def decay(
             plot_time_histories,
         )
 
-        plots_dir.mkdir(parents=True, exist_ok=True)
         selected = data.select(list(result.channel_names))
         unit = selected.channels[0].unit or "unit"
         written = [
@@ -126,7 +140,13 @@ def load_recording(path: Path) -> Recording:
         from railmodal.io.readers import read_recording
     except ImportError:
         return _read_npz(path)
-    return read_recording(path)
+    # NaN channels are left out by the quality gate rather than refusing the whole file.
+    recording = read_recording(path, check=False)
+    for key in ("sample_rate_note", "reader_warning"):
+        note = recording.metadata.get(key)
+        if note:
+            click.echo(f"railmodal: warning: {path}: {note}", err=True)
+    return recording
 
 
 def _read_npz(path: Path) -> Recording:

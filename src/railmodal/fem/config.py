@@ -21,6 +21,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from railmodal import bounds
+
 __all__ = [
     "AirSpringConfig",
     "FEConfig",
@@ -42,6 +44,7 @@ Vec3 = tuple[float, float, float]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    _no_bools = bounds.reject_bools()
 
 
 class SelectConfig(_Strict):
@@ -62,9 +65,9 @@ class SelectConfig(_Strict):
 class MaterialConfig(_Strict):
     """Isotropic material (Pa, -, kg/m³)."""
 
-    youngs_modulus_pa: float = Field(gt=0)
+    youngs_modulus_pa: bounds.Modulus
     poisson_ratio: float = Field(gt=-1, lt=0.5)
-    density_kg_m3: float = Field(gt=0)
+    density_kg_m3: bounds.Density
 
 
 class SupportConfig(_Strict):
@@ -75,9 +78,9 @@ class SupportConfig(_Strict):
     fix: list[Literal["x", "y", "z"]] = Field(min_length=1)
 
 
-def _nonneg(v: Vec3, what: str) -> Vec3:
-    if any(c < 0 for c in v):
-        raise ValueError(f"{what} must be ≥ 0")
+def _nonneg(v: Vec3, what: str, high: float = 1e12) -> Vec3:
+    if any(not (0 <= c <= high) for c in v):  # bounds: railmodal.bounds (1e12 N/m, kg·m²)
+        raise ValueError(f"{what} must be within 0–{high:g}, got {list(v)}")
     return v
 
 
@@ -107,7 +110,7 @@ class MassConfig(_Strict):
     """Lumped mass with rotary inertia (about its centre, global axes), RBE3-coupled."""
 
     name: str | None = None
-    mass_kg: float = Field(gt=0)
+    mass_kg: bounds.Mass
     inertia_kg_m2: Vec3 = (0.0, 0.0, 0.0)
     position_m: Vec3
     attach: SelectConfig
