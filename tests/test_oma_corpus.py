@@ -10,6 +10,10 @@ mode per true mode, so close pairs are split), no other mode reported, damping R
 ≤ 10 % (relative), MAC ≥ 0.95 over the live channels. Cases the methods do not yet meet are
 marked ``xfail(strict=True)`` with the measured shortfall, so that a fix shows up as XPASS.
 The ``held_out`` cases were not used to tune anything and are reported separately.
+
+Bars for ``fdd`` (EFDD): every true mode at least 3 % from its neighbours (``(f₂ − f₁) / f₁``)
+found within 0.5 %, damping within 30 % (relative). The closer pairs of the corpus are beyond
+the resolution of a Welch spectrum and not scored for FDD.
 """
 
 from __future__ import annotations
@@ -39,6 +43,13 @@ KNOWN = {
         "heldout_local_clip_hum_120hz",
         "ssi",
     ): "4/7: b3 not chosen as a reference, B-chain modes missed",
+}
+
+# FDD, per (case, true mode in Hz rounded to 0.001): measured on the branch ``oma``
+KNOWN_FDD = {
+    ("local_drift_hum_200hz", 6.466): "merged with 6.278 Hz (3.0 % apart) into 6.283 Hz",
+    ("local_drift_hum_200hz", 9.131): "local mode at 9.056 Hz (-0.82 %), ζ -9.9 %",
+    ("heldout_local_clip_hum_120hz", 11.985): "local mode 11.985 Hz (+0.00 %), ζ +42.5 %",
 }
 
 
@@ -152,6 +163,50 @@ def test_tuning_cases_meet_the_bars(analysed, name, method):
 @pytest.mark.parametrize(("name", "method"), _params(held_out=True))
 def test_held_out_cases_meet_the_bars(analysed, name, method):
     _check(analysed(name, method))
+
+
+def _separated_modes():
+    out = []
+    for case in CORPUS:
+        truth = true_modes(case)
+        low, high = case.band_hz
+        f = truth.frequencies_hz[(truth.frequencies_hz >= low) & (truth.frequencies_hz <= high)]
+        for i, fi in enumerate(f):
+            others = np.delete(f, i)
+            apart = np.abs(others - fi) / np.minimum(others, fi)
+            if np.all(apart >= 0.03):
+                key = (case.name, round(float(fi), 3))
+                marks = (
+                    [pytest.mark.xfail(strict=True, reason=KNOWN_FDD[key])]
+                    if key in KNOWN_FDD
+                    else []
+                )
+                out.append(pytest.param(*key, marks=marks, id=f"{key[0]}-{key[1]}Hz"))
+    return out
+
+
+_FDD: dict[str, object] = {}
+
+
+@pytest.mark.parametrize(("name", "true_hz"), _separated_modes())
+def test_fdd_on_modes_three_percent_apart(name, true_hz):
+    case = CASES[name]
+    if name not in _FDD:
+        with threadpool_limits(1):
+            _FDD[name] = operational_modal_analysis(
+                _record(name),
+                settings=OmaSettings(
+                    method="fdd", fmin_hz=case.band_hz[0], fmax_hz=case.band_hz[1]
+                ),
+            ).modes
+    modes = _FDD[name]
+    truth = true_modes(case)
+    i = int(np.argmin(np.abs(truth.frequencies_hz - true_hz)))
+    f_true, z_true = truth.frequencies_hz[i], truth.damping_ratios[i]
+    assert len(modes) > 0
+    j = int(np.argmin(np.abs(modes.frequencies_hz - f_true)))
+    assert abs(modes.frequencies_hz[j] - f_true) / f_true <= 0.005, modes.frequencies_hz
+    assert abs(modes.damping_ratios[j] - z_true) / z_true <= 0.30, modes.damping_ratios[j]
 
 
 def test_drifting_line_is_flagged_not_reported(analysed):

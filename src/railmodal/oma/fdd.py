@@ -2,38 +2,220 @@
 
 FDD takes the singular value decomposition ``G(f) = U(f) S(f) U(f)ᴴ`` of the full Welch
 spectral matrix at every line; near a mode the first singular vector approximates its shape.
-Peaks are picked automatically: local maxima of the first singular value that stand out by
-``min_prominence_db``, and local maxima of the second singular value whose vector is not the
-first one's (close modes with orthogonal shapes show up there).
 
-EFDD isolates the single-degree-of-freedom "bell" around each peak — the singular values,
-of either of the first two, whose vectors have ``MAC ≥ bell_mac`` with the peak vector, within
-four half-power widths of the peak — and
-transforms it back to a correlation function. The damped frequency follows from a linear fit
-of its zero-crossing times, the damping from the logarithmic decrement of its extrema
-between 90 % and 10 % of the initial value: ``ζ = δ / sqrt(4π² + δ²)``.
+Peaks (:func:`fdd_peaks`) are the local maxima of the first singular value ``s₁`` in the band
+that stand out by ``min_prominence_db``. Each peak owns a single-degree-of-freedom *bell*
+(:func:`sdof_bell`): the contiguous run of lines around it where the first or second singular
+vector has ``MAC ≥ bell_mac`` (0.8, as in Brincker's EFDD) with the peak's vector, taking at
+each line the singular value whose vector matches best, limited to ±4 half-power widths.
+Peaks are taken strongest first; a weaker ``s₁`` peak that lies inside an accepted bell with
+``MAC ≥ bell_mac`` is the same mode and dropped. Close modes: a peak of the second singular
+value ``s₂`` inside the bell of an ``s₁`` peak, whose vector has ``MAC < second_mac_max``
+(0.5) with that peak's vector and ``s₂ ≥ 5 %`` of ``s₁`` there, becomes its own mode.
+
+The bell, zero elsewhere, is transformed back to a correlation function (inverse FFT on the
+Welch grid, :func:`sdof_from_bell`). The Welch estimate's correlation is the true one times
+the normalised autocorrelation of the Hann window (``r_w(τ) = Σ w[n] w[n+τ] / Σ w²``); it is
+divided out, which removes the window's damping bias. Only lags up to a quarter of the
+segment are used (beyond, the sampled spectrum's correlation is aliased: ``R(τ) + R(T − τ)``).
+Within the normalised envelope from 0.9 down to 0.1 (or to the quarter segment), the damped frequency ``f_d`` follows from a linear
+fit of the zero-crossing times, the decay rate from a linear fit of the logarithm of the
+extrema of ``|R(τ)|`` against their times (logarithmic decrement ``δ = σ / f_d``); then
+``ω_n = sqrt(ω_d² + σ²)`` and ``ζ = σ / ω_n`` (equivalently ``ζ = δ / sqrt(4π² + δ²)``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
 from railmodal.modal import Mode, mac_matrix
 from railmodal.oma.shapes import normalize_shape, shape_indicators
-from railmodal.signal.spectra import CrossSpectra
+
+if TYPE_CHECKING:  # spectra imports scipy.signal; only the type is needed here
+    from railmodal.signal.spectra import CrossSpectra
+
+BELL_MAC = 0.8
+"""Default MAC threshold of the SDOF bell (Brincker, Ventura & Andersen 2001)."""
+
+ENVELOPE_RANGE = (0.9, 0.1)
+"""Part of the normalised correlation envelope used for frequency and damping."""
+
+
+@dataclass(frozen=True)
+class Bell:
+    """One SDOF bell of the singular value spectra.
+
+    Attributes
+    ----------
+    peak_line : int
+        Line index of the peak.
+    singular_index : int
+        0 for a peak of ``s₁``, 1 for a close mode found on ``s₂``.
+    lo, hi : int
+        First and last line (inclusive) of the bell.
+    power : numpy.ndarray
+        Singular value at each line ``lo … hi`` (units²·s), the one whose vector matches best.
+    """
+
+    peak_line: int
+    singular_index: int
+    lo: int
+    hi: int
+    power: np.ndarray
 
 
 def singular_value_spectra(spectra: CrossSpectra) -> tuple[np.ndarray, np.ndarray]:
-    """Singular values ``(n_lines, n_ch)`` and vectors ``(n_lines, n_ch, n_ch)`` per line."""
+    """Singular values ``(n_lines, n_ch)`` (units²·s) and vectors ``(n_lines, n_ch, n_ch)``."""
     if spectra.n_references != spectra.n_channels:
-        raise InputError("FDD needs the full spectral matrix (all channels as references)",
-                         field="spectra")
+        raise InputError(
+            "FDD needs the full spectral matrix (all channels as references)", field="spectra"
+        )
     u, s, _ = np.linalg.svd(spectra.values, hermitian=True)
     return s, u
+
+
+def sdof_bell(s: np.ndarray, u: np.ndarray, line: int, k: int, bell_mac: float = BELL_MAC) -> Bell:
+    """The SDOF bell around ``line`` of singular value ``k`` (see the module docstring).
+
+    Parameters
+    ----------
+    s, u : numpy.ndarray
+        Singular values ``(n_lines, n_ch)`` and vectors ``(n_lines, n_ch, n_ch)``.
+    line, k : int
+        Peak line and singular value index (0 or 1).
+    bell_mac : float
+        MAC threshold (dimensionless) of the bell.
+    """
+    n_lines = s.shape[0]
+    ref = u[line, :, k]
+    n_vec = min(2, s.shape[1])
+    macs = np.stack([mac_matrix(u[:, :, j].T, ref)[:, 0] for j in range(n_vec)], axis=1)
+    best = np.argmax(macs, axis=1)
+    good = macs[np.arange(n_lines), best] >= bell_mac
+    half = s[line, k] / 2
+    left = line
+    while left > 0 and s[left - 1, k] > half:
+        left -= 1
+    right = line
+    while right < n_lines - 1 and s[right + 1, k] > half:
+        right += 1
+    reach = 4 * max(2, (right - left) // 2 + 1)
+    lo = line
+    while lo > max(0, line - reach) and good[lo - 1]:
+        lo -= 1
+    hi = line
+    while hi < min(n_lines - 1, line + reach) and good[hi + 1]:
+        hi += 1
+    rows = np.arange(lo, hi + 1)
+    return Bell(line, k, lo, hi, s[rows, best[rows]])
+
+
+def hann_lag_window(x: np.ndarray) -> np.ndarray:
+    """Normalised autocorrelation ``r_w`` of a periodic Hann window at lag fractions ``x``.
+
+    ``x = τ / N`` (lag over segment length, 0 ≤ x ≤ 1); closed form
+    ``r_w = (1 − x)(2 + cos 2πx) / 3 + sin(2πx) / (2π)``, ``r_w(0) = 1``. The inverse
+    transform of a Welch spectrum (Hann segments of ``N`` samples) is the true correlation
+    multiplied by ``r_w``.
+    """
+    x = np.asarray(x, dtype=float)
+    return (1 - x) * (2 + np.cos(2 * np.pi * x)) / 3 + np.sin(2 * np.pi * x) / (2 * np.pi)
+
+
+def _extrema(x: np.ndarray) -> np.ndarray:
+    a = np.abs(x)
+    inner = np.flatnonzero((a[1:-1] >= a[:-2]) & (a[1:-1] > a[2:])) + 1
+    return inner
+
+
+def sdof_from_bell(
+    bell_power: np.ndarray,
+    lo: int,
+    df_hz: float,
+    sample_rate_hz: float,
+    segment_length: int | None = None,
+    envelope_range: tuple[float, float] = ENVELOPE_RANGE,
+) -> tuple[float, float]:
+    """Natural frequency (Hz) and damping ratio of one SDOF bell, from its correlation.
+
+    Parameters
+    ----------
+    bell_power : numpy.ndarray
+        Spectrum (units²·s) on the lines ``lo … lo + len − 1`` of a grid of spacing ``df_hz``
+        starting at 0 Hz; zero elsewhere.
+    lo : int
+        Line index of the first entry.
+    df_hz : float
+        Line spacing in Hz.
+    sample_rate_hz : float
+        Sampling rate (Hz) of the record the spectrum came from.
+    segment_length : int, optional
+        Samples per Hann segment of the Welch estimate: its lag window
+        (:func:`hann_lag_window`) is divided out. ``None`` for an exact spectrum.
+    envelope_range : (float, float)
+        Normalised envelope levels (start, stop) between which extrema and zero crossings are
+        used; default 0.9 … 0.1.
+
+    Returns
+    -------
+    (float, float)
+        Natural frequency ``f_n`` in Hz and damping ratio ``ζ``.
+
+    Raises
+    ------
+    InputError
+        When fewer than three extrema or four zero crossings fall in the envelope range.
+    """
+    # the correlation at lags k / (Δf n_fft); n_fft ≥ 16 samples per period of the bell's
+    # highest line (zero padding = band-limited interpolation, for the zero crossings)
+    n_fft = 2 * max(round(sample_rate_hz / (2 * df_hz)), 8 * (lo + bell_power.size))
+    full = np.zeros(n_fft // 2 + 1)
+    full[lo : lo + bell_power.size] = bell_power
+    # lags up to a quarter of the period 1 / Δf: beyond, the sampled spectrum's correlation
+    # is aliased (R(τ) + R(1/Δf − τ); with a Hann lag window the alias stays below ~1 %)
+    corr = np.fft.irfft(full, n=n_fft)[: n_fft // 4 + 1]
+    dt = 1.0 / (df_hz * n_fft)
+    if segment_length is not None:
+        lag_s = np.arange(corr.size) * dt
+        corr = corr / hann_lag_window(lag_s * sample_rate_hz / segment_length)
+    if corr[0] <= 0:
+        raise InputError("EFDD bell has no power", field="efdd")
+    corr = corr / corr[0]
+    start, stop = envelope_range
+    ext = _extrema(corr)
+    amp = np.abs(corr[ext])
+    below = np.flatnonzero(amp < stop)
+    end = below[0] if below.size else ext.size  # first extremum under the stop level
+    first = np.flatnonzero(amp[:end] <= start)
+    if first.size == 0:
+        raise InputError("EFDD correlation does not decay within the record", field="efdd")
+    use = ext[first[0] : end]
+    if use.size < 3:
+        raise InputError("EFDD bell too short to estimate the decay", field="efdd")
+    # zero crossings between the first and last extremum used, linearly interpolated
+    sign = np.signbit(corr)
+    cross = np.flatnonzero(sign[:-1] != sign[1:])
+    cross = cross[(cross >= use[0]) & (cross < use[-1])]
+    if cross.size < 2:
+        raise InputError("EFDD bell too short to estimate the frequency", field="efdd")
+    t_cross = (cross + corr[cross] / (corr[cross] - corr[cross + 1])) * dt
+    half_period = np.polyfit(np.arange(t_cross.size), t_cross, 1)[0]
+    omega_d = np.pi / half_period
+    # extrema times refined by a parabola through |R|; decay rate from log of the extrema
+    a = np.abs(corr)
+    y0, y1, y2 = a[use - 1], a[use], a[use + 1]
+    denom = y0 - 2 * y1 + y2
+    shift = np.where(denom != 0, 0.5 * (y0 - y2) / np.where(denom != 0, denom, 1.0), 0.0)
+    peak_val = y1 - 0.25 * (y0 - y2) * shift
+    t_ext = (use + shift) * dt
+    sigma = -np.polyfit(t_ext, np.log(peak_val), 1)[0]
+    omega_n = float(np.hypot(omega_d, sigma))
+    return omega_n / (2 * np.pi), float(sigma / omega_n)
 
 
 def fdd_peaks(
@@ -42,71 +224,9 @@ def fdd_peaks(
     fmax_hz: float,
     min_prominence_db: float = 6.0,
     second_mac_max: float = 0.5,
+    bell_mac: float = BELL_MAC,
 ) -> list[tuple[int, int]]:
-    """Automatic FDD peak picking.
-
-    Returns
-    -------
-    list of (line, singular_index)
-        Line index and singular value index (0 or 1) of each peak, sorted by frequency.
-    """
-    s, u = singular_value_spectra(spectra)
-    f = spectra.frequencies_hz
-    band = np.flatnonzero((f >= fmin_hz) & (f <= fmax_hz))
-    picked: list[tuple[int, int]] = []
-    for k in range(min(2, s.shape[1])):
-        level = 10 * np.log10(np.maximum(s[band, k], 1e-300))
-        lines, _ = sp_signal.find_peaks(level, prominence=min_prominence_db)
-        for line in band[lines]:
-            if k == 1:
-                first = [p for p, kk in picked if kk == 0]
-                if not first:
-                    continue
-                nearest = min(first, key=lambda p: abs(p - line))
-                mac = mac_matrix(u[line, :, 1], u[nearest, :, 0])[0, 0]
-                if mac > second_mac_max or abs(f[nearest] - f[line]) > 0.05 * f[line]:
-                    continue
-                if s[line, 1] < 0.05 * s[line, 0]:
-                    continue
-            picked.append((int(line), k))
-    return sorted(picked)
-
-
-def _sdof_parameters(bell: np.ndarray, n_fft: int, sample_rate_hz: float) -> tuple[float, float]:
-    corr = np.fft.irfft(bell, n=n_fft)
-    corr = corr[: n_fft // 2] / corr[0]
-    crossings = np.flatnonzero(np.diff(np.signbit(corr)))
-    peaks, _ = sp_signal.find_peaks(np.abs(corr))
-    amplitude = np.abs(corr[peaks])
-    use = peaks[(amplitude <= 0.9) & (amplitude >= 0.1)]
-    if crossings.size < 4 or use.size < 3:
-        raise InputError("EFDD bell too short to estimate the decay", field="efdd")
-    # linear interpolation of the crossing times (samples)
-    c0 = crossings[(crossings >= use[0]) & (crossings <= use[-1])]
-    if c0.size < 4:
-        c0 = crossings[: max(4, min(crossings.size, 2 * use.size + 4))]
-    times = c0 + corr[c0] / (corr[c0] - corr[c0 + 1])
-    slope = np.polyfit(np.arange(times.size), times, 1)[0]  # samples per half period
-    fd = sample_rate_hz / (2 * slope)
-    # log decrement per half period from the extrema
-    idx = np.arange(use.size)
-    logs = np.log(np.abs(corr[use]))
-    half_periods = np.round((use - use[0]) / slope).astype(float)
-    fit = np.polyfit(half_periods if np.ptp(half_periods) > 0 else idx, logs, 1)[0]
-    delta = -2 * fit  # per full period
-    zeta = delta / np.sqrt(4 * np.pi**2 + delta**2)
-    fn = fd / np.sqrt(max(1e-12, 1 - zeta**2))
-    return float(fn), float(zeta)
-
-
-def efdd_modes(
-    spectra: CrossSpectra,
-    fmin_hz: float,
-    fmax_hz: float,
-    frequencies_hz: Sequence[float] | None = None,
-    bell_mac: float = 0.8,
-) -> list[Mode]:
-    """Modes by EFDD at automatically picked (or given) peaks.
+    """Automatic FDD peak picking with MAC bells (see the module docstring).
 
     Parameters
     ----------
@@ -114,64 +234,122 @@ def efdd_modes(
         Full Welch spectral matrix.
     fmin_hz, fmax_hz : float
         Band in Hz.
+    min_prominence_db : float
+        Prominence (dB) a peak of ``s₁`` or ``s₂`` needs.
+    second_mac_max : float
+        A peak of ``s₂`` is a close mode when its vector's MAC with the ``s₁`` peak whose
+        bell contains it is below this.
+    bell_mac : float
+        MAC threshold of the bells.
+
+    Returns
+    -------
+    list of (line, singular_index)
+        Line index and singular value index (0 or 1) of each peak, sorted by frequency.
+    """
+    return [
+        (b.peak_line, b.singular_index)
+        for b in _peaks_and_bells(
+            spectra, fmin_hz, fmax_hz, min_prominence_db, second_mac_max, bell_mac
+        )
+    ]
+
+
+def _peaks_and_bells(spectra, fmin_hz, fmax_hz, min_prominence_db, second_mac_max, bell_mac):
+    from scipy.signal import find_peaks  # lazy: keeps the import of this module light
+
+    s, u = singular_value_spectra(spectra)
+    f = spectra.frequencies_hz
+    band = np.flatnonzero((f >= fmin_hz) & (f <= fmax_hz))
+    if band.size < 3:
+        return []
+    level = 10 * np.log10(np.maximum(s[band, 0], 1e-300))
+    lines = band[find_peaks(level, prominence=min_prominence_db)[0]]
+    bells: list[Bell] = []
+    for line in sorted(lines, key=lambda i: -s[i, 0]):
+        same = [
+            b
+            for b in bells
+            if b.lo <= line <= b.hi
+            and mac_matrix(u[line, :, 0], u[b.peak_line, :, b.singular_index])[0, 0] >= bell_mac
+        ]
+        if not same:
+            bells.append(sdof_bell(s, u, int(line), 0, bell_mac))
+    if s.shape[1] > 1:
+        level2 = 10 * np.log10(np.maximum(s[band, 1], 1e-300))
+        for line in band[find_peaks(level2, prominence=min_prominence_db)[0]]:
+            host = [b for b in bells if b.singular_index == 0 and b.lo <= line <= b.hi]
+            if not host or s[line, 1] < 0.05 * s[line, 0]:
+                continue
+            b = max(host, key=lambda b: s[b.peak_line, 0])
+            if mac_matrix(u[line, :, 1], u[b.peak_line, :, 0])[0, 0] < second_mac_max:
+                bells.append(sdof_bell(s, u, int(line), 1, bell_mac))
+    return sorted(bells, key=lambda b: (b.peak_line, b.singular_index))
+
+
+def efdd_modes(
+    spectra: CrossSpectra,
+    fmin_hz: float,
+    fmax_hz: float,
+    frequencies_hz: Sequence[float] | None = None,
+    bell_mac: float = BELL_MAC,
+    segment_length: int | None = None,
+) -> list[Mode]:
+    """Modes by EFDD at automatically picked (or given) peaks.
+
+    Parameters
+    ----------
+    spectra : CrossSpectra
+        Full Welch spectral matrix (Hann window).
+    fmin_hz, fmax_hz : float
+        Band in Hz.
     frequencies_hz : sequence of float, optional
         Approximate frequencies (Hz) to use instead of automatic peak picking.
     bell_mac : float
-        MAC threshold defining the SDOF bell.
+        MAC threshold (dimensionless) defining the SDOF bell.
+    segment_length : int, optional
+        Welch segment length in samples (default ``round(fs / Δf)``); its Hann lag window is
+        divided out of the bells' correlation functions.
 
     Returns
     -------
     list of Mode
-        Sorted by frequency; ``extra`` holds ``mpc``, ``mpd``, ``complexity`` and
-        ``fdd_peak_hz``.
+        Sorted by frequency; ``extra`` holds ``mpc``, ``mpd``, ``complexity``,
+        ``fdd_peak_hz``, ``fdd_singular_index`` (0 or 1) and ``fdd_bell_hz`` (low, high).
     """
-    s, u = singular_value_spectra(spectra)
     f = spectra.frequencies_hz
+    if f.size < 3:
+        return []
+    df = float(f[1] - f[0])
+    fs = spectra.sample_rate_hz
     if frequencies_hz:
-        peaks = []
+        s, u = singular_value_spectra(spectra)
+        bells = []
         for target in frequencies_hz:
-            window = np.flatnonzero(np.abs(f - target) <= max(0.02 * target, 2 * (f[1] - f[0])))
+            window = np.flatnonzero(np.abs(f - target) <= max(0.02 * target, 2 * df))
             if window.size == 0:
                 raise InputError(f"{target:g} Hz is outside the spectrum", field="frequencies_hz")
-            peaks.append((int(window[np.argmax(s[window, 0])]), 0))
+            bells.append(sdof_bell(s, u, int(window[np.argmax(s[window, 0])]), 0, bell_mac))
     else:
-        peaks = fdd_peaks(spectra, fmin_hz, fmax_hz)
-    n_fft = 2 * (f.size - 1) if f[-1] >= 0.49 * spectra.sample_rate_hz else None
-    if n_fft is None:
-        n_fft = round(spectra.sample_rate_hz / (f[1] - f[0]))
+        s, u = singular_value_spectra(spectra)
+        bells = _peaks_and_bells(spectra, fmin_hz, fmax_hz, 6.0, 0.5, bell_mac)
+    n_seg = segment_length or round(fs / df)
+    first_line = round(f[0] / df)
     modes = []
-    for line, k in peaks:
-        ref = u[line, :, k]
-        macs = np.stack([mac_matrix(u[:, :, j].T, ref)[:, 0] for j in range(2)], axis=1)
-        best = np.argmax(macs, axis=1)
-        good = macs[np.arange(f.size), best] >= bell_mac
-        # half-power half-width of the peak (lines) limits the bell to ±4 widths
-        half = s[line, k] / 2
-        left = line
-        while left > 0 and s[left - 1, k] > half:
-            left -= 1
-        right = line
-        while right < f.size - 1 and s[right + 1, k] > half:
-            right += 1
-        reach = 4 * max(2, (right - left) // 2 + 1)
-        # keep the contiguous run of good lines around the peak
-        lo = line
-        while lo > max(0, line - reach) and good[lo - 1]:
-            lo -= 1
-        hi = line
-        while hi < min(f.size - 1, line + reach) and good[hi + 1]:
-            hi += 1
-        bell = np.zeros(n_fft // 2 + 1)
-        rows = np.arange(lo, hi + 1)
-        bell[rows] = s[rows, best[rows]]
+    for b in bells:
         try:
-            fn, zeta = _sdof_parameters(bell, n_fft, spectra.sample_rate_hz)
+            fn, zeta = sdof_from_bell(b.power, first_line + b.lo, df, fs, n_seg)
         except InputError:
-            fn, zeta = float(f[line]), float("nan")
-        if not np.isfinite(zeta):
             continue
-        shape = normalize_shape(ref)
-        extra = {**shape_indicators(shape), "fdd_peak_hz": float(f[line])}
+        if not (np.isfinite(zeta) and zeta > 0 and f[b.lo] <= fn <= f[b.hi] + df):
+            continue
+        shape = normalize_shape(u[b.peak_line, :, b.singular_index])
+        extra = {
+            **shape_indicators(shape),
+            "fdd_peak_hz": float(f[b.peak_line]),
+            "fdd_singular_index": b.singular_index,
+            "fdd_bell_hz": (float(f[b.lo]), float(f[b.hi])),
+        }
         modes.append(Mode(fn, zeta, shape, extra=extra))
     modes.sort(key=lambda mode: mode.frequency_hz)
     return modes
