@@ -14,12 +14,13 @@ value ``s₂`` inside the bell of an ``s₁`` peak, whose vector has ``MAC < sec
 (0.5) with that peak's vector and ``s₂ ≥ 5 %`` of ``s₁`` there, becomes its own mode.
 
 The bell, zero elsewhere, is transformed back to a correlation function (inverse FFT on the
-Welch grid, :func:`sdof_from_bell`). The Welch estimate's correlation is the true one times
-the normalised autocorrelation of the Hann window (``r_w(τ) = Σ w[n] w[n+τ] / Σ w²``); it is
-divided out, which removes the window's damping bias. Only lags up to a quarter of the
-segment are used (beyond, the sampled spectrum's correlation is aliased: ``R(τ) + R(T − τ)``).
-Within the normalised envelope from 0.9 down to 0.1 (or to the quarter segment), the damped frequency ``f_d`` follows from a linear
-fit of the zero-crossing times, the decay rate from a linear fit of the logarithm of the
+Welch grid, zero-padded to ≥ 16 samples per period, :func:`sdof_from_bell`). The Welch
+estimate's correlation is the true one times the normalised autocorrelation ``r_w`` of the
+Hann window (:func:`hann_lag_window`); it is divided out, which removes the window's damping
+bias. Only lags up to a quarter of the segment are used (beyond, the sampled spectrum's
+correlation is aliased: ``R(τ) + R(T − τ)``). Within the normalised envelope from 0.9 down to
+0.1 (or to the quarter segment), the damped frequency ``f_d`` follows from a linear fit of
+the zero-crossing times and the decay rate ``σ`` from a linear fit of the logarithm of the
 extrema of ``|R(τ)|`` against their times (logarithmic decrement ``δ = σ / f_d``); then
 ``ω_n = sqrt(ω_d² + σ²)`` and ``ζ = σ / ω_n`` (equivalently ``ζ = δ / sqrt(4π² + δ²)``).
 """
