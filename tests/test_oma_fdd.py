@@ -53,8 +53,8 @@ def test_closed_form_sdof_spectrum(fn, zeta):
     assert abs(z_est - zeta) / zeta < 0.05
     # the whole spectrum (no truncation) is nearly exact
     f_all, z_all = sdof_from_bell(spectrum, 0, df, FS)
-    assert abs(f_all - fn) / fn < 5e-4
-    assert abs(z_all - zeta) / zeta < 0.01
+    assert abs(f_all - fn) / fn < 1e-4
+    assert abs(z_all - zeta) / zeta < 0.005
 
 
 def test_hann_lag_window_is_the_welch_bias():
