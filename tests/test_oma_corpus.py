@@ -47,7 +47,6 @@ KNOWN = {
 
 # FDD, per (case, true mode in Hz rounded to 0.001): measured on the branch ``oma``
 KNOWN_FDD = {
-    ("local_drift_hum_200hz", 6.466): "merged with 6.278 Hz (3.0 % apart) into 6.283 Hz",
     ("local_drift_hum_200hz", 9.131): "local mode at 9.056 Hz (-0.82 %), ζ -9.9 %",
     ("heldout_local_clip_hum_120hz", 11.985): "local mode 11.985 Hz (+0.00 %), ζ +42.5 %",
 }

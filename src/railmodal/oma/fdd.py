@@ -276,6 +276,15 @@ def _peaks_and_bells(spectra, fmin_hz, fmax_hz, min_prominence_db, second_mac_ma
         ]
         if not same:
             bells.append(sdof_bell(s, u, int(line), 0, bell_mac))
+    # weaker s₁ peaks (half the prominence) next to a stronger mode: their own mode when they
+    # lie in its bell with a clearly different vector (a close pair whose dip is shallow)
+    weak = band[find_peaks(level, prominence=min_prominence_db / 2)[0]]
+    for line in sorted(set(weak.tolist()) - set(lines.tolist()), key=lambda i: -s[i, 0]):
+        host = [b for b in bells if b.singular_index == 0 and b.lo <= line <= b.hi]
+        if host and all(
+            mac_matrix(u[line, :, 0], u[b.peak_line, :, 0])[0, 0] < second_mac_max for b in host
+        ):
+            bells.append(sdof_bell(s, u, int(line), 0, bell_mac))
     if s.shape[1] > 1:
         level2 = 10 * np.log10(np.maximum(s[band, 1], 1e-300))
         for line in band[find_peaks(level2, prominence=min_prominence_db)[0]]:
