@@ -24,7 +24,6 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
-from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
 from railmodal.modal import Mode, ModeSet, mac_matrix
@@ -269,6 +268,8 @@ def operational_modal_analysis(
                        settings.n_lags, settings.decimate)
     data = data[live_rows]
     if plan.decimation > 1:
+        from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
+
         data = sp_signal.decimate(data, plan.decimation, ftype="fir", axis=1,
                                   zero_phase=True)
     data = data - data.mean(axis=1, keepdims=True)

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import fft as sp_fft
-from scipy import signal as sp_signal
 
 from railmodal.errors import InputError
 from railmodal.progress import ProgressCallback, report
@@ -333,6 +332,8 @@ def welch_cross_spectra(
     refs = _reference_rows(references, n_channels)
     step = max(1, round(segment_length * (1 - overlap)))
     starts = np.arange(0, n_samples - segment_length + 1, step)
+    from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
+
     window = sp_signal.get_window("hann", segment_length)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
     n_keep = (
@@ -414,6 +415,8 @@ def choose_references(
     # peaks ranked by prominence in dB, so that noise ripples on the flank of one big peak
     # do not take the places of weaker modes
     level = 10 * np.log10(np.maximum(first, np.finfo(float).tiny))
+    from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
+
     peaks, props = sp_signal.find_peaks(level, prominence=0.0)
     if peaks.size == 0:
         peaks = np.array([int(np.argmax(first))])
