@@ -164,33 +164,18 @@ def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
     wall = time.perf_counter() - t0
     result = alg.result
     freqs = getattr(result, "Fn", None)
+
+    def nothing_found() -> Row:
+        nan = float("nan")
+        return Row(name, f"pyOMA2 {algorithm}", 0, truth.frequencies_hz.size, 0, nan, nan, nan, wall)
+
     if freqs is None:
-        return Row(
-            name,
-            f"pyOMA2 {algorithm}",
-            0,
-            truth.frequencies_hz.size,
-            0,
-            float("nan"),
-            float("nan"),
-            float("nan"),
-            wall,
-        )
+        return nothing_found()
     freqs = np.atleast_1d(np.asarray(freqs, float))
     damping = np.atleast_1d(np.asarray(result.Xi, float))
     shapes = np.asarray(result.Phi)
     if freqs.size == 0 or shapes.ndim != 2:
-        return Row(
-            name,
-            f"pyOMA2 {algorithm}",
-            0,
-            truth.frequencies_hz.size,
-            0,
-            float("nan"),
-            float("nan"),
-            float("nan"),
-            wall,
-        )
+        return nothing_found()
     keep = np.isfinite(freqs)
     freqs, damping, shapes = freqs[keep], damping[keep], shapes[:, keep]
     unique = np.unique(np.round(freqs, 6), return_index=True)[1]  # duplicates: unresolved
