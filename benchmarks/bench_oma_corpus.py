@@ -167,7 +167,8 @@ def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
 
     def nothing_found() -> Row:
         nan = float("nan")
-        return Row(name, f"pyOMA2 {algorithm}", 0, truth.frequencies_hz.size, 0, nan, nan, nan, wall)
+        n_true = truth.frequencies_hz.size
+        return Row(name, f"pyOMA2 {algorithm}", 0, n_true, 0, nan, nan, nan, wall)
 
     if freqs is None:
         return nothing_found()
