@@ -166,7 +166,8 @@ def test_absurd_youngs_modulus_is_out_of_physical_range(tmp_path, capsys):
         main(["fem", "modes", str(path), "--state", "free"])
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "out of physical range" in err
+    # Refused by the modulus bound of the FE config (railmodal.bounds) before any solve.
+    assert len(err.splitlines()) == 1 and "youngs_modulus_pa" in err and "1e+300" in err
     assert "Arpack" not in err
 
 

@@ -109,7 +109,7 @@ def test_layout_file_round_trip_and_errors(tmp_path):
     path.write_text(sensor_layout_yaml(sensors, "test"))
     assert load_sensor_layout(path) == sensors
     path.write_text("sensors:\n  - {name: a, body: wagon, x_m: 0, y_m: 0}\n")
-    with pytest.raises(InputError, match=r"sensors\.0\.body"):
+    with pytest.raises(InputError, match=r"sensors\.body.*'wagon' \(item 1\)"):
         load_sensor_layout(path)
     path.write_text("sensors:\n  - {name: a, body: carbody, x_m: 0, y_m: 0}\n"
                     "  - {name: a, body: carbody, x_m: 1, y_m: 0}\n")
