@@ -115,3 +115,24 @@ def test_bad_inputs_raise_input_error():
     y[0, 3] = np.nan
     with pytest.raises(InputError):
         correlation_functions(y, 1.0, 10)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(
+        st.one_of(st.integers(-3, 3).map(float), st.floats(-10, 10, allow_nan=False)),
+        min_size=0,
+        max_size=80,
+    )
+)
+def test_peak_prominences_match_scipy_find_peaks(values):
+    # Peer truth: scipy.signal.find_peaks(prominence=0), plateaus and ties included.
+    from scipy.signal import find_peaks
+
+    from railmodal.signal.spectra import peak_prominences
+
+    x = np.asarray(values, dtype=float)
+    peaks, prominences = peak_prominences(x)
+    expected, props = find_peaks(x, prominence=0.0)
+    assert np.array_equal(peaks, expected)
+    assert np.allclose(prominences, props["prominences"])

@@ -40,7 +40,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from railmodal.signal.spectra import CrossSpectra
 
@@ -261,4 +260,9 @@ def harmonic_kurtosis(
     f = np.fft.rfftfreq(y.size, 1.0 / sample_rate_hz)
     spectrum[(f < lo) | (f > hi)] = 0.0  # ideal band-pass (zero phase, no transient)
     band = np.fft.irfft(spectrum, n=y.size)
-    return float(stats.kurtosis(band, fisher=False))
+    # Pearson kurtosis E[(x − μ)⁴] / σ⁴ (biased moments): 3 for Gaussian, 1.5 for a sine.
+    centred = band - band.mean()
+    variance = float(np.mean(centred**2))
+    if variance <= 0.0:
+        return float("nan")
+    return float(np.mean(centred**4) / variance**2)

@@ -332,9 +332,10 @@ def welch_cross_spectra(
     refs = _reference_rows(references, n_channels)
     step = max(1, round(segment_length * (1 - overlap)))
     starts = np.arange(0, n_samples - segment_length + 1, step)
-    from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
-
-    window = sp_signal.get_window("hann", segment_length)
+    # periodic Hann window, w[n] = 0.5 − 0.5 cos(2πn/N) (scipy's get_window("hann", N))
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(segment_length) / segment_length)
+    if segment_length == 1:
+        window = np.ones(1)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
     n_keep = (
         frequencies.size
@@ -415,13 +416,11 @@ def choose_references(
     # peaks ranked by prominence in dB, so that noise ripples on the flank of one big peak
     # do not take the places of weaker modes
     level = 10 * np.log10(np.maximum(first, np.finfo(float).tiny))
-    from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
-
-    peaks, props = sp_signal.find_peaks(level, prominence=0.0)
+    peaks, prominences = peak_prominences(level)
     if peaks.size == 0:
         peaks = np.array([int(np.argmax(first))])
     else:
-        peaks = peaks[np.argsort(props["prominences"])[::-1][:n_peaks]]
+        peaks = peaks[np.argsort(prominences, kind="stable")[::-1][:n_peaks]]
     n_vectors = min(2, s.shape[1])
     weights = s[peaks, :n_vectors] / s[peaks, :1]  # peaks × vectors
     energy = np.abs(u[peaks, :, :n_vectors]) ** 2  # peaks × channels × vectors
@@ -437,3 +436,65 @@ def choose_references(
         chosen.append(best)
         covered = covered + energy[:, best, :]
     return tuple(chosen)
+
+
+def peak_prominences(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Local maxima of a 1-D sequence and their topographic prominence.
+
+    A local maximum is a sample higher than its left neighbour and at least as high as its
+    right one; a flat top counts once, at its middle (the left of the two middle samples).
+    Its prominence is its height above the higher of its two bases, a base being the lowest
+    value between the peak and the nearest strictly higher sample on that side (or the end
+    of the sequence). The definition is that of :func:`scipy.signal.find_peaks` with
+    ``prominence=0``; this version needs no ``scipy.signal`` import (about 1 s at start-up).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The sequence (any unit, e.g. dB).
+
+    Returns
+    -------
+    peaks : numpy.ndarray of int
+        Indices of the local maxima, ascending.
+    prominences : numpy.ndarray of float
+        Their prominences, in the unit of ``values``.
+    """
+    x = np.asarray(values, dtype=float).reshape(-1)
+    n = x.size
+    peaks: list[int] = []
+    i = 1
+    while i < n - 1:
+        if x[i - 1] < x[i]:
+            j = i
+            while j + 1 < n - 1 and x[j + 1] == x[i]:
+                j += 1
+            if x[j + 1] < x[i]:
+                peaks.append((i + j) // 2)
+            i = j + 1
+        else:
+            i += 1
+    if not peaks:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    # nearest strictly higher sample on each side (monotonic stacks), -1 / n where none
+    left_higher = np.full(n, -1)
+    stack: list[int] = []
+    for k in range(n):
+        while stack and x[stack[-1]] <= x[k]:
+            stack.pop()
+        left_higher[k] = stack[-1] if stack else -1
+        stack.append(k)
+    right_higher = np.full(n, n)
+    stack = []
+    for k in range(n - 1, -1, -1):
+        while stack and x[stack[-1]] <= x[k]:
+            stack.pop()
+        right_higher[k] = stack[-1] if stack else n
+        stack.append(k)
+    index = np.asarray(peaks)
+    prominences = np.empty(index.size)
+    for m, p in enumerate(index):
+        left_base = float(np.min(x[left_higher[p] + 1 : p + 1]))
+        right_base = float(np.min(x[p : right_higher[p]]))
+        prominences[m] = x[p] - max(left_base, right_base)
+    return index, prominences
