@@ -346,3 +346,25 @@ def test_unwritable_store_folder_and_shapes_folder(tmp_path, capsys):
         capsys,
     )
     assert code == 2 and err.count("\n") == 1, err
+
+
+def test_quality_findings_of_successful_windows_are_printed_once(tmp_path, capsys):
+    spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=2, seed=3)
+    manifest = write_fleet(spec, tmp_path / "data")
+    recording = next((tmp_path / "data").glob("*.npz"))
+    with np.load(recording) as archive:
+        arrays = {key: archive[key] for key in archive.files}
+    dead = str(arrays["channels"][1])
+    arrays["data"][1] = 0.0  # a dead channel: the gate leaves it out, the windows still succeed
+    np.savez(recording, **arrays)
+    config = tmp_path / "oma.yaml"
+    config.write_text(fast_config_text(length_s=spec.window_length_s))
+    args = ["batch", "run", manifest, "--config", config, "--store", tmp_path / "s.db",
+            "--workers", "1"]
+    code, out, err = _cli(args, capsys)
+    assert code == 0, err
+    assert _summary(out)["done"] == 2
+    lines = [line for line in err.splitlines() if f": {dead}: " in line]
+    assert len(lines) == 1, err  # two windows, one line
+    assert lines[0].startswith("railmodal: warning: ") and lines[0].endswith("excluded")
+    assert recording.name in lines[0]

@@ -26,7 +26,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -81,8 +81,9 @@ def _recording(path: str, channels: Sequence[str] | None) -> Any:
     return cached[1]
 
 
-def _usable(recording: Any, path: str) -> Any:
-    """The recording restricted to the channels the quality gate accepts (cached)."""
+def _usable(recording: Any, path: str) -> tuple[Any, tuple[str, ...]]:
+    """The recording restricted to the channels the quality gate accepts, and the gate's
+    findings as lines prefixed by ``path`` (cached per recording)."""
     from railmodal.quality import gate_channels
 
     key = (path, id(recording))
@@ -91,9 +92,10 @@ def _usable(recording: Any, path: str) -> Any:
         gate = gate_channels(recording, source=path)
         usable = recording if len(gate.usable) == recording.n_channels else \
             recording.select(list(gate.usable))
-        cached = (key, usable)
+        findings = tuple(f"{path}: {finding.line()}" for finding in gate.findings)
+        cached = (key, usable, findings)
         _WORKER_STATE["gated"] = cached
-    return cached[1]
+    return cached[1], cached[2]
 
 
 def _failed(job: WindowJob, message: str) -> WindowResult:
@@ -126,7 +128,7 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
     except (RailmodalError, OSError) as exc:
         return [_failed(job, f"cannot read the recording: {exc}") for job in jobs]
     try:  # dead, NaN, clipped and duplicated channels are left out (railmodal.quality)
-        recording = _usable(recording, jobs[0].path)
+        recording, findings = _usable(recording, jobs[0].path)
     except InputError as exc:
         return [_failed(job, str(exc)) for job in jobs]
     names = tuple(recording.channel_names)
@@ -152,6 +154,8 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
             np.asarray(shapes, dtype=complex), tuple(modes.coordinates),
             time.perf_counter() - start, time.process_time() - cpu,
         ))
+    if results and findings:  # once per block; the driver prints each distinct line once
+        results[0] = replace(results[0], findings=findings)
     return results
 
 
@@ -344,6 +348,9 @@ class RunSummary:
         Pending windows leased by another driver that is still running.
     changed : tuple of str
         Recordings processed again because their content changed.
+    findings : tuple of str
+        Distinct quality-gate findings on the processed recordings (channels left out,
+        spikes, dropouts), one line each, prefixed by the recording's path.
     """
 
     config_hash: str
@@ -357,6 +364,7 @@ class RunSummary:
     errors: tuple[str, ...] = ()
     n_elsewhere: int = 0
     changed: tuple[str, ...] = ()
+    findings: tuple[str, ...] = ()
 
     @property
     def throughput_per_s(self) -> float:
@@ -510,6 +518,7 @@ def run_batch(
                              + (" …" if len(entries) > 3 else ""), total)
     n_done = n_failed = 0
     errors: list[str] = []
+    findings: dict[str, None] = {}  # distinct lines, in order of arrival
     raised: set[int] = set()
     start = time.perf_counter()
     engine_name = "nothing to do"
@@ -551,6 +560,8 @@ def run_batch(
                 store.renew_leases(owner)
                 n_done += sum(r.status == "done" for r in outcome)
                 n_failed += sum(r.status == "failed" for r in outcome)
+                for result in outcome:
+                    findings.update(dict.fromkeys(result.findings))
                 report(progress, "windows", skipped + n_done + n_failed, total)
                 if on_block is not None:
                     on_block(len(outcome))
@@ -564,4 +575,4 @@ def run_batch(
     store.finish_run(run_id, n_done + n_failed)
     left, elsewhere = store.count_pending(config_hash, recording_ids, owner)
     return RunSummary(config_hash, total, skipped, n_done, n_failed, left, elapsed,
-                      engine_name, tuple(errors), elsewhere, plan.changed)
+                      engine_name, tuple(errors), elsewhere, plan.changed, tuple(findings))

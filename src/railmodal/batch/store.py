@@ -269,6 +269,9 @@ class WindowResult:
         when the worker had to share its core).
     error : str
         Error message of a failed window.
+    findings : tuple of str
+        The quality gate's findings on the window's recording (``railmodal.quality``), one
+        line each, prefixed by the recording's path; not stored.
     """
 
     window_id: int
@@ -281,6 +284,7 @@ class WindowResult:
     elapsed_s: float = 0.0
     cpu_s: float = 0.0
     error: str = ""
+    findings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

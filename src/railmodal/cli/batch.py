@@ -100,6 +100,11 @@ def run_command(source: str, config_path: Path | None, store_location: str, shap
     for path in summary.changed:
         click.echo(f"railmodal: warning: {path}: changed since its results were stored; "
                    "processed again", err=True)
+    for finding in summary.findings[:20]:  # the quality gate's findings, each once
+        click.echo(f"railmodal: warning: {finding}", err=True)
+    if len(summary.findings) > 20:
+        click.echo(f"railmodal: warning: … and {len(summary.findings) - 20} more finding(s)",
+                   err=True)
     processed = summary.n_done + summary.n_failed
     rate = f", {summary.throughput_per_s:.2f} windows/s" if processed else ""
     elsewhere = f", {summary.n_elsewhere} with another driver" if summary.n_elsewhere else ""
