@@ -368,3 +368,22 @@ def test_quality_findings_of_successful_windows_are_printed_once(tmp_path, capsy
     assert len(lines) == 1, err  # two windows, one line
     assert lines[0].startswith("railmodal: warning: ") and lines[0].endswith("excluded")
     assert recording.name in lines[0]
+
+
+def test_a_store_another_driver_is_still_creating_is_completed(tmp_path):
+    # What a second driver sees while the first is inside create_all: some of railmodal's own
+    # tables and not yet "windows". It must complete the schema, not call the store foreign.
+    import sqlalchemy as sa
+
+    from railmodal.batch import store as store_module
+
+    path = tmp_path / "half.db"
+    engine = sa.create_engine(f"sqlite:///{path}")
+    for name in ("configs", "recordings", "runs", "settings"):
+        store_module.metadata.tables[name].create(engine)
+    engine.dispose()
+    s = ResultStore(path)
+    try:
+        assert "windows" in set(sa.inspect(s.engine).get_table_names())
+    finally:
+        s.dispose()

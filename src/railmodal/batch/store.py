@@ -395,10 +395,13 @@ class ResultStore:
             if "windows" not in tables:
                 if not create:
                     raise InputError("not a railmodal batch store", source=self.location)
-                if tables:
+                # Only tables of our own schema: another driver is creating this store right
+                # now (create_all makes one table after the other); the rest is created below.
+                foreign = tables - set(metadata.tables)
+                if foreign:
                     raise InputError(
                         f"not a railmodal batch store (it holds other tables: "
-                        f"{', '.join(sorted(tables)[:5])})", source=self.location)
+                        f"{', '.join(sorted(foreign)[:5])})", source=self.location)
             if create:  # (reading commands use no column added since, so they need no
                 self._create_tables()  # write access to an older store)
                 self._add_missing_columns()
