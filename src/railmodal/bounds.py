@@ -74,12 +74,18 @@ def _no_bool_for_numbers(cls: type[BaseModel], data: Any) -> Any:
 
 
 def reject_bools() -> Any:
-    """A validator for a schema's body: ``_no_bools = bounds.reject_bools()``.
+    """Return a validator for a schema's body: ``_no_bools = bounds.reject_bools()``.
 
     A ``true``/``false`` given to a field that does not accept booleans (directly or
     inside a list) is refused with ``expected a number, got a boolean``.
+
+    Returns
+    -------
+    object
+        A pydantic ``mode="before"`` model validator, to assign in the class body.
     """
-    return model_validator(mode="before")(classmethod(_no_bool_for_numbers))
+    # A plain function whose first argument is `cls`: pydantic makes it a classmethod.
+    return model_validator(mode="before")(_no_bool_for_numbers)
 
 
 class StrictModel(BaseModel):
@@ -96,7 +102,9 @@ def _fmt(x: float) -> str:
 def bounded(
     low: float, high: float, unit: str, what: str, *, low_open: bool = False, integer: bool = False
 ) -> Any:
-    """An annotated float (or int) within ``low … high`` (``low`` excluded if ``low_open``).
+    """Return an annotated float (or int) type bounded to ``low … high``.
+
+    ``low`` is excluded if ``low_open``.
 
     Parameters
     ----------
@@ -110,6 +118,12 @@ def bounded(
         Exclude ``low`` itself (``> low`` instead of ``≥ low``).
     integer : bool
         An integer instead of a float.
+
+    Returns
+    -------
+    object
+        An :data:`typing.Annotated` type for a pydantic field, whose validator raises
+        ``ValueError`` naming ``what``, the range and ``unit``.
     """
 
     def check(value: float) -> float:
@@ -148,7 +162,29 @@ Gravity = bounded(0.1, 100.0, "m/s²", "a gravitational acceleration")
 
 
 def check_value(value: float, low: float, high: float, unit: str, what: str) -> float:
-    """Check one value outside a schema (e.g. a command-line option); ValueError if out."""
+    """Check one value outside a schema (e.g. a command-line option).
+
+    Parameters
+    ----------
+    value : float
+        The value, in ``unit``.
+    low, high : float
+        Allowed range (inclusive), in ``unit``.
+    unit : str
+        Unit shown in the message.
+    what : str
+        Quantity named in the message ("a mass").
+
+    Returns
+    -------
+    float
+        The value as a float.
+
+    Raises
+    ------
+    ValueError
+        The value is not finite or outside ``low … high``.
+    """
     v = float(value)
     if not (math.isfinite(v) and low <= v <= high):
         raise ValueError(

@@ -50,7 +50,20 @@ _FORBIDDEN = 1e6
 
 
 def frequency_deviation_percent(test_hz, fe_hz) -> np.ndarray:
-    """Signed deviation ``100 · (f_FE − f_test) / f_test`` (%), element-wise."""
+    """Return the signed deviation ``100 · (f_FE − f_test) / f_test``, element-wise.
+
+    Parameters
+    ----------
+    test_hz : array_like
+        Test (reference) frequencies in Hz.
+    fe_hz : array_like
+        FE frequencies in Hz, broadcastable against ``test_hz``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Deviation in %.
+    """
     test = np.asarray(test_hz, dtype=float)
     return 100.0 * (np.asarray(fe_hz, dtype=float) - test) / test
 
@@ -146,7 +159,13 @@ class Correlation:
     max_abs_deviation_percent: float
 
     def table_rows(self) -> list[dict[str, Any]]:
-        """One flat row per pair (1-based mode numbers)."""
+        """Return one flat row per pair.
+
+        Returns
+        -------
+        list of dict
+            Mode numbers (1-based), labels, frequencies (Hz), deviation (%) and MAC.
+        """
         return [
             {"test_mode": p.test_index + 1, "test_label": p.test_label,
              "f_test_hz": p.test_frequency_hz, "fe_mode": p.fe_index + 1,
@@ -156,7 +175,13 @@ class Correlation:
         ]
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-serialisable result."""
+        """Return the result as a JSON-serialisable document.
+
+        Returns
+        -------
+        dict
+            ``kind``, ``schema_version``, the pairs and the matrices (rounded to 6 digits).
+        """
         def matrix(m):
             return None if m is None else np.round(m, 6).tolist()
         return {
@@ -212,6 +237,7 @@ def correlate_modes(
     Returns
     -------
     Correlation
+        The pairs, their deviations and the MAC, AutoMAC and CoMAC matrices.
 
     Raises
     ------
@@ -234,9 +260,13 @@ def correlate_modes(
                              field=name)
     fe_names = set(fe.coordinates)
     common = tuple(c for c in test.coordinates if c in fe_names)
-    test_c = test.restrict(common) if common else None
-    fe_c = fe.restrict(common) if common else None
-    shapes_ok = len(common) >= 2 and _has_shapes(test_c) and _has_shapes(fe_c)
+    # The shapes of both sets on their common coordinates, where both have shapes there.
+    common_shapes: tuple[np.ndarray, np.ndarray] | None = None
+    if len(common) >= 2:
+        test_c, fe_c = test.restrict(common), fe.restrict(common)
+        if _has_shapes(test_c) and _has_shapes(fe_c):
+            common_shapes = (test_c.shapes, fe_c.shapes)
+    shapes_ok = common_shapes is not None
     if method == "mac" and not shapes_ok:
         raise InputError(
             "MAC pairing needs shapes on at least two coordinates common to both sets "
@@ -264,8 +294,10 @@ def correlate_modes(
 
     f_test, f_fe = test.frequencies_hz, fe.frequencies_hz
     log_gap = np.abs(np.log(f_fe[None, :] / f_test[:, None]))
-    mac = mac_matrix(test_c.shapes, fe_c.shapes) if shapes_ok else None
+    mac = None if common_shapes is None else mac_matrix(*common_shapes)
+    allowed: np.ndarray
     if used == "mac":
+        assert mac is not None  # used == "mac" only when shapes_ok
         cost = (1.0 - mac) + frequency_weight * log_gap
         allowed = mac >= min_mac
     elif used == "label":
@@ -296,12 +328,12 @@ def correlate_modes(
     )
     deviations = np.abs([p.deviation_percent for p in pairs])
     co = None
-    if shapes_ok and pairs:
-        co = comac(test_c.shapes[:, rows], fe_c.shapes[:, cols])
+    if common_shapes is not None and pairs:
+        co = comac(common_shapes[0][:, rows], common_shapes[1][:, cols])
     return Correlation(
         pairs=pairs, method=used, common_coordinates=common, mac=mac,
-        automac_test=mac_matrix(test_c.shapes) if shapes_ok else None,
-        automac_fe=mac_matrix(fe_c.shapes) if shapes_ok else None,
+        automac_test=None if common_shapes is None else mac_matrix(common_shapes[0]),
+        automac_fe=None if common_shapes is None else mac_matrix(common_shapes[1]),
         comac=co,
         unpaired_test=tuple(sorted(set(range(len(test))) - set(rows.tolist()))),
         unpaired_fe=tuple(sorted(set(range(len(fe))) - set(cols.tolist()))),

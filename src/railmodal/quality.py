@@ -71,7 +71,13 @@ class QualityFinding:
     excluded: bool
 
     def line(self) -> str:
-        """One line for the console: ``channel: message (excluded)``."""
+        """Return the finding as one line for the console.
+
+        Returns
+        -------
+        str
+            ``channel: message — excluded`` (without the parts that do not apply).
+        """
         action = " — excluded" if self.excluded else ""
         where = f"{self.channel}: " if self.channel else ""
         return f"{where}{self.message}{action}"
@@ -99,7 +105,7 @@ class QualityGate:
 
 
 def spike_count(values: np.ndarray, threshold: float = 12.0, block: int = 64) -> int:
-    """Number of isolated spikes in a channel.
+    """Count the isolated spikes in a channel.
 
     A spike is a sample farther than ``threshold`` local scales from the median of its
     five-sample neighbourhood, where the local scale is 1.4826 × the median absolute
@@ -114,6 +120,11 @@ def spike_count(values: np.ndarray, threshold: float = 12.0, block: int = 64) ->
         Threshold in local scales.
     block : int
         Samples per block of the local scale.
+
+    Returns
+    -------
+    int
+        Number of spikes (0 for a record shorter than ``max(5, block)`` samples).
     """
     from scipy.ndimage import median_filter
 
@@ -161,6 +172,7 @@ def gate_channels(
     Returns
     -------
     QualityGate
+        The channels kept and the findings (channels left out, spikes, dropouts).
 
     Raises
     ------
@@ -301,6 +313,7 @@ def decay_test(
     Returns
     -------
     DecayTest
+        Decay rate (1/s), t statistic, its threshold and the verdict.
     """
     from scipy import stats
 

@@ -226,7 +226,19 @@ def parse_unit(text: str | None) -> Unit | None:
 
 
 def canonical_unit(text: str | None) -> str:
-    """Canonical spelling of ``text`` if recognised, else ``text`` stripped (or ``""``)."""
+    """Return the canonical spelling of a unit.
+
+    Parameters
+    ----------
+    text : str or None
+        A unit as written in a file (``"m/s^2"``, ``"g"``, ...).
+
+    Returns
+    -------
+    str
+        The canonical symbol if :func:`parse_unit` recognises ``text``, else ``text``
+        stripped (``""`` for None).
+    """
     unit = parse_unit(text)
     if unit is not None:
         return unit.symbol
@@ -276,7 +288,25 @@ def conversion_factor(from_unit: str, to_unit: str) -> float:
 
 
 def convert(values: np.ndarray, from_unit: str, to_unit: str) -> np.ndarray:
-    """Convert ``values`` from ``from_unit`` to ``to_unit`` (a new array, dtype kept if float)."""
+    """Convert ``values`` from ``from_unit`` to ``to_unit``.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Values in ``from_unit``.
+    from_unit, to_unit : str
+        Unit spellings understood by :func:`parse_unit`, of the same quantity.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new array in ``to_unit``; a float dtype is kept.
+
+    Raises
+    ------
+    InputError
+        If a unit is not recognised or the two measure different quantities.
+    """
     factor = conversion_factor(from_unit, to_unit)
     array = np.asarray(values)
     if factor == 1.0:

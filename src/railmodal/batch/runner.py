@@ -178,14 +178,16 @@ class _PoolEngine:
     def _pool(self) -> Any:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
+        from multiprocessing.context import BaseContext
 
         if "forkserver" in multiprocessing.get_all_start_methods():
             # Workers fork from a server that has imported the OMA once: a pool restarted
             # after a killed worker starts in milliseconds, and no worker inherits the
             # driver's database connections.
-            context = multiprocessing.get_context("forkserver")
+            forkserver = multiprocessing.get_context("forkserver")
             # The preload also makes the server die with the driver (see batch.lifeline).
-            context.set_forkserver_preload(["railmodal.batch.forkserver_preload"])
+            forkserver.set_forkserver_preload(["railmodal.batch.forkserver_preload"])
+            context: BaseContext = forkserver
         else:
             context = multiprocessing.get_context("spawn")
         from railmodal.batch.lifeline import worker_initializer

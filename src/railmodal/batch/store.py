@@ -320,7 +320,8 @@ def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = Non
             while chunk := handle.read(1 << 20):
                 digest.update(chunk)
     except OSError as exc:
-        raise InputError(f"cannot read the recording: {exc.strerror}", source=path) from None
+        raise InputError(f"cannot read the recording: {exc.strerror}",
+                         source=os.fspath(path)) from None
     return Fingerprint(info.st_size, info.st_mtime_ns, digest.hexdigest())
 
 
@@ -478,10 +479,9 @@ class ResultStore:
         return folder
 
     def _insert_ignore(self, table: sa.Table, keys: Sequence[str]) -> Any:
-        if self.is_sqlite:
-            from sqlalchemy.dialects.sqlite import insert
-        else:
-            from sqlalchemy.dialects.postgresql import insert
+        from sqlalchemy.dialects import postgresql, sqlite
+
+        insert = sqlite.insert if self.is_sqlite else postgresql.insert
         return insert(table).on_conflict_do_nothing(index_elements=list(keys))
 
     def dispose(self) -> None:
@@ -706,7 +706,8 @@ class ResultStore:
         mode_rows = []
         for result in done:
             for k in range(len(result.frequencies_hz)):
-                row = {"window_id": result.window_id, "mode_index": k,
+                row: dict[str, int | float | None] = {
+                       "window_id": result.window_id, "mode_index": k,
                        "frequency_hz": float(result.frequencies_hz[k]),
                        "damping_ratio": float(result.damping_ratios[k])}
                 for name in MODE_COLUMNS:
@@ -735,7 +736,10 @@ class ResultStore:
             result = conn.execute(runs_table.insert().values(
                 config_hash=config_hash, code_version=code_version, source=source,
                 started_at=_now(), n_windows=n_windows))
-            return int(result.inserted_primary_key[0])
+            key = result.inserted_primary_key
+            if key is None:  # a table with an integer primary key always returns one
+                raise RuntimeError("the database returned no id for the new run")
+            return int(key[0])
 
     def finish_run(self, run_id: int, n_processed: int) -> None:
         """Record the end of a run."""
@@ -853,7 +857,8 @@ class ResultStore:
         out = []
         for w in windows:
             rows = sorted(modes.get(w["window_id"], []), key=lambda r: r["mode_index"])
-            shapes, names = np.zeros((0, len(rows)), complex), ()
+            shapes = np.zeros((0, len(rows)), complex)
+            names: tuple[str, ...] = ()
             if rows and w["shapes_file"]:
                 if w["shapes_file"] not in files:
                     path = self.shapes_dir / w["shapes_file"]

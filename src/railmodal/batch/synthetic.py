@@ -131,7 +131,7 @@ def write_fleet(spec: FleetSpec, folder: str | os.PathLike[str]) -> Path:
                     duration_s=spec.windows_per_recording * spec.window_length_s,
                     noise_ratio=spec.noise_ratio)
                 recording = ambient_accelerations(model, settings,
-                                                  rng=[spec.seed, v, c, day])
+                                                  rng=np.random.default_rng([spec.seed, v, c, day]))
                 stamp = (start + timedelta(days=day, hours=2 * c)).isoformat()
                 name = f"{vehicle}_{condition}_day{day:02d}.npz"
                 buffer = io.BytesIO()

@@ -39,11 +39,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from railmodal.batch.config import AlarmConfig, TrackingConfig
+
+if TYPE_CHECKING:
+    from railmodal.planning.criteria import IsolationCriterion
+    from railmodal.planning.plan import FrequencyPlan
 
 GroupKey = tuple[str, str, str]
 """(vehicle, bogie, condition)."""
@@ -330,9 +335,10 @@ def trend_rows(track: Track) -> list[TrendRow]:
 def slope_hz_per_day(track: Track) -> float:
     """Least-squares slope of member frequency against time (Hz per day; NaN if < 2 times)."""
     times = [p.window.time for p in track.points]
-    if any(t is None for t in times):
+    stamps = [t.timestamp() for t in times if t is not None]
+    if len(stamps) < len(times):
         return math.nan
-    days = np.array([t.timestamp() for t in times]) / 86400.0
+    days = np.array(stamps) / 86400.0
     if np.ptp(days) <= 0:
         return math.nan
     slope, _ = np.polyfit(days - days[0], track.frequencies_hz, 1)
@@ -351,7 +357,7 @@ class ForbiddenBand:
     label: str
 
 
-def forbidden_bands(alarms: AlarmConfig, plan: object | None, mode_number: int,
+def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number: int,
                     speed_kmh: float | None, diameter_m: float | None
                     ) -> list[ForbiddenBand]:
     """Forbidden mode-frequency bands for one mode at one speed and wheel diameter.
@@ -373,13 +379,13 @@ def forbidden_bands(alarms: AlarmConfig, plan: object | None, mode_number: int,
              for lo, hi in alarms.avoid_bands_hz]
     if plan is None or speed_kmh is None:
         return bands
-    criteria = {}
-    for case in plan.cases:  # type: ignore[attr-defined]
-        for criterion in case.criteria:
-            criteria.setdefault(criterion.name, criterion)
+    criteria: dict[str, IsolationCriterion] = {}
+    for case in plan.cases:
+        for case_criterion in case.criteria:
+            criteria.setdefault(case_criterion.name, case_criterion)
     names = alarms.criteria or list(criteria)
-    diameters = [diameter_m] if diameter_m else list(plan.diameters_m)  # type: ignore
-    for excitation in plan.excitations:  # type: ignore[attr-defined]
+    diameters = [diameter_m] if diameter_m else list(plan.diameters_m)
+    for excitation in plan.excitations:
         lines = excitation.frequencies_hz([speed_kmh], diameters)[:, 0, :]
         for k, order in enumerate(excitation.orders):
             for name in names:
@@ -454,7 +460,7 @@ def _smallest_margin(frequency: float, bands: Sequence[ForbiddenBand]) -> tuple[
 
 
 def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
-                 plan: object | None = None) -> DriftStatus:
+                 plan: FrequencyPlan | None = None) -> DriftStatus:
     """Drift, margins and alarm level of one track (see module notes)."""
     f = track.frequencies_hz
     k = tracking.baseline_windows

@@ -98,6 +98,8 @@ def discretize(
     Returns
     -------
     DiscreteStateSpace
+        ``Φ``, ``Γ0``, ``Γ1`` of ``x_{k+1} = Φ x_k + Γ0 f_k + Γ1 f_{k+1}`` for the state
+        ``x = [u, u̇]`` (m, m/s) and the load ``f`` (N).
     """
     system = linear_system(mass, damping, stiffness)
     dt = check_time_step(dt)

@@ -32,8 +32,27 @@ def propagate(
     increments: np.ndarray,
     block_length: int | None = None,
 ) -> np.ndarray:
-    """States of ``z[k+1] = A z[k] + g[k]``; see :func:`_propagate` (single-threaded BLAS,
-    see :mod:`railmodal.dynamics.threads`)."""
+    """Return the states of ``z[k+1] = A z[k] + g[k]`` for ``k = 0 … n_steps − 1``.
+
+    Runs with single-threaded BLAS (see :mod:`railmodal.dynamics.threads`); the blocked
+    algorithm is described in the module docstring.
+
+    Parameters
+    ----------
+    transition : numpy.ndarray
+        ``A``, shape ``(n, n)`` (units of the state per unit of the state).
+    initial_state : numpy.ndarray
+        ``z[0]``, shape ``(n,)`` (units of the state, e.g. m, m/s, m/s²).
+    increments : numpy.ndarray
+        ``g[k]``, shape ``(n_steps, n)`` (units of the state).
+    block_length : int, optional
+        Steps per block ``L``; default ``ceil(√n_steps)``. ``1`` gives the plain loop.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``z[0 … n_steps]``, shape ``(n_steps + 1, n)``.
+    """
     with blas_threads(1):
         return _propagate(transition, initial_state, increments, block_length)
 

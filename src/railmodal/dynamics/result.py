@@ -90,7 +90,25 @@ class TimeResponse:
 def response_from_states(
     states: np.ndarray, dt: float, method: str, settings: Mapping[str, Any]
 ) -> TimeResponse:
-    """A :class:`TimeResponse` from stacked ``[u, u̇, ü]`` states ``(n_steps + 1, 3·n_dof)``."""
+    """Return a :class:`TimeResponse` from stacked ``[u, u̇, ü]`` states.
+
+    Parameters
+    ----------
+    states : numpy.ndarray
+        ``(n_steps + 1, 3·n_dof)``: displacement (m), velocity (m/s), acceleration (m/s²);
+        rad, rad/s, rad/s² for rotations.
+    dt : float
+        Time step Δt in s; the first state is at ``t = 0``.
+    method : str
+        Integrator name stored in the response.
+    settings : mapping
+        Integrator settings stored in the response (each key naming its unit).
+
+    Returns
+    -------
+    TimeResponse
+        The states split into displacement, velocity and acceleration.
+    """
     n = states.shape[1] // 3
     return TimeResponse(
         time_s=dt * np.arange(states.shape[0]),

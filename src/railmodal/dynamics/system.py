@@ -53,13 +53,24 @@ class LinearSystem:
         return int(self.mass.shape[0])
 
     def solve_mass(self, rhs: np.ndarray) -> np.ndarray:
-        """``M⁻¹ rhs`` for a vector or a matrix of columns."""
+        """Solve ``M x = rhs`` with the stored Cholesky factor.
+
+        Parameters
+        ----------
+        rhs : numpy.ndarray
+            A vector ``(n_dof,)`` or columns ``(n_dof, n_rhs)``, in N (N·m for rotations).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``M⁻¹ rhs``, same shape, in m/s² (rad/s²).
+        """
         return scipy.linalg.cho_solve(self.mass_factor, rhs)
 
     def accelerations(
         self, force: np.ndarray, displacement: np.ndarray, velocity: np.ndarray
     ) -> np.ndarray:
-        """Accelerations from the equation of motion, row-wise.
+        """Compute the accelerations from the equation of motion, row-wise.
 
         Parameters
         ----------
@@ -75,7 +86,13 @@ class LinearSystem:
         return self.solve_mass(rhs.T).T
 
     def max_natural_frequency_rad_s(self) -> float:
-        """Largest undamped natural circular frequency ``sqrt(max λ(K, M))`` in rad/s."""
+        """Return the largest undamped natural circular frequency.
+
+        Returns
+        -------
+        float
+            ``sqrt(max λ(K, M))`` in rad/s.
+        """
         stiffness = 0.5 * (self.stiffness + self.stiffness.T)
         eigenvalues = scipy.linalg.eigh(stiffness, self.mass, eigvals_only=True)
         return math.sqrt(max(float(eigenvalues[-1]), 0.0))
@@ -96,6 +113,7 @@ def linear_system(mass: ArrayLike, damping: ArrayLike | None, stiffness: ArrayLi
     Returns
     -------
     LinearSystem
+        The checked matrices and the Cholesky factor of the mass matrix.
 
     Raises
     ------
@@ -190,7 +208,23 @@ def sampled_load(force: Load, dt: float, n_dof: int, n_steps: int | None = None)
 
 
 def check_time_step(dt: float) -> float:
-    """Return ``dt`` as float after checking it is finite and positive (s)."""
+    """Return ``dt`` as float after checking it is finite and positive.
+
+    Parameters
+    ----------
+    dt : float
+        Time step in s.
+
+    Returns
+    -------
+    float
+        The same time step in s.
+
+    Raises
+    ------
+    InputError
+        ``dt`` is not finite or not positive.
+    """
     value = float(dt)
     if not math.isfinite(value) or value <= 0:
         raise InputError(f"must be a positive time step in s, got {dt!r}", field="dt")
@@ -198,7 +232,22 @@ def check_time_step(dt: float) -> float:
 
 
 def initial_vector(name: str, value: ArrayLike | None, n_dof: int) -> np.ndarray:
-    """Initial displacement or velocity as a float vector ``(n_dof,)`` (zeros if None)."""
+    """Return an initial displacement or velocity as a checked float vector.
+
+    Parameters
+    ----------
+    name : str
+        Argument name, for the error message (``"u0"``, ``"v0"``).
+    value : array_like or None
+        ``n_dof`` values in m (rad) or m/s (rad/s); None for zeros.
+    n_dof : int
+        Number of degrees of freedom.
+
+    Returns
+    -------
+    numpy.ndarray
+        The vector ``(n_dof,)``, same units.
+    """
     if value is None:
         return np.zeros(n_dof)
     vector = np.asarray(value, dtype=float).reshape(-1)
@@ -214,6 +263,18 @@ def factorize(matrix: np.ndarray, name: str) -> Callable[[np.ndarray], np.ndarra
 
     Cholesky (:func:`scipy.linalg.cho_factor`) when the matrix is symmetric positive
     definite, LU (:func:`scipy.linalg.lu_factor`) otherwise.
+
+    Parameters
+    ----------
+    matrix : numpy.ndarray
+        Square matrix ``(n, n)`` (an effective stiffness in N/m, or a mass in kg).
+    name : str
+        What the matrix is, for the error message.
+
+    Returns
+    -------
+    callable
+        ``rhs -> matrix⁻¹ rhs`` for a vector ``(n,)`` or columns ``(n, k)``.
 
     Raises
     ------
@@ -245,13 +306,33 @@ def prepare(
     v0: ArrayLike | None,
     n_steps: int | None,
 ) -> tuple[LinearSystem, float, np.ndarray, np.ndarray, np.ndarray]:
-    """Checked inputs shared by the integrators.
+    """Check the inputs shared by the integrators.
+
+    Parameters
+    ----------
+    mass, damping, stiffness : array_like
+        ``(n_dof, n_dof)`` matrices in kg, N·s/m, N/m (``damping`` may be None).
+    force : array_like, callable or None
+        Load in N at the step times (see :func:`sampled_load`).
+    dt : float
+        Time step Δt in s.
+    u0, v0 : array_like or None
+        Initial displacement (m) and velocity (m/s); None for zeros.
+    n_steps : int or None
+        Number of steps; required when ``force`` is a function or None.
 
     Returns
     -------
-    system, dt, loads, u_start, v_start
-        The system, Δt (s), the sampled load ``(n_steps + 1, n_dof)`` (N) and the initial
-        displacement (m) and velocity (m/s).
+    system : LinearSystem
+        The checked matrices.
+    dt : float
+        Δt in s.
+    loads : numpy.ndarray
+        The sampled load ``(n_steps + 1, n_dof)`` in N.
+    u_start : numpy.ndarray
+        Initial displacement ``(n_dof,)`` in m.
+    v_start : numpy.ndarray
+        Initial velocity ``(n_dof,)`` in m/s.
     """
     system = linear_system(mass, damping, stiffness)
     dt = check_time_step(dt)

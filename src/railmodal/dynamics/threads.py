@@ -23,6 +23,11 @@ def blas_threads(limit: int | None = 1) -> Iterator[None]:
     ----------
     limit : int or None
         Threads; None leaves the pools alone.
+
+    Yields
+    ------
+    None
+        Control, with the limit in force until the block ends.
     """
     global _controller
     if limit is None:
@@ -40,7 +45,18 @@ def blas_threads(limit: int | None = 1) -> Iterator[None]:
 
 
 def single_threaded_blas(function):
-    """Decorator: run ``function`` inside ``blas_threads(1)``."""
+    """Wrap ``function`` so that it runs inside ``blas_threads(1)`` (a decorator).
+
+    Parameters
+    ----------
+    function : callable
+        The function to wrap.
+
+    Returns
+    -------
+    callable
+        The wrapped function, with the same signature and docstring.
+    """
     import functools
 
     @functools.wraps(function)

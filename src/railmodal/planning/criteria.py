@@ -101,16 +101,45 @@ class IsolationCriterion:
             )
 
     def forbidden_band_hz(self, mode_frequency_hz: np.ndarray | float) -> np.ndarray:
-        """Forbidden excitation band ``[lower·f_n, upper·f_n]`` in Hz, shape ``(..., 2)``."""
+        """Return the forbidden excitation band ``[lower·f_n, upper·f_n]``.
+
+        Parameters
+        ----------
+        mode_frequency_hz : float or numpy.ndarray
+            Mode frequency (or frequencies) ``f_n`` in Hz.
+
+        Returns
+        -------
+        numpy.ndarray
+            Band edges in Hz, shape ``(..., 2)``.
+        """
         f = np.asarray(mode_frequency_hz, dtype=float)
         return np.stack([self.lower_factor * f, self.upper_factor * f], axis=-1)
 
     def margins_percent(self, frequency_ratio: np.ndarray) -> np.ndarray:
-        """Signed margin in percent of the mode frequency (see module notes)."""
+        """Return the signed margins in percent of the mode frequency (module notes).
+
+        Parameters
+        ----------
+        frequency_ratio : numpy.ndarray
+            Frequency ratio λ = f / f_n (dimensionless).
+
+        Returns
+        -------
+        numpy.ndarray
+            Margins (%), same shape; a check passes where the margin is > 0.
+        """
         return check_margins(frequency_ratio, self.lower_factor, self.upper_factor)
 
     def to_dict(self) -> dict:
-        """JSON-serialisable description (with the Eq. 13 parameters if any)."""
+        """Return a JSON-serialisable description.
+
+        Returns
+        -------
+        dict
+            Name, equation, description, band factors, mode scope and, for an Eq. 13
+            criterion, its damping ratios and threshold.
+        """
         out = {
             "name": self.name, "equation": self.equation, "description": self.description,
             "lower_factor": self.lower_factor, "upper_factor": self.upper_factor,
@@ -130,7 +159,7 @@ def check_margins(frequency_ratio: np.ndarray, lower_factor: float, upper_factor
     Parameters
     ----------
     frequency_ratio : array_like
-        λ = f / f_n (dimensionless).
+        Frequency ratio λ = f / f_n (dimensionless).
     lower_factor, upper_factor : float
         Band edges (dimensionless).
 
@@ -179,7 +208,26 @@ def band_criterion(
     name: str, lower_factor: float, upper_factor: float, modes: ModeScope = "all",
     equation: str = "", description: str = "",
 ) -> IsolationCriterion:
-    """A criterion with explicit band factors (Eq. 9, 10, 11 or a user rule)."""
+    """Build a criterion with explicit band factors (Eq. 9, 10, 11 or a user rule).
+
+    Parameters
+    ----------
+    name : str
+        Criterion name.
+    lower_factor, upper_factor : float
+        Forbidden band ``lower·f_n … upper·f_n`` (dimensionless factors).
+    modes : {"all", "first"}
+        Modes the criterion applies to.
+    equation : str
+        Equation it implements, for tables (e.g. ``"Eq. 11"``).
+    description : str
+        One line for tables; default ``"avoid lower–upper × f_n"``.
+
+    Returns
+    -------
+    IsolationCriterion
+        The criterion.
+    """
     return IsolationCriterion(
         name=name, lower_factor=float(lower_factor), upper_factor=float(upper_factor),
         modes=modes, equation=equation,
@@ -203,6 +251,11 @@ def transmissibility_criterion(
         Relative transmissibility difference defining the band (dimensionless).
     modes : {"all", "first"}
         Modes the criterion applies to.
+
+    Returns
+    -------
+    IsolationCriterion
+        The criterion, with its Eq. 13 band.
     """
     band = avoid_band(damping_low, damping_high, threshold)
     return IsolationCriterion(
@@ -217,7 +270,13 @@ def transmissibility_criterion(
 
 
 def builtin_criteria() -> dict[str, IsolationCriterion]:
-    """The paper's criteria by name: ``eq9``, ``eq10``, ``eq11``, ``eq14``."""
+    """Return the paper's criteria by name.
+
+    Returns
+    -------
+    dict of str to IsolationCriterion
+        ``eq9``, ``eq10``, ``eq11`` and ``eq14``.
+    """
     return {
         "eq9": band_criterion("eq9", 0.7, 1.414, "first", "Eq. 9",
                               "half-power, single mode: avoid 0.7–1.414 × f_1"),
@@ -236,7 +295,27 @@ BUILTIN_CRITERIA: tuple[str, ...] = ("eq9", "eq10", "eq11", "eq14")
 def resolve_criteria(
     names, defined: Mapping[str, IsolationCriterion], field: str = "criteria",
 ) -> tuple[IsolationCriterion, ...]:
-    """Look criteria up by name; raise :class:`InputError` naming an unknown one."""
+    """Look criteria up by name.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Criterion names.
+    defined : mapping of str to IsolationCriterion
+        The criteria known by name.
+    field : str
+        Field named in the error message.
+
+    Returns
+    -------
+    tuple of IsolationCriterion
+        The criteria, in the order of ``names``.
+
+    Raises
+    ------
+    InputError
+        A name is not in ``defined`` (the message names ``field.index``).
+    """
     out = []
     for index, name in enumerate(names):
         if name not in defined:

@@ -63,7 +63,7 @@ _KMH_TO_MS = 1.0 / 3.6
 
 
 def wheel_rotation_frequency_hz(speed_kmh, diameter_m):
-    """Wheel rotation frequency ``v / (3.6 π D)`` in Hz (Eq. 15 with r = 1).
+    """Return the wheel rotation frequency ``v / (3.6 π D)`` (Eq. 15 with r = 1).
 
     Parameters
     ----------
@@ -71,6 +71,11 @@ def wheel_rotation_frequency_hz(speed_kmh, diameter_m):
         Running speed (km/h, ≥ 0).
     diameter_m : array_like
         Wheel rolling diameter (m, > 0); broadcast against ``speed_kmh``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Frequency in Hz, the broadcast shape of the two arguments.
     """
     return np.asarray(speed_kmh, dtype=float) * _KMH_TO_MS / (
         math.pi * np.asarray(diameter_m, dtype=float)
@@ -156,9 +161,19 @@ class Excitation:
         )
 
     def hz_per_kmh(self, diameter_m) -> np.ndarray:
-        """Slope df/dv (Hz per km/h) of each order, shape ``(n_orders, n_diameters)``.
+        """Return the slope df/dv of each order.
 
         Zero for a fixed-frequency source.
+
+        Parameters
+        ----------
+        diameter_m : array_like
+            Wheel rolling diameters in m.
+
+        Returns
+        -------
+        numpy.ndarray
+            Hz per km/h, shape ``(n_orders, n_diameters)``.
         """
         d = np.atleast_1d(np.asarray(diameter_m, dtype=float))
         if self.speed_power == 0:
@@ -167,7 +182,13 @@ class Excitation:
         return self.coefficient_hz * k[:, None] / d[None, :] ** self.diameter_power
 
     def to_dict(self) -> dict:
-        """JSON-serialisable description."""
+        """Return a JSON-serialisable description.
+
+        Returns
+        -------
+        dict
+            Name, kind, orders and the source's parameters (e.g. gear_ratio).
+        """
         return {"name": self.name, "kind": self.kind, "orders": list(self.orders),
                 **self.parameters}
 
@@ -183,7 +204,7 @@ def _positive(value: float, name: str, where: str) -> float:
 
 
 def wheel_polygon(orders: Sequence[int] | None = None, name: str = "wheel polygon"):
-    """Wheel out-of-roundness (polygonization) of order r: ``f_r = r·v / (3.6 π D)`` (Eq. 15).
+    """Build the wheel out-of-roundness (polygon) source, ``f_r = r·v / (3.6 π D)`` (Eq. 15).
 
     Parameters
     ----------
@@ -191,13 +212,18 @@ def wheel_polygon(orders: Sequence[int] | None = None, name: str = "wheel polygo
         Polygon orders r (default 1…20).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     return Excitation(name, "wheel_polygon", _orders(orders, range(1, 21)),
                       1.0 / (3.6 * math.pi), 1, 1, {})
 
 
 def wheel_rotation(orders: Sequence[int] | None = None, name: str = "wheel rotation"):
-    """Wheel rotation (unbalance, eccentricity) and its harmonics, ``k·v/(3.6 π D)``.
+    """Build the wheel-rotation source (unbalance, eccentricity), ``k·v/(3.6 π D)``.
 
     Parameters
     ----------
@@ -205,6 +231,11 @@ def wheel_rotation(orders: Sequence[int] | None = None, name: str = "wheel rotat
         Harmonics (default 1).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     return Excitation(name, "wheel_rotation", _orders(orders, (1,)),
                       1.0 / (3.6 * math.pi), 1, 1, {})
@@ -212,7 +243,7 @@ def wheel_rotation(orders: Sequence[int] | None = None, name: str = "wheel rotat
 
 def motor_rotation(gear_ratio: float, orders: Sequence[int] | None = None,
                    name: str = "motor rotation"):
-    """Traction-motor shaft rotation, ``k · i_g · v / (3.6 π D)``.
+    """Build the traction-motor shaft-rotation source, ``k · i_g · v / (3.6 π D)``.
 
     Parameters
     ----------
@@ -222,6 +253,11 @@ def motor_rotation(gear_ratio: float, orders: Sequence[int] | None = None,
         Harmonics (default 1, 2).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     ratio = _positive(gear_ratio, "gear_ratio", name)
     return Excitation(name, "motor_rotation", _orders(orders, (1, 2)),
@@ -230,7 +266,7 @@ def motor_rotation(gear_ratio: float, orders: Sequence[int] | None = None,
 
 def gear_mesh(gear_ratio: float, pinion_teeth: int, orders: Sequence[int] | None = None,
               name: str = "gear mesh"):
-    """Gear-mesh frequency and harmonics, ``k · z_p · i_g · v / (3.6 π D)``.
+    """Build the gear-mesh source and harmonics, ``k · z_p · i_g · v / (3.6 π D)``.
 
     Parameters
     ----------
@@ -242,6 +278,11 @@ def gear_mesh(gear_ratio: float, pinion_teeth: int, orders: Sequence[int] | None
         Mesh harmonics (default 1, 2).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     ratio = _positive(gear_ratio, "gear_ratio", name)
     if not (isinstance(pinion_teeth, int) and pinion_teeth >= 1):
@@ -254,7 +295,7 @@ def gear_mesh(gear_ratio: float, pinion_teeth: int, orders: Sequence[int] | None
 
 def rail_corrugation(wavelength_m: float, orders: Sequence[int] | None = None,
                      name: str | None = None):
-    """Rail corrugation of one wavelength, ``k · v / (3.6 λ_c)``.
+    """Build the rail-corrugation source of one wavelength, ``k · v / (3.6 λ_c)``.
 
     Parameters
     ----------
@@ -264,6 +305,11 @@ def rail_corrugation(wavelength_m: float, orders: Sequence[int] | None = None,
         Harmonics (default 1).
     name : str, optional
         Display name (default ``"rail corrugation <λ> m"``).
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     label = name or f"rail corrugation {wavelength_m:g} m"
     wavelength = _positive(wavelength_m, "wavelength_m", label)
@@ -273,7 +319,7 @@ def rail_corrugation(wavelength_m: float, orders: Sequence[int] | None = None,
 
 def sleeper_passing(spacing_m: float = 0.6, orders: Sequence[int] | None = None,
                     name: str = "sleeper passing"):
-    """Sleeper (support) passing, ``k · v / (3.6 a)``.
+    """Build the sleeper (support) passing source, ``k · v / (3.6 a)``.
 
     Parameters
     ----------
@@ -283,6 +329,11 @@ def sleeper_passing(spacing_m: float = 0.6, orders: Sequence[int] | None = None,
         Harmonics (default 1, 2).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     spacing = _positive(spacing_m, "spacing_m", name)
     return Excitation(name, "sleeper_passing", _orders(orders, (1, 2)), 1.0 / (3.6 * spacing),
@@ -291,7 +342,7 @@ def sleeper_passing(spacing_m: float = 0.6, orders: Sequence[int] | None = None,
 
 def fixed_frequency(frequency_hz: float, orders: Sequence[int] | None = None,
                     name: str = "fixed"):
-    """A speed-independent source (converter, compressor, ...) and its harmonics.
+    """Build a speed-independent source (converter, compressor, ...) with harmonics.
 
     Parameters
     ----------
@@ -301,6 +352,11 @@ def fixed_frequency(frequency_hz: float, orders: Sequence[int] | None = None,
         Harmonics (default 1).
     name : str
         Display name.
+
+    Returns
+    -------
+    Excitation
+        The source, its base frequency in Hz per the formula above.
     """
     f0 = _positive(frequency_hz, "frequency_hz", name)
     return Excitation(name, "fixed", _orders(orders, (1,)), f0, 0, 0, {"frequency_hz": f0})

@@ -97,7 +97,18 @@ class PlanCase:
         object.__setattr__(self, "criteria", tuple(self.criteria))
 
     def mode_indices(self, criterion: IsolationCriterion) -> np.ndarray:
-        """Indices (into the sorted modes) the criterion applies to."""
+        """Return the indices (into the sorted modes) a criterion applies to.
+
+        Parameters
+        ----------
+        criterion : IsolationCriterion
+            The criterion (its ``modes`` scope: ``"first"`` or ``"all"``).
+
+        Returns
+        -------
+        numpy.ndarray
+            Mode indices, ascending.
+        """
         n = 1 if criterion.modes == "first" else self.frequencies_hz.size
         return np.arange(n)
 
@@ -200,7 +211,18 @@ class Verdict:
 
 
 def merge_intervals(intervals: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Merge overlapping or touching closed intervals; return them sorted."""
+    """Merge overlapping or touching closed intervals.
+
+    Parameters
+    ----------
+    intervals : sequence of (float, float)
+        Closed intervals ``(low, high)`` (e.g. speed ranges in km/h).
+
+    Returns
+    -------
+    list of (float, float)
+        The merged intervals, sorted by their lower end.
+    """
     merged: list[list[float]] = []
     for lo, hi in sorted(intervals):
         if merged and lo <= merged[-1][1]:
@@ -263,13 +285,25 @@ class FrequencyPlan:
         return np.concatenate([np.asarray(e.orders) for e in self.excitations])
 
     def line_frequencies_hz(self) -> np.ndarray:
-        """Excitation frequencies (Hz), shape ``(n_lines, n_speeds, n_diameters)``."""
+        """Return the excitation frequency of every line over the grid.
+
+        Returns
+        -------
+        numpy.ndarray
+            Frequencies in Hz, shape ``(n_lines, n_speeds, n_diameters)``.
+        """
         return np.concatenate(
             [e.frequencies_hz(self.speeds_kmh, self.diameters_m) for e in self.excitations]
         )
 
     def line_slopes_hz_per_kmh(self) -> np.ndarray:
-        """df/dv (Hz per km/h) of every line, shape ``(n_lines, n_diameters)``."""
+        """Return the slope df/dv of every line.
+
+        Returns
+        -------
+        numpy.ndarray
+            Hz per km/h, shape ``(n_lines, n_diameters)``.
+        """
         return np.concatenate([e.hz_per_kmh(self.diameters_m) for e in self.excitations])
 
     def evaluate(self) -> PlanResult:
@@ -279,6 +313,24 @@ class FrequencyPlan:
         -------
         PlanResult
             Checks, conflicts and summaries.
+
+        Examples
+        --------
+        The bogie-frame frequency-matching paper's worked example at AW3: first frame mode
+        46.158 Hz, wheel-polygon orders 3 to 5 at 100 km/h on 0.84 m wheels, Eq. 11. The
+        paper prints the polygon frequencies 31.59, 42.10 and 52.63 Hz (Eq. 15), and finds
+        orders 4 and 5 in conflict and order 3 clear:
+
+        >>> from railmodal.planning import builtin_criteria, wheel_polygon
+        >>> plan = FrequencyPlan(
+        ...     (wheel_polygon(range(3, 6)),),
+        ...     (PlanCase("bogie frame", "AW3", [46.158], (builtin_criteria()["eq11"],)),),
+        ...     speeds_kmh=[100.0], diameters_m=[0.84])
+        >>> [round(float(f), 2) for f in plan.line_frequencies_hz()[:, 0, 0]]
+        [31.58, 42.1, 52.63]
+        >>> result = plan.evaluate()
+        >>> {int(plan.line_order[v.line_index]): v.passed for v in result.verdicts()}
+        {3: True, 4: False, 5: False}
         """
         frequencies = self.line_frequencies_hz()
         slopes = self.line_slopes_hz_per_kmh()
@@ -364,7 +416,7 @@ class PlanResult:
     line_frequencies_hz: np.ndarray
     blocks: tuple[CheckBlock, ...]
     conflicts: Conflicts
-    _cache: dict = field(default_factory=dict, repr=False)
+    _cache: dict = field(default_factory=dict, repr=False, init=False)
 
     @property
     def cases(self) -> tuple[PlanCase, ...]:
@@ -382,17 +434,31 @@ class PlanResult:
         return int(sum(np.count_nonzero(~b.passed) for b in self.blocks))
 
     def line_name(self, line_index: int) -> tuple[str, int]:
-        """(excitation name, order) of a line."""
+        """Return the excitation name and order of a line.
+
+        Parameters
+        ----------
+        line_index : int
+            Index of the line (plan order).
+
+        Returns
+        -------
+        tuple of (str, int)
+            Excitation name and order.
+        """
         exc = self.plan.excitations[int(self.plan.line_excitation[line_index])]
         return exc.name, int(self.plan.line_order[line_index])
 
     # -- rows --------------------------------------------------------------------------
     def check_rows(self) -> Iterator[dict[str, Any]]:
-        """One dict per check, ordered case → criterion → line → speed → diameter → mode.
+        """Yield one dict per check, case → criterion → line → speed → diameter → mode.
 
-        Keys: ``excitation, order, speed_kmh, diameter_m, frequency_hz, component,
-        condition, mode, mode_label, mode_frequency_hz, criterion, ratio, passed,
-        margin_percent`` (``mode`` is 1-based in frequency order).
+        Yields
+        ------
+        dict
+            Keys ``excitation, order, speed_kmh, diameter_m, frequency_hz (Hz), component,
+            condition, mode, mode_label, mode_frequency_hz (Hz), criterion, ratio, passed,
+            margin_percent (%)`` (``mode`` is 1-based in frequency order).
         """
         plan = self.plan
         names = [self.line_name(i) for i in range(self.line_frequencies_hz.shape[0])]
@@ -424,7 +490,13 @@ class PlanResult:
                             }
 
     def conflict_rows(self) -> list[dict[str, Any]]:
-        """One dict per conflict range (see :class:`Conflicts`)."""
+        """Return one dict per conflict range (see :class:`Conflicts`).
+
+        Returns
+        -------
+        list of dict
+            The conflict's case, criterion, mode, line and speed range (km/h).
+        """
         c = self.conflicts
         rows = []
         for k in range(len(c)):
@@ -449,7 +521,13 @@ class PlanResult:
         return rows
 
     def verdicts(self) -> list[Verdict]:
-        """One :class:`Verdict` per case × criterion × line (case-major order)."""
+        """Return one :class:`Verdict` per case × criterion × line (case-major order).
+
+        Returns
+        -------
+        list of Verdict
+            Pass/fail with the conflicting speed ranges (km/h) and modes.
+        """
         if "verdicts" in self._cache:
             return self._cache["verdicts"]
         c = self.conflicts
@@ -481,7 +559,18 @@ class PlanResult:
         return out
 
     def to_dict(self, include_checks: bool = True) -> dict[str, Any]:
-        """JSON-serialisable plan result: inputs, ``checks``, ``conflicts``, ``verdicts``."""
+        """Return the plan result as a JSON-serialisable document.
+
+        Parameters
+        ----------
+        include_checks : bool
+            Include the (possibly long) table of every check.
+
+        Returns
+        -------
+        dict
+            Inputs, ``checks`` (if asked), ``conflicts`` and ``verdicts``.
+        """
         plan = self.plan
         criteria: dict[str, dict] = {}
         for case in plan.cases:

@@ -22,7 +22,7 @@ __all__ = ["AvoidBand", "avoid_band", "transmissibility"]
 
 
 def transmissibility(frequency_ratio: np.ndarray | float, damping_ratio: np.ndarray | float):
-    """Transmissibility η of a viscously damped SDOF isolator (Eq. 12).
+    """Return the transmissibility η of a viscously damped SDOF isolator (Eq. 12).
 
     ``η = sqrt((1 + 4ζ²λ²) / ((1 − λ²)² + 4ζ²λ²))`` — the same for force transmission
     (active isolation) and base-motion transmission (passive isolation).
@@ -30,15 +30,15 @@ def transmissibility(frequency_ratio: np.ndarray | float, damping_ratio: np.ndar
     Parameters
     ----------
     frequency_ratio : array_like
-        λ = f / f₀ (dimensionless, ≥ 0).
+        Frequency ratio λ = f / f₀ (dimensionless, ≥ 0).
     damping_ratio : array_like
-        ζ (dimensionless, > 0 for a finite value at λ = 1); broadcast against
+        Damping ratio ζ (dimensionless, > 0 for a finite value at λ = 1); broadcast against
         ``frequency_ratio``.
 
     Returns
     -------
     numpy.ndarray or float
-        η (dimensionless); ``inf`` at λ = 1 for ζ = 0.
+        Transmissibility η (dimensionless); ``inf`` at λ = 1 for ζ = 0.
     """
     lam = np.asarray(frequency_ratio, dtype=float)
     zeta = np.asarray(damping_ratio, dtype=float)
@@ -79,7 +79,18 @@ class AvoidBand:
     threshold: float
 
     def contains(self, frequency_ratio: np.ndarray | float) -> np.ndarray:
-        """True where ``lower_ratio < λ < upper_ratio`` (the excitation must avoid it)."""
+        """Tell where a frequency ratio lies inside the band (the excitation must avoid it).
+
+        Parameters
+        ----------
+        frequency_ratio : float or numpy.ndarray
+            Frequency ratio λ = f / f₀ (dimensionless).
+
+        Returns
+        -------
+        numpy.ndarray
+            True where ``lower_ratio < λ < upper_ratio``.
+        """
         lam = np.asarray(frequency_ratio, dtype=float)
         return (lam > self.lower_ratio) & (lam < self.upper_ratio)
 

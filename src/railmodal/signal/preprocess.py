@@ -387,6 +387,8 @@ def stationary_segment(
     Returns
     -------
     StationarySegment
+        The longest run of windows within the bounds: its start and stop (samples, s)
+        and the per-window statistics.
 
     Raises
     ------

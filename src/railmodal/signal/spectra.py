@@ -108,7 +108,23 @@ class CrossSpectra:
         return int(self.values.shape[2])
 
     def band(self, fmin_hz: float, fmax_hz: float) -> CrossSpectra:
-        """Spectra restricted to ``fmin_hz ≤ f ≤ fmax_hz``."""
+        """Return the spectra restricted to ``fmin_hz ≤ f ≤ fmax_hz``.
+
+        Parameters
+        ----------
+        fmin_hz, fmax_hz : float
+            Band in Hz (inclusive).
+
+        Returns
+        -------
+        CrossSpectra
+            The lines within the band, same kind and references.
+
+        Raises
+        ------
+        InputError
+            The band holds fewer than 4 spectral lines.
+        """
         keep = (self.frequencies_hz >= fmin_hz) & (self.frequencies_hz <= fmax_hz)
         if np.count_nonzero(keep) < 4:
             raise InputError(
@@ -126,7 +142,13 @@ class CrossSpectra:
         )
 
     def spectrum_sum(self) -> np.ndarray:
-        """Sum of the magnitudes of all spectra, ``(n_lines,)`` (for diagrams)."""
+        """Return the sum of the magnitudes of all spectra (for diagrams).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_lines,)``, in the spectra's units ((unit)²/Hz).
+        """
         if self.kind == "positive":
             return np.sum(np.abs(2 * self.values.real), axis=(1, 2))
         return np.sum(np.abs(self.values), axis=(1, 2))
@@ -225,9 +247,23 @@ def correlation_functions(
 
 
 def exponential_window_decay(n_lags: int, sample_rate_hz: float, end_value: float) -> float:
-    """Decay rate ``α`` (1/s) of an exponential lag window ending at ``end_value``.
+    """Return the decay rate of an exponential lag window ending at ``end_value``.
 
     ``w(τ) = exp(−α τ Δt)`` with ``w(n_lags − 1) = end_value``.
+
+    Parameters
+    ----------
+    n_lags : int
+        Number of lags of the window (≥ 2).
+    sample_rate_hz : float
+        Sampling rate ``1/Δt`` in Hz.
+    end_value : float
+        Window value at the last lag, in (0, 1].
+
+    Returns
+    -------
+    float
+        ``α`` in 1/s.
     """
     if not 0 < end_value <= 1:
         raise InputError(f"must be in (0, 1], got {end_value!r}", field="window_end")
@@ -308,11 +344,11 @@ def welch_cross_spectra(
     overlap : float
         Fractional overlap of consecutive segments (0 ≤ overlap < 1).
     fmax_hz : float, optional
-        Keep only lines up to this frequency (saves memory and time).
-    fmin_hz : float
-        Keep only lines from this frequency on.
+        Keep only lines up to this frequency in Hz (saves memory and time).
     progress : ProgressCallback, optional
         Called as ``progress("spectra", done, total)``.
+    fmin_hz : float
+        Keep only lines from this frequency on, Hz.
 
     Returns
     -------

@@ -120,7 +120,14 @@ class ContactDrop:
         return bool(np.any(self.flight_time_s > 0))
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """Return a JSON-ready summary.
+
+        Returns
+        -------
+        dict
+            The options, and per wheel the flight time (s), the largest lift (m) and the
+            smallest and largest contact force (N).
+        """
         from dataclasses import asdict
 
         return {"options": asdict(self.options),
@@ -170,16 +177,22 @@ def simulate_contact_drop(model: VehicleModel, condition: DropCondition,
     Parameters
     ----------
     model : VehicleModel
+        The vehicle (its 12 DOFs; the contact model adds 4 wheelsets × bounce and roll).
     condition : DropCondition
+        Which wheels drop.
     settings : DropSettings, optional
         Height, profile, timing, duration and output step as for the linear drop (the
         integrator setting is ignored: Newmark average acceleration).
     options : ContactOptions, optional
+        Wheelset masses (kg, kg·m²) and contact stiffness (N/m); default
+        :class:`ContactOptions`.
     sensors : list of SensorPoint, optional
+        Sensor positions (m) and directions; default :func:`default_sensors`.
 
     Returns
     -------
     ContactDrop
+        The response (m, m/s, m/s²), the contact forces (N), flight times (s) and lifts (m).
     """
     settings = settings or DropSettings()
     options = options or ContactOptions()
@@ -311,7 +324,20 @@ class FrequencyShift:
 
 
 def frequency_shifts(linear_rows, contact_rows) -> list[FrequencyShift]:
-    """Pair the per-motion rows of the linear and the contact study by motion type."""
+    """Pair the per-motion rows of the linear and the contact study by motion type.
+
+    Parameters
+    ----------
+    linear_rows : sequence of MotionRow
+        Per-motion results of the linear drop study.
+    contact_rows : sequence of MotionRow
+        Per-motion results of the contact study.
+
+    Returns
+    -------
+    list of FrequencyShift
+        One per linear row: both FFT and ERA frequencies (Hz) and their shifts (%).
+    """
 
     def shift(a: float | None, b: float | None) -> float | None:
         return None if a is None or b is None or a == 0 else 100 * (b - a) / a

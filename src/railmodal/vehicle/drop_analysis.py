@@ -40,7 +40,7 @@ from railmodal.vehicle.droptest import (
 )
 from railmodal.vehicle.energy import ModalEnergy, motion_mode_energy
 from railmodal.vehicle.model import VehicleModel
-from railmodal.vehicle.modes import VehicleModes, vehicle_modes
+from railmodal.vehicle.modes import VehicleModes, damped_hz, vehicle_modes
 from railmodal.vehicle.motion_id import (
     MotionPeak,
     MotionRow,
@@ -366,12 +366,12 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
         energy = weights * np.abs(np.asarray(mode.shape)) ** 2
         label = f"equipment {MOTIONS[int(np.argmax(energy))]}"
         near = [m for m in era
-                if abs(m.damped_frequency_hz / mode.damped_frequency_hz - 1) < 0.01]
+                if abs(damped_hz(m) / damped_hz(mode) - 1) < 0.01]
         if not near:
             added.append(replace(mode, label=label, shape=np.zeros(len(channel_names),
                                                                      dtype=complex),
                                  extra={**mode.extra, "from": "equipment relative motion"}))
-    added.sort(key=lambda m: m.damped_frequency_hz)
+    added.sort(key=damped_hz)
     return replace(era, modes=tuple(added))
 
 
@@ -417,16 +417,16 @@ def identify_condition(
         same = [m for m in era if m.label == mode.label]
         if not same:
             same = sorted((m for m in era if motion_type(m.label) == kind),
-                          key=lambda m: abs(m.damped_frequency_hz - mode.damped_frequency_hz))
+                          key=lambda m: abs(damped_hz(m) - damped_hz(mode)))
         found: Mode | None = same[0] if same else None
         rows.append(IdentifiedMode(
             label=mode.label, method="era",
-            theoretical_damped_frequency_hz=mode.damped_frequency_hz,
+            theoretical_damped_frequency_hz=damped_hz(mode),
             theoretical_damping_ratio=mode.damping_ratio,
             identified_damped_frequency_hz=None if found is None else found.damped_frequency_hz,
             identified_damping_ratio=None if found is None else found.damping_ratio,
-            error_percent=None if found is None else _percent(found.damped_frequency_hz,
-                                                              mode.damped_frequency_hz),
+            error_percent=None if found is None else _percent(damped_hz(found),
+                                                              damped_hz(mode)),
             damping_error_percent=None if found is None else _percent(found.damping_ratio,
                                                                       mode.damping_ratio),
             mac=None,
@@ -435,12 +435,12 @@ def identify_condition(
         peak = max(candidates, key=lambda p: p.magnitude) if candidates else None
         rows.append(IdentifiedMode(
             label=mode.label, method="fft",
-            theoretical_damped_frequency_hz=mode.damped_frequency_hz,
+            theoretical_damped_frequency_hz=damped_hz(mode),
             theoretical_damping_ratio=mode.damping_ratio,
             identified_damped_frequency_hz=None if peak is None else peak.damped_frequency_hz,
             identified_damping_ratio=None if peak is None else peak.damping_ratio,
             error_percent=None if peak is None else _percent(peak.damped_frequency_hz,
-                                                             mode.damped_frequency_hz),
+                                                             damped_hz(mode)),
             damping_error_percent=None if peak is None or peak.damping_ratio is None
             else _percent(peak.damping_ratio, mode.damping_ratio),
         ))
@@ -495,10 +495,11 @@ def analyse_condition(
         label for label in labels
         if max(initial[label], decay[label]) >= excitation_threshold
     )
-    dominant = max(decay, key=decay.get)
+    dominant = max(decay, key=lambda label: decay[label])
     fit = rigid_body_fit(list(response.sensors), model.bodies)
     identified: tuple[IdentifiedMode, ...] = ()
-    era, peaks = None, {}
+    era: ModeSet | None = None
+    peaks: dict[str, MotionPeak] = {}
     if identify:
         identified, era, peaks = identify_condition(response, modes, model, excited, fit=fit)
     analysis = ConditionAnalysis(

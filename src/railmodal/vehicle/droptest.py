@@ -118,7 +118,25 @@ CONDITIONS: dict[str, DropCondition] = {
 
 
 def custom_condition(wheel_names: list[str], name: str = "custom") -> DropCondition:
-    """A condition from wheel names such as ``["axle1.left", "axle3.left"]``."""
+    """Build a condition from wheel names such as ``["axle1.left", "axle3.left"]``.
+
+    Parameters
+    ----------
+    wheel_names : list of str
+        Names from :data:`railmodal.vehicle.model.WHEELS`.
+    name : str
+        Name of the condition.
+
+    Returns
+    -------
+    DropCondition
+        Those wheels dropping together.
+
+    Raises
+    ------
+    InputError
+        An unknown wheel name.
+    """
     unknown = [w for w in wheel_names if w not in WHEELS]
     if unknown:
         raise InputError(
@@ -133,7 +151,23 @@ def custom_condition(wheel_names: list[str], name: str = "custom") -> DropCondit
 
 
 def resolve_conditions(spec: str) -> list[DropCondition]:
-    """``"a"``, ``"all"``, ``"a,c"`` or a comma list of wheel names → conditions."""
+    """Resolve a condition specification to drop conditions.
+
+    Parameters
+    ----------
+    spec : str
+        ``"a"``, ``"all"``, ``"a,c"`` or a comma list of wheel names.
+
+    Returns
+    -------
+    list of DropCondition
+        The paper's conditions named, or one custom condition of the wheels named.
+
+    Raises
+    ------
+    InputError
+        Neither condition names nor wheel names.
+    """
     spec = spec.strip()
     if spec == "all":
         return list(CONDITIONS.values())
@@ -245,10 +279,24 @@ class WheelInput:
 
 def drop_delays_s(model: VehicleModel, condition: DropCondition,
                   settings: DropSettings) -> np.ndarray:
-    """Delay of each wheel's drop after the first one (s; NaN for wheels not dropping).
+    """Return the delay of each wheel's drop after the first one.
 
     Axle by axle, an axle drops ``(x_lead - x_axle) / v`` after the leading dropping axle
     (x along the track, v the push-off speed); together, all at once.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle (its axle positions, m).
+    condition : DropCondition
+        Which wheels drop, and their sequence.
+    settings : DropSettings
+        Timing and push-off speed (km/h).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(8,)`` delays in s, NaN for wheels not dropping.
     """
     axle_sequence = settings.timing == "sequential" or (
         settings.timing == "procedure" and condition.sequence == "axle-by-axle")
@@ -264,10 +312,24 @@ def drop_delays_s(model: VehicleModel, condition: DropCondition,
 def wheel_input(
     model: VehicleModel, condition: DropCondition, settings: DropSettings
 ) -> WheelInput:
-    """Wheel displacements and velocities for a drop condition.
+    """Return the wheel displacements and velocities for a drop condition.
 
     The record starts at ``t = 0``, the first wheel drops at ``pre_drop_s`` and the record
     runs ``duration_s`` beyond the last wheel's drop.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle (axle positions in m, gravity in m/s²).
+    condition : DropCondition
+        Which wheels drop.
+    settings : DropSettings
+        Height (m), profile, timing, duration (s) and step (s).
+
+    Returns
+    -------
+    WheelInput
+        Time (s), wheel displacement (m, about the final level) and velocity (m/s).
     """
     h = settings.height_m
     speed = settings.speed_kmh / 3.6
@@ -365,11 +427,32 @@ def simulate_drop(
     settings : DropSettings, optional
         Height, profile, timing, duration, step, integrator.
     sensors : list of SensorPoint, optional
-        Default :func:`default_sensors`.
+        Sensor positions (m) and directions; default :func:`default_sensors`.
 
     Returns
     -------
     DropResponse
+        DOF and sensor time histories about the final equilibrium (m, m/s, m/s²; rad for
+        rotations), with the static equilibria before and after the drop.
+
+    Examples
+    --------
+    All eight wheels dropped together by a 20 mm step (condition ``"a"``). The whole car
+    comes down rigidly, so every bounce DOF starts 20 mm above its final equilibrium; at
+    ``t = 0+`` only the primary springs are stretched, so Newton's law gives the bogie's
+    acceleration ``-4 k_p h / m_b`` = -4 · 1.7 MN/m · 0.02 m / 3420 kg:
+
+    >>> from railmodal.vehicle import build_model, load_preset
+    >>> model = build_model(load_preset("metro"))
+    >>> settings = DropSettings(height_m=0.02, timing="simultaneous", duration_s=1.0,
+    ...                         integrator="exact")
+    >>> response = simulate_drop(model, CONDITIONS["a"], settings)
+    >>> bounce = [model.dof_names.index(f"{body}.bounce")
+    ...           for body in ("carbody", "front_bogie", "equipment")]
+    >>> [round(float(x), 6) for x in response.displacement[0, bounce]]
+    [0.02, 0.02, 0.02]
+    >>> round(float(response.acceleration[0, bounce[1]]), 2), round(-4 * 1.7e6 * 0.02 / 3420, 2)
+    (-39.77, -39.77)
     """
     from railmodal.dynamics import exact_response, newmark, wilson_theta
 

@@ -55,8 +55,10 @@ class ModalEnergy:
 
     @property
     def ratio(self) -> np.ndarray:
-        """Contribution ratios ``r_i(t) = E_i / Σ_j E_j``, ``(n_modes, T)``; 0 where no
-        energy is left."""
+        """Contribution ratios ``r_i(t) = E_i / Σ_j E_j``, ``(n_modes, T)``.
+
+        Dimensionless; 0 where no energy is left.
+        """
         total = self.modal_energy_sum_j
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(total > 0, self.energy_j / np.where(total > 0, total, 1.0), 0.0)
@@ -64,12 +66,22 @@ class ModalEnergy:
     def window_shares(
         self, start_s: float | None = None, stop_s: float | None = None
     ) -> np.ndarray:
-        """Shares ``∫E_i dt / Σ_j ∫E_j dt`` over ``start_s ≤ t ≤ stop_s`` (n_modes,).
+        """Return the energy shares ``∫E_i dt / Σ_j ∫E_j dt`` over a time window.
 
         Parameters
         ----------
         start_s, stop_s : float, optional
-            Window limits in s; default the whole record.
+            Window limits in s (``start_s ≤ t ≤ stop_s``); default the whole record.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_modes,)`` shares (dimensionless, summing to 1; zeros without energy).
+
+        Raises
+        ------
+        InputError
+            The window holds fewer than two samples.
         """
         t = self.time_s
         mask = np.ones(t.size, dtype=bool)
@@ -128,7 +140,10 @@ def modal_energies(model: VehicleModel, modes: VehicleModes, state: np.ndarray) 
 
     Parameters
     ----------
-    model, modes : the model and its eigen analysis.
+    model : VehicleModel
+        The model (for ``M`` and ``K``).
+    modes : VehicleModes
+        Its eigen analysis.
     state : numpy.ndarray
         ``x̃`` about the static equilibrium, ``(2n, T)``.
 
@@ -188,6 +203,7 @@ def motion_mode_energy(
     Returns
     -------
     ModalEnergy
+        Per motion mode, the energy history (J) and its contribution ratios.
     """
     q = np.asarray(displacement, dtype=float)
     v = np.asarray(velocity, dtype=float)

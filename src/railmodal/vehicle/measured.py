@@ -145,7 +145,14 @@ class MeasuredComparison:
     simulated_motions: dict[str, np.ndarray] = field(repr=False)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (no time histories)."""
+        """Return a JSON-ready summary (no time histories).
+
+        Returns
+        -------
+        dict
+            Condition, drop time and alignment lag (s), sensor offsets (m/s²), sensor
+            findings, the rigid-body fit and one row per motion.
+        """
         from dataclasses import asdict
 
         return {"condition": self.condition.name, "drop_time_s": self.drop_time_s,
@@ -225,6 +232,7 @@ def compare_measured(
     sensors : list of SensorPoint
         The layout; the simulation uses the same sensors.
     model : VehicleModel
+        The vehicle model to simulate.
     condition : DropCondition
         The condition the record was taken in.
     settings : DropSettings, optional
@@ -246,6 +254,8 @@ def compare_measured(
     Returns
     -------
     MeasuredComparison
+        Alignment, sensor findings and, per motion, measured against simulated
+        frequencies (Hz), damping and waveform agreement.
     """
     from railmodal.vehicle.drop_analysis import era_identified_modes, free_decay_start_s
 
@@ -342,8 +352,8 @@ def compare_measured(
             motion=name,
             measured_fft_hz=None if pm is None else pm.damped_frequency_hz,
             simulated_fft_hz=None if ps is None else ps.damped_frequency_hz,
-            fft_difference_percent=_diff(pm and pm.damped_frequency_hz,
-                                         ps and ps.damped_frequency_hz),
+            fft_difference_percent=_diff(None if pm is None else pm.damped_frequency_hz,
+                                         None if ps is None else ps.damped_frequency_hz),
             measured_damping=None if pm is None else pm.damping_ratio,
             simulated_damping=None if ps is None else ps.damping_ratio,
             measured_era_hz=None if em is None else em.damped_frequency_hz,
@@ -353,7 +363,7 @@ def compare_measured(
             measured_era_damping=None if em is None else em.damping_ratio,
             simulated_era_damping=None if es is None else es.damping_ratio,
             correlation=_correlation(m, s),
-            nrmse=float(np.linalg.norm(m - s) / max(np.linalg.norm(s), 1e-300)),
+            nrmse=float(np.linalg.norm(m - s) / max(float(np.linalg.norm(s)), 1e-300)),
             snr_db=_snr_db(m, measured_motions[name][:quiet_end]),
         ))
     return MeasuredComparison(

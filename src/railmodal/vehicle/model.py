@@ -124,11 +124,22 @@ class VehicleModel:
         return tuple(dict.fromkeys(name.split(".")[0] for name in self.dof_names))
 
     def dof_index(self, name: str) -> int:
-        """Index of a DOF by name (e.g. ``"front_bogie.pitch"``)."""
+        """Return the index of a DOF by name.
+
+        Parameters
+        ----------
+        name : str
+            DOF name, e.g. ``"front_bogie.pitch"`` (see :attr:`dof_names`).
+
+        Returns
+        -------
+        int
+            Its index in ``q``.
+        """
         return self.dof_names.index(name)
 
     def point_row(self, body: str, x_m: float, y_m: float) -> np.ndarray:
-        """Row mapping ``q`` to the vertical displacement of a body-fixed point (m).
+        """Return the row mapping ``q`` to the vertical displacement of a body-fixed point.
 
         Parameters
         ----------
@@ -136,6 +147,16 @@ class VehicleModel:
             One of :attr:`bodies`.
         x_m, y_m : float
             Point position about the body's centre of gravity (m; x forward, y left).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_dof,)``: the point's displacement in m is ``row @ q`` (q in m and rad).
+
+        Raises
+        ------
+        ValueError
+            An unknown body.
         """
         if body not in self.bodies:
             raise ValueError(f"unknown body {body!r}; expected one of {self.bodies}")
@@ -145,7 +166,13 @@ class VehicleModel:
         return row
 
     def wheel_positions_m(self) -> np.ndarray:
-        """``(8, 2)`` array of wheel (x, y) positions in the carbody frame (m)."""
+        """Return the wheel positions in the carbody frame.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(8, 2)`` wheel (x, y) positions in m, in :data:`WHEELS` order.
+        """
         g = self.parameters.geometry
         out = []
         for axle_x in axle_positions_m(self.parameters):
@@ -154,12 +181,17 @@ class VehicleModel:
         return np.array(out)
 
     def static_equilibrium(self, wheel_displacement_m: np.ndarray | None = None) -> np.ndarray:
-        """Static displacement ``q_st`` (m, rad) under gravity with the wheels at ``u``.
+        """Return the static displacement ``q_st`` under gravity with the wheels at ``u``.
 
         Parameters
         ----------
         wheel_displacement_m : numpy.ndarray, optional
             Wheel heights (8,), m, + up; zero by default.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``q_st`` ``(n_dof,)`` in m and rad.
         """
         rhs = self.gravity_force.copy()
         if wheel_displacement_m is not None:
@@ -169,7 +201,20 @@ class VehicleModel:
     def connection_forces_n(
         self, displacement: np.ndarray, wheel_displacement_m: np.ndarray | None = None
     ) -> dict[str, float]:
-        """Spring forces (N, + compression) of every element at a static state."""
+        """Return the spring force of every element at a static state.
+
+        Parameters
+        ----------
+        displacement : numpy.ndarray
+            ``q`` ``(n_dof,)`` in m and rad.
+        wheel_displacement_m : numpy.ndarray, optional
+            Wheel heights (8,), m, + up; zero by default.
+
+        Returns
+        -------
+        dict of str to float
+            Element name → spring force in N, + compression.
+        """
         u = np.zeros(8) if wheel_displacement_m is None else np.asarray(wheel_displacement_m)
         forces = {}
         for element in self.connections:
@@ -181,7 +226,18 @@ class VehicleModel:
 
 
 def axle_positions_m(parameters: VehicleParameters) -> tuple[float, float, float, float]:
-    """Longitudinal positions of axles 1–4 in the carbody frame (m, + forward)."""
+    """Return the longitudinal positions of axles 1–4 in the carbody frame.
+
+    Parameters
+    ----------
+    parameters : VehicleParameters
+        The vehicle's geometry.
+
+    Returns
+    -------
+    tuple of float
+        x of axles 1–4 in m, + forward.
+    """
     g = parameters.geometry
     lb, lw = g.bogie_semi_distance_m, g.semi_wheelbase_m
     return (lb + lw, lb - lw, -lb + lw, -lb - lw)
@@ -198,6 +254,8 @@ def build_model(parameters: VehicleParameters) -> VehicleModel:
     Returns
     -------
     VehicleModel
+        Matrices in SI units (kg, N·s/m, N/m; kg·m² and N·m/rad for rotations), DOFs in
+        the order of :attr:`VehicleModel.dof_names`.
     """
     bodies = [b for b in BODIES if b != "equipment" or parameters.equipment is not None]
     dof_names = tuple(f"{body}.{motion}" for body in bodies for motion in MOTIONS)

@@ -79,8 +79,43 @@ class VehicleModes:
     state_indices: tuple[tuple[int, ...], ...]
 
 
+def damped_hz(mode: Mode) -> float:
+    """Return the damped natural frequency of a mode.
+
+    :attr:`railmodal.modal.Mode.damped_frequency_hz` is typed ``float | None`` because its
+    constructor accepts ``None`` ("compute it"); ``Mode.__post_init__`` always replaces that
+    by the value, so a constructed mode has a float. This function states that for the type
+    checker.
+
+    Parameters
+    ----------
+    mode : railmodal.modal.Mode
+        A constructed mode.
+
+    Returns
+    -------
+    float
+        Its damped natural frequency in Hz (0 for an overdamped mode).
+    """
+    value = mode.damped_frequency_hz
+    if value is None:  # not reached: Mode.__post_init__ fills it in
+        raise TypeError("Mode.damped_frequency_hz was not computed")
+    return value
+
+
 def state_matrix(model: VehicleModel) -> np.ndarray:
-    """First-order system matrix ``A = [[0, I], [-M⁻¹K, -M⁻¹C]]`` (2n × 2n, 1/s)."""
+    """Return the first-order system matrix ``A = [[0, I], [-M⁻¹K, -M⁻¹C]]``.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The assembled model.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``A`` (2n × 2n) for the state ``[q, q̇]``, in 1/s (and 1/s² in the lower left).
+    """
     n = model.n_dof
     minv_k = np.linalg.solve(model.mass, model.stiffness)
     minv_c = np.linalg.solve(model.mass, model.damping)
@@ -88,7 +123,20 @@ def state_matrix(model: VehicleModel) -> np.ndarray:
 
 
 def energy_shares(model: VehicleModel, shape: np.ndarray) -> np.ndarray:
-    """Kinetic-energy share of each DOF in a (complex) mode shape; sums to 1."""
+    """Return the kinetic-energy share of each DOF in a (complex) mode shape.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The model (for ``M``).
+    shape : numpy.ndarray
+        Mode shape ``(n_dof,)`` in m and rad (any scale).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_dof,)`` shares, dimensionless, summing to 1 (zeros for a zero shape).
+    """
     phi = np.asarray(shape, dtype=complex)
     energy = np.real(np.conj(phi) * (model.mass @ phi))
     energy = np.clip(energy, 0.0, None)
@@ -98,6 +146,13 @@ def energy_shares(model: VehicleModel, shape: np.ndarray) -> np.ndarray:
 
 def label_mode(model: VehicleModel, shape: np.ndarray) -> tuple[str, float]:
     """Label a mode by its dominant body and motion.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The model (for ``M`` and the DOF names).
+    shape : numpy.ndarray
+        Mode shape ``(n_dof,)`` in m and rad (any scale).
 
     Returns
     -------
@@ -174,7 +229,23 @@ def _unique_labels(modes: list[Mode]) -> list[Mode]:
 
 
 def undamped_modes(model: VehicleModel) -> ModeSet:
-    """Undamped modes of ``K φ = ω² M φ``, ordered by frequency, labelled."""
+    """Compute the undamped modes of ``K φ = ω² M φ``, ordered by frequency, labelled.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The assembled model.
+
+    Returns
+    -------
+    ModeSet
+        Frequencies in Hz, mass-normalised shapes over the DOFs (m, rad), labels.
+
+    Raises
+    ------
+    NumericalError
+        The stiffness matrix is not positive definite (a mechanism).
+    """
     omega2, vectors = scipy.linalg.eigh(model.stiffness, model.mass)
     if np.any(omega2 <= 0):
         raise NumericalError(
@@ -217,6 +288,8 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
     Returns
     -------
     VehicleModes
+        Undamped and damped modes (Hz, damping ratios, shapes) and the state-space
+        eigenvectors.
     """
     n = model.n_dof
     undamped = undamped_modes(model)

@@ -33,6 +33,7 @@ import numpy as np
 
 from railmodal.identify.fft_peaks import SpectrumPeaks, fft_peak_frequencies
 from railmodal.modal import ModeSet
+from railmodal.vehicle.modes import damped_hz
 from railmodal.vehicle.sensors import MOTION_TYPES
 
 
@@ -129,7 +130,8 @@ MIN_RELATIVE_LEVEL = 0.01
 def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: float,
                            first_sample: int,
                            lever_arms_m: Mapping[str, tuple[float, float]] | None = None,
-                           **options: float) -> dict[str, MotionPeak]:
+                           *, fmin_hz: float = 0.3, fmax_hz: float = 20.0,
+                           ) -> dict[str, MotionPeak]:
     """:func:`motion_peak` of every body motion from ``first_sample`` on.
 
     Motions whose peak is under :data:`MIN_RELATIVE_LEVEL` of their body's largest are
@@ -146,8 +148,8 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
     lever_arms_m : mapping of str to (float, float), optional
         Per body, the largest |x| and |y| of its sensors (m), to compare rotations with
         bounce; default 1 m.
-    **options
-        Passed to :func:`motion_peak` (``fmin_hz``, ``fmax_hz``).
+    fmin_hz, fmax_hz : float
+        Band searched for the peak (Hz), passed to :func:`motion_peak`.
     """
     import scipy.signal
 
@@ -156,7 +158,7 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
         return {}
     data = np.vstack([np.asarray(motions[n], dtype=float)[first_sample:] for n in names])
     rate = float(sample_rate_hz)
-    fmax = float(options.get("fmax_hz", 20.0))
+    fmax = float(fmax_hz)
     factor = int(rate // (5 * fmax))
     if factor >= 2 and data.shape[1] > 64 * factor:
         # Polyphase FIR low-pass and decimation (linear phase, delay compensated): the
@@ -165,7 +167,7 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
         rate /= factor
     found = {}
     for name, signal in zip(names, data, strict=True):
-        peak, _ = motion_peak(name, signal, rate, **options)
+        peak, _ = motion_peak(name, signal, rate, fmin_hz=fmin_hz, fmax_hz=fmax_hz)
         if peak is not None:
             found[name] = peak
     arms = lever_arms_m or {}
@@ -294,8 +296,7 @@ def select_motion_rows(
         same = [m for m in era if motion_type(m.label) == kind] if era is not None else []
         era_condition = condition
         if same:
-            pole = min(same, key=lambda m: abs(m.damped_frequency_hz
-                                               - peak.damped_frequency_hz))
+            pole = min(same, key=lambda m: abs(damped_hz(m) - peak.damped_frequency_hz))
         else:  # not in that condition's ERA modes: the strongest such pole of any condition
             others = [(m.extra.get("energy_share", 0.0), name, m)
                       for name, modes in era_sets.items() if modes is not None
@@ -303,7 +304,7 @@ def select_motion_rows(
             pole = None
             if others:
                 _, era_condition, pole = max(others, key=lambda item: item[0])
-        if pole is not None and abs(pole.damped_frequency_hz / peak.damped_frequency_hz
+        if pole is not None and abs(damped_hz(pole) / peak.damped_frequency_hz
                                     - 1) > ERA_FFT_CONSISTENCY:
             pole = None  # the two identifications disagree: no ERA value for this motion
         if pole is not None:
@@ -330,9 +331,10 @@ def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[Motion
     out = []
     by_label = {m.label: m for m in theory}
     for row in rows:
-        if row.condition is None:
+        if row.condition is None or row.damped_frequency_hz is None:  # no FFT peak
             out.append(row)
             continue
+        row_hz = row.damped_frequency_hz
         candidates = [m for m in theory if motion_type(m.label) == row.motion_type
                       and not m.overdamped]
         if not candidates:
@@ -340,8 +342,7 @@ def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[Motion
             continue
         mode = by_label.get(row.era_label) if row.era_label else None
         if mode is None or motion_type(mode.label) != row.motion_type:
-            mode = min(candidates, key=lambda m: abs(m.damped_frequency_hz
-                                                     - row.damped_frequency_hz))
+            mode = min(candidates, key=lambda m: abs(damped_hz(m) - row_hz))
         zeta_err = None
         if row.era_damping_ratio is not None and mode.damping_ratio:
             zeta_err = 100 * (row.era_damping_ratio - mode.damping_ratio) / mode.damping_ratio

@@ -108,7 +108,21 @@ class VehicleParameters(_Strict):
     """All parameters of the vehicle system model.
 
     ``equipment`` may be ``null``/omitted for a vehicle without an under-chassis box,
-    which gives a 9-DOF model (carbody and two bogie frames).
+    which gives a 9-DOF model (carbody and two bogie frames). The scalar fields are
+    described by their ``Field(description=...)``, with units.
+
+    Attributes
+    ----------
+    carbody : Carbody
+        Carbody mass (kg) and inertias (kg·m²).
+    bogie : BogieFrame
+        Mass (kg) and inertias (kg·m²) of one bogie frame (both are identical).
+    equipment : Equipment or None
+        Under-chassis equipment box, its position (m) and mounts (N/m, N·s/m).
+    suspension : Suspension
+        Primary and secondary vertical stiffness (N/m) and damping (N·s/m).
+    geometry : Geometry
+        Positions of the suspension elements (m).
     """
 
     name: str = Field("vehicle", description="name of the vehicle or parameter set")
@@ -125,7 +139,7 @@ class VehicleParameters(_Strict):
 
 
 def parameter_template(data: dict, model: type[BaseModel] = VehicleParameters) -> str:
-    """A commented YAML parameter file: ``data``'s values with each field's description.
+    """Write a commented YAML parameter file: ``data``'s values, fields described.
 
     Parameters
     ----------
@@ -133,6 +147,11 @@ def parameter_template(data: dict, model: type[BaseModel] = VehicleParameters) -
         Values to fill in (e.g. a preset's dictionary).
     model : pydantic model class
         Schema whose field descriptions become the comments.
+
+    Returns
+    -------
+    str
+        The YAML text, one comment line above each described field.
     """
     import json
 

@@ -108,12 +108,34 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 
 def preset_names() -> list[str]:
-    """Names of the shipped parameter sets."""
+    """Return the names of the shipped parameter sets.
+
+    Returns
+    -------
+    list of str
+        Preset names, sorted.
+    """
     return sorted(PRESETS)
 
 
 def preset_data(name: str = DEFAULT_PRESET) -> dict[str, Any]:
-    """The raw (unvalidated) dictionary of a preset, for templates and overrides."""
+    """Return the raw (unvalidated) dictionary of a preset, for templates and overrides.
+
+    Parameters
+    ----------
+    name : str
+        Preset name (see :func:`preset_names`).
+
+    Returns
+    -------
+    dict
+        A deep copy of the preset's values (SI units, keys as in the parameter file).
+
+    Raises
+    ------
+    InputError
+        An unknown preset name.
+    """
     if name not in PRESETS:
         raise InputError(
             f"unknown preset '{name}' (available: {', '.join(preset_names())})", field="preset"
@@ -124,5 +146,16 @@ def preset_data(name: str = DEFAULT_PRESET) -> dict[str, Any]:
 
 
 def load_preset(name: str = DEFAULT_PRESET) -> VehicleParameters:
-    """Validated parameters of a shipped preset."""
+    """Return the validated parameters of a shipped preset.
+
+    Parameters
+    ----------
+    name : str
+        Preset name (see :func:`preset_names`).
+
+    Returns
+    -------
+    VehicleParameters
+        The preset's parameters.
+    """
     return VehicleParameters.model_validate(preset_data(name))

@@ -111,7 +111,8 @@ def load_sensor_layout(path: str | os.PathLike[str]) -> list[SensorPoint]:
     names = [s.name for s in layout.sensors]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise InputError(f"duplicate sensor names {duplicates}", source=path, field="sensors")
+        raise InputError(f"duplicate sensor names {duplicates}", source=os.fspath(path),
+                         field="sensors")
     return [SensorPoint(s.name, s.body, s.x_m, s.y_m, 1.0 if s.direction == "+z" else -1.0)
             for s in layout.sensors]
 
