@@ -55,6 +55,41 @@ class OmaConfig(_Strict):
     railmodal (``null`` is passed on as ``None``, e.g. ``selection_max_order: null`` = all
     orders). ``stabilization`` and ``selection`` are keyword arguments of
     ``StabilizationCriteria`` and ``SelectionSettings``.
+
+    Attributes
+    ----------
+    method : {"polymax", "ssi", "fdd"}, optional
+        Identification method.
+    fmin_hz, fmax_hz : float, optional
+        Band of interest in Hz.
+    max_order : int, optional
+        Highest PolyMAX model order (2–150).
+    references : list of int or str, optional
+        Reference channels (rows or names).
+    n_references : int, optional
+        Number of references chosen automatically.
+    n_lags : int, optional
+        Correlation lags at the analysis rate (≥ 16).
+    window_end : float, optional
+        Exponential window value at the last lag, in (0, 1].
+    band_extension : float, optional
+        Fitting band = ``[fmin / band_extension, fmax · band_extension]`` (≥ 1).
+    fit_band_hz : (float, float), optional
+        Explicit fitting band in Hz.
+    selection_max_order : int, optional
+        Pick modes from orders up to this one only.
+    ssi_block_rows : int, optional
+        Block rows of the SSI Hankel matrix.
+    ssi_max_states : int, optional
+        Highest SSI model order (state dimension).
+    fdd_segment_s : float, optional
+        Welch segment length for FDD in s.
+    frequencies_hz : list of float, optional
+        Manual selection: approximate frequencies of the wanted modes (Hz).
+    stabilization : dict
+        Keyword arguments of ``StabilizationCriteria``.
+    selection : dict
+        Keyword arguments of ``SelectionSettings``.
     """
 
     method: Literal["polymax", "ssi", "fdd"] | None = None
@@ -83,6 +118,11 @@ class OmaConfig(_Strict):
 
     def to_settings(self):
         """Build the :class:`~railmodal.oma.analysis.OmaSettings` (imports the OMA package).
+
+        Returns
+        -------
+        railmodal.oma.analysis.OmaSettings
+            The settings, with the installed defaults for every key left out.
 
         Raises
         ------
@@ -202,7 +242,23 @@ class AlarmConfig(_Strict):
 
 
 class BatchConfig(_Strict):
-    """The whole ``oma.yaml``."""
+    """The whole ``oma.yaml``.
+
+    Attributes
+    ----------
+    channels : list of str, optional
+        Channels to analyse (default: all of each recording).
+    oma : OmaConfig
+        OMA settings per window.
+    windows : WindowConfig
+        How recordings are cut into windows (lengths in s).
+    tracking : TrackingConfig
+        Mode tracking across windows.
+    alarms : AlarmConfig
+        Drift and band-margin alarms.
+    base_dir : str
+        Folder relative paths are resolved against (the file's folder; not hashed).
+    """
 
     channels: list[str] | None = None
     oma: OmaConfig = Field(default_factory=OmaConfig)
@@ -212,7 +268,13 @@ class BatchConfig(_Strict):
     base_dir: str = Field(default=".", exclude=True)
 
     def analysis_document(self) -> dict[str, Any]:
-        """The configuration's analysis part as given (JSON-ready; what the workers get)."""
+        """Return the configuration's analysis part as given (what the workers get).
+
+        Returns
+        -------
+        dict
+            JSON-ready channels, OMA and window settings.
+        """
         return {
             "channels": self.channels,
             "oma": self.oma.model_dump(mode="json", exclude_unset=True),
@@ -220,8 +282,14 @@ class BatchConfig(_Strict):
         }
 
     def hash_document(self) -> dict[str, Any]:
-        """What determines a window's result: channels, windows and the *resolved*
-        ``OmaSettings`` (defaults of the installed OMA included), JSON-ready."""
+        """Return what determines a window's result, JSON-ready.
+
+        Returns
+        -------
+        dict
+            Channels, windows and the *resolved* ``OmaSettings`` (defaults of the
+            installed OMA included).
+        """
         from railmodal.modal import jsonable
 
         return {
@@ -231,12 +299,24 @@ class BatchConfig(_Strict):
         }
 
     def config_hash(self) -> str:
-        """SHA-256 (hex) of the canonical JSON of :meth:`hash_document`."""
+        """Return the SHA-256 of the canonical JSON of :meth:`hash_document`.
+
+        Returns
+        -------
+        str
+            64 hexadecimal digits.
+        """
         text = json.dumps(self.hash_document(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
     def plan_path(self) -> Path | None:
-        """Absolute path of ``alarms.plan`` (None when not given)."""
+        """Return the absolute path of ``alarms.plan``.
+
+        Returns
+        -------
+        pathlib.Path or None
+            The plan file, resolved against ``base_dir``; None when not given.
+        """
         if self.alarms.plan is None:
             return None
         path = Path(self.alarms.plan)
@@ -245,6 +325,16 @@ class BatchConfig(_Strict):
 
 def load_batch_config(path: str | os.PathLike[str]) -> BatchConfig:
     """Read and validate an ``oma.yaml`` (or ``.toml``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The configuration file.
+
+    Returns
+    -------
+    BatchConfig
+        The validated configuration, ``base_dir`` set to the file's folder.
 
     Raises
     ------
@@ -263,7 +353,17 @@ def load_batch_config(path: str | os.PathLike[str]) -> BatchConfig:
 
 
 def load_alarm_plan(config: BatchConfig):
-    """The :class:`~railmodal.planning.plan.FrequencyPlan` named by ``alarms.plan`` (or None).
+    """Load the :class:`~railmodal.planning.plan.FrequencyPlan` named by ``alarms.plan``.
+
+    Parameters
+    ----------
+    config : BatchConfig
+        The batch configuration.
+
+    Returns
+    -------
+    railmodal.planning.plan.FrequencyPlan or None
+        The plan; None when ``alarms.plan`` is not given.
 
     Raises
     ------

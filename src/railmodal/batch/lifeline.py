@@ -66,6 +66,11 @@ def start_watchdog(driver_pid: int, interval_s: float = 1.0) -> threading.Thread
         Process id of the batch driver.
     interval_s : float
         Polling interval in s.
+
+    Returns
+    -------
+    threading.Thread
+        The started daemon thread that polls the driver.
     """
     parent = os.getppid()
 
@@ -83,7 +88,13 @@ def start_watchdog(driver_pid: int, interval_s: float = 1.0) -> threading.Thread
 
 
 def worker_initializer(driver_pid: int) -> None:
-    """Initializer of a pool worker: die with the parent, watch the driver, one BLAS thread."""
+    """Initialize a pool worker: die with the parent, watch the driver, one BLAS thread.
+
+    Parameters
+    ----------
+    driver_pid : int
+        Process id of the batch driver.
+    """
     from railmodal.batch.runner import pin_blas_threads
 
     die_with_parent()

@@ -66,7 +66,13 @@ class ManifestEntry:
     wheel_diameter_m: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain mapping of the fields."""
+        """Return the fields as a plain mapping.
+
+        Returns
+        -------
+        dict
+            Field name → value (the path as a string).
+        """
         return asdict(self)
 
 
@@ -109,7 +115,27 @@ class _EntrySpec(BaseModel):
 
 
 def entry_from_mapping(data: dict[str, Any], base_dir: Path, where: str) -> ManifestEntry:
-    """Validate one manifest row and resolve its path (``where`` names it in errors)."""
+    """Validate one manifest row and resolve its path.
+
+    Parameters
+    ----------
+    data : dict
+        The row's columns.
+    base_dir : pathlib.Path
+        Folder a relative path is resolved against (the manifest's).
+    where : str
+        Names the row in error messages (file and row number).
+
+    Returns
+    -------
+    ManifestEntry
+        The validated row.
+
+    Raises
+    ------
+    InputError
+        An unknown column or a bad value.
+    """
     try:
         spec = _EntrySpec.model_validate(data)
     except ValidationError as exc:
@@ -133,6 +159,16 @@ def entry_from_mapping(data: dict[str, Any], base_dir: Path, where: str) -> Mani
 
 def read_manifest(path: str | os.PathLike[str]) -> list[ManifestEntry]:
     """Read a CSV or YAML manifest.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The manifest file.
+
+    Returns
+    -------
+    list of ManifestEntry
+        One entry per row, paths resolved against the manifest's folder.
 
     Raises
     ------
@@ -188,7 +224,17 @@ def _no_duplicates(entries: list[ManifestEntry], source: str) -> None:
 
 
 def expand_glob(pattern: str) -> list[ManifestEntry]:
-    """Recordings matching a glob pattern (``**`` recurses), metadata from the files.
+    """Find the recordings matching a glob pattern (``**`` recurses).
+
+    Parameters
+    ----------
+    pattern : str
+        Glob pattern of recording files.
+
+    Returns
+    -------
+    list of ManifestEntry
+        One entry per file, sorted by path; metadata from the files.
 
     Raises
     ------
@@ -212,7 +258,18 @@ def expand_glob(pattern: str) -> list[ManifestEntry]:
 
 
 def resolve_recordings(source: str) -> list[ManifestEntry]:
-    """A manifest file (``.csv``/``.yaml``/``.yml``) if ``source`` is one, else a glob."""
+    """Resolve a recording source: a manifest file, else a glob pattern.
+
+    Parameters
+    ----------
+    source : str
+        A manifest (``.csv``/``.yaml``/``.yml``) or a glob pattern of recordings.
+
+    Returns
+    -------
+    list of ManifestEntry
+        The recordings.
+    """
     path = Path(source)
     if path.suffix.lower() in (".csv", ".yaml", ".yml") and not glob.has_magic(source):
         return read_manifest(path)

@@ -402,6 +402,21 @@ def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
     A recording is identified by its path, size and content hash (see
     :func:`~railmodal.batch.store.fingerprint`): a file replaced by other data is processed
     again.
+
+    Parameters
+    ----------
+    entries : sequence of ManifestEntry
+        Recordings.
+    config : BatchConfig
+        Configuration (its windows and the configuration hash).
+    store : ResultStore
+        The catalogue.
+
+    Returns
+    -------
+    BatchPlan
+        The configuration hash, the recordings' catalogue ids and the recordings whose
+        content changed.
     """
     config_hash = config.config_hash()
     store.register_config(config_hash, config.hash_document())
@@ -452,7 +467,20 @@ def _probe(entry: ManifestEntry, config: BatchConfig) -> Any:
 
 
 def make_blocks(jobs: Sequence[WindowJob], block_size: int) -> list[Block]:
-    """Consecutive jobs of one recording in groups of at most ``block_size``."""
+    """Group consecutive jobs of one recording into blocks of at most ``block_size``.
+
+    Parameters
+    ----------
+    jobs : sequence of WindowJob
+        Jobs, grouped by recording.
+    block_size : int
+        Largest number of windows per block.
+
+    Returns
+    -------
+    list of list of WindowJob
+        The blocks, in job order.
+    """
     blocks: list[Block] = []
     for job in jobs:
         if blocks and blocks[-1][0].recording_id == job.recording_id \
@@ -464,7 +492,20 @@ def make_blocks(jobs: Sequence[WindowJob], block_size: int) -> list[Block]:
 
 
 def default_block_size(n_jobs: int, workers: int) -> int:
-    """Blocks small enough for ≥ 8 per worker (load balance), at most 16 windows."""
+    """Choose blocks small enough for ≥ 8 per worker (load balance), at most 16 windows.
+
+    Parameters
+    ----------
+    n_jobs : int
+        Number of windows to process.
+    workers : int
+        Number of workers.
+
+    Returns
+    -------
+    int
+        Windows per block (1–16).
+    """
     return max(1, min(16, math.ceil(n_jobs / max(1, 8 * workers))))
 
 
@@ -506,6 +547,7 @@ def run_batch(
     Returns
     -------
     RunSummary
+        Window counts (done, failed, skipped, left) and the elapsed time (s).
     """
     workers = workers or os.cpu_count() or 1
     if workers < 1:

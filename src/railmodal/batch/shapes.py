@@ -59,7 +59,12 @@ def write_shapes(path: Path, blocks: Sequence[tuple[int, np.ndarray, Sequence[st
 
 
 def read_shapes(path: Path) -> dict[int, tuple[np.ndarray, tuple[str, ...]]]:
-    """Shapes of every window in a block file.
+    """Read the shapes of every window in a block file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The block's shapes file.
 
     Returns
     -------

@@ -171,7 +171,18 @@ def _first_line(exc: BaseException) -> str:
 
 @contextlib.contextmanager
 def store_errors(location: str) -> Iterator[None]:
-    """Turn database errors into one :class:`InputError` line naming the store."""
+    """Turn database errors into one :class:`InputError` line naming the store.
+
+    Parameters
+    ----------
+    location : str
+        The store's path or URL, named in the message.
+
+    Yields
+    ------
+    None
+        Control, inside which database errors are translated.
+    """
     try:
         yield
     except sa.exc.SQLAlchemyError as exc:
@@ -206,7 +217,13 @@ def _check_sqlite_file(db_path: Path, create: bool) -> None:
 
 
 def owner_token() -> str:
-    """This driver's lease name: ``host:pid:random``."""
+    """Return this driver's lease name.
+
+    Returns
+    -------
+    str
+        ``host:pid:random``.
+    """
     import secrets
     import socket
 
@@ -234,7 +251,21 @@ def _owner_gone(owner: str) -> bool:
 
 @dataclass(frozen=True)
 class WindowJob:
-    """A window to process: its catalogue id, recording, index and sample range."""
+    """A window to process: its catalogue id, recording, index and sample range.
+
+    Attributes
+    ----------
+    window_id : int
+        Catalogue id of the window.
+    recording_id : int
+        Catalogue id of its recording.
+    path : str
+        The recording's file.
+    window_index : int
+        Index of the window in its recording (0-based).
+    start_sample, stop_sample : int
+        Sample range ``[start, stop)`` of the window.
+    """
 
     window_id: int
     recording_id: int
@@ -289,7 +320,17 @@ class WindowResult:
 
 @dataclass(frozen=True)
 class Fingerprint:
-    """What identifies a recording's content: size (bytes), mtime (ns), BLAKE2b hash."""
+    """What identifies a recording's content.
+
+    Attributes
+    ----------
+    size_bytes : int
+        File size in bytes.
+    mtime_ns : int
+        Modification time in ns since the epoch.
+    content_hash : str
+        BLAKE2b-160 of the whole file (hex).
+    """
 
     size_bytes: int
     mtime_ns: int
@@ -302,6 +343,18 @@ def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = Non
 
     The hash (BLAKE2b-160 over the whole file) is computed again only when the size or the
     modification time differs from the stored row ``known``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The recording's file.
+    known : dict, optional
+        The stored row (``size_bytes``, ``mtime_ns``, ``content_hash``), if any.
+
+    Returns
+    -------
+    Fingerprint
+        Size (bytes), modification time (ns) and content hash.
 
     Raises
     ------
@@ -337,7 +390,18 @@ def _now() -> str:
 
 
 def store_url(location: str | os.PathLike[str]) -> str:
-    """SQLAlchemy URL of a store given as a path or URL (``postgresql://`` → psycopg 3)."""
+    """Return the SQLAlchemy URL of a store given as a path or URL.
+
+    Parameters
+    ----------
+    location : str or os.PathLike
+        A SQLite file path or a database URL (``postgresql://`` is driven by psycopg 3).
+
+    Returns
+    -------
+    str
+        The URL.
+    """
     text = str(location)
     if "://" not in text:
         return f"sqlite:///{Path(text).expanduser().resolve()}"
@@ -490,7 +554,15 @@ class ResultStore:
 
     # -- planning ------------------------------------------------------------------------
     def register_config(self, config_hash: str, document: dict[str, Any]) -> None:
-        """Remember the analysis configuration of a hash (idempotent)."""
+        """Remember the analysis configuration of a hash (idempotent).
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        document : dict
+            The JSON-ready analysis configuration it stands for.
+        """
         with self.engine.begin() as conn:
             conn.execute(self._insert_ignore(configs_table, ["config_hash"]), [{
                 "config_hash": config_hash,
@@ -499,7 +571,13 @@ class ResultStore:
             }])
 
     def known_recordings(self) -> dict[str, dict[str, Any]]:
-        """Rows of ``recordings`` by path."""
+        """Return the rows of ``recordings`` by path.
+
+        Returns
+        -------
+        dict of str to dict
+            Path → the recording's row.
+        """
         with self.engine.connect() as conn:
             rows = conn.execute(sa.select(recordings_table)).mappings().all()
         return {row["path"]: dict(row) for row in rows}
@@ -510,6 +588,18 @@ class ResultStore:
 
         An existing row keeps its values (see :meth:`replace_recording` for a file whose
         content changed). ``fingerprints`` (by path) are stored with new rows.
+
+        Parameters
+        ----------
+        rows : iterable of (ManifestEntry, float, int, sequence of str)
+            Entry, sample rate (Hz), number of samples and channel names.
+        fingerprints : dict of str to Fingerprint, optional
+            Content fingerprints by path.
+
+        Returns
+        -------
+        dict of str to int
+            Path → catalogue id, for every row given.
         """
         fingerprints = fingerprints or {}
         values = [{**entry.to_dict(), "sample_rate_hz": float(fs), "n_samples": int(n),
@@ -523,7 +613,15 @@ class ResultStore:
             return {path: rid for path, rid in result}
 
     def set_fingerprint(self, recording_id: int, fingerprint: Fingerprint) -> None:
-        """Record the size, modification time and content hash of a recording."""
+        """Record the size, modification time and content hash of a recording.
+
+        Parameters
+        ----------
+        recording_id : int
+            Catalogue id of the recording.
+        fingerprint : Fingerprint
+            Its size (bytes), modification time (ns) and content hash.
+        """
         with self.engine.begin() as conn:
             conn.execute(recordings_table.update().where(recordings_table.c.id == recording_id)
                          .values(**_fingerprint_values(fingerprint)))
@@ -531,8 +629,26 @@ class ResultStore:
     def replace_recording(self, recording_id: int, entry: ManifestEntry, sample_rate_hz: float,
                           n_samples: int, channels: Sequence[str],
                           fingerprint: Fingerprint) -> None:
-        """A recording's file now holds other data: forget its windows and modes (all
-        configurations) and store its new properties; its windows are planned again."""
+        """Replace a recording whose file now holds other data.
+
+        Its windows and modes are forgotten (all configurations) and its new properties
+        stored; its windows are planned again.
+
+        Parameters
+        ----------
+        recording_id : int
+            Catalogue id of the recording.
+        entry : ManifestEntry
+            Its manifest entry.
+        sample_rate_hz : float
+            Sampling rate in Hz.
+        n_samples : int
+            Samples per channel.
+        channels : sequence of str
+            Channel names.
+        fingerprint : Fingerprint
+            Size (bytes), modification time (ns) and content hash of the new content.
+        """
         w, m = windows_table, modes_table
         with self.engine.begin() as conn:
             ids = sa.select(w.c.id).where(w.c.recording_id == recording_id)
@@ -554,6 +670,28 @@ class ResultStore:
         no lease, an expired one, one of ``owner`` itself, or one of a driver on this host
         whose process no longer runs. The lease is taken by one ``UPDATE`` so that two
         drivers never get the same window.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        recording_ids : sequence of int
+            Recordings whose windows may be leased.
+        owner : str
+            The leasing driver (:func:`owner_token`).
+        limit : int
+            Most windows to lease.
+        retry_failed : bool
+            Lease ``failed`` windows too.
+        exclude : iterable of int
+            Window ids not to lease (already in flight).
+        lease_s : float
+            Lease duration in s.
+
+        Returns
+        -------
+        list of WindowJob
+            The leased windows.
         """
         w, r = windows_table, recordings_table
         statuses = ["pending", "failed"] if retry_failed else ["pending"]
@@ -584,14 +722,28 @@ class ResultStore:
             return [WindowJob(*row) for row in conn.execute(query)]
 
     def renew_leases(self, owner: str, lease_s: float = LEASE_S) -> None:
-        """Extend every lease of ``owner``."""
+        """Extend every lease of ``owner``.
+
+        Parameters
+        ----------
+        owner : str
+            The leasing driver.
+        lease_s : float
+            New lease duration from now, in s.
+        """
         w = windows_table
         with self.engine.begin() as conn:
             conn.execute(w.update().where(w.c.lease_owner == owner)
                          .values(lease_expires=time.time() + lease_s))
 
     def release_leases(self, owner: str) -> None:
-        """Give back the windows ``owner`` leased but did not finish."""
+        """Give back the windows ``owner`` leased but did not finish.
+
+        Parameters
+        ----------
+        owner : str
+            The leasing driver.
+        """
         w = windows_table
         with self.engine.begin() as conn:
             conn.execute(w.update().where(w.c.lease_owner == owner)
@@ -599,8 +751,22 @@ class ResultStore:
 
     def count_pending(self, config_hash: str, recording_ids: Sequence[int],
                       owner: str) -> tuple[int, int]:
-        """Pending windows of these recordings: (left to do, under a live lease of another
-        driver), counted in one query."""
+        """Count the pending windows of these recordings in one query.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        recording_ids : sequence of int
+            The recordings.
+        owner : str
+            This driver (its own leases do not count as another's).
+
+        Returns
+        -------
+        tuple of (int, int)
+            Windows left to do, and those of them under a live lease of another driver.
+        """
         w = windows_table
         now = time.time()
         with self.engine.connect() as conn:
@@ -621,6 +787,13 @@ class ResultStore:
                     windows: Iterable[tuple[int, int, int, int]]) -> int:
         """Insert ``(recording id, index, start sample, stop sample)`` as pending if new.
 
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        windows : iterable of (int, int, int, int)
+            Recording id, window index, start and stop sample.
+
         Returns
         -------
         int
@@ -639,7 +812,22 @@ class ResultStore:
 
     def pending_jobs(self, config_hash: str, recording_ids: Iterable[int] | None = None,
                      retry_failed: bool = False) -> list[WindowJob]:
-        """Windows of this hash still to process, ordered by recording and index."""
+        """Return the windows of this hash still to process, by recording and index.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        recording_ids : iterable of int, optional
+            Only these recordings (default: all).
+        retry_failed : bool
+            Include ``failed`` windows.
+
+        Returns
+        -------
+        list of WindowJob
+            The windows.
+        """
         w, r = windows_table, recordings_table
         statuses = ["pending", "failed"] if retry_failed else ["pending"]
         query = (sa.select(w.c.id, w.c.recording_id, r.c.path, w.c.window_index,
@@ -654,7 +842,20 @@ class ResultStore:
             return [WindowJob(*row) for row in conn.execute(query)]
 
     def count_windows(self, config_hash: str, recording_ids: Iterable[int]) -> int:
-        """Catalogue rows of this hash for these recordings."""
+        """Count the catalogue rows of this hash for these recordings.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        recording_ids : iterable of int
+            The recordings.
+
+        Returns
+        -------
+        int
+            Number of windows.
+        """
         w = windows_table
         with self.engine.connect() as conn:
             return int(conn.execute(
@@ -665,7 +866,24 @@ class ResultStore:
     # -- results -------------------------------------------------------------------------
     def shapes_path(self, config_hash: str, recording_id: int,
                     window_indices: Sequence[int]) -> str:
-        """Relative Parquet path of a block: the windows it holds name it uniquely."""
+        """Return the relative Parquet path of a block.
+
+        The windows it holds name it uniquely.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        recording_id : int
+            The block's recording.
+        window_indices : sequence of int
+            Indices of the block's windows.
+
+        Returns
+        -------
+        str
+            Path relative to the store's shapes folder.
+        """
         first, last = min(window_indices), max(window_indices)
         key = f"{first:06d}-{last:06d}-{len(window_indices)}"
         if len(window_indices) != last - first + 1:
@@ -731,7 +949,24 @@ class ResultStore:
 
     def start_run(self, config_hash: str, code_version: str, source: str,
                   n_windows: int) -> int:
-        """Record the start of a run; returns its id."""
+        """Record the start of a run.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        code_version : str
+            The version of railmodal that ran.
+        source : str
+            The recordings' source (manifest or glob).
+        n_windows : int
+            Windows in the catalogue for the run.
+
+        Returns
+        -------
+        int
+            The run's id.
+        """
         with self.engine.begin() as conn:
             result = conn.execute(runs_table.insert().values(
                 config_hash=config_hash, code_version=code_version, source=source,
@@ -742,7 +977,15 @@ class ResultStore:
             return int(key[0])
 
     def finish_run(self, run_id: int, n_processed: int) -> None:
-        """Record the end of a run."""
+        """Record the end of a run.
+
+        Parameters
+        ----------
+        run_id : int
+            The run's id (:meth:`start_run`).
+        n_processed : int
+            Windows processed by the run.
+        """
         with self.engine.begin() as conn:
             conn.execute(runs_table.update().where(runs_table.c.id == run_id)
                          .values(finished_at=_now(), n_processed=n_processed))
@@ -755,6 +998,11 @@ class ResultStore:
         min_age_s : float
             Only files older than this (s) are removed, so that a block another writer has
             just written but not yet committed survives.
+
+        Returns
+        -------
+        int
+            Number of files removed.
         """
         import time
 
@@ -777,7 +1025,13 @@ class ResultStore:
 
     # -- queries -------------------------------------------------------------------------
     def config_hashes(self) -> list[str]:
-        """Hashes with windows, most recently run first."""
+        """Return the configuration hashes with windows, most recently run first.
+
+        Returns
+        -------
+        list of str
+            The hashes.
+        """
         with self.engine.connect() as conn:
             rows = conn.execute(sa.select(runs_table.c.config_hash, sa.func.max(runs_table.c.id))
                                 .group_by(runs_table.c.config_hash)
@@ -785,7 +1039,18 @@ class ResultStore:
         return [row[0] for row in rows]
 
     def status_counts(self, config_hash: str | None = None) -> list[dict[str, Any]]:
-        """Window counts per config hash, vehicle, condition and status."""
+        """Count the windows per config hash, vehicle, condition and status.
+
+        Parameters
+        ----------
+        config_hash : str, optional
+            Only this hash (default: all).
+
+        Returns
+        -------
+        list of dict
+            One row per group with its count.
+        """
         w, r = windows_table, recordings_table
         query = (sa.select(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status,
                            sa.func.count().label("n"))
@@ -798,13 +1063,32 @@ class ResultStore:
             return [dict(row) for row in conn.execute(query).mappings()]
 
     def runs(self) -> list[dict[str, Any]]:
-        """All runs, oldest first."""
+        """Return all runs, oldest first.
+
+        Returns
+        -------
+        list of dict
+            One row per run (hash, version, source, times, window counts).
+        """
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(
                 sa.select(runs_table).order_by(runs_table.c.id)).mappings()]
 
     def failures(self, config_hash: str, limit: int = 20) -> list[dict[str, Any]]:
-        """Failed windows with their error message."""
+        """Return the failed windows with their error message.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        limit : int
+            Most rows returned.
+
+        Returns
+        -------
+        list of dict
+            One row per failed window (recording, index, message).
+        """
         w, r = windows_table, recordings_table
         query = (sa.select(r.c.path, w.c.window_index, w.c.error)
                  .join(r, r.c.id == w.c.recording_id)
@@ -814,7 +1098,18 @@ class ResultStore:
             return [dict(row) for row in conn.execute(query).mappings()]
 
     def window_table(self, config_hash: str) -> list[dict[str, Any]]:
-        """Every window of a hash with its recording's context, ordered by time."""
+        """Return every window of a hash with its recording's context, ordered by time.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+
+        Returns
+        -------
+        list of dict
+            One row per window.
+        """
         w, r = windows_table, recordings_table
         query = (sa.select(w.c.id.label("window_id"), w.c.window_index, w.c.start_sample,
                            w.c.stop_sample, w.c.status, w.c.n_modes, w.c.shapes_file,
@@ -829,7 +1124,18 @@ class ResultStore:
             return [dict(row) for row in conn.execute(query).mappings()]
 
     def mode_rows(self, config_hash: str) -> list[dict[str, Any]]:
-        """Every stored mode of a hash: window id, mode index, frequency, damping, quality."""
+        """Return every stored mode of a hash.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+
+        Returns
+        -------
+        list of dict
+            Window id, mode index, frequency (Hz), damping ratio and quality columns.
+        """
         m, w = modes_table, windows_table
         query = (sa.select(m).join(w, w.c.id == m.c.window_id)
                  .where(w.c.config_hash == config_hash)
@@ -842,6 +1148,18 @@ class ResultStore:
 
         The window time is the recording's timestamp plus the window's offset; shapes are
         read from the Parquet files.
+
+        Parameters
+        ----------
+        config_hash : str
+            The configuration hash.
+        vehicle : str, optional
+            Only this vehicle's windows.
+
+        Returns
+        -------
+        list of WindowModes
+            The windows with their modes (Hz, damping ratios) and shapes.
         """
         from railmodal.batch.shapes import read_shapes
         from railmodal.batch.tracking import WindowModes
@@ -876,14 +1194,41 @@ class ResultStore:
         return out
 
     def latest_config_hash(self) -> str:
-        """Hash of the most recent run (InputError when the store has none)."""
+        """Return the hash of the most recent run.
+
+        Returns
+        -------
+        str
+            The configuration hash.
+
+        Raises
+        ------
+        InputError
+            The store has no run.
+        """
         hashes = self.config_hashes()
         if not hashes:
             raise InputError("the store holds no run yet", source=self.location)
         return hashes[0]
 
     def resolve_config_hash(self, prefix: str | None) -> str:
-        """The full hash starting with ``prefix`` (latest run's when None)."""
+        """Return the full hash starting with ``prefix``.
+
+        Parameters
+        ----------
+        prefix : str or None
+            Leading digits of a hash; None for the latest run's.
+
+        Returns
+        -------
+        str
+            The configuration hash.
+
+        Raises
+        ------
+        InputError
+            No hash, or more than one, starts with ``prefix``.
+        """
         if prefix is None:
             return self.latest_config_hash()
         matches = [h for h in self.config_hashes() if h.startswith(prefix)]

@@ -91,7 +91,22 @@ class FleetSpec:
             self.windows_per_recording
 
     def true_frequencies_hz(self, vehicle: str, condition: str, day: int) -> np.ndarray:
-        """True mode frequencies (Hz) of a vehicle in a load condition on a day."""
+        """Return the true mode frequencies of a vehicle in a load condition on a day.
+
+        Parameters
+        ----------
+        vehicle : str
+            Vehicle name (one of the spec's).
+        condition : str
+            Load condition (one of the spec's).
+        day : int
+            Day index from the first recording (0-based).
+
+        Returns
+        -------
+        numpy.ndarray
+            Mode frequencies in Hz.
+        """
         base = np.asarray(self.frequencies_hz, dtype=float)
         drift = np.asarray(self.drift_per_day.get(vehicle, (0.0,) * base.size), dtype=float)
         k = CONDITIONS.index(condition)
@@ -107,6 +122,13 @@ def _shapes(spec: FleetSpec, vehicle_index: int) -> np.ndarray:
 
 def write_fleet(spec: FleetSpec, folder: str | os.PathLike[str]) -> Path:
     """Write the fleet's NPZ recordings and ``manifest.csv`` into ``folder``.
+
+    Parameters
+    ----------
+    spec : FleetSpec
+        The fleet: vehicles, conditions, days, true modes (Hz) and recording settings.
+    folder : str or os.PathLike
+        Output folder (created if missing).
 
     Returns
     -------
@@ -182,5 +204,18 @@ alarms:
 
 
 def fast_config_text(length_s: float = 4.0, baseline_windows: int = 10) -> str:
-    """:data:`FAST_CONFIG_YAML` for windows of ``length_s`` s."""
+    """Return :data:`FAST_CONFIG_YAML` for windows of ``length_s`` s.
+
+    Parameters
+    ----------
+    length_s : float
+        Window length in s.
+    baseline_windows : int
+        Windows of the tracking baseline.
+
+    Returns
+    -------
+    str
+        The YAML text of a batch configuration.
+    """
     return FAST_CONFIG_YAML.format(length_s=length_s, baseline_windows=baseline_windows)

@@ -188,7 +188,7 @@ class _Open:
 
 
 def track_group(windows: Sequence[WindowModes], settings: TrackingConfig) -> list[Track]:
-    """Tracks of one group's windows (given in time order).
+    """Track the modes of one group's windows (given in time order).
 
     Parameters
     ----------
@@ -267,7 +267,20 @@ def _time_key(window: WindowModes) -> tuple:
 
 def track_modes(windows: Sequence[WindowModes], settings: TrackingConfig
                 ) -> dict[GroupKey, list[Track]]:
-    """Tracks of every (vehicle, bogie, condition) group."""
+    """Track the modes of every (vehicle, bogie, condition) group.
+
+    Parameters
+    ----------
+    windows : sequence of WindowModes
+        Windows of any groups, each with its modes (Hz, damping ratios, shapes).
+    settings : TrackingConfig
+        Tolerances (relative frequency, MAC) and track rules.
+
+    Returns
+    -------
+    dict of GroupKey to list of Track
+        Per group, its tracks (see :func:`track_group`).
+    """
     groups: dict[GroupKey, list[WindowModes]] = {}
     for window in windows:
         groups.setdefault(window.group, []).append(window)
@@ -316,7 +329,19 @@ class TrendRow:
 
 
 def trend_rows(track: Track) -> list[TrendRow]:
-    """One :class:`TrendRow` per recording of a track, in time order."""
+    """Return one :class:`TrendRow` per recording of a track, in time order.
+
+    Parameters
+    ----------
+    track : Track
+        One tracked mode.
+
+    Returns
+    -------
+    list of TrendRow
+        Per recording: time, window count, median frequency (Hz), its spread (Hz) and
+        the median damping ratio.
+    """
     by_path: dict[str, list[TrackPoint]] = {}
     for point in track.points:
         by_path.setdefault(point.window.path, []).append(point)
@@ -333,7 +358,18 @@ def trend_rows(track: Track) -> list[TrendRow]:
 
 
 def slope_hz_per_day(track: Track) -> float:
-    """Least-squares slope of member frequency against time (Hz per day; NaN if < 2 times)."""
+    """Fit the least-squares slope of member frequency against time.
+
+    Parameters
+    ----------
+    track : Track
+        One tracked mode.
+
+    Returns
+    -------
+    float
+        Slope in Hz per day; NaN if a member has no time or all times are equal.
+    """
     times = [p.window.time for p in track.points]
     stamps = [t.timestamp() for t in times if t is not None]
     if len(stamps) < len(times):
@@ -350,7 +386,15 @@ def slope_hz_per_day(track: Track) -> float:
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ForbiddenBand:
-    """Mode frequencies to avoid, ``[low_hz, high_hz]``, and where they come from."""
+    """Mode frequencies to avoid, ``[low_hz, high_hz]``, and where they come from.
+
+    Attributes
+    ----------
+    low_hz, high_hz : float
+        Band edges in Hz.
+    label : str
+        Where the band comes from (fixed band, or excitation, order and criterion).
+    """
 
     low_hz: float
     high_hz: float
@@ -374,6 +418,11 @@ def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number
         Running speed (km/h); plan lines are skipped without one.
     diameter_m : float, optional
         Wheel diameter (m); the plan's diameters when None.
+
+    Returns
+    -------
+    list of ForbiddenBand
+        The fixed bands, then the plan's bands at this speed (Hz).
     """
     bands = [ForbiddenBand(float(lo), float(hi), f"band {lo:g}–{hi:g} Hz")
              for lo, hi in alarms.avoid_bands_hz]
@@ -401,7 +450,20 @@ def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number
 
 
 def margin_percent(frequency_hz: float, band: ForbiddenBand) -> float:
-    """``100 · max(a − f, f − b) / f``: > 0 outside the band, ≤ 0 inside."""
+    """Return the margin ``100 · max(a − f, f − b) / f`` of a frequency to a band.
+
+    Parameters
+    ----------
+    frequency_hz : float
+        Mode frequency ``f`` in Hz.
+    band : ForbiddenBand
+        The band ``[a, b]`` in Hz.
+
+    Returns
+    -------
+    float
+        Margin in %: > 0 outside the band, ≤ 0 inside.
+    """
     return 100.0 * max(band.low_hz - frequency_hz, frequency_hz - band.high_hz) / frequency_hz
 
 
@@ -461,7 +523,25 @@ def _smallest_margin(frequency: float, bands: Sequence[ForbiddenBand]) -> tuple[
 
 def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
                  plan: FrequencyPlan | None = None) -> DriftStatus:
-    """Drift, margins and alarm level of one track (see module notes)."""
+    """Compute the drift, margins and alarm level of one track (see module notes).
+
+    Parameters
+    ----------
+    track : Track
+        One tracked mode.
+    tracking : TrackingConfig
+        Tracking settings (``baseline_windows``).
+    alarms : AlarmConfig
+        Drift and margin thresholds and fixed bands.
+    plan : FrequencyPlan, optional
+        The frequency plan whose excitations give further bands.
+
+    Returns
+    -------
+    DriftStatus
+        Baseline and latest frequency (Hz), drift (%), slope (Hz/day), margins (%) and
+        the alarm level with its reasons.
+    """
     f = track.frequencies_hz
     k = tracking.baseline_windows
     baseline, latest = float(np.median(f[:k])), float(np.median(f[-k:]))

@@ -157,7 +157,14 @@ class ConditionAnalysis:
                                     fmax_hz=20.0)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (no time histories)."""
+        """Return a JSON-ready summary (no time histories).
+
+        Returns
+        -------
+        dict
+            The condition, drop times and free-decay start (s), energy shares, excited
+            modes and identified modes.
+        """
         return {
             "condition": self.condition.name,
             "description": self.condition.description,
@@ -209,8 +216,31 @@ class ConditionAnalysis:
 
 @dataclass(frozen=True, eq=False)
 class DropStudy:
-    """Result of :func:`drop_study`: the eigen solution, every condition's analysis and
-    the per-motion table (the paper's Table 3)."""
+    """Result of :func:`drop_study`.
+
+    The eigen solution, every condition's analysis and the per-motion table (the paper's
+    Table 3).
+
+    Attributes
+    ----------
+    model : VehicleModel
+        The vehicle.
+    modes : VehicleModes
+        Its eigen solution.
+    settings : DropSettings
+        The simulation settings (height in m, times in s).
+    conditions : tuple of ConditionAnalysis
+        One analysis per drop condition.
+    initial_window_s : float
+        Length of the initial energy window, s.
+    excitation_threshold : float
+        Minimum energy share (0–1) for a mode to count as excited.
+    motion_rows : tuple of MotionRow
+        The per-motion table: FFT and ERA frequencies (Hz) and damping ratios.
+    contact_results : tuple
+        :class:`railmodal.vehicle.contact.ContactDrop` per condition with the contact
+        model, else empty.
+    """
 
     model: VehicleModel
     modes: VehicleModes
@@ -233,7 +263,14 @@ class DropStudy:
         return lines
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """Return a JSON-ready summary.
+
+        Returns
+        -------
+        dict
+            Vehicle, settings, warnings, theoretical modes, every condition's summary and
+            the per-motion table.
+        """
         from dataclasses import asdict
 
         return {
@@ -259,7 +296,18 @@ class DropStudy:
 
 
 def free_decay_start_s(response: DropResponse) -> float:
-    """Time (s) after which the wheel inputs are constant: the free decay begins."""
+    """Return the time after which the wheel inputs are constant: the free decay begins.
+
+    Parameters
+    ----------
+    response : DropResponse
+        A simulated drop.
+
+    Returns
+    -------
+    float
+        The time in s (the first sample's if the wheels never move).
+    """
     moving = np.any(np.diff(response.wheels.displacement_m, axis=0) != 0, axis=1)
     if not moving.any():
         return float(response.time_s[0])
@@ -280,6 +328,20 @@ def label_identified_modes(era: ModeSet, fit: RigidBodyFit, model: VehicleModel)
     fit and labelled like the theoretical modes (:func:`railmodal.vehicle.modes.label_mode`:
     the DOF with the largest kinetic-energy share ``Re(φ̄ (Mφ))`` under the model's mass
     matrix). Bodies without a fit count as not moving. Repeated labels get ``" (2)"``….
+
+    Parameters
+    ----------
+    era : ModeSet
+        Identified modes with complex shapes over the sensors.
+    fit : RigidBodyFit
+        Rigid-body fit of the sensor layout (sensor shapes to body motions in m and rad).
+    model : VehicleModel
+        The model whose mass matrix weighs the energy shares.
+
+    Returns
+    -------
+    ModeSet
+        The same modes, labelled.
     """
     from railmodal.vehicle.modes import label_mode
 
@@ -327,7 +389,9 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     start_s : float
         Free-decay start from the first sample, s.
     fit : RigidBodyFit
+        Rigid-body fit of the sensor layout.
     model : VehicleModel
+        The vehicle (the equipment's mass in kg and inertias in kg·m²).
     fmax_hz : float
         Upper band limit, Hz.
     refine : bool
@@ -336,6 +400,12 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
         The record's per-motion FFT peaks: the second run is skipped when every equipment
         motion with a peak already has an ERA mode of its type (without ``peaks`` it always
         runs).
+
+    Returns
+    -------
+    ModeSet
+        The identified modes (Hz, damping ratios, shapes over the sensors), labelled,
+        sorted by damped frequency.
     """
     from railmodal.identify.parametric import era_free_decay
     from railmodal.vehicle.model import MOTIONS
@@ -395,9 +465,31 @@ def identify_condition(
     least-squares refinement; it is off by default because on near-repeated pairs (the two
     bogies' bounce modes, 0.05 % apart) it can split the pair apart.
 
+    Parameters
+    ----------
+    response : DropResponse
+        The simulated (or contact-model) drop.
+    modes : VehicleModes
+        The eigen solution (the theory of the error rows).
+    model : VehicleModel
+        The vehicle.
+    excited : sequence of str
+        Labels of the modes the condition excites.
+    fmax_hz : float
+        Upper band limit of the identification, Hz.
+    refine : bool
+        ERA's nonlinear least-squares refinement.
+    fit : RigidBodyFit, optional
+        Rigid-body fit of the sensors; computed when omitted.
+
     Returns
     -------
-    (rows, era modes, motion peaks)
+    rows : tuple of IdentifiedMode
+        Per excited mode, the ERA and FFT estimates (Hz) against the theory (errors in %).
+    era : ModeSet
+        ERA's modes.
+    peaks : dict of str to MotionPeak
+        The per-motion FFT peaks.
     """
     fs = 1.0 / response.settings.dt_s
     start = free_decay_start_s(response) - response.time_s[0]
@@ -474,6 +566,32 @@ def analyse_condition(
 
     ``response`` replaces the linear simulation (e.g. the contact model's); the validity
     checks of the linear model are then skipped.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle.
+    modes : VehicleModes
+        Its eigen solution.
+    condition : DropCondition
+        Which wheels drop.
+    settings : DropSettings
+        Simulation settings.
+    sensors : list of SensorPoint, optional
+        Default :func:`railmodal.vehicle.sensors.default_sensors`.
+    initial_window_s : float
+        Length of the initial energy window in s (the paper uses 0.5 s).
+    excitation_threshold : float
+        Minimum energy share (0–1) for a mode to count as excited.
+    identify : bool
+        Run the identification (per-motion FFT and ERA).
+    response : DropResponse, optional
+        A response to analyse instead of simulating one.
+
+    Returns
+    -------
+    ConditionAnalysis
+        Response, energy shares, excited modes, identification and validity checks.
     """
     from railmodal.vehicle.narrative import compare_with_paper
     from railmodal.vehicle.validity import check_drop
@@ -531,8 +649,11 @@ def drop_study(
     Parameters
     ----------
     model : VehicleModel
+        The vehicle.
     conditions : sequence of DropCondition
+        The drop conditions to simulate.
     settings : DropSettings, optional
+        Simulation settings; default :class:`DropSettings`.
     sensors : list of SensorPoint, optional
         Default :func:`railmodal.vehicle.sensors.default_sensors`.
     initial_window_s : float
@@ -542,10 +663,16 @@ def drop_study(
     identify : bool
         Run the identification (per-motion FFT and ERA).
     progress : ProgressCallback, optional
+        Called as ``progress("drop conditions", done, total)``.
     contact : ContactOptions, optional
         Simulate with wheelsets and unilateral contact
         (:func:`railmodal.vehicle.contact.simulate_contact_drop`) instead of the linear
         model; :attr:`DropStudy.contact_results` holds the contact forces and flights.
+
+    Returns
+    -------
+    DropStudy
+        The eigen solution, every condition's analysis and the per-motion table.
     """
     settings = settings or DropSettings()
     modes = vehicle_modes(model)

@@ -236,7 +236,7 @@ def axle_positions_m(parameters: VehicleParameters) -> tuple[float, float, float
     Returns
     -------
     tuple of float
-        x of axles 1–4 in m, + forward.
+        Positions x of axles 1–4 in m, + forward.
     """
     g = parameters.geometry
     lb, lw = g.bogie_semi_distance_m, g.semi_wheelbase_m

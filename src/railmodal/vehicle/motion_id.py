@@ -38,10 +38,20 @@ from railmodal.vehicle.sensors import MOTION_TYPES
 
 
 def motion_type(name: str) -> str:
-    """The Table 3 motion type of a body motion or a mode label.
+    """Return the Table 3 motion type of a body motion or a mode label.
 
     ``"front_bogie.pitch"`` → ``"bogie pitch"``; ``"bogies bounce, in-phase"`` →
     ``"bogie bounce"``; ``"equipment roll (2)"`` → ``"equipment roll"``.
+
+    Parameters
+    ----------
+    name : str
+        A body motion (``"<body>.<motion>"``) or a mode label.
+
+    Returns
+    -------
+    str
+        ``"<body> <motion>"`` with the body generic (``"bogie"`` for either bogie).
     """
     text = name.split(" (")[0].split(",")[0].replace(".", " ").replace("_", " ")
     words = text.split()
@@ -132,7 +142,7 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
                            lever_arms_m: Mapping[str, tuple[float, float]] | None = None,
                            *, fmin_hz: float = 0.3, fmax_hz: float = 20.0,
                            ) -> dict[str, MotionPeak]:
-    """:func:`motion_peak` of every body motion from ``first_sample`` on.
+    """Find the :func:`motion_peak` of every body motion from ``first_sample`` on.
 
     Motions whose peak is under :data:`MIN_RELATIVE_LEVEL` of their body's largest are
     left out.
@@ -150,6 +160,11 @@ def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: fl
         bounce; default 1 m.
     fmin_hz, fmax_hz : float
         Band searched for the peak (Hz), passed to :func:`motion_peak`.
+
+    Returns
+    -------
+    dict of str to MotionPeak
+        Motion name → its peak (frequency in Hz, damping ratio, level).
     """
     import scipy.signal
 
@@ -219,6 +234,8 @@ class MotionRow:
         ``100 (f_peak − f_d) / f_d``: the raw P-P value against ``f_d``, as the paper does.
     era_error_percent : float or None
         ``100 (f_d,ERA − f_d) / f_d``.
+    era_damping_error_percent : float or None
+        ``100 (ζ_ERA − ζ) / ζ``.
     """
 
     motion_type: str
@@ -243,7 +260,13 @@ class MotionRow:
     era_damping_error_percent: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready row."""
+        """Return the row as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Every field by name (frequencies in Hz, errors in %).
+        """
         from dataclasses import asdict
 
         return asdict(self)
@@ -322,11 +345,23 @@ def _percent(value: float | None, reference: float | None) -> float | None:
 
 
 def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[MotionRow]:
-    """Errors of each row against the eigen solution (scoring only).
+    """Score each row against the eigen solution (scoring only).
 
     A row is scored against the theoretical mode with ERA's label if ERA found one with a
     label the theory has, else against the theoretical mode of the same motion type whose
     damped frequency is nearest the FFT estimate.
+
+    Parameters
+    ----------
+    rows : sequence of MotionRow
+        Identified rows (:func:`select_motion_rows`).
+    theory : ModeSet
+        The model's damped modes.
+
+    Returns
+    -------
+    list of MotionRow
+        The rows with the ``theory_*`` and ``*_error_percent`` fields filled in.
     """
     out = []
     by_label = {m.label: m for m in theory}

@@ -99,7 +99,13 @@ class ConditionNarrative:
     findings: tuple[str, ...]
 
     def to_dict(self) -> dict:
-        """JSON-ready form."""
+        """Return the narrative as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            Every field by name.
+        """
         from dataclasses import asdict
 
         return asdict(self)
@@ -117,8 +123,22 @@ def _decay_rate(modes: VehicleModes, kind: str) -> tuple[str, float] | None:
 
 
 def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative:
-    """Set the MEM shares of a :class:`~railmodal.vehicle.drop_analysis.ConditionAnalysis`
-    beside the paper's statements (module docstring)."""
+    """Set a condition's modal-energy shares beside the paper's statements.
+
+    See the module docstring for the paper's statements and the reading of them.
+
+    Parameters
+    ----------
+    analysis : railmodal.vehicle.drop_analysis.ConditionAnalysis
+        One condition's analysis (its energy shares, dimensionless).
+    modes : VehicleModes
+        The eigen solution (decay rates in 1/s for the reasons given).
+
+    Returns
+    -------
+    ConditionNarrative
+        The paper's and the model's dominant motions and the findings.
+    """
     name = analysis.condition.name
     paper = PAPER_STATEMENTS.get(name)
     initial = analysis.motion_shares_initial

@@ -100,6 +100,16 @@ class SensorLayoutFile(BaseModel):
 def load_sensor_layout(path: str | os.PathLike[str]) -> list[SensorPoint]:
     """Read a sensor layout file (YAML/TOML, schema in the module docstring).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The layout file.
+
+    Returns
+    -------
+    list of SensorPoint
+        The sensors in file order (positions in m about their body's centre of gravity).
+
     Raises
     ------
     InputError
@@ -118,7 +128,20 @@ def load_sensor_layout(path: str | os.PathLike[str]) -> list[SensorPoint]:
 
 
 def sensor_layout_yaml(sensors: list[SensorPoint], description: str = "") -> str:
-    """A layout file (YAML text) for ``sensors``; :func:`load_sensor_layout` reads it."""
+    """Write a layout file (YAML text) for ``sensors``; :func:`load_sensor_layout` reads it.
+
+    Parameters
+    ----------
+    sensors : list of SensorPoint
+        The sensors (positions in m).
+    description : str
+        Free text for the file's ``description`` field.
+
+    Returns
+    -------
+    str
+        The YAML text.
+    """
     import json
 
     lines = ["# railmodal sensor layout: positions about each body's CoG (m), x forward,",
@@ -131,7 +154,7 @@ def sensor_layout_yaml(sensors: list[SensorPoint], description: str = "") -> str
 
 
 def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> list[SensorPoint]:
-    """The paper's carbody layout plus four sensors on each bogie frame and the equipment.
+    """Return the paper's carbody layout plus four sensors per bogie frame and equipment.
 
     Carbody: five cross-sections (at the bogie centres, halfway to the centre and at the
     centre) × two vertices at ``y = ±carbody_half_width_m`` (``C1L`` … ``C5R``). Bogie
@@ -141,8 +164,14 @@ def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> l
     Parameters
     ----------
     model : VehicleModel
+        The vehicle (its geometry in m).
     carbody_half_width_m : float
         Half the lateral distance of the two sensors of a carbody cross-section (m).
+
+    Returns
+    -------
+    list of SensorPoint
+        Upward-measuring sensors, carbody first.
     """
     p = model.parameters
     lb = p.geometry.bogie_semi_distance_m
@@ -164,8 +193,20 @@ def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> l
 
 
 def sensor_matrix(model: VehicleModel, sensors: list[SensorPoint]) -> np.ndarray:
-    """``(n_sensors, n_dof)`` map from the model DOFs to the sensor outputs (direction
-    included)."""
+    """Return the map from the model DOFs to the sensor outputs (direction included).
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle.
+    sensors : list of SensorPoint
+        The sensors.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_sensors, n_dof)``: sensor output in m is ``matrix @ q`` (q in m and rad).
+    """
     try:
         return np.vstack([s.direction * model.point_row(s.body, s.x_m, s.y_m)
                           for s in sensors])
@@ -180,6 +221,7 @@ class RigidBodyFit:
     Attributes
     ----------
     sensors : tuple of SensorPoint
+        The sensors fitted (positions in m).
     motion_names : tuple of str
         ``"<body>.<motion>"`` of every fitted motion, bodies in model order (a body with
         fewer than three non-collinear sensors is left out).
@@ -202,18 +244,43 @@ class RigidBodyFit:
     missing_bodies: tuple[str, ...]
 
     def motions(self, sensor_data: np.ndarray) -> np.ndarray:
-        """Body motions ``(n_motions, T)`` from sensor outputs ``(n_sensors, T)``."""
+        """Return the body motions fitted to sensor outputs.
+
+        Parameters
+        ----------
+        sensor_data : numpy.ndarray
+            Sensor outputs ``(n_sensors, T)`` (m, m/s or m/s²).
+
+        Returns
+        -------
+        numpy.ndarray
+            Motions ``(n_motions, T)``: bounce in the sensors' unit, pitch and roll in
+            that unit per m (rad, rad/s or rad/s²).
+        """
         return self.operator @ np.asarray(sensor_data, dtype=float)
 
     def residuals(self, sensor_data: np.ndarray) -> np.ndarray:
-        """Sensor outputs minus their rigid-body reconstruction ``(n_sensors, T)``."""
+        """Return the sensor outputs minus their rigid-body reconstruction.
+
+        Parameters
+        ----------
+        sensor_data : numpy.ndarray
+            Sensor outputs ``(n_sensors, T)`` (m, m/s or m/s²).
+
+        Returns
+        -------
+        numpy.ndarray
+            Residuals ``(n_sensors, T)``, same unit.
+        """
         data = np.asarray(sensor_data, dtype=float)
         return data - self.reconstruction @ self.operator @ data
 
     @property
     def reconstruction(self) -> np.ndarray:
-        """``(n_sensors, n_motions)``: sensor outputs predicted from the fitted motions
-        (zero rows for sensors on bodies without a fit)."""
+        """Map from the fitted motions to the sensor outputs, ``(n_sensors, n_motions)``.
+
+        Zero rows for sensors on bodies without a fit.
+        """
         out = np.zeros((len(self.sensors), len(self.motion_names)))
         for i, s in enumerate(self.sensors):
             if f"{s.body}.bounce" in self.motion_names:
@@ -231,7 +298,13 @@ class RigidBodyFit:
         return out
 
     def to_dict(self) -> dict:
-        """JSON-ready summary of the fit's conditioning."""
+        """Return a JSON-ready summary of the fit's conditioning.
+
+        Returns
+        -------
+        dict
+            Motion names, condition number per body, sensor counts, bodies not fitted.
+        """
         return {"motions": list(self.motion_names),
                 "condition_number": self.condition_number,
                 "sensor_counts": self.sensor_counts,
@@ -245,6 +318,7 @@ def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
     Parameters
     ----------
     sensors : list of SensorPoint
+        The sensor layout (positions in m).
     bodies : tuple of str
         Bodies present in the model, in DOF order.
     max_condition : float
@@ -254,6 +328,7 @@ def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
     Returns
     -------
     RigidBodyFit
+        The least-squares operator, its conditioning per body and the bodies not fitted.
     """
     names: list[str] = []
     blocks: list[np.ndarray] = []
@@ -299,6 +374,7 @@ def motion_accelerations(fit: RigidBodyFit, sensor_data: np.ndarray,
     Parameters
     ----------
     fit : RigidBodyFit
+        Rigid-body fit of the sensor layout.
     sensor_data : numpy.ndarray
         Sensor outputs ``(n_sensors, T)``, m/s².
     model : VehicleModel

@@ -77,11 +77,24 @@ class ValidityReport:
         return not self.warnings
 
     def lines(self) -> list[str]:
-        """One line per warning."""
+        """Return one line per warning.
+
+        Returns
+        -------
+        list of str
+            The warnings' messages.
+        """
         return [w.message for w in self.warnings]
 
     def to_dict(self) -> dict:
-        """JSON-ready form."""
+        """Return the report as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``ok``, the warnings, the smallest primary force (N), the largest height
+            without wheel lift (m) and the largest angle (rad).
+        """
         return {"ok": self.ok,
                 "warnings": [{"code": w.code, "message": w.message, **w.details}
                              for w in self.warnings],
@@ -91,7 +104,20 @@ class ValidityReport:
 
 
 def element_forces_n(model: VehicleModel, response: DropResponse) -> dict[str, np.ndarray]:
-    """Force history (N, + compression, preload included) of every suspension element."""
+    """Return the force history of every suspension element.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle (its elements' stiffness in N/m and damping in N·s/m).
+    response : DropResponse
+        A simulated drop.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Element name → force (T,) in N, + compression, preload included.
+    """
     elements = model.connections
     rows = np.array([e.row for e in elements])
     stiffness = np.array([e.stiffness_n_per_m for e in elements])
@@ -112,12 +138,21 @@ def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
 
     Parameters
     ----------
-    model, modes : the vehicle and its eigen analysis.
+    model : VehicleModel
+        The vehicle.
+    modes : VehicleModes
+        Its eigen analysis.
     response : DropResponse
+        The simulated drop.
     max_angle_rad : float
         Rotations above this (rad) count as not small.
     max_speed_kmh : float
         The procedure's speed limit (km/h).
+
+    Returns
+    -------
+    ValidityReport
+        Warnings, the smallest primary force (N), the height limit (m), the largest angle.
     """
     settings = response.settings
     h = settings.height_m
