@@ -63,24 +63,7 @@ def _propagate(
     increments: np.ndarray,
     block_length: int | None = None,
 ) -> np.ndarray:
-    """States of ``z[k+1] = A z[k] + g[k]`` for ``k = 0 … n_steps − 1``.
-
-    Parameters
-    ----------
-    transition : numpy.ndarray
-        ``A``, shape ``(n, n)``.
-    initial_state : numpy.ndarray
-        ``z[0]``, shape ``(n,)``.
-    increments : numpy.ndarray
-        ``g[k]``, shape ``(n_steps, n)``.
-    block_length : int, optional
-        Steps per block ``L``; default ``ceil(√n_steps)``. ``1`` gives the plain loop.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``z[0 … n_steps]``, shape ``(n_steps + 1, n)``.
-    """
+    """:func:`propagate` (same arguments and result) without the BLAS thread limit."""
     a = np.asarray(transition, dtype=float)
     z0 = np.asarray(initial_state, dtype=float)
     g = np.asarray(increments, dtype=float)

@@ -321,6 +321,20 @@ def _percent(value: float | None, reference: float) -> float | None:
     return 100.0 * (value - reference) / reference
 
 
+def _scored(theory: Mode, method: str, damped_frequency_hz: float | None,
+            damping_ratio: float | None) -> IdentifiedMode:
+    """One method's estimate (Hz, ζ; None where it found none) against a theoretical mode."""
+    return IdentifiedMode(
+        label=theory.label, method=method,
+        theoretical_damped_frequency_hz=damped_hz(theory),
+        theoretical_damping_ratio=theory.damping_ratio,
+        identified_damped_frequency_hz=damped_frequency_hz,
+        identified_damping_ratio=damping_ratio,
+        error_percent=_percent(damped_frequency_hz, damped_hz(theory)),
+        damping_error_percent=_percent(damping_ratio, theory.damping_ratio),
+    )
+
+
 def label_identified_modes(era: ModeSet, fit: RigidBodyFit, model: VehicleModel) -> ModeSet:
     """Label identified modes from their own sensor shapes.
 
@@ -511,31 +525,12 @@ def identify_condition(
             same = sorted((m for m in era if motion_type(m.label) == kind),
                           key=lambda m: abs(damped_hz(m) - damped_hz(mode)))
         found: Mode | None = same[0] if same else None
-        rows.append(IdentifiedMode(
-            label=mode.label, method="era",
-            theoretical_damped_frequency_hz=damped_hz(mode),
-            theoretical_damping_ratio=mode.damping_ratio,
-            identified_damped_frequency_hz=None if found is None else found.damped_frequency_hz,
-            identified_damping_ratio=None if found is None else found.damping_ratio,
-            error_percent=None if found is None else _percent(damped_hz(found),
-                                                              damped_hz(mode)),
-            damping_error_percent=None if found is None else _percent(found.damping_ratio,
-                                                                      mode.damping_ratio),
-            mac=None,
-        ))
+        rows.append(_scored(mode, "era", None if found is None else damped_hz(found),
+                            None if found is None else found.damping_ratio))
         candidates = [p for name, p in peaks.items() if motion_type(name) == kind]
         peak = max(candidates, key=lambda p: p.magnitude) if candidates else None
-        rows.append(IdentifiedMode(
-            label=mode.label, method="fft",
-            theoretical_damped_frequency_hz=damped_hz(mode),
-            theoretical_damping_ratio=mode.damping_ratio,
-            identified_damped_frequency_hz=None if peak is None else peak.damped_frequency_hz,
-            identified_damping_ratio=None if peak is None else peak.damping_ratio,
-            error_percent=None if peak is None else _percent(peak.damped_frequency_hz,
-                                                             damped_hz(mode)),
-            damping_error_percent=None if peak is None or peak.damping_ratio is None
-            else _percent(peak.damping_ratio, mode.damping_ratio),
-        ))
+        rows.append(_scored(mode, "fft", None if peak is None else peak.damped_frequency_hz,
+                            None if peak is None else peak.damping_ratio))
     order = {label: i for i, label in enumerate(excited)}
     rows.sort(key=lambda r: (order[r.label], r.method))
     return tuple(rows), era, peaks

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from railmodal.errors import InputError
+from railmodal.modal import Mode
 from railmodal.recording import Recording
 from railmodal.vehicle.droptest import DropCondition, DropSettings, simulate_drop
 from railmodal.vehicle.model import VehicleModel
@@ -348,20 +349,20 @@ def compare_measured(
         em = _era_near(era_meas, name, pm)
         es = _era_near(era_sim, name, ps)
         m, s = measured[name][:span], simulated[name][:span]
+        (fft_m_hz, fft_m_zeta), (fft_s_hz, fft_s_zeta) = _estimate(pm), _estimate(ps)
+        (era_m_hz, era_m_zeta), (era_s_hz, era_s_zeta) = _estimate(em), _estimate(es)
         rows.append(MotionAgreement(
             motion=name,
-            measured_fft_hz=None if pm is None else pm.damped_frequency_hz,
-            simulated_fft_hz=None if ps is None else ps.damped_frequency_hz,
-            fft_difference_percent=_diff(None if pm is None else pm.damped_frequency_hz,
-                                         None if ps is None else ps.damped_frequency_hz),
-            measured_damping=None if pm is None else pm.damping_ratio,
-            simulated_damping=None if ps is None else ps.damping_ratio,
-            measured_era_hz=None if em is None else em.damped_frequency_hz,
-            simulated_era_hz=None if es is None else es.damped_frequency_hz,
-            era_difference_percent=_diff(em and em.damped_frequency_hz,
-                                         es and es.damped_frequency_hz),
-            measured_era_damping=None if em is None else em.damping_ratio,
-            simulated_era_damping=None if es is None else es.damping_ratio,
+            measured_fft_hz=fft_m_hz,
+            simulated_fft_hz=fft_s_hz,
+            fft_difference_percent=_diff(fft_m_hz, fft_s_hz),
+            measured_damping=fft_m_zeta,
+            simulated_damping=fft_s_zeta,
+            measured_era_hz=era_m_hz,
+            simulated_era_hz=era_s_hz,
+            era_difference_percent=_diff(era_m_hz, era_s_hz),
+            measured_era_damping=era_m_zeta,
+            simulated_era_damping=era_s_zeta,
             correlation=_correlation(m, s),
             nrmse=float(np.linalg.norm(m - s) / max(float(np.linalg.norm(s)), 1e-300)),
             snr_db=_snr_db(m, measured_motions[name][:quiet_end]),
@@ -380,6 +381,13 @@ def _snr_db(signal: np.ndarray, quiet: np.ndarray) -> float | None:
     if noise <= 0:
         return None
     return 20.0 * float(np.log10(max(level, 1e-300) / noise))
+
+
+def _estimate(found: MotionPeak | Mode | None) -> tuple[float | None, float | None]:
+    """(damped frequency in Hz, damping ratio) of an FFT peak or an ERA mode, if any."""
+    if found is None:
+        return None, None
+    return found.damped_frequency_hz, found.damping_ratio
 
 
 def _diff(measured: float | None, simulated: float | None) -> float | None:
