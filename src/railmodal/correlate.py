@@ -180,7 +180,9 @@ class Correlation:
         Returns
         -------
         dict
-            ``kind``, ``schema_version``, the pairs and the matrices (rounded to 6 digits).
+            ``kind``, ``schema_version``, method, pairs, deviation summary (%), unpaired
+            modes (1-based), common coordinates and the MAC, AutoMAC and CoMAC values
+            (rounded to 6 digits).
         """
         def matrix(m):
             return None if m is None else np.round(m, 6).tolist()

@@ -172,7 +172,7 @@ def gate_channels(
     Returns
     -------
     QualityGate
-        The channels kept and the findings (channels left out, spikes, dropouts).
+        The usable channels and the findings (channels left out, spikes, dropouts).
 
     Raises
     ------

@@ -1068,7 +1068,8 @@ class ResultStore:
         Returns
         -------
         list of dict
-            One row per run (hash, version, source, times, window counts).
+            One row per run: id, config hash, code version, source, start and finish
+            times, windows planned and processed.
         """
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(

@@ -387,8 +387,8 @@ def stationary_segment(
     Returns
     -------
     StationarySegment
-        The longest run of windows within the bounds: its start and stop (samples, s)
-        and the per-window statistics.
+        The chosen segment's start and stop (s), and the per-window RMS, kurtosis and
+        acceptance behind the choice.
 
     Raises
     ------
