@@ -28,6 +28,7 @@ deterministic.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -228,6 +229,16 @@ def _unique_labels(modes: list[Mode]) -> list[Mode]:
     return out
 
 
+def _labelled_mode(model: VehicleModel, phi: np.ndarray, omega_rad_s: float, zeta: float,
+                   damped_frequency_hz: float, overdamped: bool = False,
+                   extra: dict[str, Any] | None = None) -> Mode:
+    """A mode of natural frequency ω (rad/s), labelled by :func:`label_mode`."""
+    label, share = label_mode(model, phi)
+    return Mode(frequency_hz=omega_rad_s / (2 * np.pi), damping_ratio=zeta, shape=phi,
+                label=label, damped_frequency_hz=damped_frequency_hz, overdamped=overdamped,
+                dominant_share=share, extra={} if extra is None else extra)
+
+
 def undamped_modes(model: VehicleModel) -> ModeSet:
     """Compute the undamped modes of ``K φ = ω² M φ``, ordered by frequency, labelled.
 
@@ -257,18 +268,9 @@ def undamped_modes(model: VehicleModel) -> ModeSet:
     for k in range(model.n_dof):
         omega = float(np.sqrt(omega2[k]))
         phi = _normalize(model, vectors[:, k].astype(complex)).real
-        label, share = label_mode(model, phi)
         zeta = float(phi @ model.damping @ phi) / (2 * omega)
-        modes.append(
-            Mode(
-                frequency_hz=omega / (2 * np.pi),
-                damping_ratio=zeta,
-                shape=phi,
-                label=label,
-                damped_frequency_hz=omega / (2 * np.pi),
-                dominant_share=share,
-            )
-        )
+        # undamped: the "damped" frequency is the natural one (no damping in K φ = ω² M φ)
+        modes.append(_labelled_mode(model, phi, omega, zeta, omega / (2 * np.pi)))
     return ModeSet(
         modes=tuple(_unique_labels(modes)),
         coordinates=model.dof_names,
@@ -337,18 +339,17 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
     modes = []
     for pole, shape, extra, overdamped, columns in entries:
         phi = _normalize(model, shape.astype(complex))
-        label, share = label_mode(model, phi)
         if overdamped and "_pair" in extra:
             s1, s2 = extra.pop("_pair")
             omega_n = float(np.sqrt(s1 * s2))
             zeta = float(-(s1 + s2) / (2 * omega_n))
-            damped_hz = 0.0
+            fd_hz = 0.0
         elif overdamped:
-            omega_n, zeta, damped_hz = float(-pole.real), 1.0, 0.0
+            omega_n, zeta, fd_hz = float(-pole.real), 1.0, 0.0
         else:
             omega_n = float(abs(pole))
             zeta = float(-pole.real / abs(pole))
-            damped_hz = float(pole.imag / (2 * np.pi))
+            fd_hz = float(pole.imag / (2 * np.pi))
         match = int(np.argmax(mac_matrix(phi, undamped_shapes)[0]))
         extra = {
             **extra,
@@ -356,18 +357,8 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
             "pole_real_1_per_s": float(pole.real),
             "pole_imag_rad_per_s": float(pole.imag),
         }
-        modes.append(
-            Mode(
-                frequency_hz=omega_n / (2 * np.pi),
-                damping_ratio=zeta,
-                shape=phi,
-                label=label,
-                damped_frequency_hz=damped_hz,
-                overdamped=overdamped,
-                dominant_share=share,
-                extra=extra,
-            )
-        )
+        modes.append(_labelled_mode(model, phi, omega_n, zeta, fd_hz,
+                                    overdamped=overdamped, extra=extra))
         indices.append(columns)
     order = sorted(range(len(modes)), key=lambda i: (round(modes[i].frequency_hz, 6),
                                                       modes[i].label))
