@@ -25,6 +25,7 @@ def module_name(path: str) -> str:
     return name.removesuffix(".__init__")
 
 
+@pytest.mark.slow  # 30-60 s without a mypy cache; CI runs the slow tests too
 def test_mypy_clean_outside_the_pending_list():
     pytest.importorskip("mypy", reason="mypy is not installed (it is in the 'test' extra)")
     run = subprocess.run(
