@@ -30,6 +30,7 @@ from railmodal.modal import Mode, ModeSet, mac_matrix
 from railmodal.oma.defaults import RECORD_PER_LAG_SPAN, plan_record
 from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
+from railmodal.oma.refine import refine_selected
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
 from railmodal.oma.significance import (
@@ -119,6 +120,11 @@ class OmaSettings:
     significance : SignificanceSettings
         Noise-floor margin and harmonic kurtosis limit applied to every automatically
         selected mode (:mod:`railmodal.oma.significance`).
+    refine : bool
+        Refine the selected poles (PolyMAX and SSI) by the ML-weighted output-error fit of
+        :mod:`railmodal.oma.refine`; each mode's ``extra`` then also holds the unrefined
+        values and the Jacobian standard deviations. Off by default: on the corpus it
+        improved frequencies but not damping (see ``docs/oma.md``).
     """
 
     method: Method = "polymax"
@@ -141,6 +147,7 @@ class OmaSettings:
     criteria: StabilizationCriteria = field(default_factory=StabilizationCriteria)
     selection: SelectionSettings = field(default_factory=SelectionSettings)
     significance: SignificanceSettings = field(default_factory=SignificanceSettings)
+    refine: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready settings."""
@@ -426,9 +433,17 @@ def operational_modal_analysis(
         metadata = {}
     spread = _subrecord_spread(data, fs, n_lags, refs, settings, selection, diagram,
                                fit_lo, fit_hi, block_rows)
+    values = [(m.frequency_hz, m.damping_ratio) for m in selection.modes]
+    refined_extra: list[dict[str, Any]] = [{} for _ in selection.modes]
+    if settings.refine and selection.modes:
+        refined, refined_extra = refine_selected(
+            spectra, [m.pole for m in selection.modes], [h.pole for h in selection.harmonics],
+            (fit_lo, fit_hi), n_lags, sig_welch)
+        values = [(float(f), float(z)) for f, z in zip(refined.frequencies_hz,
+                                                       refined.damping_ratios, strict=True)]
     modes = []
-    for selected, shape, verdict, sub in zip(selection.modes, shapes, screen, spread,
-                                             strict=True):
+    for selected, shape, verdict, sub, (f_hz, zeta), ref in zip(
+            selection.modes, shapes, screen, spread, values, refined_extra, strict=True):
         extra = {
             "frequency_std_hz": selected.frequency_std_hz,
             "damping_std": selected.damping_std,
@@ -436,9 +451,9 @@ def operational_modal_analysis(
             "n_orders": selected.n_orders,
             **sub,
             **verdict,
+            **ref,
         }
-        modes.append(Mode(selected.frequency_hz, selected.damping_ratio,
-                          _expand(shape, live_rows, len(names)), extra=extra))
+        modes.append(Mode(f_hz, zeta, _expand(shape, live_rows, len(names)), extra=extra))
     metadata.update({
         **base_meta,
         "fit_band_hz": [fit_lo, fit_hi],
