@@ -103,6 +103,12 @@ def score(truth: Truth, freqs, damping, shapes) -> tuple[int, int, float, float,
     )
 
 
+def scored_row(name, tool, truth: Truth, freqs, damping, shapes, wall) -> Row:
+    """A table row from identified frequencies (Hz), damping ratios and shapes."""
+    found, spurious, ferr, zerr, mac = score(truth, freqs, damping, shapes)
+    return Row(name, tool, found, truth.frequencies_hz.size, spurious, ferr, zerr, mac, wall)
+
+
 def run_railmodal(name, data, fs, band, truth, method) -> Row:
     t0 = time.perf_counter()
     with threadpool_limits(1):
@@ -112,19 +118,8 @@ def run_railmodal(name, data, fs, band, truth, method) -> Row:
     wall = time.perf_counter() - t0
     modes = result.modes
     shapes = np.array([m.shape for m in modes]).T if len(modes) else None
-    found, spurious, ferr, zerr, mac = score(
-        truth, modes.frequencies_hz, modes.damping_ratios, shapes
-    )
-    return Row(
-        name,
-        f"railmodal {method}",
-        found,
-        truth.frequencies_hz.size,
-        spurious,
-        ferr,
-        zerr,
-        mac,
-        wall,
+    return scored_row(
+        name, f"railmodal {method}", truth, modes.frequencies_hz, modes.damping_ratios, shapes, wall
     )
 
 
@@ -180,19 +175,8 @@ def run_pyoma2(name, data, fs, band, truth, algorithm) -> Row:
     keep = np.isfinite(freqs)
     freqs, damping, shapes = freqs[keep], damping[keep], shapes[:, keep]
     unique = np.unique(np.round(freqs, 6), return_index=True)[1]  # duplicates: unresolved
-    found, spurious, ferr, zerr, mac = score(
-        truth, freqs[unique], damping[unique], shapes[:, unique]
-    )
-    return Row(
-        name,
-        f"pyOMA2 {algorithm}",
-        found,
-        truth.frequencies_hz.size,
-        spurious,
-        ferr,
-        zerr,
-        mac,
-        wall,
+    return scored_row(
+        name, f"pyOMA2 {algorithm}", truth, freqs[unique], damping[unique], shapes[:, unique], wall
     )
 
 

@@ -30,7 +30,7 @@ from railmodal.oma.structures import CORPUS, generate, true_modes
 
 CASES = {case.name: case for case in CORPUS}
 
-# measured shortfalls (see the report of issue 12); strict: a fix turns them into XPASS
+# measured shortfalls (see docs/oma.md); strict: a fix turns them into XPASS
 KNOWN = {
     ("pairs_pink_100hz", "ssi"): "MAC 0.949 on the 10.89 Hz mode of the 0.8 % pair",
     ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
@@ -38,11 +38,11 @@ KNOWN = {
     (
         "heldout_local_clip_hum_120hz",
         "polymax",
-    ): "4/7 and 1 spurious: b3 not chosen as a reference, B-chain modes missed",
+    ): "7/7 found, MAC 0.467 on the 21.686 Hz mode (seen mainly by the clipped b3)",
     (
         "heldout_local_clip_hum_120hz",
         "ssi",
-    ): "4/7: b3 not chosen as a reference, B-chain modes missed",
+    ): "7/7 found, MAC 0.388 on the 21.686 Hz mode (clipped b3), 0.856 on 15.02 Hz",
 }
 
 # FDD, per (case, true mode in Hz rounded to 0.001): measured on the branch ``oma``

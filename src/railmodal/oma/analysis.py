@@ -30,6 +30,7 @@ from railmodal.modal import Mode, ModeSet, mac_matrix
 from railmodal.oma.defaults import RECORD_PER_LAG_SPAN, plan_record
 from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
+from railmodal.oma.references import independent_references
 from railmodal.oma.refine import refine_selected
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
@@ -50,7 +51,6 @@ from railmodal.progress import ProgressCallback, report
 from railmodal.recording import Recording
 from railmodal.signal.spectra import (
     CrossSpectra,
-    choose_references,
     correlation_functions,
     positive_power_spectra,
     welch_cross_spectra,
@@ -311,7 +311,7 @@ def operational_modal_analysis(
         ref_segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
         coarse = welch_cross_spectra(data, fs, ref_segment, fmax_hz=fmax, fmin_hz=fmin,
                                      progress=progress)
-        refs = choose_references(coarse, min(settings.n_references, n_live), fmin, fmax)
+        refs = independent_references(coarse, min(settings.n_references, n_live), fmin, fmax)
     refs_full = tuple(int(live_rows[r]) for r in refs)
     resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
                               "references": list(refs_full)})

@@ -15,8 +15,24 @@ from typing import Any
 import numpy as np
 
 
+class ContinuousPoles:
+    """Frequencies and damping ratios of an object's continuous ``poles`` (rad/s)."""
+
+    poles: np.ndarray
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Undamped natural frequencies ``|s| / 2π`` in Hz."""
+        return np.abs(self.poles) / (2 * np.pi)
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Damping ratios ``−Re s / |s|`` (dimensionless)."""
+        return -self.poles.real / np.abs(self.poles)
+
+
 @dataclass(frozen=True)
-class PoleSet:
+class PoleSet(ContinuousPoles):
     """All poles of all model orders, stored as flat arrays.
 
     Parameters
@@ -43,16 +59,6 @@ class PoleSet:
     shapes: np.ndarray
     method: str
     metadata: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def frequencies_hz(self) -> np.ndarray:
-        """Undamped natural frequencies ``|s| / 2π`` in Hz."""
-        return np.abs(self.poles) / (2 * np.pi)
-
-    @property
-    def damping_ratios(self) -> np.ndarray:
-        """Damping ratios ``−Re s / |s|`` (dimensionless)."""
-        return -self.poles.real / np.abs(self.poles)
 
     @property
     def max_order(self) -> int:

@@ -49,11 +49,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from railmodal.errors import InputError
+from railmodal.oma.poles import ContinuousPoles
 from railmodal.signal.spectra import CrossSpectra
 
 
 @dataclass(frozen=True)
-class RefinedPoles:
+class RefinedPoles(ContinuousPoles):
     """Result of :func:`refine_poles`.
 
     Parameters
@@ -95,16 +96,6 @@ class RefinedPoles:
     cost_end: float
     iterations: int
     band_hz: tuple[float, float]
-
-    @property
-    def frequencies_hz(self) -> np.ndarray:
-        """Undamped natural frequencies ``|s| / 2π`` in Hz."""
-        return np.abs(self.poles) / (2 * np.pi)
-
-    @property
-    def damping_ratios(self) -> np.ndarray:
-        """Damping ratios ``−Re s / |s|``."""
-        return -self.poles.real / np.abs(self.poles)
 
 
 def _pole_terms(

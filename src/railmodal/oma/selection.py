@@ -13,6 +13,11 @@ are the mean over its poles (one per order — the one nearest the cluster media
 rejecting outliers beyond 3 scaled median absolute deviations) and their standard
 deviations are the spread.
 
+A cluster that holds two poles at many orders holds two modes (a mode has at most one pole
+per order): it is split at its widest frequency gap when that gap is large against the
+poles' own scatter (:func:`_split_by_order`); this separates close pairs whose shapes are
+too alike for the shape term of the distance.
+
 A cluster is flagged as a *harmonic* (a deterministic sinusoid, not a mode) when its median
 damping is below ``harmonic_max_damping`` and it is present at ``≥ harmonic_min_fraction``
 of the orders; when a spectrum is available the peak must also be sharp — its half-power
@@ -243,9 +248,12 @@ def select_modes(
         dist = 0.5 * (dist + dist.T)
         tree = hierarchy.linkage(squareform(dist, checks=False), method="average")
         labels = hierarchy.fcluster(tree, settings.distance_threshold, criterion="distance")
-    modes, harmonics = [], []
+    groups = []
     for label in np.unique(labels):
-        members = candidates[labels == label]
+        groups += _split_by_order(diagram, candidates[labels == label],
+                                  settings.min_order_fraction * n_orders)
+    modes, harmonics = [], []
+    for members in groups:
         present = np.unique(poles.orders[members]).size / n_orders
         if present < settings.min_order_fraction:
             continue
@@ -269,6 +277,39 @@ def select_modes(
     modes.sort(key=lambda m: m.frequency_hz)
     harmonics.sort(key=lambda m: m.frequency_hz)
     return Selection(tuple(modes), tuple(harmonics), settings)
+
+
+def _split_by_order(diagram: StabilizationDiagram, members: np.ndarray,
+                    min_orders: float) -> list[np.ndarray]:
+    """Split a cluster that holds two modes: two poles at the same order, apart in frequency.
+
+    A mode has at most one pole per model order. When at least ``min_orders`` orders hold
+    two or more of the cluster's poles, the poles are split at the widest gap of their
+    sorted frequencies, provided the gap exceeds six times the larger within-part scatter
+    (1.4826 × median absolute deviation) and each part is present at ``min_orders``
+    orders; each part is split again the same way. The frequency distance of the
+    clustering (``frequency_scale``) is a fixed fraction; this split is set by the scatter
+    of the poles themselves.
+    """
+    poles = diagram.poles
+    orders = poles.orders[members]
+    _, counts = np.unique(orders, return_counts=True)
+    if members.size < 4 or np.count_nonzero(counts >= 2) < min_orders:
+        return [members]
+    freq = poles.frequencies_hz[members]
+    order = np.argsort(freq)
+    gaps = np.diff(freq[order])
+    cut = int(np.argmax(gaps)) + 1
+    low, high = members[order[:cut]], members[order[cut:]]
+    parts = []
+    for part in (low, high):
+        f = poles.frequencies_hz[part]
+        parts.append(1.4826 * float(np.median(np.abs(f - np.median(f)))))
+        if np.unique(poles.orders[part]).size < min_orders:
+            return [members]
+    if gaps[cut - 1] <= 6 * max(parts):
+        return [members]
+    return _split_by_order(diagram, low, min_orders) + _split_by_order(diagram, high, min_orders)
 
 
 def select_near(

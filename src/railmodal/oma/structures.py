@@ -35,6 +35,7 @@ structure, so that the identification is tested on data it was not built on:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import linalg, signal
@@ -313,63 +314,58 @@ def generate(case: CorpusCase) -> Recording:
     )
 
 
+def _case(
+    name: str,
+    rate_band_first_mistuning: tuple[float, tuple[float, float], float, float],
+    seed: int,
+    **options: Any,
+) -> CorpusCase:
+    """A 600 s case with the chain coupling 0.003.
+
+    ``rate_band_first_mistuning`` is ``(sample_rate_hz, band_hz, first_frequency_hz,
+    mistuning)`` (Hz, Hz, Hz, relative); ``options`` are further :class:`CorpusCase` fields.
+    """
+    rate, band, first, mistuning = rate_band_first_mistuning
+    return CorpusCase(name, rate, 600.0, band, first, mistuning, 0.003, seed=seed, **options)
+
+
 CORPUS: tuple[CorpusCase, ...] = (
-    CorpusCase("pairs_pink_100hz", 100.0, 600.0, (2.0, 25.0), 4.0, 0.016, 0.003, seed=11),
-    CorpusCase(
+    _case("pairs_pink_100hz", (100.0, (2.0, 25.0), 4.0, 0.016), 11),
+    _case(
         "local_drift_hum_200hz",
-        200.0,
-        600.0,
-        (3.0, 45.0),
-        6.0,
-        0.020,
-        0.003,
+        (200.0, (3.0, 45.0), 6.0, 0.020),
+        12,
         sensors=("a1", "a3", "b3", "local"),
         local_frequency_hz=9.0,
         drift_hz=(30.0, 34.0),
         hum_hz=50.0,
         hum_channels=(1, 2),
-        seed=12,
     ),
-    CorpusCase(
+    _case(
         "dead_clipped_128hz",
-        128.0,
-        600.0,
-        (2.0, 30.0),
-        5.0,
-        0.024,
-        0.003,
+        (128.0, (2.0, 30.0), 5.0, 0.024),
+        13,
         sensors=("a1", "a2", "a3", "b3"),
         dead_channel=1,
         clipped_channel=3,
-        seed=13,
     ),
-    CorpusCase(
+    _case(
         "heldout_drift_dead_150hz",
-        150.0,
-        600.0,
-        (2.0, 35.0),
-        4.5,
-        0.018,
-        0.003,
+        (150.0, (2.0, 35.0), 4.5, 0.018),
+        21,
         drift_hz=(26.0, 29.0),
         dead_channel=0,
-        seed=21,
         held_out=True,
     ),
-    CorpusCase(
+    _case(
         "heldout_local_clip_hum_120hz",
-        120.0,
-        600.0,
-        (2.0, 30.0),
-        5.5,
-        0.022,
-        0.003,
+        (120.0, (2.0, 30.0), 5.5, 0.022),
+        22,
         sensors=("a2", "a3", "b3", "local"),
         local_frequency_hz=12.0,
         hum_hz=50.0,
         hum_channels=(0,),
         clipped_channel=2,
-        seed=22,
         held_out=True,
     ),
 )
