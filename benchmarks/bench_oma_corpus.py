@@ -7,7 +7,8 @@ Usage::
 
 Records: the generated corpus of :mod:`railmodal.oma.structures` (two coupled chains,
 4 channels, 600 s, 100–200 Hz, 30 % noise, pink input, close pairs, local modes, drifting
-line, hum, dead and clipped channels; the ``heldout_*`` cases were not used for tuning) and,
+line, hum, dead and clipped channels; the ``heldout_*`` cases were kept aside in the first
+tuning and have been evaluated since) and,
 with ``--real``, the Palisaden record (pyOMA2's test data, converted to NPZ; published modes
 1.882 / 2.422 / 2.687 Hz, no damping or shapes to compare).
 

@@ -9,7 +9,10 @@ Bars (``polymax`` and ``ssi``): every true mode in the band found within 0.5 % (
 mode per true mode, so close pairs are split), no other mode reported, damping RMS error
 ≤ 10 % (relative), MAC ≥ 0.95 over the live channels. Cases the methods do not yet meet are
 marked ``xfail(strict=True)`` with the measured shortfall, so that a fix shows up as XPASS.
-The ``held_out`` cases were not used to tune anything and are reported separately.
+The ``held_out`` cases were kept aside while the defaults were first tuned; they have been
+evaluated since (issue 12, two sessions: the reference choice and the split of two-pole
+clusters were developed on ``heldout_local_clip_hum_120hz``'s failure), so they are no
+longer untouched. They are reported separately.
 
 Bars for ``fdd`` (EFDD): every true mode at least 3 % from its neighbours (``(f₂ − f₁) / f₁``)
 found within 0.5 %, damping within 30 % (relative). The closer pairs of the corpus are beyond

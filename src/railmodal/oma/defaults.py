@@ -27,7 +27,7 @@ record — its duration ``D`` (s), its sample rate ``fs`` (Hz) — and the band 
 * **FDD segment** ``clip(60 / f_lo, 8 / f_lo, D / 12)`` s: 60 periods of the design frequency
   (resolution ``f_lo / 60``, i.e. the half-power width of a mode with 0.8 % damping spans
   two lines), but at least 12 segments (≈ 23 with 50 % overlap) for the average.
-* **References** are chosen (:func:`railmodal.signal.spectra.choose_references`) on a coarse
+* **References** are chosen (:func:`railmodal.oma.references.independent_references`) on a coarse
   spectrum with segments of 15 periods of ``f_lo``: coarse enough that each mode is one
   peak, not a cluster of noise ripples.
 """

@@ -29,7 +29,8 @@ structure, so that the identification is tested on data it was not built on:
   mains hum added electrically to a subset of channels, a dead (all-zero) channel and a
   clipped channel (flat tops at ``clip_sigma`` standard deviations).
 
-:data:`CORPUS` lists the cases; ``held_out`` cases were not used for tuning anything.
+:data:`CORPUS` lists the cases; ``held_out`` cases were kept aside while the defaults were
+first tuned (they have been evaluated since, see ``tests/test_oma_corpus.py``).
 """
 
 from __future__ import annotations
