@@ -32,9 +32,9 @@ are given, else 1 per spectrum scaled by its RMS (the output-error least-squares
 linear least-squares solution, so the cost is a function of the ``2 n_modes`` pole
 parameters only; it is minimised by Levenberg–Marquardt with the Kaufman Jacobian of the
 projected residual (analytic derivatives of ``g``). The refined poles' covariance is
-``σ̂² (JᵀJ)⁻¹`` with ``σ̂²`` the residual variance per real degree of freedom, inflated by
-the number of spectral lines per independent line (``n_fft / K`` for a half spectrum from
-``K`` lags zero-padded to ``n_fft``; see :func:`refine_poles`).
+``σ̂² (JᵀJ)⁻¹`` with ``σ̂²`` the residual variance per real degree of freedom, inflated
+for the correlation of the errors over neighbouring lines and across spectra
+(:func:`_correlated_error_inflation`).
 
 Harmonics and other unreported poles inside the band can be passed as *nuisance* poles:
 they are refined along (so that a hum line near a mode does not bias it) but not returned
@@ -228,6 +228,35 @@ def _solve(theta, layout, z, decay, dt, n_lags, residual_cols, target, weights, 
     return residual, coeffs, jac
 
 
+def _correlated_error_inflation(residual: np.ndarray, shape: tuple[int, ...]) -> float:
+    """Variance inflation for errors correlated over neighbouring lines and across spectra.
+
+    ``residual`` is the real residual ``(n_out, 2·lines·m)`` of a fit to spectra of
+    ``shape = (n_out, lines, m)``. The factor is the integrated autocorrelation time of the
+    complex residual along the lines (``1 + 2 Σ ρ_k`` over the initial positive sequence)
+    times ``n / n_eff`` with ``n_eff = (tr C)² / ‖C‖²_F`` the effective number of
+    independent spectra of the residual correlation matrix ``C``.
+    """
+    n_out, lines, m = shape
+    half = residual.shape[1] // 2
+    e = (residual[:, :half] + 1j * residual[:, half:]).reshape(n_out, lines, m)
+    e = e.transpose(0, 2, 1).reshape(n_out * m, lines)
+    power = float(np.sum(np.abs(e) ** 2))
+    if power == 0 or lines < 4:
+        return 1.0
+    tau = 1.0
+    for k in range(1, max(2, lines // 4)):
+        rho = float(np.real(np.sum(e[:, k:] * e[:, :-k].conj()))) / power
+        if rho <= 0:
+            break
+        tau += 2 * rho
+    cov = e @ e.conj().T
+    scale = np.sqrt(np.maximum(np.real(np.diag(cov)), 1e-300))
+    corr = cov / scale[:, None] / scale[None, :]
+    n_eff = float(np.real(np.trace(corr)) ** 2 / np.sum(np.abs(corr) ** 2))
+    return tau * corr.shape[0] / max(n_eff, 1.0)
+
+
 def _levenberg_marquardt(theta, layout, args, max_iterations):
     """Minimise the projected cost over the nonlinear parameters; returns the final state."""
     n_modes = layout[0]
@@ -406,8 +435,8 @@ def refine_poles(
     _, participation = _unpack_parameters(theta, n_all, *layout[1:])
     jj = jac.reshape(-1, theta.size)
     n_params = theta.size + coeffs.size
-    oversampling = max(1.0, (2 * (spectra.frequencies_hz.size - 1)) / n_lags)
-    variance = cost / max(1, jj.shape[0] - n_params) * oversampling
+    inflation = _correlated_error_inflation(residual, fit_target.shape)
+    variance = cost / max(1, jj.shape[0] - n_params) * inflation
     try:
         cov = variance * np.linalg.inv(jj.T @ jj)
     except np.linalg.LinAlgError:
