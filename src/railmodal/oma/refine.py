@@ -14,13 +14,15 @@ linear structure under broadband input the correlation at lags ``k ≥ 1`` is a 
 terms, ``R_oj(k) = Σ_r (c_roj λ_r^k + c̄_roj λ̄_r^k)``, ``λ_r = e^{s_r Δt}``. With
 ``q = λ e^{−αΔt} z`` every term sums in closed form over the *finite* lag range,
 
-    S⁺_oj(ω) = Δt Σ_r [c_roj g(q_r) + c̄_roj g(q̄_r)] + u_oj + l_oj / ω²,
+    S⁺_oj(ω) = Δt Σ_r [c_roj g(q_r) + c̄_roj g(q̄_r)] + background_oj(ω),
     g(q) = (q − q^K) / (1 − q),
 
-so the truncation of the correlation at ``K`` lags is modelled exactly (the lag-0 term is a
-constant and falls into the upper residual ``u``; ``l / ω²`` is the lower residual of modes
-below the band). The residues ``c_roj`` (complex, one per mode, output and reference) and
-the residuals enter linearly; only the poles ``s_r = −σ_r + jω_r`` are nonlinear.
+so the truncation of the correlation at ``K`` lags is modelled exactly. The background holds
+constant, ``1/ω``, ``1/ω²`` and ``ω`` terms per spectrum (complex coefficients): the lag-0
+term (a constant), modes outside the band and the broadband feedthrough of a coloured
+input. The residues ``c_roj = φ_ro l_rj`` (shape times participation) and the background
+enter linearly for given participation; the poles ``s_r = −σ_r + jω_r`` and the
+participation vectors are the nonlinear parameters.
 
 **Cost.** ``Σ_{o,j} Σ_ω |e_oj(ω)|² / v_oj(ω)`` with ``e`` the misfit of the model above.
 ``v_oj(ω) ∝ S_oo(ω) S_jj(ω)`` is the variance of a cross-spectral estimate (from the
@@ -28,12 +30,12 @@ auto spectra of output and reference; the noise-weighted, i.e. maximum-likelihoo
 the frequency-domain ML estimator under a Gaussian spectral error) when the auto spectra
 are given, else 1 per spectrum scaled by its RMS (the output-error least-squares cost).
 
-**Solution.** Variable projection: for given poles the residues and residuals are the
-linear least-squares solution, so the cost is a function of the ``2 n_modes`` pole
-parameters only; it is minimised by Levenberg–Marquardt with the Kaufman Jacobian of the
-projected residual (analytic derivatives of ``g``). The refined poles' covariance is
-``σ̂² (JᵀJ)⁻¹`` with ``σ̂²`` the residual variance per real degree of freedom, inflated
-for the correlation of the errors over neighbouring lines and across spectra
+**Solution.** Variable projection: for given poles and participation the shapes and the
+background are the linear least-squares solution, so the cost is a function of the pole
+and participation parameters only; it is minimised by Levenberg–Marquardt with the
+Kaufman Jacobian of the projected residual (analytic derivatives of ``g``). The refined
+poles' covariance is ``σ̂² (JᵀJ)⁻¹`` with ``σ̂²`` the residual variance per real degree of
+freedom, inflated for the correlation of the errors over neighbouring lines and across spectra
 (:func:`_correlated_error_inflation`).
 
 Harmonics and other unreported poles inside the band can be passed as *nuisance* poles:
@@ -142,11 +144,12 @@ def _design(
     m = participation.shape[1]
     lg = g[:, None, :] * participation.T[None]  # lines × m × n
     lgc = gc[:, None, :] * participation.T.conj()[None]
-    cols = np.empty((lines, m, 2 * n + 4 * n_res), dtype=complex)
+    n_terms = residual_cols.shape[1]
+    cols = np.empty((lines, m, 2 * n + n_terms * n_res), dtype=complex)
     cols[:, :, 0 : 2 * n : 2] = lg + lgc
     cols[:, :, 1 : 2 * n : 2] = 1j * (lg - lgc)
     eye = np.eye(m)
-    for k in range(4):
+    for k in range(n_terms):
         cols[:, :, 2 * n + k * m : 2 * n + (k + 1) * m] = residual_cols[:, k, None, None] * eye
     ld = dg[:, None, :] * participation.T[None]
     ldc = dgc[:, None, :] * participation.T.conj()[None]
@@ -170,10 +173,12 @@ def _design(
 
 
 def _residual_columns(omega: np.ndarray) -> np.ndarray:
-    """Upper (constant) and lower (``−1/ω²``) residual columns, real and imaginary parts."""
-    inv = -1.0 / np.maximum(omega, 1e-9) ** 2
-    one = np.ones_like(omega)
-    return np.column_stack([one, 1j * one, inv, 1j * inv]).astype(complex)
+    """Background columns: constant, ``1/ω``, ``−1/ω²`` and ``ω`` (normalised to the band's
+    centre), each with real and imaginary coefficient."""
+    centre = float(np.sqrt(omega.min() * omega.max())) if omega.size else 1.0
+    x = np.maximum(omega, 1e-9) / centre
+    terms = [np.ones_like(x), 1 / x, -1 / x**2, x]
+    return np.column_stack([t * u for t in terms for u in (1.0, 1j)]).astype(complex)
 
 
 def _unpack_parameters(
@@ -291,7 +296,7 @@ def _levenberg_marquardt(theta, layout, args, max_iterations):
         lam = max(lam / 10, 1e-9)
         residual, coeffs, jac = _solve(theta, layout, *args, True)
         cost = float(np.sum(residual**2))
-        if relative < 1e-10:
+        if relative < 1e-7:
             break
     return theta, residual, coeffs, jac, cost, iterations
 
