@@ -136,3 +136,25 @@ def test_bad_input():
         refine_poles(welch_like, [1j], 1.0, 40.0, 100)
     empty = refine_poles(spectra, [], 1.0, 40.0, 100)
     assert empty.poles.size == 0
+
+
+def test_pipeline_with_refinement_reports_refined_and_unrefined_values():
+    from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
+    from railmodal.oma.synthetic import AmbientSettings, ambient_accelerations, bogie_frame_model
+
+    model = bogie_frame_model(8, rng=0)
+    record = ambient_accelerations(model, AmbientSettings(duration_s=60.0), rng=3)
+    result = operational_modal_analysis(
+        record, settings=OmaSettings(fmin_hz=30.0, fmax_hz=130.0, refine=True)
+    )
+    assert result.settings.refine and len(result.modes) >= 5
+    for mode in result.modes:
+        extra = mode.extra
+        assert {"refined", "frequency_unrefined_hz", "damping_unrefined"} <= set(extra)
+        true_f = model.frequencies_hz[np.argmin(np.abs(model.frequencies_hz - mode.frequency_hz))]
+        assert abs(mode.frequency_hz - true_f) / true_f < 0.005
+        if extra["refined"]:
+            assert extra["damping_std_jacobian"] > 0
+        else:
+            assert mode.frequency_hz == extra["frequency_unrefined_hz"]
+    assert any(m.extra["refined"] for m in result.modes)
