@@ -47,6 +47,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -195,7 +196,22 @@ def _unpack_parameters(
     return theta[: 2 * n], participation
 
 
-def _solve(theta, layout, z, decay, dt, n_lags, residual_cols, target, weights, want_jacobian):
+Layout = tuple[int, np.ndarray, np.ndarray]
+"""``(n_modes, base participation (n, m), free participation entries (n, m) bool)``."""
+
+
+def _solve(
+    theta: np.ndarray,
+    layout: Layout,
+    z: np.ndarray,
+    decay: float,
+    dt: float,
+    n_lags: int,
+    residual_cols: np.ndarray,
+    target: np.ndarray,
+    weights: np.ndarray,
+    want_jacobian: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Projected residual (and Kaufman Jacobian) for every output.
 
     ``layout = (n_modes, base participation, free_refs)``; ``target`` and ``weights`` are
@@ -262,7 +278,9 @@ def _correlated_error_inflation(residual: np.ndarray, shape: tuple[int, ...]) ->
     return tau * corr.shape[0] / max(n_eff, 1.0)
 
 
-def _levenberg_marquardt(theta, layout, args, max_iterations):
+def _levenberg_marquardt(
+    theta: np.ndarray, layout: Layout, args: tuple[Any, ...], max_iterations: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, int]:
     """Minimise the projected cost over the nonlinear parameters; returns the final state."""
     n_modes = layout[0]
     residual, coeffs, jac = _solve(theta, layout, *args, True)

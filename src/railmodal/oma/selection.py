@@ -250,8 +250,9 @@ def select_modes(
         labels = hierarchy.fcluster(tree, settings.distance_threshold, criterion="distance")
     groups = []
     for label in np.unique(labels):
-        groups += _split_by_order(diagram, candidates[labels == label],
-                                  settings.min_order_fraction * n_orders)
+        groups += _split_by_order(
+            diagram, candidates[labels == label], settings.min_order_fraction * n_orders
+        )
     modes, harmonics = [], []
     for members in groups:
         present = np.unique(poles.orders[members]).size / n_orders
@@ -279,8 +280,9 @@ def select_modes(
     return Selection(tuple(modes), tuple(harmonics), settings)
 
 
-def _split_by_order(diagram: StabilizationDiagram, members: np.ndarray,
-                    min_orders: float) -> list[np.ndarray]:
+def _split_by_order(
+    diagram: StabilizationDiagram, members: np.ndarray, min_orders: float
+) -> list[np.ndarray]:
     """Split a cluster that holds two modes: two poles at the same order, apart in frequency.
 
     A mode has at most one pole per model order. When at least ``min_orders`` orders hold
