@@ -8,13 +8,25 @@ participation vectors (PolyMAX) or of the shapes (SSI, or when there is no parti
 is ``≥ min_vector_mac``. Hard criteria (damping range, MPC, MPD of the quick shape) are
 applied independently and reported as a separate mask.
 
-Status codes (:data:`STATUS_NAMES`): 0 new, 1 frequency, 2 frequency+damping,
-3 frequency+vector, 4 stable (all three).
+The pole-status vocabulary of railmodal is :class:`PoleStatus`, defined here once and used
+by every renderer (:mod:`railmodal.plots.stabilization`, :mod:`railmodal.report`) and by the
+ERA stabilization of :mod:`railmodal.identify.era`:
+
+====  =============  ====================  ================================================
+code  key            label                 meaning (against the next lower order)
+====  =============  ====================  ================================================
+0     ``new``        new / unstable        no pole within the frequency tolerance
+1     ``frequency``  stable f              frequency within tolerance only
+2     ``damping``    stable f and ζ        frequency and damping within tolerance
+3     ``vector``     stable f and shape    frequency and vector (MAC) within tolerance
+4     ``stable``     stable (f, ζ, shape)  frequency, damping and vector within tolerance
+====  =============  ====================  ================================================
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -22,12 +34,62 @@ from railmodal.errors import InputError
 from railmodal.modal import mean_phase_deviation, modal_phase_collinearity
 from railmodal.oma.poles import PoleSet, rowwise_mac
 
-STATUS_NAMES = ("new", "frequency", "damping", "vector", "stable")
-"""Names of the status codes 0–4 (``"damping"`` = frequency and damping stable,
-``"vector"`` = frequency and vector stable, ``"stable"`` = all)."""
 
-STABLE = 4
-"""Status code of a pole stable in frequency, damping and vector."""
+class PoleStatus(IntEnum):
+    """Stability class of a pole against the next lower model order.
+
+    The integer value is the status code stored in :attr:`StabilizationDiagram.status`;
+    a larger code is a stronger class except that ``VECTOR`` (3) and ``DAMPING`` (2) are
+    not ordered against each other (both are frequency plus one more criterion).
+    :attr:`key` is the lower-case name used in JSON and report data, :attr:`label` the
+    text a legend shows and :attr:`meaning` the definition (see the module's table).
+    """
+
+    NEW = 0
+    FREQUENCY = 1
+    DAMPING = 2
+    VECTOR = 3
+    STABLE = 4
+
+    @property
+    def key(self) -> str:
+        """Lower-case name (``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``,
+        ``"stable"``), as in :data:`STATUS_NAMES`."""
+        return self.name.lower()
+
+    @property
+    def label(self) -> str:
+        """Short legend text (``"stable f and ζ"`` …)."""
+        return _STATUS_LABELS[self]
+
+    @property
+    def meaning(self) -> str:
+        """One-sentence definition of the class."""
+        return _STATUS_MEANINGS[self]
+
+
+_STATUS_LABELS = {
+    PoleStatus.NEW: "new / unstable",
+    PoleStatus.FREQUENCY: "stable f",
+    PoleStatus.DAMPING: "stable f and ζ",
+    PoleStatus.VECTOR: "stable f and shape",
+    PoleStatus.STABLE: "stable (f, ζ, shape)",
+}
+_STATUS_MEANINGS = {
+    PoleStatus.NEW: "no pole of the next lower order within the frequency tolerance",
+    PoleStatus.FREQUENCY: "frequency within tolerance of the next lower order, damping and "
+    "vector not",
+    PoleStatus.DAMPING: "frequency and damping within tolerance of the next lower order",
+    PoleStatus.VECTOR: "frequency and vector (MAC) within tolerance of the next lower order",
+    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower "
+    "order",
+}
+
+STATUS_NAMES = tuple(status.key for status in PoleStatus)
+"""Keys of the status codes 0–4, ``STATUS_NAMES[code] == PoleStatus(code).key``."""
+
+STABLE = int(PoleStatus.STABLE)
+"""Status code of a pole stable in frequency, damping and vector (``PoleStatus.STABLE``)."""
 
 
 @dataclass(frozen=True)
@@ -103,7 +165,7 @@ class StabilizationDiagram:
 
     def counts(self) -> dict[str, int]:
         """Number of poles of each status."""
-        return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
+        return {s.key: int(np.sum(self.status == s)) for s in PoleStatus}
 
 
 def shape_quality(shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,10 +259,10 @@ def stabilization_diagram(
         f_ok = df <= criteria.frequency_tolerance
         d_ok = dd <= criteria.damping_tolerance
         v_ok = mac >= criteria.min_vector_mac
-        code = np.where(f_ok, 1, 0)
-        code = np.where(f_ok & d_ok, 2, code)
-        code = np.where(f_ok & v_ok, 3, code)
-        code = np.where(f_ok & d_ok & v_ok, STABLE, code)
+        code = np.where(f_ok, int(PoleStatus.FREQUENCY), int(PoleStatus.NEW))
+        code = np.where(f_ok & d_ok, int(PoleStatus.DAMPING), code)
+        code = np.where(f_ok & v_ok, int(PoleStatus.VECTOR), code)
+        code = np.where(f_ok & d_ok & v_ok, int(PoleStatus.STABLE), code)
         status[current] = code
     mpc, mpd = shape_quality(poles.shapes)
     low, high = criteria.damping_range

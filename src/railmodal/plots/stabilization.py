@@ -8,14 +8,14 @@ import numpy as np
 
 from railmodal.io.atomic import atomic_path
 from railmodal.oma.selection import Selection
-from railmodal.oma.stabilization import STATUS_NAMES, StabilizationDiagram
+from railmodal.oma.stabilization import PoleStatus, StabilizationDiagram
 
-_STYLE = {
-    0: ("o", "#bbbbbb", "new"),
-    1: ("x", "#8c6bb1", "stable frequency"),
-    2: ("d", "#2b8cbe", "frequency + damping"),
-    3: ("v", "#41ab5d", "frequency + vector"),
-    4: ("+", "#d7301f", "stable"),
+_STYLE = {  # marker and colour of each pole class (the classes are defined in PoleStatus)
+    PoleStatus.NEW: ("o", "#bbbbbb"),
+    PoleStatus.FREQUENCY: ("x", "#8c6bb1"),
+    PoleStatus.DAMPING: ("d", "#2b8cbe"),
+    PoleStatus.VECTOR: ("v", "#41ab5d"),
+    PoleStatus.STABLE: ("+", "#d7301f"),
 }
 
 
@@ -30,7 +30,7 @@ def plot_stabilization(
     """Write the stabilization diagram to a PNG file (atomically).
 
     Poles are drawn at (frequency in Hz, model order) with one marker per status (see
-    :data:`railmodal.oma.stabilization.STATUS_NAMES`); poles failing the hard criteria are
+    :class:`railmodal.oma.stabilization.PoleStatus`); poles failing the hard criteria are
     not drawn. The sum of the spectra is drawn in dB on a second axis, selected modes as
     vertical lines and flagged harmonics as dashed lines.
 
@@ -53,11 +53,11 @@ def plot_stabilization(
     ax = fig.add_subplot(111)
     poles = diagram.poles
     freq, orders = poles.frequencies_hz, poles.orders
-    for code in range(len(STATUS_NAMES)):
-        mask = (diagram.status == code) & diagram.hard_ok
-        marker, colour, label = _STYLE[code]
-        ax.scatter(freq[mask], orders[mask], s=14 if code == 4 else 9, marker=marker,
-                   c=colour, label=f"{label} ({int(mask.sum())})", linewidths=0.8)
+    for status, (marker, colour) in _STYLE.items():
+        mask = (diagram.status == status) & diagram.hard_ok
+        ax.scatter(freq[mask], orders[mask], s=14 if status == PoleStatus.STABLE else 9,
+                   marker=marker, c=colour, label=f"{status.label} ({int(mask.sum())})",
+                   linewidths=0.8)
     ax.set_xlabel("Frequency [Hz]")
     ax.set_ylabel("Model order")
     ax.set_title(title)

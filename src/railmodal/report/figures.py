@@ -28,6 +28,7 @@ import numpy as np
 
 from railmodal.errors import InputError
 from railmodal.modal import ModeSet
+from railmodal.oma.stabilization import PoleStatus
 
 __all__ = [
     "POLE_STATUSES",
@@ -48,34 +49,21 @@ __all__ = [
     "verdict_table",
 ]
 
-POLE_STATUSES: dict[str, dict[str, Any]] = {
-    "stable": {
-        "name": "stable (f, ζ, shape)",
-        "marker": {"symbol": "circle", "color": "#1b7f3b", "size": 8},
-    },
-    "vector": {
-        "name": "stable f and shape",
-        "marker": {"symbol": "diamond", "color": "#2f6fb0", "size": 7},
-    },
-    "damping": {
-        "name": "stable f and ζ",
-        "marker": {"symbol": "square", "color": "#8a4fb3", "size": 6},
-    },
-    "frequency": {
-        "name": "stable f",
-        "marker": {"symbol": "triangle-up", "color": "#d9822b", "size": 6},
-    },
-    "new": {
-        "name": "new / unstable",
-        "marker": {"symbol": "x-thin-open", "color": "#9a9a9a", "size": 6, "line": {"width": 1}},
-    },
+_POLE_MARKERS: dict[PoleStatus, dict[str, Any]] = {
+    PoleStatus.STABLE: {"symbol": "circle", "color": "#1b7f3b", "size": 8},
+    PoleStatus.VECTOR: {"symbol": "diamond", "color": "#2f6fb0", "size": 7},
+    PoleStatus.DAMPING: {"symbol": "square", "color": "#8a4fb3", "size": 6},
+    PoleStatus.FREQUENCY: {"symbol": "triangle-up", "color": "#d9822b", "size": 6},
+    PoleStatus.NEW: {"symbol": "x-thin-open", "color": "#9a9a9a", "size": 6, "line": {"width": 1}},
 }
-"""Pole classes of the stabilization diagram, strongest first, and their markers.
 
-``stable``: frequency, damping and shape (MAC) all within tolerance of the next lower
-order; ``vector``: frequency and shape; ``damping``: frequency and damping;
-``frequency``: frequency only; ``new``: no matching pole at the lower order.
-"""
+POLE_STATUSES: dict[str, dict[str, Any]] = {
+    status.key: {"name": status.label, "marker": marker}
+    for status, marker in _POLE_MARKERS.items()
+}
+"""Plotly legend name and marker of each pole class, strongest first, keyed by
+:attr:`railmodal.oma.stabilization.PoleStatus.key` (the classes and their meaning are
+defined there, once)."""
 
 _PALETTE = (
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",

@@ -789,7 +789,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
     -------
     Report
     """
-    from railmodal.oma.stabilization import STATUS_NAMES
+    from railmodal.oma.stabilization import PoleStatus
 
     modes: ModeSet = result.modes
     settings = result.settings
@@ -805,7 +805,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
         preselected = _representative_poles(diagram, result.selection)
         figure = stabilization_diagram(
             poles.frequencies_hz, poles.damping_ratios, poles.orders,
-            [STATUS_NAMES[int(s)] for s in diagram.status],
+            [PoleStatus(int(s)).key for s in diagram.status],
             spectrum_frequencies_hz=diagram.spectrum_frequencies_hz,
             spectrum=diagram.spectrum,
             extra_columns={"MPC": diagram.mpc, "MPD (°)": diagram.mpd_deg},
