@@ -972,54 +972,32 @@ def _ranges_text(ranges: Sequence[tuple[float, float]]) -> str:
 
 def _case_chart(result: Any, case_index: int, criterion: str | None,
                 diameter_m: float | None) -> dict[str, Any]:
-    plan = result.plan
-    case = plan.cases[case_index]
-    names = [k.name for k in case.criteria]
-    crit_index = names.index(criterion) if criterion in names else 0
-    crit = case.criteria[crit_index]
-    diameters = np.asarray(plan.diameters_m, dtype=float)
-    d_index = (int(np.argmax(diameters)) if diameter_m is None
-               else int(np.argmin(np.abs(diameters - diameter_m))))
-    d_sel = float(diameters[d_index])
-    speeds = np.asarray(plan.speeds_kmh, dtype=float)
-    # the chart spans the plan's speed range (so every red in-band part is a conflict);
-    # a single speed is drawn from standstill with that speed marked
-    low, top = float(speeds.min()), float(speeds.max())
-    if top <= low:
-        low, top = 0.0, max(top, 1.0)
-    v = np.unique(np.concatenate([np.linspace(low, top, 101), speeds]))
-    excitations: dict[str, list[float]] = {}
-    for exc in plan.excitations:
-        values = exc.frequencies_hz(v, [d_sel])[:, :, 0]
-        for k, order in enumerate(exc.orders):
-            excitations[f"{exc.name} {order}"] = values[k].tolist()
-    banded = set(case.mode_indices(crit).tolist())
-    labels = case.labels or tuple(f"mode {i + 1}" for i in range(case.frequencies_hz.size))
+    from railmodal.planning.campbell import campbell_data
+
+    data = campbell_data(result, case_index, criterion, diameter_m)
+    excitations = {line.label: line.frequencies_hz[:, 1].tolist() for line in data.lines}
     modes = []
-    for i, f0 in enumerate(case.frequencies_hz):
-        entry: dict[str, Any] = {"label": labels[i], "frequency_hz": float(f0)}
-        lo, hi = crit.lower_factor * f0, crit.upper_factor * f0
-        if i in banded and lo <= f0 <= hi:
-            entry["band_low_hz"], entry["band_high_hz"] = float(lo), float(hi)
+    for mode in data.modes:
+        entry: dict[str, Any] = {"label": mode.label, "frequency_hz": mode.frequency_hz}
+        if mode.band_hz is not None:
+            entry["band_low_hz"], entry["band_high_hz"] = mode.band_hz
         modes.append(entry)
-    c = result.conflicts
-    sel = np.nonzero((c.case_index == case_index) & (c.criterion_index == crit_index)
-                     & (c.diameter_index == d_index))[0]
     conflicts = []
-    for k in sel:
-        exc, order = result.line_name(int(c.line_index[k]))
-        a, b = float(c.speed_from_kmh[k]), float(c.speed_to_kmh[k])
+    for conflict in data.conflicts:
+        a, b = conflict.speed_from_kmh, conflict.speed_to_kmh
         conflicts.append({
             "speed_kmh": 0.5 * (a + b),
-            "frequency_hz": 0.5 * (float(c.frequency_from_hz[k]) + float(c.frequency_to_hz[k])),
-            "label": f"{exc} {order}: {_ranges_text([(a, b)])} km/h",
+            "frequency_hz": 0.5 * (conflict.frequency_from_hz + conflict.frequency_to_hz),
+            "label": f"{data.lines[conflict.line_index].label}: {_ranges_text([(a, b)])} km/h",
         })
-    operating = None if speeds.max() > speeds.min() else (float(speeds[0]) - 0.5,
-                                                          float(speeds[0]) + 0.5)
-    label = f"{case.component} {case.condition}".strip()
-    return campbell_chart(v, excitations, modes, conflicts=conflicts,
-                          operating_speeds_kmh=operating,
-                          title=f"Campbell chart: {label}, {crit.name} (D = {d_sel:g} m)")
+    speed = data.operating_range_kmh[0]
+    operating = (speed - 0.5, speed + 0.5) if data.single_speed else None
+    return campbell_chart(
+        data.speeds_kmh, excitations, modes, conflicts=conflicts,
+        operating_speeds_kmh=operating,
+        title=f"Campbell chart: {data.title}, {data.criterion} "
+              f"(D = {data.selected_diameter_m:g} m)",
+    )
 
 
 def plan_section(report: Report, result: Any, title: str = "Frequency plan",
