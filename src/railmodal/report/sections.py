@@ -38,26 +38,29 @@ __all__ = [
     "correlation_section",
     "decay_section",
     "drop_study_section",
-    "fe_surface",
     "fem_section",
     "oma_comparison_section",
     "oma_section",
     "plan_section",
     "vehicle_modes_section",
-    "vehicle_node_displacements",
     "vehicle_wireframe",
 ]
 
 #: Most samples kept of a time history drawn in a report (every k-th sample beyond that).
 MAX_CURVE_SAMPLES = 600
 
-# Drawing heights of the vehicle wireframe (m above the rail): only for the picture; the
-# model itself is vertical-only and has no heights.
-_BOGIE_Z_M = 0.7
-_FLOOR_Z_M = 1.3
-_ROOF_Z_M = 3.7
-_EQUIPMENT_TOP_M = 1.15
-_EQUIPMENT_BOTTOM_M = 0.85
+def __getattr__(name: str) -> Any:
+    """The geometry helpers that moved next to their models, still importable from here
+    (imported on first use: ``railmodal.vehicle`` and ``railmodal.fem`` are not cheap)."""
+    if name == "fe_surface":
+        from railmodal.fem.surface import fe_surface
+
+        return fe_surface
+    if name == "vehicle_node_displacements":
+        from railmodal.vehicle.geometry import vehicle_node_displacements
+
+        return vehicle_node_displacements
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _stride(n: int, limit: int = MAX_CURVE_SAMPLES) -> int:
@@ -70,18 +73,13 @@ def _fmt_hz(value: float | None) -> str:
 
 # -- vehicle model -------------------------------------------------------------------------
 def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, float]]]:
-    """Wireframe of the vehicle model and the body-fixed point behind every node.
-
-    Carbody: a box (floor and roof corners) of half-length ``l_b + l_w + 1.5 m`` and
-    half-width ``d_s + 0.4 m``; bogie frames: the rectangle ``(±l_w, ±d_p)`` about each
-    bogie centre with the cross beam between the air-spring seats ``(0, ±d_s)``; the air
-    springs as lines from those seats to the carbody floor at ``(±l_b, ±d_s)``; the
-    equipment box (mount rectangle ``(±a, ±b)`` enlarged by 0.2 m) at its position.
+    """The vehicle drawing of :func:`railmodal.vehicle.geometry.vehicle_wireframe_geometry`
+    as a report :class:`Wireframe`, and the body-fixed point behind every node.
 
     Parameters
     ----------
     model : railmodal.vehicle.model.VehicleModel
-        The vehicle model (``parameters`` and ``bodies``).
+        The vehicle model.
 
     Returns
     -------
@@ -91,81 +89,11 @@ def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, flo
         For every node the body and the point ``(x, y)`` about that body's centre of
         gravity (m), for :meth:`VehicleModel.point_row`.
     """
-    p = model.parameters
-    g = p.geometry
-    lb, lw = g.bogie_semi_distance_m, g.semi_wheelbase_m
-    dp, ds = g.primary_lateral_semi_span_m, g.secondary_lateral_semi_span_m
-    half_length, half_width = lb + lw + 1.5, ds + 0.4
-    names: list[str] = []
-    xyz: list[tuple[float, float, float]] = []
-    points: list[tuple[str, float, float]] = []
-    lines: list[tuple[int, int]] = []
+    from railmodal.vehicle.geometry import vehicle_wireframe_geometry
 
-    def node(name: str, body: str, x: float, y: float, z: float, x0: float = 0.0,
-             y0: float = 0.0) -> int:
-        names.append(name)
-        xyz.append((x, y, z))
-        points.append((body, x - x0, y - y0))
-        return len(names) - 1
-
-    def ring(indices: list[int]) -> None:
-        lines.extend(zip(indices, indices[1:] + indices[:1], strict=True))
-
-    corners = [(1, 1), (1, -1), (-1, -1), (-1, 1)]
-    floor = [node(f"carbody floor {i + 1}", "carbody", sx * half_length, sy * half_width,
-                  _FLOOR_Z_M) for i, (sx, sy) in enumerate(corners)]
-    roof = [node(f"carbody roof {i + 1}", "carbody", sx * half_length, sy * half_width,
-                 _ROOF_Z_M) for i, (sx, sy) in enumerate(corners)]
-    ring(floor)
-    ring(roof)
-    lines.extend(zip(floor, roof, strict=True))
-    for body, xc in (("front_bogie", lb), ("rear_bogie", -lb)):
-        frame = [node(f"{body} corner {i + 1}", body, xc + sx * lw, sy * dp, _BOGIE_Z_M, xc)
-                 for i, (sx, sy) in enumerate(corners)]
-        ring(frame)
-        seats = [node(f"{body} air spring {side}", body, xc, sy * ds, _BOGIE_Z_M, xc)
-                 for side, sy in (("left", 1.0), ("right", -1.0))]
-        lines.append((seats[0], seats[1]))
-        for seat, (side, sy) in zip(seats, (("left", 1.0), ("right", -1.0)), strict=True):
-            top = node(f"carbody over {body} {side}", "carbody", xc, sy * ds, _FLOOR_Z_M)
-            lines.append((seat, top))
-    if p.equipment is not None and "equipment" in model.bodies:
-        e = p.equipment
-        ex, ey = e.position_x_m, e.position_y_m
-        a, b = e.mount_semi_length_m + 0.2, e.mount_semi_width_m + 0.2
-        low = [node(f"equipment bottom {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                    _EQUIPMENT_BOTTOM_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
-        high = [node(f"equipment top {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                     _EQUIPMENT_TOP_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
-        ring(low)
-        ring(high)
-        lines.extend(zip(low, high, strict=True))
-    return Wireframe(tuple(names), np.array(xyz), tuple(lines)), points
-
-
-def vehicle_node_displacements(model: Any, points: Sequence[tuple[str, float, float]],
-                               shape: Sequence[complex]) -> np.ndarray:
-    """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
-
-    Parameters
-    ----------
-    model : VehicleModel
-        The model (:meth:`point_row` maps the DOF vector to a point's vertical motion).
-    points : sequence of (str, float, float)
-        Body and body-fixed point (m) of each node (from :func:`vehicle_wireframe`).
-    shape : sequence of complex
-        Mode shape over the model's DOFs (m, rad), in ``dof_names`` order.
-
-    Returns
-    -------
-    numpy.ndarray
-        Complex ``(n_nodes, 3)``; x and y are 0 (the model is vertical-only).
-    """
-    q = np.asarray(shape, dtype=complex).reshape(-1)
-    rows = np.array([model.point_row(body, x, y) for body, x, y in points])
-    out = np.zeros((len(points), 3), dtype=complex)
-    out[:, 2] = rows @ q
-    return out
+    geometry = vehicle_wireframe_geometry(model)
+    wireframe = Wireframe(geometry.node_names, geometry.coordinates_m, geometry.lines)
+    return wireframe, list(geometry.points)
 
 
 def vehicle_modes_section(report: Report, model: Any, modes: Any,
@@ -211,6 +139,8 @@ def vehicle_modes_section(report: Report, model: Any, modes: Any,
                 "damping_ratio": 3, "dominant_share": 3},
         percent=("damping_ratio", "dominant_share"),
     ))
+    from railmodal.vehicle.geometry import vehicle_node_displacements
+
     wireframe, points = vehicle_wireframe(model)
     figures, labels = [], []
     for number, mode in enumerate(damped, start=1):
@@ -545,37 +475,6 @@ def decay_section(report: Report, result: Any, title: str = "Free-decay identifi
 
 
 # -- FE ------------------------------------------------------------------------------------
-def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Boundary triangles of an FE mesh on its own (compacted) corner nodes.
-
-    Parameters
-    ----------
-    model : railmodal.fem.analysis.FEModel
-        The FE model (its ``mesh``).
-
-    Returns
-    -------
-    node_indices : numpy.ndarray
-        Mesh node index of every surface node, ``(n_surface,)``.
-    coordinates_m : numpy.ndarray
-        Their positions ``(n_surface, 3)`` in m.
-    triangles : numpy.ndarray
-        ``(n_triangles, 3)`` indices into the surface nodes (quadrilateral faces split
-        along the 0–2 diagonal; quadratic mid-side nodes left out).
-    """
-    from railmodal.fem.mesh import boundary_faces
-
-    mesh = model.mesh
-    faces = boundary_faces(mesh)
-    if mesh.face_type.startswith("tri"):
-        tri = faces[:, :3]
-    else:
-        quad = faces[:, :4]
-        tri = np.vstack([quad[:, [0, 1, 2]], quad[:, [0, 2, 3]]])
-    nodes, local = np.unique(tri, return_inverse=True)
-    return nodes, mesh.points[nodes], local.reshape(tri.shape).astype(np.int64)
-
-
 def _attachment_text(model: Any) -> str:
     """How the lumped equipment is attached to the structure."""
     names = ", ".join(name for name, _ in model.masses)
@@ -728,6 +627,8 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
             digits={"frequency_hz": 5}, percent=("p_x", "p_y", "p_z"),
         ))
     if model is not None and results and max_animated_modes > 0:
+        from railmodal.fem.surface import fe_surface
+
         result = results[0]
         nodes, xyz, triangles = fe_surface(model)
         sensors = None
