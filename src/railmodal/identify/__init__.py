@@ -7,6 +7,14 @@
   :func:`compare_with_reference` — errors against reference (e.g. eigen) modes.
 """
 
+from railmodal.identify.era import (
+    EraResult,
+    EraSettings,
+    StabilizationData,
+    decimated_free_decay,
+    era_free_decay,
+    era_modes,
+)
 from railmodal.identify.fft_peaks import (
     Spectrum,
     SpectrumPeaks,
@@ -19,16 +27,10 @@ from railmodal.identify.free_decay import (
     compare_with_reference,
     identify_free_decay,
 )
-from railmodal.identify.parametric import (
-    EraResult,
-    StabilizationData,
-    decimated_free_decay,
-    era_free_decay,
-    era_modes,
-)
 
 __all__ = [
     "EraResult",
+    "EraSettings",
     "FreeDecayIdentification",
     "ModeComparison",
     "Spectrum",

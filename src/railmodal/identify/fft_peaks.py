@@ -21,7 +21,7 @@ close to the damped natural frequency ``f_d``; for a heavily damped mode it is n
 magnitude spectrum of ``e^{−σt} cos(ω_d t)`` peaks at ``sqrt(ω_d² − σ²)``-like values that
 depend on the signal's phase and on whether it is a displacement or an acceleration
 (``ζ = 0.2`` moves the peak by several percent). That bias, not the bin resolution, limits
-the method on carbody modes; :mod:`railmodal.identify.parametric` removes it.
+the method on carbody modes; :mod:`railmodal.identify.era` removes it.
 
 A half-power (−3 dB) bandwidth damping estimate is given per peak as an indication only
 (it is biased for heavy damping and for close modes; NaN where the half-power points are

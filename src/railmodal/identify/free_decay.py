@@ -6,7 +6,7 @@ array with its rate), skips the impact transient (``start_s``), and runs
 - the drop-test paper's method, FFT peak picking
   (:func:`railmodal.identify.fft_peaks.fft_peak_frequencies`): damped frequencies only;
 - the parametric method, ERA with stabilization and least-squares refinement
-  (:func:`railmodal.identify.parametric.era_free_decay`): damped frequency, damping ratio
+  (:func:`railmodal.identify.era.era_free_decay`): damped frequency, damping ratio
   and complex shape per mode.
 
 :func:`compare_with_reference` pairs both with reference modes (e.g. the eigen solution
@@ -25,8 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from railmodal.errors import InputError
+from railmodal.identify.era import EraResult, EraSettings, era_free_decay
 from railmodal.identify.fft_peaks import SpectrumPeaks, fft_peak_frequencies
-from railmodal.identify.parametric import EraResult, era_free_decay
 from railmodal.modal import ModeSet
 from railmodal.progress import ProgressCallback
 from railmodal.quality import DecayTest, QualityFinding, decay_test, gate_channels
@@ -174,7 +174,7 @@ def identify_free_decay(
     fmin_hz: float = 0.3,
     fmax_hz: float = 20.0,
     fft_options: Mapping[str, Any] | None = None,
-    era_options: Mapping[str, Any] | None = None,
+    era_settings: EraSettings | None = None,
     progress: ProgressCallback | None = None,
     quality_gate: bool = True,
     source_name: str | None = None,
@@ -200,8 +200,9 @@ def identify_free_decay(
         Band searched by both methods in Hz (default 0.3–20 Hz).
     fft_options : mapping, optional
         Extra keyword arguments of :func:`~railmodal.identify.fft_peaks.fft_peak_frequencies`.
-    era_options : mapping, optional
-        Extra keyword arguments of :func:`~railmodal.identify.parametric.era_free_decay`.
+    era_settings : EraSettings, optional
+        ERA settings (:class:`~railmodal.identify.era.EraSettings`); its window and band
+        are replaced by ``start_s``, ``stop_s``, ``fmin_hz`` and ``fmax_hz`` above.
     progress : ProgressCallback, optional
         Passed to ERA.
     quality_gate : bool
@@ -262,9 +263,9 @@ def identify_free_decay(
                 "from the noise (for ambient vibration use `railmodal oma`)",
                 source=source_name)
     era = era_free_decay(
-        recording.data, rate, channel_names=recording.channel_names, start_s=offset_start,
-        stop_s=offset_stop, fmin_hz=fmin_hz, fmax_hz=fmax_hz, progress=progress,
-        **dict(era_options or {}),
+        recording.data, rate, era_settings, channel_names=recording.channel_names,
+        start_s=offset_start, stop_s=offset_stop, fmin_hz=fmin_hz, fmax_hz=fmax_hz,
+        progress=progress,
     )
     fft = fft_peak_frequencies(
         recording.data[:, first:last], rate, fmin_hz=fmin_hz,

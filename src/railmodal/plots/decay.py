@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from railmodal.identify.era import EraResult
 from railmodal.identify.fft_peaks import SpectrumPeaks
-from railmodal.identify.parametric import EraResult
 from railmodal.io.atomic import atomic_path
 from railmodal.modal import ModeSet
 
@@ -154,7 +154,7 @@ def plot_stabilization(
     path : path-like
         PNG file to write (atomically).
     era : EraResult
-        Result of :func:`railmodal.identify.parametric.era_free_decay`.
+        Result of :func:`railmodal.identify.era.era_free_decay`.
     title : str
         Figure title.
 

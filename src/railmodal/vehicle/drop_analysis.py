@@ -337,12 +337,12 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
         motion with a peak already has an ERA mode of its type (without ``peaks`` it always
         runs).
     """
-    from railmodal.identify.parametric import era_free_decay
+    from railmodal.identify.era import EraSettings, era_free_decay
     from railmodal.vehicle.model import MOTIONS
 
     era = label_identified_modes(
-        era_free_decay(data, sample_rate_hz, channel_names=list(channel_names),
-                       start_s=start_s, fmax_hz=fmax_hz, refine=refine).modes, fit, model)
+        era_free_decay(data, sample_rate_hz, EraSettings(start_s=start_s, fmax_hz=fmax_hz,
+                       refine=refine), channel_names=list(channel_names)).modes, fit, model)
     e = model.parameters.equipment
     names = [f"equipment.{m}" for m in MOTIONS]
     if e is None or not all(n in motions for n in names) or "carbody.bounce" not in motions:
@@ -355,9 +355,9 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     if not np.any(relative):
         return era
     try:
-        extra = era_free_decay(relative, sample_rate_hz, channel_names=names,
-                               start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz,
-                               max_order=20, refine=refine).modes
+        extra = era_free_decay(relative, sample_rate_hz, EraSettings(
+            start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz, max_order=20, refine=refine),
+            channel_names=names).modes
     except InputError:
         return era
     weights = np.array([e.mass_kg, e.pitch_inertia_kg_m2, e.roll_inertia_kg_m2])

@@ -52,7 +52,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -174,32 +174,159 @@ class DecimatedDecay:
         return total
 
 
-def era_modes(data: ArrayLike, sample_rate_hz: float, **options: Any) -> ModeSet:
+@dataclass(frozen=True)
+class EraSettings:
+    """Settings of :func:`era_free_decay`, validated on construction.
+
+    Parameters
+    ----------
+    start_s : float
+        Start of the free decay in s from the first sample (skip the impact transient).
+        Earlier samples are only used to settle the anti-alias filter. Default 0.
+    stop_s : float, optional
+        End of the analysed window in s from the first sample (default: the end).
+    fmin_hz, fmax_hz : float
+        Band of interest in Hz: the damped frequencies of reported modes lie inside
+        (default 0.3–20 Hz; ``fmax_hz`` must also be ≤ 0.4 × the sampling rate, checked
+        against the data).
+    bands_hz : tuple of (float, float), optional
+        Sub-bands ``(low_hz, high_hz)`` in Hz analysed separately, each decimated to about
+        ``oversampling × high_hz``. Default: ``[fmin_hz, fmax_hz]`` split geometrically
+        into bands no wider than a ratio of 12 (two bands for 0.3–20 Hz, split at 2.4 Hz),
+        so that weak low-frequency modes are not swamped by stronger high-frequency ones
+        in the accelerations.
+    max_order : int
+        Largest model order per band (2 per mode; an odd value is rounded down to even),
+        ≥ 2, default 40.
+    block_rows : int, optional
+        Block rows of the Hankel matrix; default from the band's lowest frequency, the
+        order and the number of channels.
+    oversampling : float
+        Analysis rate as a multiple of the band's upper frequency (dimensionless, ≥ 2.5,
+        default 4; no decimation if the recording is not faster than that).
+    max_damping_ratio : float
+        Poles with a larger damping ratio (fraction of critical) are discarded
+        (default 0.6).
+    stability_frequency_tol : float
+        Relative frequency tolerance for a pole to count as stable between successive
+        orders (dimensionless, default 0.01 = 1 %).
+    stability_damping_tol : float
+        Relative damping tolerance, likewise (default 0.1 = 10 %).
+    min_stable_fraction : float
+        Fraction of the orders (0–1] at which a mode must be stable (default 0.3).
+    min_energy_share : float
+        Modes with a smaller share (dimensionless, ≥ 0) of the fitted signal energy of
+        their band are dropped (default 0.005 = 0.5 %).
+    refine : bool
+        Refine by nonlinear least squares (default True).
+
+    Raises
+    ------
+    InputError
+        A value outside its range, naming the field.
+    """
+
+    start_s: float = 0.0
+    stop_s: float | None = None
+    fmin_hz: float = 0.3
+    fmax_hz: float = 20.0
+    bands_hz: tuple[tuple[float, float], ...] | None = None
+    max_order: int = 40
+    block_rows: int | None = None
+    oversampling: float = 4.0
+    max_damping_ratio: float = 0.6
+    stability_frequency_tol: float = 0.01
+    stability_damping_tol: float = 0.1
+    min_stable_fraction: float = 0.3
+    min_energy_share: float = 0.005
+    refine: bool = True
+
+    def __post_init__(self) -> None:
+        if self.bands_hz is not None:
+            object.__setattr__(self, "bands_hz", tuple(tuple(b) for b in self.bands_hz))
+        if not (math.isfinite(self.start_s) and self.start_s >= 0):
+            raise InputError(f"must be ≥ 0 s, got {self.start_s!r}", field="start_s")
+        if self.stop_s is not None and not self.stop_s > self.start_s:
+            raise InputError(f"must be after start_s = {self.start_s!r} s, got "
+                             f"{self.stop_s!r}", field="stop_s")
+        if not (math.isfinite(self.fmin_hz) and math.isfinite(self.fmax_hz)
+                and 0 <= self.fmin_hz < self.fmax_hz):
+            raise InputError(
+                f"need 0 ≤ fmin_hz < fmax_hz, got {self.fmin_hz!r}–{self.fmax_hz!r} Hz",
+                field="fmax_hz",
+            )
+        if self.max_order < 2 or int(self.max_order) != self.max_order:
+            raise InputError(f"must be an integer ≥ 2, got {self.max_order!r}",
+                             field="max_order")
+        if not self.oversampling >= 2.5:
+            raise InputError(f"must be ≥ 2.5, got {self.oversampling!r}", field="oversampling")
+        for name in ("max_damping_ratio", "stability_frequency_tol", "stability_damping_tol"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"must be > 0, got {value!r}", field=name)
+        if not 0 < self.min_stable_fraction <= 1:
+            raise InputError(f"must be in (0, 1], got {self.min_stable_fraction!r}",
+                             field="min_stable_fraction")
+        if not (math.isfinite(self.min_energy_share) and self.min_energy_share >= 0):
+            raise InputError(f"must be ≥ 0, got {self.min_energy_share!r}",
+                             field="min_energy_share")
+
+    def to_dict(self, bands_hz: Sequence[tuple[float, float]],
+                analysis_rates_hz: Sequence[float]) -> dict[str, Any]:
+        """The settings as recorded in :attr:`EraResult.settings` (keys name their units).
+
+        Parameters
+        ----------
+        bands_hz : sequence of (float, float)
+            The bands analysed (Hz), after the default split.
+        analysis_rates_hz : sequence of float
+            Sampling rate of each band after decimation (Hz).
+        """
+        return {
+            "method": "era",
+            "start_s": float(self.start_s),
+            "stop_s": None if self.stop_s is None else float(self.stop_s),
+            "fmin_hz": float(self.fmin_hz),
+            "fmax_hz": float(self.fmax_hz),
+            "bands_hz": [[float(lo), float(hi)] for lo, hi in bands_hz],
+            "analysis_rates_hz": [float(r) for r in analysis_rates_hz],
+            "max_order": int(self.max_order) // 2 * 2,
+            "block_rows": self.block_rows,
+            "oversampling": float(self.oversampling),
+            "max_damping_ratio": float(self.max_damping_ratio),
+            "stability_frequency_tol": float(self.stability_frequency_tol),
+            "stability_damping_tol": float(self.stability_damping_tol),
+            "min_stable_fraction": float(self.min_stable_fraction),
+            "min_energy_share": float(self.min_energy_share),
+            "refine": bool(self.refine),
+        }
+
+
+def _settings(settings: EraSettings | None, options: dict[str, Any]) -> EraSettings:
+    """``settings`` (default :class:`EraSettings`) with the keyword ``options`` applied."""
+    unknown = sorted(set(options) - {f.name for f in fields(EraSettings)})
+    if unknown:
+        raise TypeError(f"era_free_decay() got unknown settings {unknown}; the settings are "
+                        "the fields of EraSettings")
+    base = settings if settings is not None else EraSettings()
+    return replace(base, **options) if options else base
+
+
+def era_modes(data: ArrayLike, sample_rate_hz: float, settings: EraSettings | None = None,
+              **options: Any) -> ModeSet:
     """Identified modes only; see :func:`era_free_decay` for the arguments."""
-    return era_free_decay(data, sample_rate_hz, **options).modes
+    return era_free_decay(data, sample_rate_hz, settings, **options).modes
 
 
 def era_free_decay(
     data: ArrayLike,
     sample_rate_hz: float,
+    settings: EraSettings | None = None,
     *,
-    blas_thread_limit: int | None = 1,
     channel_names: Sequence[str] | None = None,
-    start_s: float = 0.0,
-    stop_s: float | None = None,
-    fmin_hz: float = 0.3,
-    fmax_hz: float = 20.0,
-    bands_hz: Sequence[tuple[float, float]] | None = None,
-    max_order: int = 40,
-    block_rows: int | None = None,
-    oversampling: float = 4.0,
-    max_damping_ratio: float = 0.6,
-    stability_frequency_tol: float = 0.01,
-    stability_damping_tol: float = 0.1,
-    min_stable_fraction: float = 0.3,
-    min_energy_share: float = 0.005,
-    refine: bool = True,
     progress: ProgressCallback | None = None,
+    blas_thread_limit: int | None = 1,
+    **options: Any,
 ) -> EraResult:
     """Identify the modes of a multi-channel free decay with ERA.
 
@@ -207,106 +334,75 @@ def era_free_decay(
     ----------
     data : array_like
         Samples ``(n_channels, n_samples)``, e.g. accelerations in m/s²; a 1-D array is
-        one channel. May include the samples before the free decay (see ``start_s``).
+        one channel. May include the samples before the free decay (see
+        :attr:`EraSettings.start_s`).
     sample_rate_hz : float
         Sampling rate in Hz.
+    settings : EraSettings, optional
+        Window, band, model orders, stability tolerances and refinement (default
+        :class:`EraSettings`).
     channel_names : sequence of str, optional
         One name per channel (the coordinates of the result); default ``ch1 …``.
-    start_s : float
-        Start of the free decay in s from the first sample (skip the impact transient).
-        Earlier samples are only used to settle the anti-alias filter.
-    stop_s : float, optional
-        End of the analysed window in s from the first sample (default: the end).
-    fmin_hz, fmax_hz : float
-        Band of interest in Hz: the damped frequencies of reported modes lie inside.
-    bands_hz : sequence of (float, float), optional
-        Sub-bands ``(low_hz, high_hz)`` analysed separately, each decimated to about
-        ``oversampling × high_hz``. Default: ``[fmin_hz, fmax_hz]`` split geometrically
-        into bands no wider than a ratio of 12 (two bands for 0.3–20 Hz, split at 2.4 Hz),
-        so that weak low-frequency modes are not swamped by stronger high-frequency ones
-        in the accelerations.
-    max_order : int
-        Largest model order per band (even; 2 per mode), default 40.
-    block_rows : int, optional
-        Block rows of the Hankel matrix; default from the band's lowest frequency, the
-        order and the number of channels.
-    oversampling : float
-        Analysis rate as a multiple of the band's upper frequency (default 4; no
-        decimation if the recording is not faster than that).
-    max_damping_ratio : float
-        Poles with a larger damping ratio are discarded (default 0.6).
-    stability_frequency_tol, stability_damping_tol : float
-        Relative tolerances for a pole to count as stable between successive orders
-        (default 1 % and 10 %).
-    min_stable_fraction : float
-        Fraction of the orders at which a mode must be stable (default 0.3).
-    min_energy_share : float
-        Modes with a smaller share of the fitted signal energy of their band are dropped
-        (default 0.5 %).
-    refine : bool
-        Refine by nonlinear least squares (default True).
     progress : ProgressCallback, optional
         Called as ``progress("ERA", done, total)`` once per band.
     blas_thread_limit : int or None
         BLAS threads during the call (default 1, faster for these small matrices; see
         :mod:`railmodal.dynamics.threads`); None leaves the thread pools alone.
+    **options
+        Fields of :class:`EraSettings` given one by one (``fmax_hz=20.0``); they replace
+        those of ``settings``.
 
     Returns
     -------
     EraResult
+
+    Examples
+    --------
+    A single-degree-of-freedom free decay, ``y(t) = e^{−ζω_n t} cos(ω_d t)`` with
+    ``f_n = 2 Hz`` and ``ζ = 2 %``, sampled at 100 Hz for 20 s; ERA finds that pole:
+
+    >>> import numpy as np
+    >>> f_n, zeta, rate = 2.0, 0.02, 100.0
+    >>> omega_n = 2 * np.pi * f_n
+    >>> t = np.arange(2000) / rate
+    >>> y = np.exp(-zeta * omega_n * t) * np.cos(omega_n * np.sqrt(1 - zeta**2) * t)
+    >>> result = era_free_decay(y, rate, EraSettings(fmin_hz=0.5, fmax_hz=10.0))
+    >>> mode = result.modes[0]
+    >>> len(result.modes)
+    1
+    >>> bool(abs(mode.frequency_hz - f_n) < 1e-6 and abs(mode.damping_ratio - zeta) < 1e-6)
+    True
     """
+    settings = _settings(settings, options)
     with blas_threads(blas_thread_limit):
-        return _era_free_decay(
-            data, sample_rate_hz, channel_names=channel_names, start_s=start_s,
-            stop_s=stop_s, fmin_hz=fmin_hz, fmax_hz=fmax_hz, bands_hz=bands_hz,
-            max_order=max_order, block_rows=block_rows, oversampling=oversampling,
-            max_damping_ratio=max_damping_ratio,
-            stability_frequency_tol=stability_frequency_tol,
-            stability_damping_tol=stability_damping_tol,
-            min_stable_fraction=min_stable_fraction, min_energy_share=min_energy_share,
-            refine=refine, progress=progress,
-        )
+        return _era_free_decay(data, sample_rate_hz, settings, channel_names, progress)
 
 
 def _era_free_decay(
     data: ArrayLike,
     sample_rate_hz: float,
-    *,
+    settings: EraSettings,
     channel_names: Sequence[str] | None,
-    start_s: float,
-    stop_s: float | None,
-    fmin_hz: float,
-    fmax_hz: float,
-    bands_hz: Sequence[tuple[float, float]] | None,
-    max_order: int,
-    block_rows: int | None,
-    oversampling: float,
-    max_damping_ratio: float,
-    stability_frequency_tol: float,
-    stability_damping_tol: float,
-    min_stable_fraction: float,
-    min_energy_share: float,
-    refine: bool,
     progress: ProgressCallback | None,
 ) -> EraResult:
     """Body of :func:`era_free_decay`."""
+    start_s, stop_s = settings.start_s, settings.stop_s
+    fmin_hz, fmax_hz = settings.fmin_hz, settings.fmax_hz
+    oversampling = settings.oversampling
     samples = _as_channels(data)
     rate = _positive(sample_rate_hz, "sample_rate_hz")
     names = _channel_names(channel_names, samples.shape[0])
     _check_band(fmin_hz, fmax_hz, rate)
-    if max_order < 2 or int(max_order) != max_order:
-        raise InputError(f"must be an integer ≥ 2, got {max_order!r}", field="max_order")
-    max_order = int(max_order) // 2 * 2
-    bands = _bands(bands_hz, fmin_hz, fmax_hz, rate)
+    bands = _bands(settings.bands_hz, fmin_hz, fmax_hz, rate)
     options = {
-        "max_order": max_order,
-        "block_rows": block_rows,
-        "max_damping_ratio": float(max_damping_ratio),
-        "tol_f": float(stability_frequency_tol),
-        "tol_zeta": float(stability_damping_tol),
-        "min_stable_fraction": float(min_stable_fraction),
-        "min_energy_share": float(min_energy_share),
-        "refine": bool(refine),
+        "max_order": int(settings.max_order) // 2 * 2,
+        "block_rows": settings.block_rows,
+        "max_damping_ratio": float(settings.max_damping_ratio),
+        "tol_f": float(settings.stability_frequency_tol),
+        "tol_zeta": float(settings.stability_damping_tol),
+        "min_stable_fraction": float(settings.min_stable_fraction),
+        "min_energy_share": float(settings.min_energy_share),
+        "refine": bool(settings.refine),
     }
     found: list[dict[str, Any]] = []
     diagnostics = []
@@ -368,7 +464,7 @@ def _era_free_decay(
     residuals.reverse()
     diagnostics.reverse()
     report(progress, "ERA", len(bands), len(bands))
-    chosen = _merge_bands(found, bands, stability_frequency_tol)
+    chosen = _merge_bands(found, bands, settings.stability_frequency_tol)
     chosen.sort(key=lambda m: m["pole"].imag)
     modes = []
     for mode in chosen:
@@ -396,30 +492,13 @@ def _era_free_decay(
             stab_all["cluster"] == mode["stabilization_cluster"]
         )
         mode_index[members] = new
-    settings = {
-        "method": "era",
-        "start_s": float(start_s),
-        "stop_s": None if stop_s is None else float(stop_s),
-        "fmin_hz": float(fmin_hz),
-        "fmax_hz": float(fmax_hz),
-        "bands_hz": [[float(lo), float(hi)] for lo, hi in bands],
-        "analysis_rates_hz": [float(r) for r in rates],
-        "max_order": int(max_order),
-        "block_rows": block_rows,
-        "oversampling": float(oversampling),
-        "max_damping_ratio": float(max_damping_ratio),
-        "stability_frequency_tol": float(stability_frequency_tol),
-        "stability_damping_tol": float(stability_damping_tol),
-        "min_stable_fraction": float(min_stable_fraction),
-        "min_energy_share": float(min_energy_share),
-        "refine": bool(refine),
-    }
+    settings_used = settings.to_dict(bands, rates)
     return EraResult(
         modes=ModeSet(
             modes=tuple(modes),
             coordinates=tuple(names),
             source="era free decay",
-            metadata=settings,
+            metadata=settings_used,
         ),
         stabilization=StabilizationData(
             order=stab_all["order"],
@@ -432,7 +511,7 @@ def _era_free_decay(
         ),
         analysis_rates_hz=tuple(rates),
         fit_residuals=tuple(residuals),
-        settings=settings,
+        settings=settings_used,
     )
 
 
