@@ -215,3 +215,39 @@ def test_bad_inputs():
         identify_free_decay(data)
     with pytest.raises(InputError, match="bands_hz"):
         era_free_decay(data, rate, bands_hz=[(5.0, 1.0)])
+
+
+def test_era_settings_validate_and_match_the_keyword_form():
+    from railmodal.identify import EraSettings
+
+    with pytest.raises(InputError, match="max_order"):
+        EraSettings(max_order=1)
+    with pytest.raises(InputError, match="min_stable_fraction"):
+        EraSettings(min_stable_fraction=0.0)
+    with pytest.raises(TypeError, match="unknown settings"):
+        era_free_decay(np.zeros((1, 100)), 100.0, fmax=10.0)
+    data, rate, _ = damped_sinusoids([(3.0, 0.02, 1.0)], n_channels=2, rate=200.0)
+    by_object = era_free_decay(data, rate, EraSettings(fmax_hz=20.0, max_order=12))
+    by_keyword = era_free_decay(data, rate, fmax_hz=20.0, max_order=12)
+    assert by_object.settings == by_keyword.settings
+    assert by_object.modes[0].frequency_hz == by_keyword.modes[0].frequency_hz
+
+
+def test_era_stabilization_is_the_common_diagram(tmp_path):
+    """ERA returns the OMA stabilization type: the poles assigned to the mode sit at the
+    analytic damped frequency, and the one plot_stabilization draws it."""
+    from railmodal.oma.stabilization import PoleStatus, StabilizationDiagram
+    from railmodal.plots.stabilization import plot_stabilization
+
+    damped_hz, zeta = 4.0, 0.03
+    data, rate, _ = damped_sinusoids([(damped_hz, zeta, 1.0)], n_channels=3, rate=200.0)
+    result = era_free_decay(data, rate, fmin_hz=1.0, fmax_hz=20.0)
+    diagram = result.stabilization
+    assert isinstance(diagram, StabilizationDiagram) and diagram.poles.method == "era"
+    assert set(np.unique(diagram.status)) <= {PoleStatus.NEW, PoleStatus.DAMPING}
+    members = diagram.mode_index == 0
+    assert members.sum() >= 3
+    assert np.all(np.abs(diagram.damped_frequencies_hz[members] / damped_hz - 1) < 1e-3)
+    assert np.all(np.abs(diagram.poles.damping_ratios[members] / zeta - 1) < 0.05)
+    out = plot_stabilization(diagram, tmp_path / "era.png")
+    assert out.read_bytes()[:4] == b"\x89PNG"

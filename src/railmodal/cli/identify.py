@@ -99,11 +99,8 @@ def decay(
         write_json(json_out, document)
         echo(f"wrote {json_out}")
     if plots_dir is not None:
-        from railmodal.plots.decay import (
-            plot_spectrum_peaks,
-            plot_stabilization,
-            plot_time_histories,
-        )
+        from railmodal.plots.decay import plot_spectrum_peaks, plot_time_histories
+        from railmodal.plots.stabilization import plot_stabilization
 
         selected = data.select(list(result.channel_names))
         unit = selected.channels[0].unit or "unit"
@@ -115,7 +112,7 @@ def decay(
             ),
             plot_spectrum_peaks(plots_dir / "decay_spectrum.png", result.fft,
                                 result.parametric),
-            plot_stabilization(plots_dir / "decay_stabilization.png", result.era),
+            plot_stabilization(result.era.stabilization, plots_dir / "decay_stabilization.png"),
         ]
         echo("wrote " + ", ".join(str(p) for p in written))
     if report_out is not None:

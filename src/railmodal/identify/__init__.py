@@ -10,7 +10,6 @@
 from railmodal.identify.era import (
     EraResult,
     EraSettings,
-    StabilizationData,
     decimated_free_decay,
     era_free_decay,
     era_modes,
@@ -35,7 +34,6 @@ __all__ = [
     "ModeComparison",
     "Spectrum",
     "SpectrumPeaks",
-    "StabilizationData",
     "amplitude_spectrum",
     "compare_with_reference",
     "decimated_free_decay",

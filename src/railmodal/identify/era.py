@@ -65,39 +65,9 @@ from railmodal.dynamics.threads import blas_threads
 from railmodal.errors import InputError, NumericalError
 from railmodal.identify._checks import as_channels, positive
 from railmodal.modal import Mode, ModeSet, pole_to_modal
+from railmodal.oma.poles import PoleSet
+from railmodal.oma.stabilization import PoleStatus, StabilizationDiagram
 from railmodal.progress import ProgressCallback, report
-
-
-@dataclass(frozen=True, eq=False)
-class StabilizationData:
-    """Poles of every model order, for a stabilization diagram.
-
-    Parameters
-    ----------
-    order : numpy.ndarray
-        Model order of each pole, ``(n_poles,)``.
-    frequency_hz : numpy.ndarray
-        Damped natural frequency of each pole in Hz, ``(n_poles,)``.
-    damping_ratio : numpy.ndarray
-        Damping ratio of each pole (dimensionless), ``(n_poles,)``.
-    stable : numpy.ndarray
-        Boolean, ``(n_poles,)``: matched at the next lower order.
-    mode_index : numpy.ndarray
-        Index of the identified mode the pole was assigned to, −1 if none, ``(n_poles,)``.
-    band_index : numpy.ndarray
-        Index of the analysis band of each pole, ``(n_poles,)``.
-    real : numpy.ndarray
-        Boolean, ``(n_poles,)``: a real (non-oscillating) decay; its ``frequency_hz``
-        is the pseudo-frequency ``−s/2π`` and its ``damping_ratio`` 1.
-    """
-
-    order: np.ndarray
-    frequency_hz: np.ndarray
-    damping_ratio: np.ndarray
-    stable: np.ndarray
-    mode_index: np.ndarray
-    band_index: np.ndarray
-    real: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +84,11 @@ class EraResult:
         ``refined`` (bool), ``band_hz`` (its analysis band, Hz), and, with refinement,
         ``damped_frequency_std_hz`` (Hz) and ``damping_ratio_std`` (standard deviations
         from the fit's Jacobian; NaN without refinement).
-    stabilization : StabilizationData
-        All poles of all orders and bands.
+    stabilization : StabilizationDiagram
+        All poles of all orders and bands (``poles.method == "era"``; status
+        ``PoleStatus.DAMPING`` where the pole is matched at the next lower order within
+        the frequency and damping tolerances, else ``NEW``; ``mode_index`` and
+        ``band_index`` set; ``poles.metadata`` holds :attr:`settings`).
     analysis_rates_hz : tuple of float
         Sampling rate after decimation of each band, in Hz.
     fit_residuals : tuple of float
@@ -126,7 +99,7 @@ class EraResult:
     """
 
     modes: ModeSet
-    stabilization: StabilizationData
+    stabilization: StabilizationDiagram
     analysis_rates_hz: tuple[float, ...]
     fit_residuals: tuple[float, ...]
     settings: dict[str, Any] = field(default_factory=dict)
@@ -500,18 +473,25 @@ def _era_free_decay(
             source="era free decay",
             metadata=settings_used,
         ),
-        stabilization=StabilizationData(
-            order=stab_all["order"],
-            frequency_hz=stab_all["fd"],
-            damping_ratio=stab_all["zeta"],
-            stable=stab_all["stable"],
-            mode_index=mode_index,
-            band_index=stab_all["band"],
-            real=stab_all["real"],
-        ),
+        stabilization=_era_diagram(stab_all, mode_index, settings_used),
         analysis_rates_hz=tuple(rates),
         fit_residuals=tuple(residuals),
         settings=settings_used,
+    )
+
+
+def _era_diagram(stab: dict[str, np.ndarray], mode_index: np.ndarray,
+                 settings: dict[str, Any]) -> StabilizationDiagram:
+    """The poles of all orders and bands as the common stabilization type."""
+    n = stab["order"].size
+    status = np.where(stab["stable"], int(PoleStatus.DAMPING), int(PoleStatus.NEW))
+    no_shape = np.full(n, np.nan)
+    return StabilizationDiagram(
+        poles=PoleSet(stab["order"], stab["pole"], np.zeros((n, 0), complex),
+                      np.zeros((n, 0), complex), "era", dict(settings)),
+        status=status, hard_ok=np.ones(n, dtype=bool), mpc=no_shape, mpd_deg=no_shape.copy(),
+        criteria=None, spectrum_frequencies_hz=np.zeros(0), spectrum=np.zeros(0),
+        mode_index=mode_index, band_index=stab["band"],
     )
 
 
@@ -954,7 +934,7 @@ def _stable_clusters(
                          "real": bool(real[seed])})
     return clusters, {
         "order": order, "fd": fd, "zeta": zeta, "stable": stable, "cluster": cluster_of,
-        "real": real,
+        "real": real, "pole": pole,
     }
 
 

@@ -134,24 +134,39 @@ class StabilizationCriteria:
 class StabilizationDiagram:
     """Poles with their stability status, plus the spectrum to draw underneath.
 
+    The one stabilization type of railmodal: OMA (PolyMAX, SSI-cov,
+    :func:`stabilization_diagram`) and ERA on free decays
+    (:func:`railmodal.identify.era.era_free_decay`, ``poles.method == "era"``) both return
+    it, and :func:`railmodal.plots.stabilization.plot_stabilization` draws both.
+
     Parameters
     ----------
     poles : PoleSet
-        All poles of the sweep.
+        All poles of the sweep. ERA also keeps real (non-oscillating) decays, stored as
+        real negative ``s`` (rad/s): their ``frequencies_hz`` is the pseudo-frequency
+        ``−s/2π`` and their damping ratio 1.
     status : numpy.ndarray
-        Status code per pole (see :data:`STATUS_NAMES`), ``(n_poles,)`` int.
+        Status code per pole (a :class:`PoleStatus` value), ``(n_poles,)`` int. ERA tests
+        frequency and damping only, so its poles are ``DAMPING`` or ``NEW``.
     hard_ok : numpy.ndarray
-        True where the pole passes the hard criteria, ``(n_poles,)`` bool.
+        True where the pole passes the hard criteria, ``(n_poles,)`` bool (all True for
+        ERA, which has no hard criteria on the stored poles).
     mpc : numpy.ndarray
-        MPC of each pole's quick shape (0–1).
+        MPC of each pole's quick shape (0–1); NaN where the method keeps no shapes (ERA).
     mpd_deg : numpy.ndarray
-        MPD of each pole's quick shape in degrees.
-    criteria : StabilizationCriteria
-        The thresholds used.
+        MPD of each pole's quick shape in degrees; NaN where there are no shapes.
+    criteria : StabilizationCriteria or None
+        The thresholds used; None for ERA (its tolerances are in ``poles.metadata``).
     spectrum_frequencies_hz : numpy.ndarray
-        Frequency lines of the spectrum in Hz.
+        Frequency lines of the spectrum in Hz (empty if none).
     spectrum : numpy.ndarray
         Sum of the power spectra (or the first singular value) on those lines (units²·s).
+    mode_index : numpy.ndarray, optional
+        Index of the identified mode each pole was assigned to, −1 if none,
+        ``(n_poles,)`` int (ERA).
+    band_index : numpy.ndarray, optional
+        Index of the analysis band of each pole, ``(n_poles,)`` int (ERA; the bands in Hz
+        are ``poles.metadata["bands_hz"]``).
     """
 
     poles: PoleSet
@@ -159,9 +174,23 @@ class StabilizationDiagram:
     hard_ok: np.ndarray
     mpc: np.ndarray
     mpd_deg: np.ndarray
-    criteria: StabilizationCriteria
+    criteria: StabilizationCriteria | None
     spectrum_frequencies_hz: np.ndarray
     spectrum: np.ndarray
+    mode_index: np.ndarray | None = None
+    band_index: np.ndarray | None = None
+
+    @property
+    def real(self) -> np.ndarray:
+        """True for real (non-oscillating) decays, ``(n_poles,)`` bool."""
+        return self.poles.poles.imag == 0
+
+    @property
+    def damped_frequencies_hz(self) -> np.ndarray:
+        """Damped natural frequency ``Im s / 2π`` of each pole in Hz (the pseudo-frequency
+        ``−s/2π`` for a real decay)."""
+        s = self.poles.poles
+        return np.where(self.real, -s.real, s.imag) / (2 * np.pi)
 
     def counts(self) -> dict[str, int]:
         """Number of poles of each status."""

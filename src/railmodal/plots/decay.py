@@ -1,5 +1,6 @@
-"""Figures of a free-decay identification: time histories, spectra with picked peaks,
-stabilization diagram (PNG, matplotlib Agg backend imported inside the functions)."""
+"""Figures of a free-decay identification: time histories and spectra with picked peaks
+(PNG, matplotlib Agg backend imported inside the functions). The ERA stabilization diagram
+is drawn by :func:`railmodal.plots.stabilization.plot_stabilization`, like OMA's."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from railmodal.identify.era import EraResult
 from railmodal.identify.fft_peaks import SpectrumPeaks
 from railmodal.io.atomic import atomic_path
 from railmodal.modal import ModeSet
@@ -140,51 +140,5 @@ def plot_spectrum_peaks(
     axis.grid(alpha=0.3, which="both")
     axis.legend(fontsize=8)
     axis.set_title(title)
-    figure.tight_layout()
-    return _save(figure, path)
-
-
-def plot_stabilization(
-    path: str | os.PathLike[str], era: EraResult, *, title: str = "ERA stabilization"
-) -> Path:
-    """Stabilization diagram: pole frequencies over model order, per analysis band.
-
-    Parameters
-    ----------
-    path : path-like
-        PNG file to write (atomically).
-    era : EraResult
-        Result of :func:`railmodal.identify.era.era_free_decay`.
-    title : str
-        Figure title.
-
-    Returns
-    -------
-    Path
-    """
-    plt = _pyplot()
-    stab = era.stabilization
-    bands = era.settings["bands_hz"]
-    figure, axes = plt.subplots(1, len(bands), figsize=(5 * len(bands), 4.5), squeeze=False)
-    for index, (low, high) in enumerate(bands):
-        axis = axes[0, index]
-        sel = (stab.band_index == index) & (stab.frequency_hz <= high * 1.2) & ~stab.real
-        unstable = sel & ~stab.stable
-        stable = sel & stab.stable & (stab.mode_index < 0)
-        chosen = sel & (stab.mode_index >= 0)
-        axis.plot(stab.frequency_hz[unstable], stab.order[unstable], ".", color="0.7", ms=3,
-                  label="pole")
-        axis.plot(stab.frequency_hz[stable], stab.order[stable], "o", mfc="none", color="C0",
-                  ms=4, label="stable")
-        axis.plot(stab.frequency_hz[chosen], stab.order[chosen], "o", color="C3", ms=4,
-                  label="identified mode")
-        axis.axvspan(low, high, color="C2", alpha=0.06)
-        axis.set_xlim(0, high * 1.2)
-        axis.set_xlabel("damped frequency [Hz]")
-        axis.set_ylabel("model order")
-        axis.set_title(f"band {low:.3g}–{high:.3g} Hz")
-        axis.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
-    figure.suptitle(title)
     figure.tight_layout()
     return _save(figure, path)
