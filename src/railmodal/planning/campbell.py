@@ -249,8 +249,11 @@ def campbell_data(
     crit_index = names.index(criterion) if criterion in names else 0
     crit = case.criteria[crit_index]
     diameters = np.asarray(plan.diameters_m, dtype=float)
-    d_index = (int(np.argmax(diameters)) if diameter_m is None
-               else int(np.argmin(np.abs(diameters - diameter_m))))
+    d_index = (
+        int(np.argmax(diameters))
+        if diameter_m is None
+        else int(np.argmin(np.abs(diameters - diameter_m)))
+    )
     d_sel = float(diameters[d_index])
     d_lo, d_hi = float(diameters.min()), float(diameters.max())
     speeds = np.asarray(plan.speeds_kmh, dtype=float)
@@ -266,12 +269,17 @@ def campbell_data(
         order = int(plan.line_order[line])
         k = list(exc.orders).index(order)
         slope = float(exc.hz_per_kmh([d_sel])[k, 0]) * KMH_PER_M_S
-        lines.append(CampbellLine(
-            excitation_index=exc_index, name=exc.name, order=order,
-            frequencies_hz=exc.frequencies_hz(v_kmh, [d_lo, d_sel, d_hi])[k],
-            hz_per_m_s=slope, depends_on_diameter=exc.depends_on_diameter,
-            first_order=order == exc.orders[0],
-        ))
+        lines.append(
+            CampbellLine(
+                excitation_index=exc_index,
+                name=exc.name,
+                order=order,
+                frequencies_hz=exc.frequencies_hz(v_kmh, [d_lo, d_sel, d_hi])[k],
+                hz_per_m_s=slope,
+                depends_on_diameter=exc.depends_on_diameter,
+                first_order=order == exc.orders[0],
+            )
+        )
     banded = set(case.mode_indices(crit).tolist())
     labels = case.labels or tuple(f"mode {i + 1}" for i in range(case.frequencies_hz.size))
     modes = []
@@ -287,11 +295,13 @@ def campbell_data(
         for mode_index, mode in enumerate(modes):
             speed = mode.frequency_hz / line.hz_per_m_s
             if v_m_s[0] <= speed <= v_m_s[-1]:
-                crossings.append(CampbellCrossing(line_index, mode_index, speed,
-                                                  mode.frequency_hz))
+                crossings.append(CampbellCrossing(line_index, mode_index, speed, mode.frequency_hz))
     c = result.conflicts
-    chosen = np.nonzero((c.case_index == case_index) & (c.criterion_index == crit_index)
-                        & (c.diameter_index == d_index))[0]
+    chosen = np.nonzero(
+        (c.case_index == case_index)
+        & (c.criterion_index == crit_index)
+        & (c.diameter_index == d_index)
+    )[0]
     conflicts = tuple(
         CampbellConflict(
             line_index=int(c.line_index[k]),
@@ -310,8 +320,7 @@ def campbell_data(
         diameters_m=(d_lo, d_sel, d_hi),
         speeds_m_s=v_m_s,
         speeds_kmh=v_kmh,
-        operating_range_m_s=(float(speeds.min()) / KMH_PER_M_S,
-                             float(speeds.max()) / KMH_PER_M_S),
+        operating_range_m_s=(float(speeds.min()) / KMH_PER_M_S, float(speeds.max()) / KMH_PER_M_S),
         operating_range_kmh=(float(speeds.min()), float(speeds.max())),
         single_speed=single,
         lines=tuple(lines),

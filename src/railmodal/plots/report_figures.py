@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from railmodal.errors import InputError
+from railmodal.report.figures._common import labelled_mac
 
 
 def mac_heatmap_png(
@@ -47,14 +47,7 @@ def mac_heatmap_png(
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    matrix = np.asarray(mac, dtype=float)
-    rows = [str(v) for v in row_labels]
-    cols = rows if column_labels is None else [str(v) for v in column_labels]
-    if matrix.shape != (len(rows), len(cols)):
-        raise InputError(
-            f"is {matrix.shape} but there are {len(rows)} row and {len(cols)} column labels",
-            field="mac",
-        )
+    matrix, rows, cols = labelled_mac(mac, row_labels, column_labels)
     size = 1.6 + 0.45 * max(len(rows), len(cols))
     figure = Figure(figsize=(size + 1.8, size + 1.0), dpi=dpi, layout="constrained")
     FigureCanvasAgg(figure)

@@ -100,8 +100,9 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
     points: list[tuple[str, float, float]] = []
     lines: list[tuple[int, int]] = []
 
-    def node(name: str, body: str, x: float, y: float, z: float, x0: float = 0.0,
-             y0: float = 0.0) -> int:
+    def node(
+        name: str, body: str, x: float, y: float, z: float, x0: float = 0.0, y0: float = 0.0
+    ) -> int:
         names.append(name)
         xyz.append((x, y, z))
         points.append((body, x - x0, y - y0))
@@ -111,19 +112,27 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
         lines.extend(zip(indices, indices[1:] + indices[:1], strict=True))
 
     corners = [(1, 1), (1, -1), (-1, -1), (-1, 1)]
-    floor = [node(f"carbody floor {i + 1}", "carbody", sx * half_length, sy * half_width,
-                  FLOOR_Z_M) for i, (sx, sy) in enumerate(corners)]
-    roof = [node(f"carbody roof {i + 1}", "carbody", sx * half_length, sy * half_width,
-                 ROOF_Z_M) for i, (sx, sy) in enumerate(corners)]
+    floor = [
+        node(f"carbody floor {i + 1}", "carbody", sx * half_length, sy * half_width, FLOOR_Z_M)
+        for i, (sx, sy) in enumerate(corners)
+    ]
+    roof = [
+        node(f"carbody roof {i + 1}", "carbody", sx * half_length, sy * half_width, ROOF_Z_M)
+        for i, (sx, sy) in enumerate(corners)
+    ]
     ring(floor)
     ring(roof)
     lines.extend(zip(floor, roof, strict=True))
     for body, xc in (("front_bogie", lb), ("rear_bogie", -lb)):
-        frame = [node(f"{body} corner {i + 1}", body, xc + sx * lw, sy * dp, BOGIE_Z_M, xc)
-                 for i, (sx, sy) in enumerate(corners)]
+        frame = [
+            node(f"{body} corner {i + 1}", body, xc + sx * lw, sy * dp, BOGIE_Z_M, xc)
+            for i, (sx, sy) in enumerate(corners)
+        ]
         ring(frame)
-        seats = [node(f"{body} air spring {side}", body, xc, sy * ds, BOGIE_Z_M, xc)
-                 for side, sy in (("left", 1.0), ("right", -1.0))]
+        seats = [
+            node(f"{body} air spring {side}", body, xc, sy * ds, BOGIE_Z_M, xc)
+            for side, sy in (("left", 1.0), ("right", -1.0))
+        ]
         lines.append((seats[0], seats[1]))
         for seat, (side, sy) in zip(seats, (("left", 1.0), ("right", -1.0)), strict=True):
             top = node(f"carbody over {body} {side}", "carbody", xc, sy * ds, FLOOR_Z_M)
@@ -132,18 +141,39 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
         e = p.equipment
         ex, ey = e.position_x_m, e.position_y_m
         a, b = e.mount_semi_length_m + 0.2, e.mount_semi_width_m + 0.2
-        low = [node(f"equipment bottom {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                    EQUIPMENT_BOTTOM_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
-        high = [node(f"equipment top {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                     EQUIPMENT_TOP_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
+        low = [
+            node(
+                f"equipment bottom {i + 1}",
+                "equipment",
+                ex + sx * a,
+                ey + sy * b,
+                EQUIPMENT_BOTTOM_M,
+                ex,
+                ey,
+            )
+            for i, (sx, sy) in enumerate(corners)
+        ]
+        high = [
+            node(
+                f"equipment top {i + 1}",
+                "equipment",
+                ex + sx * a,
+                ey + sy * b,
+                EQUIPMENT_TOP_M,
+                ex,
+                ey,
+            )
+            for i, (sx, sy) in enumerate(corners)
+        ]
         ring(low)
         ring(high)
         lines.extend(zip(low, high, strict=True))
     return VehicleWireframe(tuple(names), np.array(xyz), tuple(lines), tuple(points))
 
 
-def vehicle_node_displacements(model: Any, points: Sequence[tuple[str, float, float]],
-                               shape: Sequence[complex]) -> np.ndarray:
+def vehicle_node_displacements(
+    model: Any, points: Sequence[tuple[str, float, float]], shape: Sequence[complex]
+) -> np.ndarray:
     """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
 
     Parameters

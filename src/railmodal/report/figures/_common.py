@@ -13,13 +13,26 @@ import numpy as np
 from railmodal.errors import InputError
 
 _PALETTE = (
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-    "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f",
+    "#1f77b4",
+    "#d62728",
+    "#2ca02c",
+    "#ff7f0e",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#17becf",
+    "#bcbd22",
+    "#7f7f7f",
 )
 
 _SURFACE_COLORS = [
-    [0.0, "#30123b"], [0.15, "#4662d7"], [0.35, "#1ac7c2"], [0.5, "#6efe5f"],
-    [0.65, "#e1dd37"], [0.8, "#fb8022"], [1.0, "#7a0403"],
+    [0.0, "#30123b"],
+    [0.15, "#4662d7"],
+    [0.35, "#1ac7c2"],
+    [0.5, "#6efe5f"],
+    [0.65, "#e1dd37"],
+    [0.8, "#fb8022"],
+    [1.0, "#7a0403"],
 ]
 """Colour scale of FE surfaces (a Turbo-like rainbow, dark at both ends)."""
 
@@ -30,7 +43,6 @@ _BASE_LAYOUT: dict[str, Any] = {
     "margin": {"l": 60, "r": 60, "t": 50, "b": 50},
     "hovermode": "closest",
 }
-
 
 
 # -- helpers -------------------------------------------------------------------------------
@@ -94,3 +106,38 @@ def _check_same_length(name_a: str, a: Sequence, name_b: str, b: Sequence) -> No
         raise InputError(
             f"has {len(b)} entries but {name_a} has {len(a)}; they must match", field=name_b
         )
+
+
+def labelled_mac(
+    mac: Any, row_labels: Sequence[str], column_labels: Sequence[str] | None
+) -> tuple[np.ndarray, list[str], list[str]]:
+    """A MAC matrix with its row and column labels, checked against each other.
+
+    Shared by the HTML heat map and its PNG counterpart
+    (:func:`railmodal.plots.report_figures.mac_heatmap_png`).
+
+    Parameters
+    ----------
+    mac : array_like
+        ``(n_rows, n_columns)`` MAC values (0–1).
+    row_labels : sequence of str
+        One label per row.
+    column_labels : sequence of str, optional
+        One label per column; default the row labels (AutoMAC).
+
+    Returns
+    -------
+    matrix : numpy.ndarray
+        The values as floats.
+    rows, columns : list of str
+        The labels.
+    """
+    matrix = np.asarray(mac, dtype=float)
+    rows = [str(v) for v in row_labels]
+    cols = rows if column_labels is None else [str(v) for v in column_labels]
+    if matrix.shape != (len(rows), len(cols)):
+        raise InputError(
+            f"is {matrix.shape} but there are {len(rows)} row and {len(cols)} column labels",
+            field="mac",
+        )
+    return matrix, rows, cols

@@ -161,9 +161,11 @@ def _line_xyz(positions: np.ndarray, lines: Sequence[tuple[int, int]], precision
         xs += [rounded[a, 0], rounded[b, 0], None]
         ys += [rounded[a, 1], rounded[b, 1], None]
         zs += [rounded[a, 2], rounded[b, 2], None]
-    return [None if v is None else float(v) for v in xs], [
-        None if v is None else float(v) for v in ys
-    ], [None if v is None else float(v) for v in zs]
+    return (
+        [None if v is None else float(v) for v in xs],
+        [None if v is None else float(v) for v in ys],
+        [None if v is None else float(v) for v in zs],
+    )
 
 
 def _animation_controls(frame_names: list[str], frame_ms: int) -> tuple[list, list]:
@@ -220,6 +222,28 @@ def _animation_controls(frame_names: list[str], frame_ms: int) -> tuple[list, li
         }
     ]
     return menus, sliders
+
+
+def _animation_layout(
+    title: str,
+    positions: Sequence[np.ndarray],
+    names: list[str],
+    frame_ms: int,
+    scale: float,
+    n_frames: int,
+) -> dict[str, Any]:
+    """Layout of an animated 3-D mode shape: the scene around all frames, play controls."""
+    menus, sliders = _animation_controls(names, frame_ms)
+    return _layout(
+        title,
+        scene=_scene(positions),
+        height=560,
+        showlegend=False,
+        updatemenus=menus,
+        sliders=sliders,
+        margin={"l": 10, "r": 10, "t": 50, "b": 60},
+        meta={"scale": scale, "n_frames": n_frames},
+    )
 
 
 def _check_disp(disp: Any, n_nodes: int) -> np.ndarray:
@@ -331,19 +355,11 @@ def mode_shape_animation(
             "hovertemplate": "%{text}<extra></extra>",
         },
     ]
-    frames = [{"name": n, "traces": [1, 2], "data": moving(p)} for n, p in zip(names, positions,
-                                                                           strict=True)]
-    menus, sliders = _animation_controls(names, frame_ms)
-    layout = _layout(
-        title,
-        scene=_scene(positions),
-        height=560,
-        showlegend=False,
-        updatemenus=menus,
-        sliders=sliders,
-        margin={"l": 10, "r": 10, "t": 50, "b": 60},
-        meta={"scale": scale, "n_frames": n_frames},
-    )
+    frames = [
+        {"name": n, "traces": [1, 2], "data": moving(p)}
+        for n, p in zip(names, positions, strict=True)
+    ]
+    layout = _animation_layout(title, positions, names, frame_ms, scale, n_frames)
     return {
         "data": data,
         "layout": layout,
@@ -390,9 +406,7 @@ def mode_shape_animations(
         name = f"mode {number}" + (f": {mode.label}" if mode.label else "")
         title = f"{name}, {mode.frequency_hz:.4g} Hz, ζ = {100 * mode.damping_ratio:.3g} %"
         displacement = node_displacements(mode.shape, coordinate_dofs, wireframe.node_names)
-        figures.append(
-            mode_shape_animation(wireframe, displacement, title=title, **kwargs)
-        )
+        figures.append(mode_shape_animation(wireframe, displacement, title=title, **kwargs))
         labels.append(f"{name} ({mode.frequency_hz:.4g} Hz)")
     return figures, labels
 
@@ -522,23 +536,10 @@ def surface_mode_animation(
         behaviour["harmonic"] = {
             "trace": 0,
             "n_frames": n_frames,
-            "base": dict(zip("xyz", np.asarray(_rounded(xyz, precision)).T.tolist(),
-                             strict=True)),
-            "re": dict(zip("xyz", _rounded_to(re_part, limit, precision).T.tolist(),
-                           strict=True)),
-            "im": dict(zip("xyz", _rounded_to(im_part, limit, precision).T.tolist(),
-                           strict=True)),
+            "base": dict(zip("xyz", np.asarray(_rounded(xyz, precision)).T.tolist(), strict=True)),
+            "re": dict(zip("xyz", _rounded_to(re_part, limit, precision).T.tolist(), strict=True)),
+            "im": dict(zip("xyz", _rounded_to(im_part, limit, precision).T.tolist(), strict=True)),
             "peak": scale * peak,
         }
-    menus, sliders = _animation_controls(names, frame_ms)
-    layout = _layout(
-        title,
-        scene=_scene(positions),
-        height=560,
-        showlegend=False,
-        updatemenus=menus,
-        sliders=sliders,
-        margin={"l": 10, "r": 10, "t": 50, "b": 60},
-        meta={"scale": scale, "n_frames": n_frames},
-    )
+    layout = _animation_layout(title, positions, names, frame_ms, scale, n_frames)
     return {"data": data, "layout": layout, "frames": frames, "railmodal": behaviour}

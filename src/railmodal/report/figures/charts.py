@@ -16,6 +16,7 @@ from railmodal.report.figures._common import (
     _floats,
     _layout,
     _text,
+    labelled_mac,
 )
 
 
@@ -49,14 +50,7 @@ def mac_heatmap(
     dict
         Figure with one ``heatmap`` trace; ``z`` rows follow ``row_labels`` top to bottom.
     """
-    matrix = np.asarray(mac, dtype=float)
-    rows = [str(v) for v in row_labels]
-    cols = rows if column_labels is None else [str(v) for v in column_labels]
-    if matrix.shape != (len(rows), len(cols)):
-        raise InputError(
-            f"is {matrix.shape} but there are {len(rows)} row and {len(cols)} column labels",
-            field="mac",
-        )
+    matrix, rows, cols = labelled_mac(mac, row_labels, column_labels)
     trace: dict[str, Any] = {
         "type": "heatmap",
         "z": matrix.tolist(),
@@ -77,12 +71,21 @@ def mac_heatmap(
     layout = _layout(
         title,
         xaxis=_axis(
-            column_title, showgrid=False, type="category", tickangle=-35, automargin=True,
+            column_title,
+            showgrid=False,
+            type="category",
+            tickangle=-35,
+            automargin=True,
             constrain="domain",
         ),
         yaxis=_axis(
-            row_title, showgrid=False, type="category", autorange="reversed", automargin=True,
-            scaleanchor="x", constrain="domain",  # square cells
+            row_title,
+            showgrid=False,
+            type="category",
+            autorange="reversed",
+            automargin=True,
+            scaleanchor="x",
+            constrain="domain",  # square cells
         ),
         height=min(size, 900),
         # room for the row labels (about 7 px a character at 12 px) and the axis title
@@ -366,9 +369,7 @@ def campbell_chart(
         if lo is not None and hi is not None:
             lo, hi = float(lo), float(hi)
             if not lo <= f0 <= hi:
-                raise InputError(
-                    f"band {lo}–{hi} Hz does not contain {f0} Hz", field=f"modes[{n}]"
-                )
+                raise InputError(f"band {lo}–{hi} Hz does not contain {f0} Hz", field=f"modes[{n}]")
             bands.append((lo, hi))
             traces.append(
                 {
@@ -382,8 +383,7 @@ def campbell_chart(
                     "line": {"width": 0},
                     "legendgroup": f"m{n}",
                     "showlegend": False,
-                    "hovertemplate": f"{_text(label)}: avoid {lo:.4g}–{hi:.4g} Hz"
-                    "<extra></extra>",
+                    "hovertemplate": f"{_text(label)}: avoid {lo:.4g}–{hi:.4g} Hz<extra></extra>",
                     "meta": {"role": "band"},
                 }
             )

@@ -30,8 +30,7 @@ _POLE_MARKERS: dict[PoleStatus, dict[str, Any]] = {
 }
 
 POLE_STATUSES: dict[str, dict[str, Any]] = {
-    status.key: {"name": status.label, "marker": marker}
-    for status, marker in _POLE_MARKERS.items()
+    status.key: {"name": status.label, "marker": marker} for status, marker in _POLE_MARKERS.items()
 }
 """Plotly legend name and marker of each pole class, strongest first, keyed by
 :attr:`railmodal.oma.stabilization.PoleStatus.key` (the classes and their meaning are
@@ -115,8 +114,7 @@ def stabilization_diagram(
 
     extra_names = list(extras)
     hover_extra = "".join(
-        f"<br>{_text(name)} = %{{customdata[{4 + n}]:.3g}}"
-        for n, name in enumerate(extra_names)
+        f"<br>{_text(name)} = %{{customdata[{4 + n}]:.3g}}" for n, name in enumerate(extra_names)
     )
     hover = (
         "f = %{customdata[1]:.4g} Hz<br>ζ = %{customdata[2]:.3%}<br>order %{customdata[3]}"

@@ -15,9 +15,20 @@ from railmodal.modal import ModeSet
 
 # -- (7) tables ----------------------------------------------------------------------------
 _VERDICT_CLASSES = {
-    "pass": "ok", "ok": "ok", "clear": "ok", "yes": "ok", "true": "ok",
-    "fail": "bad", "violates": "bad", "violation": "bad", "conflict": "bad", "no": "bad",
-    "false": "bad", "warn": "warn", "warning": "warn", "marginal": "warn",
+    "pass": "ok",
+    "ok": "ok",
+    "clear": "ok",
+    "yes": "ok",
+    "true": "ok",
+    "fail": "bad",
+    "violates": "bad",
+    "violation": "bad",
+    "conflict": "bad",
+    "no": "bad",
+    "false": "bad",
+    "warn": "warn",
+    "warning": "warn",
+    "marginal": "warn",
 }
 
 
@@ -184,6 +195,7 @@ def verdict_table(
     """
     cols = table(columns, rows).columns
     if verdict_key not in {k for k, _ in cols}:
-        raise InputError(f"verdict column {verdict_key!r} is not among the columns",
-                         field="verdict_key")
+        raise InputError(
+            f"verdict column {verdict_key!r} is not among the columns", field="verdict_key"
+        )
     return table(columns, rows, caption=caption, digits=digits, verdict_key=verdict_key)
