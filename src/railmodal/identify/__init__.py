@@ -1,8 +1,10 @@
 """Identification of modes from free decays (drop tests, impact or release tests).
 
 - :func:`fft_peak_frequencies` — the drop-test paper's FFT peak picking;
-- :func:`era_free_decay` / :func:`era_modes` — ERA with stabilization over model orders,
-  sub-band cascade and least-squares refinement: frequency, damping and shape;
+- :func:`era_free_decay` / :func:`era_modes` with :class:`EraSettings` — ERA with
+  stabilization over model orders, sub-band cascade and least-squares refinement:
+  frequency, damping and shape (stabilization as
+  :class:`railmodal.oma.stabilization.StabilizationDiagram`, as for OMA);
 - :func:`identify_free_decay` — both on one recording window;
   :func:`compare_with_reference` — errors against reference (e.g. eigen) modes.
 """

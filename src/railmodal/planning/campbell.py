@@ -198,6 +198,15 @@ class CampbellData:
     conflicts: tuple[CampbellConflict, ...]
 
     @property
+    def marked_speeds_kmh(self) -> tuple[float, float] | None:
+        """Speed band in km/h a chart shades: ±0.5 km/h about the speed of a one-speed
+        plan (whose axis starts at standstill); None when the axis is the plan's range."""
+        if not self.single_speed:
+            return None
+        speed = self.operating_range_kmh[0]
+        return (speed - 0.5, speed + 0.5)
+
+    @property
     def selected_diameter_m(self) -> float:
         """Wheel diameter of the drawn lines, crossings and conflicts in m."""
         return self.diameters_m[1]

@@ -84,7 +84,8 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
             ax.plot([conflict.speed_from_kmh, conflict.speed_to_kmh],
                     [conflict.frequency_from_hz, conflict.frequency_to_hz],
                     color="red", lw=3.5, solid_capstyle="butt")
-        ax.axvspan(*data.operating_range_kmh, color="gray", alpha=0.08, lw=0)
+        if data.marked_speeds_kmh is not None:
+            ax.axvspan(*data.marked_speeds_kmh, color="gray", alpha=0.08, lw=0)
         ax.set_xlim(float(v[0]), float(v[-1]) + 0.08 * float(v[-1] - v[0]))
         ax.set_ylim(0.0, y_top)
         ax.set_xlabel("speed (km/h)")

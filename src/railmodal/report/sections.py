@@ -891,11 +891,9 @@ def _case_chart(result: Any, case_index: int, criterion: str | None,
             "frequency_hz": 0.5 * (conflict.frequency_from_hz + conflict.frequency_to_hz),
             "label": f"{data.lines[conflict.line_index].label}: {_ranges_text([(a, b)])} km/h",
         })
-    speed = data.operating_range_kmh[0]
-    operating = (speed - 0.5, speed + 0.5) if data.single_speed else None
     return campbell_chart(
         data.speeds_kmh, excitations, modes, conflicts=conflicts,
-        operating_speeds_kmh=operating,
+        operating_speeds_kmh=data.marked_speeds_kmh,
         title=f"Campbell chart: {data.title}, {data.criterion} "
               f"(D = {data.selected_diameter_m:g} m)",
     )
