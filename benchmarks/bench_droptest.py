@@ -21,14 +21,14 @@ from threadpoolctl import threadpool_limits
 from railmodal.vehicle.drop_analysis import drop_study, free_decay_start_s, identify_condition
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, simulate_drop
 from railmodal.vehicle.energy import motion_mode_energy
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.presets import load_preset
 
 
 def stage_times(preset: str, settings: DropSettings) -> dict[str, float]:
     """Wall time (s) of each stage for the four conditions."""
-    model = build_model(load_preset(preset))
+    model = build_vehicle_model(load_preset(preset))
     t0 = time.perf_counter()
     modes = vehicle_modes(model)
     t1 = time.perf_counter()
@@ -59,10 +59,10 @@ def main() -> None:
           f"dt = {1e3 * settings.dt_s:g} ms (best of {args.repeat}); BLAS limited to 1 thread; "
           f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     with threadpool_limits(1):
-        model = build_model(load_preset(presets[0]))
+        model = build_vehicle_model(load_preset(presets[0]))
         drop_study(model, list(CONDITIONS.values()), settings)  # warm-up (imports, caches)
         for preset in presets:
-            model = build_model(load_preset(preset))
+            model = build_vehicle_model(load_preset(preset))
             totals, cpus = [], []
             for _ in range(args.repeat):
                 t, cpu = time.perf_counter(), time.process_time()

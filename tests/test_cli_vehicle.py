@@ -10,7 +10,7 @@ import pytest
 
 from railmodal.cli import main
 from railmodal.io.vehicle import load_vehicle_file
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.presets import load_preset
 
@@ -37,7 +37,7 @@ def test_modes_writes_json_and_csv(tmp_path, capsys):
         "label", "frequency_hz", "damped_frequency_hz", "damping_ratio", "overdamped", "shape"
     }
     assert set(first["shape"]) == set(doc["dof_order"])
-    expected = vehicle_modes(build_model(load_preset("metro"))).damped
+    expected = vehicle_modes(build_vehicle_model(load_preset("metro"))).damped
     assert [m["frequency_hz"] for m in doc["modes"]] == pytest.approx(
         list(expected.frequencies_hz), rel=1e-12
     )

@@ -352,11 +352,11 @@ def _workflow_report(path: Path):
     from railmodal.oma.synthetic import AmbientSettings, ambient_accelerations, bogie_frame_model
     from railmodal.planning import FrequencyPlan, PlanCase, builtin_criteria, wheel_polygon
     from railmodal.report.sections import oma_section, plan_section, vehicle_modes_section
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.modes import vehicle_modes
     from railmodal.vehicle.presets import load_preset
 
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     modes = vehicle_modes(model)
     record = ambient_accelerations(bogie_frame_model(6, rng=0),
                                    AmbientSettings(duration_s=12.0, sample_rate_hz=400.0), rng=21)

@@ -66,11 +66,11 @@ def _titled(specs: dict, start: str) -> list[dict]:
 # -- fixtures: small real results ----------------------------------------------------------
 @pytest.fixture(scope="module")
 def vehicle():
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.modes import vehicle_modes
     from railmodal.vehicle.presets import load_preset
 
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     return model, vehicle_modes(model)
 
 
@@ -172,14 +172,14 @@ def test_vehicle_modes_section(vehicle, tmp_path):
 
 
 def test_vehicle_without_equipment_has_no_equipment_box(tmp_path):
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.modes import vehicle_modes
     from railmodal.vehicle.params import VehicleParameters
     from railmodal.vehicle.presets import preset_data
 
     data = preset_data("metro")
     data["equipment"] = None
-    model = build_model(VehicleParameters.model_validate(data))
+    model = build_vehicle_model(VehicleParameters.model_validate(data))
     wireframe, points = vehicle_wireframe(model)
     assert model.n_dof == 9 and {b for b, _, _ in points} == {"carbody", "front_bogie",
                                                               "rear_bogie"}

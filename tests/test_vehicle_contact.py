@@ -11,13 +11,13 @@ from railmodal.cli import main
 from railmodal.errors import InputError
 from railmodal.vehicle.contact import ContactOptions, simulate_contact_drop
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, simulate_drop
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.presets import load_preset
 
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(load_preset("metro"))
+    return build_vehicle_model(load_preset("metro"))
 
 
 def test_static_contact_forces_carry_the_whole_weight(model):

@@ -11,7 +11,7 @@ import pytest
 from railmodal.cli import main
 from railmodal.vehicle.drop_analysis import analyse_condition, drop_study
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, drop_delays_s, simulate_drop
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.presets import load_preset
 from railmodal.vehicle.validity import check_drop
@@ -19,7 +19,7 @@ from railmodal.vehicle.validity import check_drop
 
 @pytest.fixture(scope="module", params=["metro", "manchester-1"])
 def study(request):
-    model = build_model(load_preset(request.param))
+    model = build_vehicle_model(load_preset(request.param))
     return drop_study(model, list(CONDITIONS.values()), identify=False)
 
 
@@ -41,7 +41,7 @@ def test_each_condition_excites_its_target_motion(study):
 
 def test_condition_c_needs_the_axle_by_axle_drop():
     """Two axles of one bogie dropping together do not pitch it: < 1 % bogie pitch."""
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     modes = vehicle_modes(model)
     together = analyse_condition(model, modes, CONDITIONS["c"],
                                  DropSettings(timing="simultaneous"), identify=False)
@@ -49,7 +49,7 @@ def test_condition_c_needs_the_axle_by_axle_drop():
 
 
 def test_push_off_timing():
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     wheelbase = 2 * model.parameters.geometry.semi_wheelbase_m
     settings = DropSettings(speed_kmh=3.0, duration_s=2.0)
     delays = drop_delays_s(model, CONDITIONS["c"], settings)
@@ -82,7 +82,7 @@ def test_narrative_sets_the_model_beside_the_paper(study):
 def test_wheel_lift_detected_at_the_papers_200_mm():
     """A step drop stretches each dropping primary spring by h at once: with h = 0.2 m it
     is h − (static deflection) in tension, the analytic value."""
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     modes = vehicle_modes(model)
     h = 0.2
     response = simulate_drop(model, CONDITIONS["a"], DropSettings(height_m=h, duration_s=3))

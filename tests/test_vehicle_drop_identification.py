@@ -10,14 +10,14 @@ import pytest
 from railmodal.cli import main
 from railmodal.vehicle.drop_analysis import drop_study
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, simulate_drop
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.presets import load_preset
 
 
 @pytest.fixture(scope="module", params=["metro", "manchester-1"])
 def study(request):
-    model = build_model(load_preset(request.param))
+    model = build_vehicle_model(load_preset(request.param))
     return drop_study(model, list(CONDITIONS.values()))
 
 
@@ -62,7 +62,7 @@ def test_study_json_has_the_documented_fields(study):
 def test_identify_decay_cli_on_a_recorded_drop(tmp_path, capsys):
     """The measured-data path: a drop written as an NPZ recording and identified by the
     `identify decay` command agrees with the eigen solution."""
-    model = build_model(load_preset("manchester-1"))
+    model = build_vehicle_model(load_preset("manchester-1"))
     response = simulate_drop(model, CONDITIONS["a"], DropSettings(duration_s=10, dt_s=1e-3))
     path = tmp_path / "drop.npz"
     np.savez(path, data=response.sensor_acceleration_m_s2.T, fs=1000.0,

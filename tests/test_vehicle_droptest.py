@@ -18,7 +18,7 @@ from railmodal.vehicle.droptest import (
     wheel_input,
 )
 from railmodal.vehicle.energy import modal_contributions, motion_mode_energy
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.params import VehicleParameters
 from railmodal.vehicle.presets import load_preset, preset_data
@@ -26,7 +26,7 @@ from railmodal.vehicle.presets import load_preset, preset_data
 
 @pytest.fixture(scope="module")
 def metro():
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     return model, vehicle_modes(model)
 
 
@@ -155,7 +155,7 @@ def test_mem_without_static_offset_removal_would_leak(metro):
 def test_response_is_linear_in_drop_height(height, xe):
     data = preset_data("manchester-1")
     data["equipment"]["position_x_m"] = xe
-    model = build_model(VehicleParameters.model_validate(data))
+    model = build_vehicle_model(VehicleParameters.model_validate(data))
     base = simulate_drop(model, CONDITIONS["b"], DropSettings(height_m=0.01, duration_s=1))
     scaled = simulate_drop(model, CONDITIONS["b"], DropSettings(height_m=height, duration_s=1))
     np.testing.assert_allclose(scaled.displacement, base.displacement * height / 0.01,

@@ -13,7 +13,7 @@ from railmodal.cli import main
 from railmodal.io.writers import write_recording
 from railmodal.recording import Channel, Recording
 from railmodal.vehicle.droptest import CONDITIONS, DropSettings, simulate_drop
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import vehicle_modes
 from railmodal.vehicle.motion_id import motion_type
 from railmodal.vehicle.params import VehicleParameters
@@ -29,11 +29,11 @@ def _perturbed():
     data["suspension"]["secondary_stiffness_n_per_m"] *= 1.10
     data["suspension"]["primary_stiffness_n_per_m"] *= 1.06
     data["equipment"]["mount_stiffness_n_per_m"] *= 0.92
-    return build_model(VehicleParameters.model_validate(data))
+    return build_vehicle_model(VehicleParameters.model_validate(data))
 
 
 def _record(tmp_path, condition: str, noise: float = 0.005, drop_at_s: float = DROP_AT_S):
-    nominal = build_model(load_preset("metro"))
+    nominal = build_vehicle_model(load_preset("metro"))
     sensors = default_sensors(nominal)
     response = simulate_drop(_perturbed(), CONDITIONS[condition],
                              DropSettings(pre_drop_s=drop_at_s, duration_s=8.0), sensors)

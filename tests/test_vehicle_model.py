@@ -8,7 +8,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from railmodal.vehicle.model import build_model
+from railmodal.vehicle.model import build_vehicle_model
 from railmodal.vehicle.modes import state_matrix, vehicle_modes
 from railmodal.vehicle.params import VehicleParameters
 from railmodal.vehicle.presets import load_preset, preset_data, preset_names
@@ -27,17 +27,17 @@ def no_equipment(name: str = "metro") -> dict:
 
 
 def test_dof_order_and_sizes():
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     assert model.dof_names[:3] == ("carbody.bounce", "carbody.pitch", "carbody.roll")
     assert model.dof_names[9:] == ("equipment.bounce", "equipment.pitch", "equipment.roll")
     assert model.mass.shape == model.stiffness.shape == model.damping.shape == (12, 12)
     assert model.wheel_stiffness.shape == model.wheel_damping.shape == (12, 8)
-    assert build_model(params_from(no_equipment())).n_dof == 9
+    assert build_vehicle_model(params_from(no_equipment())).n_dof == 9
 
 
 @pytest.mark.parametrize("name", preset_names())
 def test_matrices_symmetric_and_definite(name):
-    model = build_model(load_preset(name))
+    model = build_vehicle_model(load_preset(name))
     for matrix in (model.mass, model.stiffness, model.damping):
         np.testing.assert_allclose(matrix, matrix.T, rtol=0, atol=1e-9 * np.abs(matrix).max())
     assert np.linalg.eigvalsh(model.mass).min() > 0
@@ -48,7 +48,7 @@ def test_matrices_symmetric_and_definite(name):
 def test_sign_conventions_from_wheel_inputs():
     """Raising only the front wheels pitches the carbody nose up (negative θ) statically;
     raising only the left wheels rolls it left-up (positive φ)."""
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     base = model.static_equilibrium()
     front = model.static_equilibrium(np.array([0.01] * 4 + [0.0] * 4)) - base
     left = model.static_equilibrium(np.array([0.01, 0.0] * 4)) - base
@@ -85,7 +85,7 @@ def test_bounce_decouples_into_closed_form_two_dof():
     omega2 = np.array([(-b - root) / (2 * a), (-b + root) / (2 * a)])
     expected = np.sqrt(omega2) / (2 * np.pi)
 
-    result = vehicle_modes(build_model(params_from(data)))
+    result = vehicle_modes(build_vehicle_model(params_from(data)))
     undamped = {m.label: m.frequency_hz for m in result.undamped}
     assert undamped["carbody bounce"] == pytest.approx(expected[0], rel=1e-10)
     assert undamped["bogies bounce, in-phase"] == pytest.approx(expected[1], rel=1e-10)
@@ -103,7 +103,7 @@ def test_damped_bounce_matches_characteristic_polynomial():
     roots = np.roots(quartic)
     roots = roots[roots.imag > 0]
     roots = roots[np.argsort(np.abs(roots))]
-    result = vehicle_modes(build_model(params_from(data)))
+    result = vehicle_modes(build_vehicle_model(params_from(data)))
     modes = {mode.label: mode for mode in result.damped}
     for label, root in zip(("carbody bounce", "bogies bounce, in-phase"), roots, strict=True):
         mode = modes[label]
@@ -138,7 +138,7 @@ def _hand_static(data: dict) -> dict[str, float]:
 def test_static_deflection_equals_hand_calculation(xe, me):
     data = preset_data("metro")
     data["equipment"].update(position_x_m=xe, mass_kg=me)
-    model = build_model(params_from(data))
+    model = build_vehicle_model(params_from(data))
     q = model.static_equilibrium()
     hand = _hand_static(data)
     idx = model.dof_index
@@ -162,7 +162,7 @@ def test_damped_eigenvalues_match_symmetric_linearization(name):
     """Compare with the QEP (s²M + sC + K)φ = 0 solved through the symmetric pencil
     [[C, M], [M, 0]] y' + [[K, 0], [0, -M]] y = 0 (another linearization, another solver
     call)."""
-    model = build_model(load_preset(name))
+    model = build_vehicle_model(load_preset(name))
     m, c, k = model.mass, model.damping, model.stiffness
     n = model.n_dof
     z = np.zeros((n, n))
@@ -193,7 +193,7 @@ EXPECTED_LABELS = {
 
 @pytest.mark.parametrize("name", preset_names())
 def test_labels_on_presets(name):
-    result = vehicle_modes(build_model(load_preset(name)))
+    result = vehicle_modes(build_vehicle_model(load_preset(name)))
     labels = result.damped.labels
     assert set(labels) == EXPECTED_LABELS
     assert len(labels) == 12
@@ -219,7 +219,7 @@ def test_labels_on_presets(name):
 def test_overdamped_modes_reported_not_dropped():
     data = preset_data("metro")
     data["suspension"]["primary_damping_n_s_per_m"] = 150e3
-    model = build_model(params_from(data))
+    model = build_vehicle_model(params_from(data))
     result = vehicle_modes(model)
     assert len(result.damped) == 12
     over = [m for m in result.damped if m.overdamped]
@@ -253,7 +253,7 @@ def test_state_space_modes_consistent_for_random_vehicles(scale_k, scale_m, scal
     data["carbody"]["mass_kg"] *= scale_m
     data["equipment"]["mount_damping_n_s_per_m"] *= scale_c
     data["equipment"].update(position_x_m=xe, position_y_m=ye)
-    model = build_model(params_from(data))
+    model = build_vehicle_model(params_from(data))
     result = vehicle_modes(model)
     assert len(result.damped) == 12
     eig = np.linalg.eigvals(state_matrix(model))

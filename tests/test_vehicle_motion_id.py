@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from railmodal.errors import InputError
 from railmodal.vehicle.drop_analysis import drop_study
 from railmodal.vehicle.droptest import CONDITIONS
-from railmodal.vehicle.model import BODIES, build_model
+from railmodal.vehicle.model import BODIES, build_vehicle_model
 from railmodal.vehicle.motion_id import motion_peak, motion_type
 from railmodal.vehicle.presets import load_preset
 from railmodal.vehicle.sensors import (
@@ -29,7 +29,7 @@ from railmodal.vehicle.sensors import (
 
 @pytest.fixture(scope="module", params=["metro", "manchester-1"])
 def study(request):
-    model = build_model(load_preset(request.param))
+    model = build_vehicle_model(load_preset(request.param))
     return drop_study(model, list(CONDITIONS.values()))
 
 
@@ -80,7 +80,7 @@ def test_acceleration_peak_is_the_undamped_frequency(zeta, f_n, phase):
 @given(motion=st.lists(st.floats(-1, 1), min_size=12, max_size=12),
        flip=st.integers(0, 21))
 def test_rigid_body_fit_recovers_any_rigid_motion(motion, flip):
-    model = build_model(load_preset("metro"))
+    model = build_vehicle_model(load_preset("metro"))
     sensors = default_sensors(model)
     sensors[flip] = SensorPoint(sensors[flip].name, sensors[flip].body, sensors[flip].x_m,
                                 sensors[flip].y_m, -1.0)
@@ -102,7 +102,7 @@ def test_fit_refuses_collinear_or_too_few_sensors():
 
 
 def test_layout_file_round_trip_and_errors(tmp_path):
-    model = build_model(load_preset("manchester-1"))
+    model = build_vehicle_model(load_preset("manchester-1"))
     sensors = default_sensors(model)
     sensors[3] = SensorPoint(sensors[3].name, "carbody", sensors[3].x_m, sensors[3].y_m, -1.0)
     path = tmp_path / "layout.yaml"

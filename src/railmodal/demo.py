@@ -129,10 +129,10 @@ def _vehicle(run: _Run, quick: bool):
     from railmodal.vehicle.drop_analysis import drop_study
     from railmodal.vehicle.droptest import CONDITIONS as DROPS
     from railmodal.vehicle.droptest import DropSettings
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.presets import DEFAULT_PRESET, load_preset
 
-    model = build_model(load_preset(DEFAULT_PRESET))
+    model = build_vehicle_model(load_preset(DEFAULT_PRESET))
     study = drop_study(model, list(DROPS.values()), DropSettings(duration_s=6.0 if quick else 10.0))
     modes = study.modes
     write_modeset_json(

@@ -47,11 +47,11 @@ def modes_command(
     """Eigen analysis of the vehicle model: f_n, f_d, damping ratio and labels."""
     from railmodal.io.results import write_modeset_csv, write_modeset_json
     from railmodal.io.vehicle import resolve_vehicle
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.modes import vehicle_modes
 
     parameters = resolve_vehicle(preset, vehicle_file)
-    model = build_model(parameters)
+    model = build_vehicle_model(parameters)
     result = vehicle_modes(model)
     rows = [
         (
@@ -124,11 +124,11 @@ def template_command(preset: str | None) -> None:
 def sensors_command(preset: str | None, vehicle_file: Path | None) -> None:
     """Print the default sensor layout (YAML) to edit for --sensors."""
     from railmodal.io.vehicle import resolve_vehicle
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
     from railmodal.vehicle.sensors import default_sensors, sensor_layout_yaml
 
     parameters = resolve_vehicle(preset, vehicle_file)
-    model = build_model(parameters)
+    model = build_vehicle_model(parameters)
     click.echo(sensor_layout_yaml(default_sensors(model),
                                   f"default layout for {parameters.name}"), nl=False)
 
@@ -198,10 +198,10 @@ def droptest_command(
     from railmodal.io.vehicle import resolve_vehicle
     from railmodal.vehicle.drop_analysis import drop_study
     from railmodal.vehicle.droptest import DropSettings, resolve_conditions
-    from railmodal.vehicle.model import build_model
+    from railmodal.vehicle.model import build_vehicle_model
 
     parameters = resolve_vehicle(preset, vehicle_file)
-    model = build_model(parameters)
+    model = build_vehicle_model(parameters)
     settings = DropSettings(
         height_m=height_m, profile=profile, timing=timing, speed_kmh=speed_kmh,
         duration_s=duration_s, dt_s=dt_s, integrator=integrator, theta=theta,

@@ -1,6 +1,13 @@
 """The vehicle system: parameters, the 12-DOF vertical model and its modes."""
 
-from railmodal.vehicle.model import BODIES, MOTIONS, WHEELS, VehicleModel, build_model
+from railmodal.vehicle.model import (
+    BODIES,
+    MOTIONS,
+    WHEELS,
+    VehicleModel,
+    build_model,
+    build_vehicle_model,
+)
 from railmodal.vehicle.modes import VehicleModes, undamped_modes, vehicle_modes
 from railmodal.vehicle.params import VehicleParameters
 from railmodal.vehicle.presets import DEFAULT_PRESET, load_preset, preset_names
@@ -14,6 +21,7 @@ __all__ = [
     "VehicleModes",
     "VehicleParameters",
     "build_model",
+    "build_vehicle_model",
     "load_preset",
     "preset_names",
     "undamped_modes",

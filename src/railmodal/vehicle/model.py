@@ -187,7 +187,7 @@ def axle_positions_m(parameters: VehicleParameters) -> tuple[float, float, float
     return (lb + lw, lb - lw, -lb + lw, -lb - lw)
 
 
-def build_model(parameters: VehicleParameters) -> VehicleModel:
+def build_vehicle_model(parameters: VehicleParameters) -> VehicleModel:
     """Assemble ``M``, ``C``, ``K`` and the wheel input matrices.
 
     Parameters
@@ -304,3 +304,9 @@ def build_model(parameters: VehicleParameters) -> VehicleModel:
         gravity_force=gravity,
         connections=tuple(connections),
     )
+
+
+build_model = build_vehicle_model
+"""Deprecated name of :func:`build_vehicle_model` (it clashed with
+:func:`railmodal.fem.analysis.build_model`); kept only while code written against the old
+name is merged, then to be removed."""

@@ -212,7 +212,7 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
     Parameters
     ----------
     model : VehicleModel
-        Assembled model (:func:`railmodal.vehicle.model.build_model`).
+        Assembled model (:func:`railmodal.vehicle.model.build_vehicle_model`).
 
     Returns
     -------
