@@ -367,16 +367,7 @@ def _era_free_decay(
     names = _channel_names(channel_names, samples.shape[0])
     _check_band(fmin_hz, fmax_hz, rate)
     bands = _bands(settings.bands_hz, fmin_hz, fmax_hz, rate)
-    options = {
-        "max_order": int(settings.max_order) // 2 * 2,
-        "block_rows": settings.block_rows,
-        "max_damping_ratio": float(settings.max_damping_ratio),
-        "tol_f": float(settings.stability_frequency_tol),
-        "tol_zeta": float(settings.stability_damping_tol),
-        "min_stable_fraction": float(settings.min_stable_fraction),
-        "min_energy_share": float(settings.min_energy_share),
-        "refine": bool(settings.refine),
-    }
+    min_energy_share = float(settings.min_energy_share)
     found: list[dict[str, Any]] = []
     diagnostics = []
     rates: list[float] = []
@@ -398,7 +389,15 @@ def _era_free_decay(
             factor = max(1, int(top.rate_hz // (oversampling * high)))
             analysed = _block_mean(remaining, factor)
             analysis_rate, fixed = top.rate_hz / factor, np.zeros(0, complex)
-        band = _identify_band(analysed, analysis_rate, fixed, low, high, **options)
+        band = _identify_band(
+            analysed, analysis_rate, fixed, low, high,
+            max_order=int(settings.max_order) // 2 * 2, block_rows=settings.block_rows,
+            max_damping_ratio=float(settings.max_damping_ratio),
+            tol_f=float(settings.stability_frequency_tol),
+            tol_zeta=float(settings.stability_damping_tol),
+            min_stable_fraction=float(settings.min_stable_fraction),
+            min_energy_share=min_energy_share, refine=bool(settings.refine),
+        )
         if step > 0:
             # energy left for this band relative to the top band's (RMS-scaled channels):
             # a mode of a lower band must also carry 1 % of min_energy_share of the whole
@@ -407,7 +406,7 @@ def _era_free_decay(
             ratio = float(np.mean(np.mean(analysed**2, axis=1) / top_power))
             band["modes"] = [
                 m for m in band["modes"]
-                if m["share"] * ratio >= 0.01 * options["min_energy_share"]
+                if m["share"] * ratio >= 0.01 * min_energy_share
             ]
         # residues referred to the top band's time base (block means scale them) ...
         gain = _block_mean_gain(band["poles"], factor, top.rate_hz)
@@ -919,11 +918,11 @@ def _stable_clusters(
             & (np.abs(zeta[candidates] - zeta[seed]) < 2 * tol_zeta * max(zeta[seed], 1e-3))
         ]
         # one pole per order: the one closest to the seed
-        members = []
-        for o in np.unique(order[near]):
-            at_order = near[order[near] == o]
-            members.append(at_order[np.argmin(np.abs(fd[at_order] - fd[seed]))])
-        members = np.array(members, dtype=int)
+        members = np.array(
+            [near[order[near] == o][np.argmin(np.abs(fd[near[order[near] == o]] - fd[seed]))]
+             for o in np.unique(order[near])],
+            dtype=int,
+        )
         if members.size < needed:
             continue
         assigned[members] = True

@@ -271,11 +271,11 @@ def campbell_data(
     if single:
         low, top = 0.0, max(top, 1.0)
     v_kmh = np.unique(np.concatenate([np.linspace(low, top, max(int(n_speeds), 2)), speeds]))
-    lines = []
-    for line in range(plan.line_excitation.size):
-        exc_index = int(plan.line_excitation[line])
+    lines: list[CampbellLine] = []
+    for position in range(plan.line_excitation.size):
+        exc_index = int(plan.line_excitation[position])
         exc = plan.excitations[exc_index]
-        order = int(plan.line_order[line])
+        order = int(plan.line_order[position])
         k = list(exc.orders).index(order)
         slope = float(exc.hz_per_kmh([d_sel])[k, 0]) * KMH_PER_M_S
         lines.append(

@@ -112,6 +112,9 @@ def _era_figure(diagram: StabilizationDiagram, title: str):
     from matplotlib.figure import Figure
 
     bands = diagram.poles.metadata["bands_hz"]
+    band_index = np.asarray(diagram.band_index)
+    n_poles = band_index.size
+    mode_index = np.full(n_poles, -1) if diagram.mode_index is None else diagram.mode_index
     fig = Figure(figsize=(5 * len(bands), 4.5), dpi=120)
     axes = fig.subplots(1, len(bands), squeeze=False)
     frequency = diagram.damped_frequencies_hz
@@ -119,10 +122,10 @@ def _era_figure(diagram: StabilizationDiagram, title: str):
     stable_status = diagram.status != PoleStatus.NEW
     for index, (low, high) in enumerate(bands):
         axis = axes[0, index]
-        sel = (diagram.band_index == index) & (frequency <= high * 1.2) & ~diagram.real
+        sel = (band_index == index) & (frequency <= high * 1.2) & ~diagram.real
         unstable = sel & ~stable_status
-        stable = sel & stable_status & (diagram.mode_index < 0)
-        chosen = sel & (diagram.mode_index >= 0)
+        stable = sel & stable_status & (mode_index < 0)
+        chosen = sel & (mode_index >= 0)
         axis.plot(frequency[unstable], order[unstable], ".", color="0.7", ms=3, label="pole")
         axis.plot(frequency[stable], order[stable], "o", mfc="none", color="C0", ms=4,
                   label="stable")
