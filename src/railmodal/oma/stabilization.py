@@ -8,13 +8,25 @@ participation vectors (PolyMAX) or of the shapes (SSI, or when there is no parti
 is ``≥ min_vector_mac``. Hard criteria (damping range, MPC, MPD of the quick shape) are
 applied independently and reported as a separate mask.
 
-Status codes (:data:`STATUS_NAMES`): 0 new, 1 frequency, 2 frequency+damping,
-3 frequency+vector, 4 stable (all three).
+The pole-status vocabulary of railmodal is :class:`PoleStatus`, defined here once and used
+by every renderer (:mod:`railmodal.plots.stabilization`, :mod:`railmodal.report`) and by the
+ERA stabilization of :mod:`railmodal.identify.era`:
+
+====  =============  ====================  ================================================
+code  key            label                 meaning (against the next lower order)
+====  =============  ====================  ================================================
+0     ``new``        new / unstable        no pole within the frequency tolerance
+1     ``frequency``  stable f              frequency within tolerance only
+2     ``damping``    stable f and ζ        frequency and damping within tolerance
+3     ``vector``     stable f and shape    frequency and vector (MAC) within tolerance
+4     ``stable``     stable (f, ζ, shape)  frequency, damping and vector within tolerance
+====  =============  ====================  ================================================
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -22,12 +34,62 @@ from railmodal.errors import InputError
 from railmodal.modal import mean_phase_deviation, modal_phase_collinearity
 from railmodal.oma.poles import PoleSet, rowwise_mac
 
-STATUS_NAMES = ("new", "frequency", "damping", "vector", "stable")
-"""Names of the status codes 0–4 (``"damping"`` = frequency and damping stable,
-``"vector"`` = frequency and vector stable, ``"stable"`` = all)."""
 
-STABLE = 4
-"""Status code of a pole stable in frequency, damping and vector."""
+class PoleStatus(IntEnum):
+    """Stability class of a pole against the next lower model order.
+
+    The integer value is the status code stored in :attr:`StabilizationDiagram.status`;
+    a larger code is a stronger class except that ``VECTOR`` (3) and ``DAMPING`` (2) are
+    not ordered against each other (both are frequency plus one more criterion).
+    :attr:`key` is the lower-case name used in JSON and report data, :attr:`label` the
+    text a legend shows and :attr:`meaning` the definition (see the module's table).
+    """
+
+    NEW = 0
+    FREQUENCY = 1
+    DAMPING = 2
+    VECTOR = 3
+    STABLE = 4
+
+    @property
+    def key(self) -> str:
+        """Lower-case name (``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``,
+        ``"stable"``), as in :data:`STATUS_NAMES`."""
+        return self.name.lower()
+
+    @property
+    def label(self) -> str:
+        """Short legend text (``"stable f and ζ"`` …)."""
+        return _STATUS_LABELS[self]
+
+    @property
+    def meaning(self) -> str:
+        """One-sentence definition of the class."""
+        return _STATUS_MEANINGS[self]
+
+
+_STATUS_LABELS = {
+    PoleStatus.NEW: "new / unstable",
+    PoleStatus.FREQUENCY: "stable f",
+    PoleStatus.DAMPING: "stable f and ζ",
+    PoleStatus.VECTOR: "stable f and shape",
+    PoleStatus.STABLE: "stable (f, ζ, shape)",
+}
+_STATUS_MEANINGS = {
+    PoleStatus.NEW: "no pole of the next lower order within the frequency tolerance",
+    PoleStatus.FREQUENCY: "frequency within tolerance of the next lower order, damping and "
+    "vector not",
+    PoleStatus.DAMPING: "frequency and damping within tolerance of the next lower order",
+    PoleStatus.VECTOR: "frequency and vector (MAC) within tolerance of the next lower order",
+    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower "
+    "order",
+}
+
+STATUS_NAMES = tuple(status.key for status in PoleStatus)
+"""Keys of the status codes 0–4, ``STATUS_NAMES[code] == PoleStatus(code).key``."""
+
+STABLE = int(PoleStatus.STABLE)
+"""Status code of a pole stable in frequency, damping and vector (``PoleStatus.STABLE``)."""
 
 
 @dataclass(frozen=True)
@@ -72,24 +134,39 @@ class StabilizationCriteria:
 class StabilizationDiagram:
     """Poles with their stability status, plus the spectrum to draw underneath.
 
+    The one stabilization type of railmodal: OMA (PolyMAX, SSI-cov,
+    :func:`stabilization_diagram`) and ERA on free decays
+    (:func:`railmodal.identify.era.era_free_decay`, ``poles.method == "era"``) both return
+    it, and :func:`railmodal.plots.stabilization.plot_stabilization` draws both.
+
     Parameters
     ----------
     poles : PoleSet
-        All poles of the sweep.
+        All poles of the sweep. ERA also keeps real (non-oscillating) decays, stored as
+        real negative ``s`` (rad/s): their ``frequencies_hz`` is the pseudo-frequency
+        ``−s/2π`` and their damping ratio 1.
     status : numpy.ndarray
-        Status code per pole (see :data:`STATUS_NAMES`), ``(n_poles,)`` int.
+        Status code per pole (a :class:`PoleStatus` value), ``(n_poles,)`` int. ERA tests
+        frequency and damping only, so its poles are ``DAMPING`` or ``NEW``.
     hard_ok : numpy.ndarray
-        True where the pole passes the hard criteria, ``(n_poles,)`` bool.
+        True where the pole passes the hard criteria, ``(n_poles,)`` bool (all True for
+        ERA, which has no hard criteria on the stored poles).
     mpc : numpy.ndarray
-        MPC of each pole's quick shape (0–1).
+        MPC of each pole's quick shape (0–1); NaN where the method keeps no shapes (ERA).
     mpd_deg : numpy.ndarray
-        MPD of each pole's quick shape in degrees.
-    criteria : StabilizationCriteria
-        The thresholds used.
+        MPD of each pole's quick shape in degrees; NaN where there are no shapes.
+    criteria : StabilizationCriteria or None
+        The thresholds used; None for ERA (its tolerances are in ``poles.metadata``).
     spectrum_frequencies_hz : numpy.ndarray
-        Frequency lines of the spectrum in Hz.
+        Frequency lines of the spectrum in Hz (empty if none).
     spectrum : numpy.ndarray
         Sum of the power spectra (or the first singular value) on those lines (units²·s).
+    mode_index : numpy.ndarray, optional
+        Index of the identified mode each pole was assigned to, −1 if none,
+        ``(n_poles,)`` int (ERA).
+    band_index : numpy.ndarray, optional
+        Index of the analysis band of each pole, ``(n_poles,)`` int (ERA; the bands in Hz
+        are ``poles.metadata["bands_hz"]``).
     """
 
     poles: PoleSet
@@ -97,13 +174,27 @@ class StabilizationDiagram:
     hard_ok: np.ndarray
     mpc: np.ndarray
     mpd_deg: np.ndarray
-    criteria: StabilizationCriteria
+    criteria: StabilizationCriteria | None
     spectrum_frequencies_hz: np.ndarray
     spectrum: np.ndarray
+    mode_index: np.ndarray | None = None
+    band_index: np.ndarray | None = None
+
+    @property
+    def real(self) -> np.ndarray:
+        """True for real (non-oscillating) decays, ``(n_poles,)`` bool."""
+        return self.poles.poles.imag == 0
+
+    @property
+    def damped_frequencies_hz(self) -> np.ndarray:
+        """Damped natural frequency ``Im s / 2π`` of each pole in Hz (the pseudo-frequency
+        ``−s/2π`` for a real decay)."""
+        s = self.poles.poles
+        return np.where(self.real, -s.real, s.imag) / (2 * np.pi)
 
     def counts(self) -> dict[str, int]:
         """Number of poles of each status."""
-        return {name: int(np.sum(self.status == code)) for code, name in enumerate(STATUS_NAMES)}
+        return {s.key: int(np.sum(self.status == s)) for s in PoleStatus}
 
 
 def shape_quality(shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,10 +288,10 @@ def stabilization_diagram(
         f_ok = df <= criteria.frequency_tolerance
         d_ok = dd <= criteria.damping_tolerance
         v_ok = mac >= criteria.min_vector_mac
-        code = np.where(f_ok, 1, 0)
-        code = np.where(f_ok & d_ok, 2, code)
-        code = np.where(f_ok & v_ok, 3, code)
-        code = np.where(f_ok & d_ok & v_ok, STABLE, code)
+        code = np.where(f_ok, int(PoleStatus.FREQUENCY), int(PoleStatus.NEW))
+        code = np.where(f_ok & d_ok, int(PoleStatus.DAMPING), code)
+        code = np.where(f_ok & v_ok, int(PoleStatus.VECTOR), code)
+        code = np.where(f_ok & d_ok & v_ok, int(PoleStatus.STABLE), code)
         status[current] = code
     mpc, mpd = shape_quality(poles.shapes)
     low, high = criteria.damping_range

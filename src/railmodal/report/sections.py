@@ -38,26 +38,29 @@ __all__ = [
     "correlation_section",
     "decay_section",
     "drop_study_section",
-    "fe_surface",
     "fem_section",
     "oma_comparison_section",
     "oma_section",
     "plan_section",
     "vehicle_modes_section",
-    "vehicle_node_displacements",
     "vehicle_wireframe",
 ]
 
 #: Most samples kept of a time history drawn in a report (every k-th sample beyond that).
 MAX_CURVE_SAMPLES = 600
 
-# Drawing heights of the vehicle wireframe (m above the rail): only for the picture; the
-# model itself is vertical-only and has no heights.
-_BOGIE_Z_M = 0.7
-_FLOOR_Z_M = 1.3
-_ROOF_Z_M = 3.7
-_EQUIPMENT_TOP_M = 1.15
-_EQUIPMENT_BOTTOM_M = 0.85
+def __getattr__(name: str) -> Any:
+    """The geometry helpers that moved next to their models, still importable from here
+    (imported on first use: ``railmodal.vehicle`` and ``railmodal.fem`` are not cheap)."""
+    if name == "fe_surface":
+        from railmodal.fem.surface import fe_surface
+
+        return fe_surface
+    if name == "vehicle_node_displacements":
+        from railmodal.vehicle.geometry import vehicle_node_displacements
+
+        return vehicle_node_displacements
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _stride(n: int, limit: int = MAX_CURVE_SAMPLES) -> int:
@@ -70,18 +73,13 @@ def _fmt_hz(value: float | None) -> str:
 
 # -- vehicle model -------------------------------------------------------------------------
 def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, float]]]:
-    """Wireframe of the vehicle model and the body-fixed point behind every node.
-
-    Carbody: a box (floor and roof corners) of half-length ``l_b + l_w + 1.5 m`` and
-    half-width ``d_s + 0.4 m``; bogie frames: the rectangle ``(±l_w, ±d_p)`` about each
-    bogie centre with the cross beam between the air-spring seats ``(0, ±d_s)``; the air
-    springs as lines from those seats to the carbody floor at ``(±l_b, ±d_s)``; the
-    equipment box (mount rectangle ``(±a, ±b)`` enlarged by 0.2 m) at its position.
+    """The vehicle drawing of :func:`railmodal.vehicle.geometry.vehicle_wireframe_geometry`
+    as a report :class:`Wireframe`, and the body-fixed point behind every node.
 
     Parameters
     ----------
     model : railmodal.vehicle.model.VehicleModel
-        The vehicle model (``parameters`` and ``bodies``).
+        The vehicle model.
 
     Returns
     -------
@@ -91,81 +89,11 @@ def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, flo
         For every node the body and the point ``(x, y)`` about that body's centre of
         gravity (m), for :meth:`VehicleModel.point_row`.
     """
-    p = model.parameters
-    g = p.geometry
-    lb, lw = g.bogie_semi_distance_m, g.semi_wheelbase_m
-    dp, ds = g.primary_lateral_semi_span_m, g.secondary_lateral_semi_span_m
-    half_length, half_width = lb + lw + 1.5, ds + 0.4
-    names: list[str] = []
-    xyz: list[tuple[float, float, float]] = []
-    points: list[tuple[str, float, float]] = []
-    lines: list[tuple[int, int]] = []
+    from railmodal.vehicle.geometry import vehicle_wireframe_geometry
 
-    def node(name: str, body: str, x: float, y: float, z: float, x0: float = 0.0,
-             y0: float = 0.0) -> int:
-        names.append(name)
-        xyz.append((x, y, z))
-        points.append((body, x - x0, y - y0))
-        return len(names) - 1
-
-    def ring(indices: list[int]) -> None:
-        lines.extend(zip(indices, indices[1:] + indices[:1], strict=True))
-
-    corners = [(1, 1), (1, -1), (-1, -1), (-1, 1)]
-    floor = [node(f"carbody floor {i + 1}", "carbody", sx * half_length, sy * half_width,
-                  _FLOOR_Z_M) for i, (sx, sy) in enumerate(corners)]
-    roof = [node(f"carbody roof {i + 1}", "carbody", sx * half_length, sy * half_width,
-                 _ROOF_Z_M) for i, (sx, sy) in enumerate(corners)]
-    ring(floor)
-    ring(roof)
-    lines.extend(zip(floor, roof, strict=True))
-    for body, xc in (("front_bogie", lb), ("rear_bogie", -lb)):
-        frame = [node(f"{body} corner {i + 1}", body, xc + sx * lw, sy * dp, _BOGIE_Z_M, xc)
-                 for i, (sx, sy) in enumerate(corners)]
-        ring(frame)
-        seats = [node(f"{body} air spring {side}", body, xc, sy * ds, _BOGIE_Z_M, xc)
-                 for side, sy in (("left", 1.0), ("right", -1.0))]
-        lines.append((seats[0], seats[1]))
-        for seat, (side, sy) in zip(seats, (("left", 1.0), ("right", -1.0)), strict=True):
-            top = node(f"carbody over {body} {side}", "carbody", xc, sy * ds, _FLOOR_Z_M)
-            lines.append((seat, top))
-    if p.equipment is not None and "equipment" in model.bodies:
-        e = p.equipment
-        ex, ey = e.position_x_m, e.position_y_m
-        a, b = e.mount_semi_length_m + 0.2, e.mount_semi_width_m + 0.2
-        low = [node(f"equipment bottom {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                    _EQUIPMENT_BOTTOM_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
-        high = [node(f"equipment top {i + 1}", "equipment", ex + sx * a, ey + sy * b,
-                     _EQUIPMENT_TOP_M, ex, ey) for i, (sx, sy) in enumerate(corners)]
-        ring(low)
-        ring(high)
-        lines.extend(zip(low, high, strict=True))
-    return Wireframe(tuple(names), np.array(xyz), tuple(lines)), points
-
-
-def vehicle_node_displacements(model: Any, points: Sequence[tuple[str, float, float]],
-                               shape: Sequence[complex]) -> np.ndarray:
-    """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
-
-    Parameters
-    ----------
-    model : VehicleModel
-        The model (:meth:`point_row` maps the DOF vector to a point's vertical motion).
-    points : sequence of (str, float, float)
-        Body and body-fixed point (m) of each node (from :func:`vehicle_wireframe`).
-    shape : sequence of complex
-        Mode shape over the model's DOFs (m, rad), in ``dof_names`` order.
-
-    Returns
-    -------
-    numpy.ndarray
-        Complex ``(n_nodes, 3)``; x and y are 0 (the model is vertical-only).
-    """
-    q = np.asarray(shape, dtype=complex).reshape(-1)
-    rows = np.array([model.point_row(body, x, y) for body, x, y in points])
-    out = np.zeros((len(points), 3), dtype=complex)
-    out[:, 2] = rows @ q
-    return out
+    geometry = vehicle_wireframe_geometry(model)
+    wireframe = Wireframe(geometry.node_names, geometry.coordinates_m, geometry.lines)
+    return wireframe, list(geometry.points)
 
 
 def vehicle_modes_section(report: Report, model: Any, modes: Any,
@@ -211,6 +139,8 @@ def vehicle_modes_section(report: Report, model: Any, modes: Any,
                 "damping_ratio": 3, "dominant_share": 3},
         percent=("damping_ratio", "dominant_share"),
     ))
+    from railmodal.vehicle.geometry import vehicle_node_displacements
+
     wireframe, points = vehicle_wireframe(model)
     figures, labels = [], []
     for number, mode in enumerate(damped, start=1):
@@ -545,37 +475,6 @@ def decay_section(report: Report, result: Any, title: str = "Free-decay identifi
 
 
 # -- FE ------------------------------------------------------------------------------------
-def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Boundary triangles of an FE mesh on its own (compacted) corner nodes.
-
-    Parameters
-    ----------
-    model : railmodal.fem.analysis.FEModel
-        The FE model (its ``mesh``).
-
-    Returns
-    -------
-    node_indices : numpy.ndarray
-        Mesh node index of every surface node, ``(n_surface,)``.
-    coordinates_m : numpy.ndarray
-        Their positions ``(n_surface, 3)`` in m.
-    triangles : numpy.ndarray
-        ``(n_triangles, 3)`` indices into the surface nodes (quadrilateral faces split
-        along the 0–2 diagonal; quadratic mid-side nodes left out).
-    """
-    from railmodal.fem.mesh import boundary_faces
-
-    mesh = model.mesh
-    faces = boundary_faces(mesh)
-    if mesh.face_type.startswith("tri"):
-        tri = faces[:, :3]
-    else:
-        quad = faces[:, :4]
-        tri = np.vstack([quad[:, [0, 1, 2]], quad[:, [0, 2, 3]]])
-    nodes, local = np.unique(tri, return_inverse=True)
-    return nodes, mesh.points[nodes], local.reshape(tri.shape).astype(np.int64)
-
-
 def _attachment_text(model: Any) -> str:
     """How the lumped equipment is attached to the structure."""
     names = ", ".join(name for name, _ in model.masses)
@@ -728,6 +627,8 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
             digits={"frequency_hz": 5}, percent=("p_x", "p_y", "p_z"),
         ))
     if model is not None and results and max_animated_modes > 0:
+        from railmodal.fem.surface import fe_surface
+
         result = results[0]
         nodes, xyz, triangles = fe_surface(model)
         sensors = None
@@ -789,7 +690,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
     -------
     Report
     """
-    from railmodal.oma.stabilization import STATUS_NAMES
+    from railmodal.oma.stabilization import PoleStatus
 
     modes: ModeSet = result.modes
     settings = result.settings
@@ -805,7 +706,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
         preselected = _representative_poles(diagram, result.selection)
         figure = stabilization_diagram(
             poles.frequencies_hz, poles.damping_ratios, poles.orders,
-            [STATUS_NAMES[int(s)] for s in diagram.status],
+            [PoleStatus(int(s)).key for s in diagram.status],
             spectrum_frequencies_hz=diagram.spectrum_frequencies_hz,
             spectrum=diagram.spectrum,
             extra_columns={"MPC": diagram.mpc, "MPD (°)": diagram.mpd_deg},
@@ -972,54 +873,30 @@ def _ranges_text(ranges: Sequence[tuple[float, float]]) -> str:
 
 def _case_chart(result: Any, case_index: int, criterion: str | None,
                 diameter_m: float | None) -> dict[str, Any]:
-    plan = result.plan
-    case = plan.cases[case_index]
-    names = [k.name for k in case.criteria]
-    crit_index = names.index(criterion) if criterion in names else 0
-    crit = case.criteria[crit_index]
-    diameters = np.asarray(plan.diameters_m, dtype=float)
-    d_index = (int(np.argmax(diameters)) if diameter_m is None
-               else int(np.argmin(np.abs(diameters - diameter_m))))
-    d_sel = float(diameters[d_index])
-    speeds = np.asarray(plan.speeds_kmh, dtype=float)
-    # the chart spans the plan's speed range (so every red in-band part is a conflict);
-    # a single speed is drawn from standstill with that speed marked
-    low, top = float(speeds.min()), float(speeds.max())
-    if top <= low:
-        low, top = 0.0, max(top, 1.0)
-    v = np.unique(np.concatenate([np.linspace(low, top, 101), speeds]))
-    excitations: dict[str, list[float]] = {}
-    for exc in plan.excitations:
-        values = exc.frequencies_hz(v, [d_sel])[:, :, 0]
-        for k, order in enumerate(exc.orders):
-            excitations[f"{exc.name} {order}"] = values[k].tolist()
-    banded = set(case.mode_indices(crit).tolist())
-    labels = case.labels or tuple(f"mode {i + 1}" for i in range(case.frequencies_hz.size))
+    from railmodal.planning.campbell import campbell_data
+
+    data = campbell_data(result, case_index, criterion, diameter_m)
+    excitations = {line.label: line.frequencies_hz[:, 1].tolist() for line in data.lines}
     modes = []
-    for i, f0 in enumerate(case.frequencies_hz):
-        entry: dict[str, Any] = {"label": labels[i], "frequency_hz": float(f0)}
-        lo, hi = crit.lower_factor * f0, crit.upper_factor * f0
-        if i in banded and lo <= f0 <= hi:
-            entry["band_low_hz"], entry["band_high_hz"] = float(lo), float(hi)
+    for mode in data.modes:
+        entry: dict[str, Any] = {"label": mode.label, "frequency_hz": mode.frequency_hz}
+        if mode.band_hz is not None:
+            entry["band_low_hz"], entry["band_high_hz"] = mode.band_hz
         modes.append(entry)
-    c = result.conflicts
-    sel = np.nonzero((c.case_index == case_index) & (c.criterion_index == crit_index)
-                     & (c.diameter_index == d_index))[0]
     conflicts = []
-    for k in sel:
-        exc, order = result.line_name(int(c.line_index[k]))
-        a, b = float(c.speed_from_kmh[k]), float(c.speed_to_kmh[k])
+    for conflict in data.conflicts:
+        a, b = conflict.speed_from_kmh, conflict.speed_to_kmh
         conflicts.append({
             "speed_kmh": 0.5 * (a + b),
-            "frequency_hz": 0.5 * (float(c.frequency_from_hz[k]) + float(c.frequency_to_hz[k])),
-            "label": f"{exc} {order}: {_ranges_text([(a, b)])} km/h",
+            "frequency_hz": 0.5 * (conflict.frequency_from_hz + conflict.frequency_to_hz),
+            "label": f"{data.lines[conflict.line_index].label}: {_ranges_text([(a, b)])} km/h",
         })
-    operating = None if speeds.max() > speeds.min() else (float(speeds[0]) - 0.5,
-                                                          float(speeds[0]) + 0.5)
-    label = f"{case.component} {case.condition}".strip()
-    return campbell_chart(v, excitations, modes, conflicts=conflicts,
-                          operating_speeds_kmh=operating,
-                          title=f"Campbell chart: {label}, {crit.name} (D = {d_sel:g} m)")
+    return campbell_chart(
+        data.speeds_kmh, excitations, modes, conflicts=conflicts,
+        operating_speeds_kmh=data.marked_speeds_kmh,
+        title=f"Campbell chart: {data.title}, {data.criterion} "
+              f"(D = {data.selected_diameter_m:g} m)",
+    )
 
 
 def plan_section(report: Report, result: Any, title: str = "Frequency plan",
