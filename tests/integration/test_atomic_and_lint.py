@@ -11,8 +11,7 @@ from pathlib import Path
 import pytest
 
 from railmodal.io.atomic import atomic_write, atomic_write_text
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests._helpers import REPO_ROOT
 
 
 def test_atomic_write_keeps_old_content_on_failure(tmp_path):
@@ -29,9 +28,10 @@ def test_ruff_clean():
     ruff = shutil.which("ruff") or str(Path(sys.executable).with_name("ruff"))
     if not Path(ruff).exists():
         pytest.skip("ruff is not installed")
-    targets = [p for p in ("src", "tests", "benchmarks") if (ROOT / p).exists()]
-    result = subprocess.run([ruff, "check", *targets], cwd=ROOT, capture_output=True, text=True,
-                            check=False)
+    targets = [p for p in ("src", "tests", "benchmarks") if (REPO_ROOT / p).exists()]
+    result = subprocess.run(
+        [ruff, "check", *targets], cwd=REPO_ROOT, capture_output=True, text=True, check=False
+    )
     assert result.returncode == 0, result.stdout + result.stderr
 
 
@@ -44,8 +44,9 @@ def test_importing_railmodal_has_no_side_effects():
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
         "import logging; assert not logging.getLogger().handlers, 'log handler installed'"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=False)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False
+    )
     assert result.returncode == 0, result.stderr
 
 

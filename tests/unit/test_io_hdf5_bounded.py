@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import pytest
 
@@ -12,16 +11,14 @@ pytest.importorskip("h5py")
 from railmodal.errors import InputError
 from railmodal.io.readers import hdf5_probe, read_recording
 
-DATA = Path(__file__).parent / "data"
 
-
-def test_attribute_loop_is_refused_within_the_limit(monkeypatch):
+def test_attribute_loop_is_refused_within_the_limit(monkeypatch, data_dir):
     # This file (a valid railmodal HDF5 recording with 5 flipped bytes, found by fuzzing) makes
     # h5py spin forever on its first root attribute.
     monkeypatch.setattr(hdf5_probe, "PROBE_BASE_TIMEOUT_S", 3.0)
     start = time.monotonic()
     with pytest.raises(InputError) as info:
-        read_recording(DATA / "corrupt_attribute_loop.h5")
+        read_recording(data_dir / "corrupt_attribute_loop.h5")
     assert time.monotonic() - start < 30.0
     message = str(info.value)
     assert "corrupt_attribute_loop.h5" in message and "\n" not in message

@@ -1,12 +1,12 @@
 """Reading real UFF exports from other tools (``shared/testdata/uff``, see its README).
 
 The independent truth is pyuff, a separate parser of the same files: values must agree.
-Skipped cleanly when the shared folder is absent.
+Read through the ``shared_dir`` fixture (tests/conftest.py): skipped cleanly when the
+shared folder is absent.
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -17,20 +17,27 @@ from railmodal.io.readers import read_recording
 from railmodal.io.readers.uff import read_uff58_records
 from railmodal.io.readers.uff_modal import read_uff_model
 
-# ``shared/`` beside the repository clone; RAILMODAL_SHARED overrides it (git worktrees).
-SHARED = Path(
-    os.environ.get("RAILMODAL_SHARED", Path(__file__).resolve().parents[1].parent / "shared")
-)
-UFF_DIR = SHARED / "testdata" / "uff"
 
-pytestmark = pytest.mark.skipif(not UFF_DIR.is_dir(), reason="shared/testdata/uff not present")
-
-
-def vendor(name: str) -> Path:
-    path = UFF_DIR / name
-    if not path.exists():
-        pytest.skip(f"{name} not in shared/testdata/uff")
+@pytest.fixture(scope="module")
+def uff_dir(shared_dir: Path) -> Path:
+    """``testdata/uff`` of the shared test data (skips when it is absent)."""
+    path = shared_dir / "testdata" / "uff"
+    if not path.is_dir():
+        pytest.skip(f"{path} not present")
     return path
+
+
+@pytest.fixture
+def vendor(uff_dir: Path):
+    """``vendor(name)``: the path of one shared UFF file (skips when it is absent)."""
+
+    def path_of(name: str) -> Path:
+        path = uff_dir / name
+        if not path.exists():
+            pytest.skip(f"{name} not in {uff_dir}")
+        return path
+
+    return path_of
 
 
 def pyuff_58(path: Path) -> list[dict]:
@@ -40,7 +47,7 @@ def pyuff_58(path: Path) -> list[dict]:
     return [s for s in sets if s["type"] == 58]
 
 
-def test_multipoint_58b_four_channels():
+def test_multipoint_58b_four_channels(vendor):
     path = vendor("multipoint_time_58b_3200hz.uff")
     rec = read_recording(path)
     assert rec.n_channels == 4
@@ -57,7 +64,7 @@ def test_multipoint_58b_four_channels():
     assert rec.checks is not None and not rec.checks.fatal
 
 
-def test_58_ascii_and_58b_binary_samples_agree():
+def test_58_ascii_and_58b_binary_samples_agree(vendor):
     ascii_rec = read_recording(vendor("sample_58_ascii.uff"))
     binary_rec = read_recording(vendor("sample_58b_binary.uff"))
     assert ascii_rec.sample_rate_hz == binary_rec.sample_rate_hz == 65536.0
@@ -70,7 +77,7 @@ def test_58_ascii_and_58b_binary_samples_agree():
     )
 
 
-def test_58b_float64():
+def test_58b_float64(vendor):
     path = vendor("binary_58b_float64.uff")
     rec = read_recording(path)
     assert rec.data.dtype == np.float64
@@ -82,7 +89,7 @@ def test_58b_float64():
     np.testing.assert_allclose(rec.data[0], np.sin(2 * np.pi * 5 * t), atol=1e-5)
 
 
-def test_hbm_catman_utf8_unit_and_short_last_line():
+def test_hbm_catman_utf8_unit_and_short_last_line(vendor):
     path = vendor("hbm_catman_58_short_last_line.uff")
     rec = read_recording(path)
     assert rec.n_samples == 13
@@ -92,7 +99,7 @@ def test_hbm_catman_utf8_unit_and_short_last_line():
     assert rec.data[0, -1] == pytest.approx(-5.84096)
 
 
-def test_non_ascii_latin1_header_frf_record():
+def test_non_ascii_latin1_header_frf_record(vendor):
     path = vendor("non_ascii_header_58.uff")
     records, _ = read_uff58_records(path)
     assert len(records) == 1
@@ -104,7 +111,7 @@ def test_non_ascii_latin1_header_frf_record():
         read_recording(path)
 
 
-def test_minus_one_inside_header_is_not_a_delimiter():
+def test_minus_one_inside_header_is_not_a_delimiter(vendor):
     # record 6 ends in "-1   0" (reference node -1): a naive "-1" search splits the record
     path = vendor("milestone_in_header_58.uff")
     with pytest.raises(InputError) as info:
@@ -114,7 +121,7 @@ def test_minus_one_inside_header_is_not_a_delimiter():
     assert "holds 42" in str(info.value)
 
 
-def test_testlab_geometry_and_trace_lines():
+def test_testlab_geometry_and_trace_lines(vendor):
     model = read_uff_model(vendor("testlab_151_164_18_15_82.uff"))
     assert model.datasets[15] == 1 and model.datasets[82] == 3
     assert len(model.nodes) == 36
@@ -128,14 +135,14 @@ def test_testlab_geometry_and_trace_lines():
         assert model.nodes[int(label)][0] == pytest.approx(x)
 
 
-def test_artemis_geometry():
+def test_artemis_geometry(vendor):
     model = read_uff_model(vendor("artemis_geometry_15_82.uff"))
     assert len(model.nodes) == 74
     assert len(model.trace_lines) == 2
     assert model.modeset is None
 
 
-def test_mode_shape_files_against_pyuff():
+def test_mode_shape_files_against_pyuff(vendor):
     pyuff = pytest.importorskip("pyuff")
     for name in ("modal_55_record10.uff", "modal_55_translation_rotation.uff"):
         path = vendor(name)

@@ -1,0 +1,1 @@
+"""Fast, isolated tests of one algorithm or module each."""
