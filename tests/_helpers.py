@@ -11,7 +11,6 @@ import io
 import os
 import sqlite3
 import sys
-import time
 from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
@@ -96,8 +95,6 @@ class CliRun(NamedTuple):
     """What was written to stdout."""
     err: str
     """What was written to stderr."""
-    seconds: float
-    """Wall time of the run (s)."""
 
 
 def run_cli(args: Iterable[object]) -> CliRun:
@@ -111,19 +108,18 @@ def run_cli(args: Iterable[object]) -> CliRun:
     Returns
     -------
     CliRun
-        Exit code, stdout, stderr and wall time (s). Unpacks as ``code, out, err, seconds``.
+        Exit code, stdout and stderr; unpacks as ``code, out, err``.
     """
     from railmodal.cli import main
 
     out, err = io.StringIO(), io.StringIO()
-    start = time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             main([str(a) for a in args])
             code = 0
         except SystemExit as exc:
             code = exc.code if isinstance(exc.code, int) else 1
-    return CliRun(code, out.getvalue(), err.getvalue(), time.perf_counter() - start)
+    return CliRun(code, out.getvalue(), err.getvalue())
 
 
 def one_line_error(err: str) -> bool:

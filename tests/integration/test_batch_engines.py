@@ -11,7 +11,6 @@ import json
 import os
 import random
 import signal
-import sqlite3
 import subprocess
 import sys
 import time
@@ -21,29 +20,23 @@ import numpy as np
 import pytest
 
 from railmodal.batch.store import ResultStore
-from railmodal.batch.synthetic import FleetSpec, fast_config_text, write_fleet
+from railmodal.batch.synthetic import FleetSpec
+from tests._helpers import batch_run_command, done_windows, write_fleet_inputs
 
-SPEC = FleetSpec(vehicles=("V1", "V2"), conditions=("AW0",), days=4, windows_per_recording=16,
-                 seed=11)
+SPEC = FleetSpec(
+    vehicles=("V1", "V2"), conditions=("AW0",), days=4, windows_per_recording=16, seed=11
+)
 
 
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("engines")
-    manifest = write_fleet(SPEC, folder / "data")
-    config = folder / "oma.yaml"
-    config.write_text(fast_config_text(length_s=SPEC.window_length_s))
-    return folder, manifest, config
-
-
-def _command(manifest, config, store, *extra, block_size=1):
-    return [sys.executable, "-m", "railmodal", "-q", "batch", "run", str(manifest), "--config",
-            str(config), "--store", str(store), "--block-size", str(block_size), *extra]
+    return write_fleet_inputs(SPEC, tmp_path_factory.mktemp("engines"))
 
 
 def _run(args, timeout=300):
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=timeout,
-                          start_new_session=True)
+    proc = subprocess.run(
+        args, capture_output=True, text=True, timeout=timeout, start_new_session=True
+    )
     assert proc.returncode == 0, proc.stderr
     return proc
 
@@ -52,7 +45,7 @@ def _run(args, timeout=300):
 def reference(fleet):
     folder, manifest, config = fleet
     store = folder / "reference.db"
-    _run(_command(manifest, config, store, "--workers", "2"))
+    _run(batch_run_command(manifest, config, store, "--block-size", "1", "--workers", "2"))
     return _snapshot(store)
 
 
@@ -63,10 +56,10 @@ def _snapshot(location):
         config_hash = store.latest_config_hash()
         table = store.window_table(config_hash)
         modes = store.mode_rows(config_hash)
-        windows = {(Path(w.path).name, w.window_index): w
-                   for w in store.window_modes(config_hash)}
-        shapes_ok = all((store.shapes_dir / w["shapes_file"]).is_file()
-                        for w in table if w["n_modes"])
+        windows = {(Path(w.path).name, w.window_index): w for w in store.window_modes(config_hash)}
+        shapes_ok = all(
+            (store.shapes_dir / w["shapes_file"]).is_file() for w in table if w["n_modes"]
+        )
     finally:
         store.dispose()
     by_window: dict[int, list] = {}
@@ -79,12 +72,17 @@ def _snapshot(location):
         snapshot[key] = {
             "status": w["status"],
             "n_modes": w["n_modes"],
-            "modes": [(r["mode_index"], r["frequency_hz"], r["damping_ratio"], r["mpc"])
-                      for r in rows],
+            "modes": [
+                (r["mode_index"], r["frequency_hz"], r["damping_ratio"], r["mpc"]) for r in rows
+            ],
             "shapes": windows[key].shapes if key in windows else None,
         }
-    return {"windows": snapshot, "n_rows": len(table), "n_mode_rows": len(modes),
-            "shapes_ok": shapes_ok}
+    return {
+        "windows": snapshot,
+        "n_rows": len(table),
+        "n_mode_rows": len(modes),
+        "shapes_ok": shapes_ok,
+    }
 
 
 def _assert_same(a, b):
@@ -101,14 +99,6 @@ def _assert_same(a, b):
             assert ma[0] == mb[0]
             np.testing.assert_allclose(ma[1:], mb[1:], rtol=1e-10, atol=0)
         np.testing.assert_allclose(wa["shapes"], wb["shapes"], rtol=1e-8, atol=1e-12)
-
-
-def _done(store: Path) -> int:
-    try:
-        with sqlite3.connect(f"file:{store}?mode=ro", uri=True, timeout=5) as conn:
-            return conn.execute("SELECT count(*) FROM windows WHERE status = 'done'").fetchone()[0]
-    except sqlite3.Error:
-        return 0
 
 
 def _processes() -> dict[int, tuple[int, str]]:
@@ -145,16 +135,24 @@ def test_killed_run_resumes_to_the_uninterrupted_store(fleet, reference):
     kills = ["worker", "driver", "worker", "driver", "driver"]
     rng.shuffle(kills)
     done_log = []
-    command = _command(manifest, config, store, "--workers", "2")
+    command = batch_run_command(manifest, config, store, "--block-size", "1", "--workers", "2")
     for _attempt in range(12):
-        proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                text=True, start_new_session=True)
+        proc = subprocess.Popen(
+            command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
         try:
             while kills and proc.poll() is None:
-                target = _done(store) + rng.randint(2, 6)
+                target = done_windows(store) + rng.randint(2, 6)
                 deadline = time.monotonic() + 120
-                while proc.poll() is None and _done(store) < target \
-                        and time.monotonic() < deadline:
+                while (
+                    proc.poll() is None
+                    and done_windows(store) < target
+                    and time.monotonic() < deadline
+                ):
                     time.sleep(0.01)
                 # short random delay: a fast machine runs ~100 windows/s, and all five
                 # kills must land before the 128-window run ends
@@ -169,7 +167,7 @@ def test_killed_run_resumes_to_the_uninterrupted_store(fleet, reference):
                 else:
                     os.killpg(proc.pid, signal.SIGKILL)
                     proc.wait(timeout=30)
-                done_log.append((kills.pop(0), _done(store)))
+                done_log.append((kills.pop(0), done_windows(store)))
             proc.communicate(timeout=300)
         finally:
             if proc.poll() is None:
@@ -193,20 +191,49 @@ def dask_cluster(tmp_path):
     if not dask.exists():
         pytest.skip("the dask command is not installed")
     scheduler_file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                               "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)]
+    procs = [
+        subprocess.Popen(
+            [
+                str(dask),
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+    ]
     try:
         deadline = time.monotonic() + 60
         while not scheduler_file.exists() and time.monotonic() < deadline:
             time.sleep(0.2)
         address = json.loads(scheduler_file.read_text())["address"]
         for _ in range(2):
-            procs.append(subprocess.Popen(
-                [str(dask), "worker", address, "--nthreads", "1", "--nworkers", "1",
-                 "--host", "127.0.0.1", "--no-dashboard"],
-                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+            procs.append(
+                subprocess.Popen(
+                    [
+                        str(dask),
+                        "worker",
+                        address,
+                        "--nthreads",
+                        "1",
+                        "--nworkers",
+                        "1",
+                        "--host",
+                        "127.0.0.1",
+                        "--no-dashboard",
+                    ],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                    start_new_session=True,
+                )
+            )
         from distributed import Client
 
         with Client(address, timeout="30s") as client:
@@ -227,7 +254,13 @@ def dask_cluster(tmp_path):
 def test_dask_cluster_on_loopback_gives_the_same_store(fleet, reference, dask_cluster):
     folder, manifest, config = fleet
     store = folder / "dask.db"
-    proc = subprocess.run(_command(manifest, config, store, "--scheduler", dask_cluster,
-                                   block_size=4), capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        batch_run_command(
+            manifest, config, store, "--block-size", "4", "--scheduler", dask_cluster
+        ),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     _assert_same(_snapshot(store), reference)

@@ -9,7 +9,6 @@ import re
 import signal
 import sqlite3
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -18,10 +17,14 @@ import pytest
 
 from railmodal.batch.store import ResultStore
 from railmodal.batch.synthetic import FleetSpec, fast_config_text, write_fleet
-from railmodal.cli import main
+from tests._helpers import (
+    batch_run_command,
+    done_windows,
+    run_cli,
+    subprocess_env,
+    write_fleet_inputs,
+)
 
-SRC = Path(__file__).resolve().parents[1] / "src"
-ENV = {**os.environ, "PYTHONPATH": str(SRC)}
 SPEC = FleetSpec(
     vehicles=("V1", "V2"), conditions=("AW0",), days=2, windows_per_recording=12, seed=5
 )
@@ -29,36 +32,7 @@ SPEC = FleetSpec(
 
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("robust-fleet")
-    manifest = write_fleet(SPEC, folder / "data")
-    config = folder / "oma.yaml"
-    config.write_text(fast_config_text(length_s=SPEC.window_length_s))
-    return folder, manifest, config
-
-
-def _command(manifest, config, store, *extra):
-    return [
-        sys.executable,
-        "-m",
-        "railmodal",
-        "-q",
-        "batch",
-        "run",
-        str(manifest),
-        "--config",
-        str(config),
-        "--store",
-        str(store),
-        *extra,
-    ]
-
-
-def _done(store: Path) -> int:
-    try:
-        with sqlite3.connect(f"file:{store}?mode=ro", uri=True, timeout=5) as conn:
-            return conn.execute("SELECT count(*) FROM windows WHERE status = 'done'").fetchone()[0]
-    except sqlite3.Error:
-        return 0
+    return write_fleet_inputs(SPEC, tmp_path_factory.mktemp("robust-fleet"))
 
 
 def _session_members(sid: int) -> list[tuple[int, str, str]]:
@@ -87,12 +61,12 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
     store = folder / "killed.db"
     kills = []
     for _ in range(5):
-        before = _done(store)
+        before = done_windows(store)
         proc = subprocess.Popen(
-            _command(manifest, config, store, "--workers", "1", "--block-size", "1"),
+            batch_run_command(manifest, config, store, "--workers", "1", "--block-size", "1"),
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
-            env=ENV,
+            env=subprocess_env(),
             start_new_session=True,
         )
         sid = proc.pid
@@ -102,7 +76,7 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
             while (
                 time.monotonic() < deadline
                 and proc.poll() is None
-                and not (_helpers_running(sid, proc.pid) and _done(store) > before)
+                and not (_helpers_running(sid, proc.pid) and done_windows(store) > before)
             ):
                 time.sleep(0.02)
             assert proc.poll() is None, "the run ended before it could be killed"
@@ -114,21 +88,21 @@ def test_killing_the_driver_five_times_leaves_no_process(fleet):
             while _session_members(sid) and time.monotonic() < deadline:
                 time.sleep(0.1)
             left = _session_members(sid)
-            kills.append((_done(store), len(helpers), left))
+            kills.append((done_windows(store), len(helpers), left))
             assert not left, f"processes of the killed driver still run: {left}"
         finally:
             if _session_members(sid):
                 os.killpg(sid, signal.SIGKILL)
     assert len(kills) == 5
     result = subprocess.run(
-        _command(manifest, config, store, "--workers", "2"),
+        batch_run_command(manifest, config, store, "--workers", "2"),
         capture_output=True,
         text=True,
-        env=ENV,
+        env=subprocess_env(),
         timeout=300,
     )
     assert result.returncode == 0, result.stderr
-    assert _done(store) == SPEC.n_windows
+    assert done_windows(store) == SPEC.n_windows
 
 
 def _summary(text: str) -> dict[str, int]:
@@ -142,7 +116,7 @@ def test_concurrent_drivers_split_the_windows(fleet):
     store = folder / "concurrent.db"
     command = [
         a
-        for a in _command(manifest, config, store, "--workers", "1", "--block-size", "2")
+        for a in batch_run_command(manifest, config, store, "--workers", "1", "--block-size", "2")
         if a != "-q"
     ]
     procs = [
@@ -151,7 +125,7 @@ def test_concurrent_drivers_split_the_windows(fleet):
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
-            env=ENV,
+            env=subprocess_env(),
             start_new_session=True,
         )
         for _ in range(3)
@@ -164,7 +138,7 @@ def test_concurrent_drivers_split_the_windows(fleet):
     computed = sum(s["done"] + s["failed"] for s in summaries)
     assert computed == SPEC.n_windows, summaries  # no window computed twice
     assert sum(s["done"] > 0 for s in summaries) >= 2, summaries  # the work was shared
-    assert _done(store) == SPEC.n_windows
+    assert done_windows(store) == SPEC.n_windows
     with sqlite3.connect(store) as conn:
         assert (
             conn.execute("SELECT count(*) FROM windows WHERE lease_owner IS NOT NULL").fetchone()[0]
@@ -172,21 +146,14 @@ def test_concurrent_drivers_split_the_windows(fleet):
         )
 
 
-def _cli(args, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    out = capsys.readouterr()
-    return info.value.code, out.out, out.err
-
-
-def test_replaced_recording_is_processed_again(tmp_path, capsys):
+def test_replaced_recording_is_processed_again(tmp_path):
     spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=2, seed=1)
     manifest = write_fleet(spec, tmp_path / "data")
     config = tmp_path / "oma.yaml"
     config.write_text(fast_config_text(length_s=spec.window_length_s))
     store = tmp_path / "s.db"
     args = ["batch", "run", manifest, "--config", config, "--store", store, "--workers", "1"]
-    code, out, err = _cli(args, capsys)
+    code, out, err = run_cli(args)
     assert code == 0, err
     first = _frequencies(store)
     # the same file name now holds another vehicle's data (other seed and drift)
@@ -205,13 +172,13 @@ def test_replaced_recording_is_processed_again(tmp_path, capsys):
     replacement = next(other.parent.glob("*.npz"))
     assert recording.stat().st_size == replacement.stat().st_size  # only the hash tells
     recording.write_bytes(replacement.read_bytes())
-    code, out, err = _cli(args, capsys)
+    code, out, err = run_cli(args)
     assert code == 0, err
     assert "changed since its results were stored" in err
     assert _summary(out)["done"] == 2
     second = _frequencies(store)
     assert not np.allclose(first, second)
-    code, out, err = _cli(args, capsys)  # unchanged now: nothing to do
+    code, out, err = run_cli(args)  # unchanged now: nothing to do
     assert code == 0 and _summary(out) == {"stored": 2, "done": 0, "failed": 0, "left": 0}
 
 
@@ -224,7 +191,7 @@ def _frequencies(store) -> np.ndarray:
     return np.array(sorted(r["frequency_hz"] for r in rows))
 
 
-def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
+def test_default_config_and_no_window_and_all_failed(tmp_path):
     spec = FleetSpec(
         vehicles=("V1",),
         conditions=("AW0",),
@@ -236,7 +203,7 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
     manifest = write_fleet(spec, tmp_path / "data")
     store = tmp_path / "s.db"
     # no --config: the defaults' window (longer than the 2 s record) finds no window
-    code, out, err = _cli(["batch", "run", manifest, "--store", store], capsys)
+    code, out, err = run_cli(["batch", "run", manifest, "--store", store])
     assert code == 1
     assert "no analysis window" in err
     # a recording with NaN samples in every window: every window fails
@@ -248,7 +215,7 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
     )
     config = tmp_path / "oma.yaml"
     config.write_text(fast_config_text(length_s=2.0))
-    code, out, err = _cli(
+    code, out, err = run_cli(
         [
             "batch",
             "run",
@@ -260,7 +227,6 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
             "--workers",
             "1",
         ],
-        capsys,
     )
     assert code == 1, (out, err)
     assert "2 of 2 window(s) failed" in err
@@ -269,12 +235,12 @@ def test_default_config_and_no_window_and_all_failed(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("content", [b"", b"text, not a database\n", bytes(range(256)) * 40, None])
-def test_bad_store_gives_one_line(tmp_path, capsys, content):
+def test_bad_store_gives_one_line(tmp_path, content):
     spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1, seed=1)
     manifest = write_fleet(spec, tmp_path / "data")
     store = tmp_path / "s.db"
     if content is None:  # a store whose pages were overwritten
-        code, _, err = _cli(
+        code, _, err = run_cli(
             [
                 "batch",
                 "run",
@@ -286,7 +252,6 @@ def test_bad_store_gives_one_line(tmp_path, capsys, content):
                 "--workers",
                 "1",
             ],
-            capsys,
         )
         assert code == 0, err
         data = bytearray(store.read_bytes())
@@ -304,7 +269,7 @@ def test_bad_store_gives_one_line(tmp_path, capsys, content):
         ["batch", "trends", "--store", store, "--vehicle", "V1"],
         ["batch", "alarms", "--store", store],
     ):
-        code, _, err = _cli(args, capsys)
+        code, _, err = run_cli(args)
         lines = [line for line in err.splitlines() if line.strip()]
         assert code == 2 and len(lines) == 1 and "railmodal: error:" in lines[0], (args, err)
 
@@ -315,25 +280,25 @@ def _config(tmp_path, spec) -> Path:
     return path
 
 
-def test_a_database_of_another_program_is_not_taken_over(tmp_path, capsys):
+def test_a_database_of_another_program_is_not_taken_over(tmp_path):
     store = tmp_path / "other.db"
     with sqlite3.connect(store) as conn:
         conn.execute("CREATE TABLE accounts (id INTEGER)")
     spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1)
     manifest = write_fleet(spec, tmp_path / "data")
-    code, _, err = _cli(["batch", "run", manifest, "--store", store], capsys)
+    code, _, err = run_cli(["batch", "run", manifest, "--store", store])
     assert code == 2 and "not a railmodal batch store" in err
     with sqlite3.connect(store) as conn:
         tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master")}
     assert tables == {"accounts"}
 
 
-def test_unwritable_store_folder_and_shapes_folder(tmp_path, capsys):
+def test_unwritable_store_folder_and_shapes_folder(tmp_path):
     spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=1)
     manifest = write_fleet(spec, tmp_path / "data")
-    code, _, err = _cli(["batch", "run", manifest, "--store", "/proc/railmodal/s.db"], capsys)
+    code, _, err = run_cli(["batch", "run", manifest, "--store", "/proc/railmodal/s.db"])
     assert code == 2 and err.count("\n") == 1, err
-    code, _, err = _cli(
+    code, _, err = run_cli(
         [
             "batch",
             "run",
@@ -343,12 +308,11 @@ def test_unwritable_store_folder_and_shapes_folder(tmp_path, capsys):
             "--shapes-dir",
             "/proc/railmodal-shapes",
         ],
-        capsys,
     )
     assert code == 2 and err.count("\n") == 1, err
 
 
-def test_quality_findings_of_successful_windows_are_printed_once(tmp_path, capsys):
+def test_quality_findings_of_successful_windows_are_printed_once(tmp_path):
     spec = FleetSpec(vehicles=("V1",), conditions=("AW0",), days=1, windows_per_recording=2, seed=3)
     manifest = write_fleet(spec, tmp_path / "data")
     recording = next((tmp_path / "data").glob("*.npz"))
@@ -359,9 +323,18 @@ def test_quality_findings_of_successful_windows_are_printed_once(tmp_path, capsy
     np.savez(recording, **arrays)
     config = tmp_path / "oma.yaml"
     config.write_text(fast_config_text(length_s=spec.window_length_s))
-    args = ["batch", "run", manifest, "--config", config, "--store", tmp_path / "s.db",
-            "--workers", "1"]
-    code, out, err = _cli(args, capsys)
+    args = [
+        "batch",
+        "run",
+        manifest,
+        "--config",
+        config,
+        "--store",
+        tmp_path / "s.db",
+        "--workers",
+        "1",
+    ]
+    code, out, err = run_cli(args)
     assert code == 0, err
     assert _summary(out)["done"] == 2
     lines = [line for line in err.splitlines() if f": {dead}: " in line]

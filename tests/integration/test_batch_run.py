@@ -8,27 +8,22 @@ import numpy as np
 import pytest
 
 from railmodal.batch.store import ResultStore
-from railmodal.batch.synthetic import FleetSpec, fast_config_text, write_fleet
+from railmodal.batch.synthetic import FleetSpec
 from railmodal.cli import main
+from tests._helpers import run_cli, write_fleet_inputs
 
-SPEC = FleetSpec(vehicles=("V1", "V2"), conditions=("AW0",), days=3, windows_per_recording=4,
-                 drift_per_day={"V2": (-0.01, 0.0, 0.0)})
-
-
-def _cli(args, capsys):
-    with pytest.raises(SystemExit) as info:
-        main(args)
-    out = capsys.readouterr()
-    return info.value.code, out.out, out.err
+SPEC = FleetSpec(
+    vehicles=("V1", "V2"),
+    conditions=("AW0",),
+    days=3,
+    windows_per_recording=4,
+    drift_per_day={"V2": (-0.01, 0.0, 0.0)},
+)
 
 
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fleet")
-    manifest = write_fleet(SPEC, folder / "data")
-    config = folder / "oma.yaml"
-    config.write_text(fast_config_text(length_s=SPEC.window_length_s, baseline_windows=4))
-    return folder, manifest, config
+    return write_fleet_inputs(SPEC, tmp_path_factory.mktemp("fleet"), baseline_windows=4)
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +31,20 @@ def processed(fleet):
     folder, manifest, config = fleet
     store = folder / "fleet.db"
     with pytest.raises(SystemExit) as info:
-        main(["-q", "batch", "run", str(manifest), "--config", str(config), "--store",
-              str(store), "--workers", "2"])
+        main(
+            [
+                "-q",
+                "batch",
+                "run",
+                str(manifest),
+                "--config",
+                str(config),
+                "--store",
+                str(store),
+                "--workers",
+                "2",
+            ]
+        )
     assert info.value.code == 0
     return store
 
@@ -63,19 +70,35 @@ def test_every_window_done_and_frequencies_match_truth(fleet, processed):
     assert n_found >= 0.8 * 3 * 24  # most windows find all three modes
 
 
-def test_rerun_skips_everything(fleet, processed, capsys):
+def test_rerun_skips_everything(fleet, processed):
     _, manifest, config = fleet
-    code, out, _ = _cli(["batch", "run", str(manifest), "--config", str(config), "--store",
-                         str(processed)], capsys)
+    code, out, _ = run_cli(
+        ["batch", "run", str(manifest), "--config", str(config), "--store", str(processed)]
+    )
     assert code == 0 and "24 already stored, 0 done" in out
 
 
-def test_trends_recover_the_known_drift(fleet, processed, capsys, tmp_path):
+def test_trends_recover_the_known_drift(fleet, processed, tmp_path):
     _, _, config = fleet
     png, table = tmp_path / "v2.png", tmp_path / "v2.csv"
-    code, _, _ = _cli(["batch", "trends", "--store", str(processed), "--vehicle", "V2",
-                         "--mode", "1", "--config", str(config), "--plot", str(png),
-                         "--csv", str(table)], capsys)
+    code, _, _ = run_cli(
+        [
+            "batch",
+            "trends",
+            "--store",
+            str(processed),
+            "--vehicle",
+            "V2",
+            "--mode",
+            "1",
+            "--config",
+            str(config),
+            "--plot",
+            str(png),
+            "--csv",
+            str(table),
+        ]
+    )
     assert code == 0 and png.stat().st_size > 10_000
     rows = list(csv.DictReader(table.open()))
     assert len(rows) >= 10 and {r["mode"] for r in rows} == {"1"}
@@ -88,28 +111,48 @@ def test_trends_recover_the_known_drift(fleet, processed, capsys, tmp_path):
     assert slope == pytest.approx(-0.438, abs=0.15)
 
 
-def test_alarms_flag_the_drifting_vehicle_only(processed, fleet, capsys):
+def test_alarms_flag_the_drifting_vehicle_only(processed, fleet):
     _, _, config = fleet
-    code, out, _ = _cli(["batch", "alarms", "--store", str(processed), "--config", str(config),
-                         "--fail-on-alarm"], capsys)
+    code, out, _ = run_cli(
+        ["batch", "alarms", "--store", str(processed), "--config", str(config), "--fail-on-alarm"]
+    )
     assert code == 1
     lines = [line for line in out.splitlines() if "alarm" in line and "│" in line]
     assert lines and all("V2" in line for line in lines)
     assert "V1" not in "".join(lines)
 
 
-def test_status_and_bad_inputs(processed, fleet, capsys, tmp_path):
+def test_status_and_bad_inputs(processed, fleet, tmp_path):
     _, manifest, config = fleet
-    code, out, _ = _cli(["batch", "status", "--store", str(processed)], capsys)
+    code, out, _ = run_cli(["batch", "status", "--store", str(processed)])
     assert code == 0 and "24 done, 0 failed, 0 pending" in out
-    code, _, err = _cli(["batch", "status", "--store", str(tmp_path / "none.db")], capsys)
+    code, _, err = run_cli(["batch", "status", "--store", str(tmp_path / "none.db")])
     assert code == 2 and err.count("\n") == 1 and "no store" in err
-    code, _, err = _cli(["batch", "run", str(manifest), "--config", str(tmp_path / "x.yaml"),
-                         "--store", str(tmp_path / "n.db")], capsys)
+    code, _, err = run_cli(
+        [
+            "batch",
+            "run",
+            str(manifest),
+            "--config",
+            str(tmp_path / "x.yaml"),
+            "--store",
+            str(tmp_path / "n.db"),
+        ]
+    )
     assert code == 2 and err.count("\n") == 1 and "does not exist" in err
-    code, _, err = _cli(["batch", "trends", "--store", str(processed), "--vehicle", "V9"],
-                        capsys)
+    code, _, err = run_cli(["batch", "trends", "--store", str(processed), "--vehicle", "V9"])
     assert code == 2 and "V9" in err
-    code, _, err = _cli(["batch", "run", str(manifest), "--config", str(config), "--store",
-                         str(tmp_path / "n.db"), "--scheduler", "nowhere"], capsys)
+    code, _, err = run_cli(
+        [
+            "batch",
+            "run",
+            str(manifest),
+            "--config",
+            str(config),
+            "--store",
+            str(tmp_path / "n.db"),
+            "--scheduler",
+            "nowhere",
+        ]
+    )
     assert code == 2 and "--scheduler" in err

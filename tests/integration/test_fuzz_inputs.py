@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import io
 import json
 import math
 import os
@@ -25,10 +24,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from railmodal.cli import main
 from railmodal.errors import InputError
 from railmodal.io.readers.hdf5_probe import PROBE_BASE_TIMEOUT_S
 from railmodal.recording import Channel, Recording
+from tests._helpers import CORRUPTIONS, corrupt, one_line_error, run_cli
 
 TIME_LIMIT_S = PROBE_BASE_TIMEOUT_S + 10.0
 """Longest a single corrupted input may take to be read or refused (s): a corrupt HDF5
@@ -46,17 +45,11 @@ def fuzz(examples: int):
     )
 
 
-def run_cli(args) -> tuple[int, str, str, float]:
-    """Run the console entry point in-process; (exit code, stdout, stderr, seconds)."""
-    out, err = io.StringIO(), io.StringIO()
+def timed_cli(args) -> tuple[int, str, str, float]:
+    """:func:`tests._helpers.run_cli` and its wall time: (exit code, stdout, stderr, s)."""
     start = time.perf_counter()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            main([str(a) for a in args])
-            code = 0
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
-    return code, out.getvalue(), err.getvalue(), time.perf_counter() - start
+    code, out, err = run_cli(args)
+    return code, out, err, time.perf_counter() - start
 
 
 def assert_refused_or_valid(code, err, elapsed, context=""):
@@ -65,13 +58,8 @@ def assert_refused_or_valid(code, err, elapsed, context=""):
     assert elapsed < TIME_LIMIT_S, (context, elapsed)
     if code == 0:
         return
-    lines = [
-        line
-        for line in err.splitlines()
-        if line.strip() and not line.startswith("railmodal: warning:")
-    ]
     assert code == 2, (context, code, err)
-    assert len(lines) == 1 and lines[0].startswith("railmodal: error:"), (context, err)
+    assert one_line_error(err), (context, err)
 
 
 # --- readers --------------------------------------------------------------------------
@@ -113,50 +101,17 @@ def originals(tmp_path_factory):
     return {key: Path(path).read_bytes() for key, path in files.items()}
 
 
-corruptions = st.one_of(
-    st.tuples(st.just("truncate"), st.floats(0.0, 1.0)),
-    st.tuples(
-        st.just("flip"),
-        st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 255)), min_size=1, max_size=12),
-    ),
-    st.tuples(st.just("insert"), st.floats(0.0, 1.0), st.binary(min_size=1, max_size=64)),
-    st.tuples(
-        st.just("replace-text"),
-        st.floats(0.0, 1.0),
-        st.sampled_from(
-            [b"nan", b"-1", b"1e308", b"\x00", b"abc", b",", b"\n", b"-1e-320", b"99999999999"]
-        ),
-    ),
-)
-
-
-def corrupt(data: bytes, how) -> bytes:
-    kind = how[0]
-    if kind == "truncate":
-        return data[: int(how[1] * len(data))]
-    if kind == "flip":
-        out = bytearray(data)
-        for where, mask in how[1]:
-            i = min(int(where * len(out)), len(out) - 1)
-            out[i] ^= mask
-        return bytes(out)
-    i = int(how[1] * len(data))
-    if kind == "insert":
-        return data[:i] + how[2] + data[i:]
-    return data[:i] + how[2] + data[i + len(how[2]) :]
-
-
 @pytest.mark.parametrize("fmt", ["npz", "csv", "h5", "uff", "wav", "mat"])
 @fuzz(10)
-@given(how=corruptions)
+@given(how=CORRUPTIONS)
 def test_corrupted_recordings(originals, tmp_path, fmt, how):
     if fmt not in originals:
         pytest.skip(f"no {fmt} writer")
     path = tmp_path / f"bad.{fmt}"
     path.write_bytes(corrupt(originals[fmt], how))
-    code, _, err, elapsed = run_cli(["data", "info", path])
+    code, _, err, elapsed = timed_cli(["data", "info", path])
     assert_refused_or_valid(code, err, elapsed, (fmt, how))
-    code, _, err, elapsed = run_cli(["data", "convert", path, tmp_path / "out.npz"])
+    code, _, err, elapsed = timed_cli(["data", "convert", path, tmp_path / "out.npz"])
     assert_refused_or_valid(code, err, elapsed, (fmt, how, "convert"))
 
 
@@ -222,7 +177,7 @@ def vehicle_document():
 def test_mutated_vehicle_files(vehicle_document, tmp_path, data):
     path = tmp_path / "vehicle.yaml"
     path.write_text(_dump(mutate(vehicle_document, data)))
-    code, _, err, elapsed = run_cli(["vehicle", "modes", "--vehicle", path])
+    code, _, err, elapsed = timed_cli(["vehicle", "modes", "--vehicle", path])
     assert_refused_or_valid(code, err, elapsed, path.read_text()[:2000])
 
 
@@ -238,7 +193,7 @@ def plan_document():
 def test_mutated_plan_files(plan_document, tmp_path, data):
     path = tmp_path / "plan.yaml"
     path.write_text(_dump(mutate(plan_document, data)))
-    code, _, err, elapsed = run_cli(["plan", path])
+    code, _, err, elapsed = timed_cli(["plan", path])
     assert_refused_or_valid(code, err, elapsed, path.read_text()[:2000])
 
 
@@ -333,5 +288,5 @@ def test_mutated_manifests(tmp_path, rows):
 )
 def test_output_targets(tmp_path, target, option):
     with contextlib.chdir(tmp_path):  # relative names land in the test's folder
-        code, _, err, elapsed = run_cli(["vehicle", "modes", "--preset", "metro", option, target])
+        code, _, err, elapsed = timed_cli(["vehicle", "modes", "--preset", "metro", option, target])
     assert_refused_or_valid(code, err, elapsed, (option, target))

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from railmodal.cli import cli, main
+from railmodal.cli import cli
 from railmodal.errors import InputError
 from railmodal.io.atomic import (
     TEMP_TAG,
@@ -35,17 +35,9 @@ from railmodal.io.atomic import (
     prepare_output_dir,
     prune_stale_temporaries,
 )
+from tests._helpers import run_cli, subprocess_env
 
-SRC = Path(__file__).resolve().parents[1] / "src"
 IS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
-
-
-def run_main(args, capsys):
-    """Run the console entry point in-process; return (exit code, stdout, stderr)."""
-    with pytest.raises(SystemExit) as exit_info:
-        main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return exit_info.value.code, captured.out, captured.err
 
 
 def one_line_error(code, err):
@@ -237,12 +229,11 @@ _KILL_SCRIPT = textwrap.dedent(
 def test_signal_during_write_removes_the_temporary(tmp_path, signum, kind):
     target = tmp_path / "out.csv"
     target.write_text("old")
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
     proc = subprocess.Popen(
         [sys.executable, "-c", _KILL_SCRIPT, str(target), kind],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
-        env=env,
+        env=subprocess_env(),
         text=True,
     )
     assert proc.stdout.readline().strip() == "writing"
@@ -310,11 +301,11 @@ _BAD_TARGETS = {
 
 @pytest.mark.parametrize("bad", list(_BAD_TARGETS))
 @pytest.mark.parametrize("command", list(_commands(Path("."))))
-def test_bad_output_target_gives_one_line(inputs, capsys, command, bad):
+def test_bad_output_target_gives_one_line(inputs, command, bad):
     args = [*_commands(inputs)[command], _BAD_TARGETS[bad](inputs)]
     if command in ("identify --plots", "batch synth", "demo --out") and bad == "folder":
-        return  # a folder is what these options want
-    code, _out, err = run_main(args, capsys)
+        pytest.skip("a folder is what this option wants")
+    code, _out, err = run_cli(args)
     assert one_line_error(code, err), (code, err)
     assert "Traceback" not in err
 

@@ -2,26 +2,17 @@
 
 from __future__ import annotations
 
-import io
 import json
-from contextlib import redirect_stderr, redirect_stdout
 
 import numpy as np
 import pytest
 
-import railmodal.cli
 from railmodal.io.readers import read_recording
 from railmodal.io.writers import write_recording
 from railmodal.recording import Channel, Recording
+from tests._helpers import run_cli
 
 FS = 256.0
-
-
-def run(args):
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err), pytest.raises(SystemExit) as exc:
-        railmodal.cli.main(args)
-    return int(exc.value.code), out.getvalue(), err.getvalue()
 
 
 @pytest.fixture()
@@ -47,7 +38,7 @@ def uff_file(tmp_path):
 
 def test_info_lists_channels_and_checks(uff_file):
     path, _ = uff_file
-    code, out, err = run(["data", "info", str(path), "--json"])
+    code, out, err = run_cli(["data", "info", str(path), "--json"])
     assert code == 0, err
     summary = json.loads(out)
     assert summary["n_channels"] == 3 and summary["sample_rate_hz"] == FS
@@ -59,7 +50,7 @@ def test_info_exits_2_on_nan(tmp_path):
     data = np.ones((2, 100)) * np.arange(100)
     data[1, 7] = np.nan
     write_recording(Recording(data, FS), tmp_path / "n.npz")
-    code, out, err = run(["data", "info", str(tmp_path / "n.npz")])
+    code, out, err = run_cli(["data", "info", str(tmp_path / "n.npz")])
     assert code == 2
     assert "non_finite" in out  # the table is printed first
     assert err.strip().count("\n") == 0 and "channel ch2" in err
@@ -68,7 +59,7 @@ def test_info_exits_2_on_nan(tmp_path):
 def test_convert_segment_channels_and_unit(uff_file, tmp_path):
     path, rec = uff_file
     target = tmp_path / "part.h5"
-    code, _, err = run(
+    code, _, err = run_cli(
         [
             "data",
             "convert",
@@ -95,7 +86,7 @@ def test_convert_segment_channels_and_unit(uff_file, tmp_path):
 
 def test_segment_auto_and_override(uff_file, tmp_path):
     path, _ = uff_file
-    code, out, err = run(
+    code, out, err = run_cli(
         [
             "data",
             "segment",
@@ -111,7 +102,7 @@ def test_segment_auto_and_override(uff_file, tmp_path):
     assert "stationary segment 20–80 s (60 s)" in out
     assert "--time 20:80" in out
     assert read_recording(tmp_path / "s.npz").duration_s == pytest.approx(60.0)
-    code, out, _ = run(["data", "segment", str(path), "--time", "25:55"])
+    code, out, _ = run_cli(["data", "segment", str(path), "--time", "25:55"])
     assert code == 0 and "(30 s, given)" in out
 
 
@@ -129,6 +120,6 @@ def test_segment_auto_and_override(uff_file, tmp_path):
 def test_bad_input_exit_2_one_line(uff_file, tmp_path, args):
     path, _ = uff_file
     args = [a.format(path=path, tmp=tmp_path) for a in args]
-    code, _, err = run(args)
+    code, _, err = run_cli(args)
     assert code == 2
     assert err.startswith("railmodal: error:") and err.count("\n") == 1

@@ -14,10 +14,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from railmodal.cli import main
 from railmodal.correlate import comac, correlate_modes, frequency_deviation_percent
 from railmodal.errors import InputError
 from railmodal.modal import Mode, ModeSet
+from tests._helpers import run_cli
 
 N_POINTS = 12
 COORDS = tuple(f"p{k}" for k in range(1, N_POINTS + 1))
@@ -55,12 +55,17 @@ def test_frequency_pairing_and_deviation_from_table_4():
 
 
 def test_label_pairing_follows_the_shape_descriptions():
-    shapes = ["frame torsion", "side-beam lateral bending", "side-beam vertical bending",
-              "side-beam horizontal bending"]
+    shapes = [
+        "frame torsion",
+        "side-beam lateral bending",
+        "side-beam vertical bending",
+        "side-beam horizontal bending",
+    ]
     fe_free = modeset(FE_FREE, labels=shapes)
     # test modes listed by shape description, in another order and case
-    test = modeset([82.8, 43.829, 84.2], labels=["Side-beam vertical bending ",
-                                                  "frame torsion", "unknown"])
+    test = modeset(
+        [82.8, 43.829, 84.2], labels=["Side-beam vertical bending ", "frame torsion", "unknown"]
+    )
     result = correlate_modes(test, fe_free)
     assert result.method == "label"
     assert [(p.test_index, p.fe_index) for p in result.pairs] == [(1, 0), (0, 2)]
@@ -77,8 +82,9 @@ def test_mean_and_max_abs_deviation():
     fe = modeset([110.0, 190.0, 305.0])
     test = modeset([100.0, 200.0, 300.0])
     result = correlate_modes(test, fe)
-    np.testing.assert_allclose([p.deviation_percent for p in result.pairs],
-                               [10.0, -5.0, 100 * 5 / 300])
+    np.testing.assert_allclose(
+        [p.deviation_percent for p in result.pairs], [10.0, -5.0, 100 * 5 / 300]
+    )
     assert result.mean_abs_deviation_percent == pytest.approx((10 + 5 + 5 / 3) / 3)
     assert result.max_abs_deviation_percent == pytest.approx(10.0)
 
@@ -99,8 +105,9 @@ def test_mac_pairing_beats_frequency_order_for_swapped_close_modes():
 
 def test_automac_of_orthogonal_sines_is_identity():
     shapes = [sine(n) for n in range(1, 6)]
-    result = correlate_modes(modeset(np.arange(1, 6) * 10.0, shapes),
-                             modeset(np.arange(1, 6) * 10.5, shapes))
+    result = correlate_modes(
+        modeset(np.arange(1, 6) * 10.0, shapes), modeset(np.arange(1, 6) * 10.5, shapes)
+    )
     np.testing.assert_allclose(result.automac_test, np.eye(5), atol=1e-12)
     np.testing.assert_allclose(result.mac, np.eye(5), atol=1e-12)
     np.testing.assert_allclose(result.comac, 1.0)
@@ -112,8 +119,11 @@ def test_comac_flags_a_corrupted_coordinate():
     test_shapes = [s.copy() for s in fe_shapes]
     for s in test_shapes:
         s[4] = rng.normal()  # a loose sensor at p5
-    result = correlate_modes(modeset([10.0, 20, 30, 40], test_shapes),
-                             modeset([11.0, 21, 31, 41], fe_shapes), min_mac=0.3)
+    result = correlate_modes(
+        modeset([10.0, 20, 30, 40], test_shapes),
+        modeset([11.0, 21, 31, 41], fe_shapes),
+        min_mac=0.3,
+    )
     worst = int(np.argmin(result.comac))
     assert result.common_coordinates[worst] == "p5"
     assert np.delete(result.comac, worst).min() > result.comac[worst]
@@ -143,8 +153,7 @@ def test_thresholds_leave_modes_unpaired():
     result = correlate_modes(test, fe, min_mac=0.5)
     assert [(p.test_index, p.fe_index) for p in result.pairs] == [(0, 0)]
     assert result.unpaired_test == (1, 2) and result.unpaired_fe == (1,)
-    near = correlate_modes(modeset([41.0, 120.0]), modeset([40.0, 80.0]),
-                           max_deviation_percent=10)
+    near = correlate_modes(modeset([41.0, 120.0]), modeset([40.0, 80.0]), max_deviation_percent=10)
     assert [(p.test_index, p.fe_index) for p in near.pairs] == [(0, 0)]
 
 
@@ -174,21 +183,23 @@ def test_bad_input():
         correlate_modes(modeset([10.0]), modeset([11.0]), min_mac=2)
 
 
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(args)
-    out = capsys.readouterr()
-    return exit_info.value.code, out.out, out.err
-
-
-def test_cli_correlate(tmp_path, capsys):
+def test_cli_correlate(tmp_path):
     test = modeset([43.829, 84.0, 86.0], [sine(1), sine(3), sine(2)], labels=["t", "a", "b"])
     fe = modeset([0.001, 48.98, 82.80, 84.17], [sine(6), sine(1), sine(2), sine(3)])
     (tmp_path / "test.json").write_text(json.dumps(test.to_dict()))
     (tmp_path / "fe.json").write_text(json.dumps(fe.to_dict(shape_layout="list")))
     out_json, out_csv = tmp_path / "c.json", tmp_path / "c.csv"
-    code, out, err = run(["correlate", str(tmp_path / "test.json"), str(tmp_path / "fe.json"),
-                          "--json", str(out_json), "--csv", str(out_csv)], capsys)
+    code, out, err = run_cli(
+        [
+            "correlate",
+            str(tmp_path / "test.json"),
+            str(tmp_path / "fe.json"),
+            "--json",
+            str(out_json),
+            "--csv",
+            str(out_csv),
+        ]
+    )
     assert code == 0, err
     doc = json.loads(out_json.read_text())
     assert doc["method"] == "mac"
@@ -201,8 +212,7 @@ def test_cli_correlate(tmp_path, capsys):
     assert out_csv.read_text().startswith("test_mode,")
 
 
-def test_cli_correlate_bad_file(tmp_path, capsys):
+def test_cli_correlate_bad_file(tmp_path):
     (tmp_path / "fe.json").write_text(json.dumps(modeset([1.0]).to_dict()))
-    code, _, err = run(["correlate", str(tmp_path / "none.json"), str(tmp_path / "fe.json")],
-                       capsys)
+    code, _, err = run_cli(["correlate", str(tmp_path / "none.json"), str(tmp_path / "fe.json")])
     assert code == 2 and "none.json" in err and len(err.strip().splitlines()) == 1

@@ -8,20 +8,17 @@ Recording or an InputError.
 
 from __future__ import annotations
 
-import io
-from contextlib import redirect_stderr
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
-import railmodal.cli
 from railmodal.errors import InputError
 from railmodal.io.readers import read_recording
 from railmodal.io.writers import write_recording
 from railmodal.recording import Channel, Recording
+from tests._helpers import CORRUPTIONS, corrupt, run_cli
 
 
 def small_recording(n_channels: int = 3, n_samples: int = 256) -> Recording:
@@ -36,13 +33,6 @@ def small_recording(n_channels: int = 3, n_samples: int = 256) -> Recording:
     )
 
 
-def run_cli(args: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with redirect_stderr(err), pytest.raises(SystemExit) as exc:
-        railmodal.cli.main(args)
-    return int(exc.value.code), err.getvalue()
-
-
 def assert_input_error(path: Path, *fragments: str, **kwargs) -> InputError:
     with pytest.raises(InputError) as info:
         read_recording(path, **kwargs)
@@ -50,7 +40,7 @@ def assert_input_error(path: Path, *fragments: str, **kwargs) -> InputError:
     assert str(path) in message or path.name in message
     for fragment in fragments:
         assert fragment in message, message
-    code, err = run_cli(["data", "info", str(path)])
+    code, _, err = run_cli(["data", "info", str(path)])
     assert code == 2
     assert err.count("\n") == 1 and "Traceback" not in err
     return info.value
@@ -356,39 +346,6 @@ _SUFFIX = {
 }
 _EXTRA = {"tdms": _write_tdms, "mat": _write_mat, "wav": _write_wav, "mdf": _write_mdf}
 
-corruption = st.one_of(
-    st.tuples(st.just("truncate"), st.floats(0.0, 1.0)),
-    st.tuples(
-        st.just("flip"),
-        st.lists(st.tuples(st.floats(0.0, 1.0), st.integers(1, 255)), min_size=1, max_size=8),
-    ),
-    st.tuples(st.just("insert"), st.floats(0.0, 1.0), st.binary(min_size=1, max_size=40)),
-    st.tuples(
-        st.just("text"),
-        st.floats(0.0, 1.0),
-        st.sampled_from([b"abc", b"NaN ", b"-1\n", b"\n\n", b"1e999", b"    -1\n    58\n"]),
-    ),
-    st.tuples(st.just("zero"), st.floats(0.0, 1.0), st.integers(1, 64)),
-)
-
-
-def corrupt(raw: bytes, how) -> bytes:
-    n = len(raw)
-    kind = how[0]
-    if kind == "truncate":
-        return raw[: int(how[1] * n)]
-    if kind == "flip":
-        data = bytearray(raw)
-        for where, mask in how[1]:
-            index = min(n - 1, int(where * n))
-            data[index] ^= mask
-        return bytes(data)
-    if kind in ("insert", "text"):
-        index = int(how[1] * n)
-        return raw[:index] + how[2] + raw[index:]
-    index = int(how[1] * n)
-    return raw[:index] + b"\x00" * how[2] + raw[index + how[2] :]
-
 
 @pytest.fixture(scope="module")
 def valid_files(tmp_path_factory):
@@ -410,7 +367,7 @@ def valid_files(tmp_path_factory):
 @settings(
     max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-@given(how=corruption)
+@given(how=CORRUPTIONS)
 def test_random_corruption_gives_input_error_or_recording(tmp_path, valid_files, kind, how):
     if kind not in valid_files:
         pytest.skip(f"no writer for {kind}")

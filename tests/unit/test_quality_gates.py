@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from railmodal.cli import main
 from railmodal.errors import InputError
 from railmodal.identify.free_decay import identify_free_decay
 from railmodal.quality import decay_test, gate_channels, spike_count
 from railmodal.recording import Channel, Recording
+from tests._helpers import run_cli
 
 RATE = 200.0
 
@@ -42,20 +42,13 @@ def _save(path, data, names=None):
     return path
 
 
-def _run(args, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return info.value.code, captured.out, captured.err
-
-
 def _refused(code, err):
     lines = [line for line in err.splitlines() if line.strip()]
     return code == 2 and len(lines) == 1 and lines[0].startswith("railmodal: error:")
 
 
 @pytest.mark.parametrize("kind", ["constant", "white", "white-seed-2", "ambient", "short"])
-def test_no_modes_from_garbage(tmp_path, capsys, kind):
+def test_no_modes_from_garbage(tmp_path, kind):
     rng = np.random.default_rng(2 if kind.endswith("2") else 0)
     if kind == "constant":
         data = np.ones((3, 1600))
@@ -67,22 +60,22 @@ def test_no_modes_from_garbage(tmp_path, capsys, kind):
     else:  # 1 s: shorter than one period of the default fmin 0.3 Hz
         data = _decay(duration=1.0)
     out_json = tmp_path / "modes.json"
-    code, out, err = _run(
-        ["identify", "decay", _save(tmp_path / "r.npz", data), "--json", out_json], capsys
+    code, out, err = run_cli(
+        ["identify", "decay", _save(tmp_path / "r.npz", data), "--json", out_json]
     )
     assert _refused(code, err), (code, err, out)
     assert not out_json.exists()
     assert "Traceback" not in err
 
 
-def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path, capsys):
+def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path):
     data = _decay(noise=1e-4, n_ch=3)
     clipped = np.clip(data[1], -0.3, 0.3)
     with_nan = data[2].copy()
     with_nan[50:60] = np.nan
     full = np.vstack([data, data[0], np.full(data.shape[1], 0.7), clipped, with_nan])
     names = ["a1", "a2", "a3", "copy", "dead", "clip", "nan"]
-    code, _, err = _run(
+    code, _, err = run_cli(
         [
             "identify",
             "decay",
@@ -92,7 +85,6 @@ def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path, capsys):
             "--json",
             tmp_path / "m.json",
         ],
-        capsys,
     )
     assert code == 0, err
     for name, word in (

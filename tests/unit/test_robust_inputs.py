@@ -12,19 +12,12 @@ import pytest
 import yaml
 from scipy.io import wavfile
 
-from railmodal.cli import main
 from railmodal.errors import InputError
 from railmodal.io.config import load_config_file, validate_model
 from railmodal.io.readers import read_recording
 from railmodal.io.readers._common import printed_resolution, time_rate
 from railmodal.io.results import write_json
-
-
-def _run(args, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in args])
-    captured = capsys.readouterr()
-    return info.value.code, captured.out, captured.err
+from tests._helpers import run_cli
 
 
 def _one_line(code, err, *words):
@@ -66,22 +59,22 @@ def vehicle_text():
         ),
     ],
 )
-def test_vehicle_parameter_bounds_and_types(tmp_path, capsys, vehicle_text, old, new, words):
+def test_vehicle_parameter_bounds_and_types(tmp_path, vehicle_text, old, new, words):
     assert old in vehicle_text
     path = tmp_path / "v.yaml"
     path.write_text(vehicle_text.replace(old, new, 1))
-    code, _, err = _run(["vehicle", "modes", "--vehicle", path], capsys)
+    code, _, err = run_cli(["vehicle", "modes", "--vehicle", path])
     _one_line(code, err, "v.yaml", *words)
 
 
-def test_duplicate_yaml_keys_name_both_lines(tmp_path, capsys, vehicle_text):
+def test_duplicate_yaml_keys_name_both_lines(tmp_path, vehicle_text):
     path = tmp_path / "v.yaml"
     path.write_text(vehicle_text + "name: second\n")
     first = next(
         i for i, line in enumerate(vehicle_text.splitlines(), 1) if line.startswith("name:")
     )
     last = len(vehicle_text.splitlines()) + 1
-    code, _, err = _run(["vehicle", "modes", "--vehicle", path], capsys)
+    code, _, err = run_cli(["vehicle", "modes", "--vehicle", path])
     _one_line(code, err, f"key 'name' given twice (lines {first} and {last})")
     nested = tmp_path / "n.yaml"
     nested.write_text("a:\n  b: 1\n  b: 2\n")
@@ -144,8 +137,8 @@ def test_manifest_errors_name_their_row(tmp_path):
         ["--mode", "10", "--speed", "100:2000"],
     ],
 )
-def test_plan_options_are_bounded(capsys, args):
-    code, _, err = _run(["plan", *args], capsys)
+def test_plan_options_are_bounded(args):
+    code, _, err = run_cli(["plan", *args])
     _one_line(code, err, "expected values within")
 
 
@@ -159,11 +152,11 @@ def test_plan_options_are_bounded(capsys, args):
         ("--resample", "nan"),
     ],
 )
-def test_data_convert_refuses_meaningless_options(tmp_path, capsys, option, value):
+def test_data_convert_refuses_meaningless_options(tmp_path, option, value):
     source = tmp_path / "r.npz"
     np.savez(source, data=np.random.default_rng(0).standard_normal((1, 500)), fs=100.0)
     target = tmp_path / "out.csv"
-    code, _, err = _run(["data", "convert", source, target, option, value], capsys)
+    code, _, err = run_cli(["data", "convert", source, target, option, value])
     _one_line(code, err, option)
     assert not target.exists()
 
@@ -208,7 +201,7 @@ def test_exact_time_column_is_not_estimated():
     )
 
 
-def test_wav_shorter_than_its_header_is_read_with_a_warning(tmp_path, capsys):
+def test_wav_shorter_than_its_header_is_read_with_a_warning(tmp_path):
     x = (np.sin(np.arange(8000) / 5) * 20000).astype(np.int16)
     wavfile.write(tmp_path / "full.wav", 8000, np.stack([x, x], 1))
     raw = (tmp_path / "full.wav").read_bytes()
@@ -217,7 +210,7 @@ def test_wav_shorter_than_its_header_is_read_with_a_warning(tmp_path, capsys):
     assert recording.n_samples == 239
     assert "promises 8000 frames" in recording.metadata["reader_warning"]
     assert "reader_warning" not in read_recording(tmp_path / "full.wav").metadata
-    code, _, err = _run(["data", "info", tmp_path / "cut.wav"], capsys)
+    code, _, err = run_cli(["data", "info", tmp_path / "cut.wav"])
     assert code == 0
     assert "warning" in err and "holds 239" in err
 
@@ -251,19 +244,19 @@ def _modes(path, coords, freqs):
     return path
 
 
-def test_correlate_refuses_sets_without_common_coordinates(tmp_path, capsys):
+def test_correlate_refuses_sets_without_common_coordinates(tmp_path):
     test = _modes(tmp_path / "test.json", ["s1:z", "s2:z", "s3:z"], [10.0, 20.0])
     fe = _modes(tmp_path / "fe.json", ["n7:z", "n8:z", "n9:z"], [1800.0, 21.0])
-    code, _, err = _run(["correlate", test, fe], capsys)
+    code, _, err = run_cli(["correlate", test, fe])
     _one_line(code, err, "share 0 coordinate", "--method frequency")
-    code, _, err = _run(["correlate", test, fe, "--method", "frequency"], capsys)
+    code, _, err = run_cli(["correlate", test, fe, "--method", "frequency"])
     assert code == 0, err
     # and oma compare refuses the same input too
-    code, _, err = _run(["oma", "compare", test, fe], capsys)
+    code, _, err = run_cli(["oma", "compare", test, fe])
     assert code == 2
 
 
-def test_json_writers_never_write_a_bare_nan(tmp_path, capsys):
+def test_json_writers_never_write_a_bare_nan(tmp_path):
     path = tmp_path / "x.json"
     write_json(
         path, {"a": np.float64("nan"), "b": [np.float32("inf"), 1.0], "c": np.array([np.nan, 2.0])}
@@ -273,7 +266,7 @@ def test_json_writers_never_write_a_bare_nan(tmp_path, capsys):
     assert json.loads(text) == {"a": None, "b": [None, 1.0], "c": [None, 2.0]}
     record = tmp_path / "r.npz"
     np.savez(record, data=np.ones((2, 100)), fs=100.0)
-    _, out, _ = _run(["data", "info", record, "--json"], capsys)
+    _, out, _ = run_cli(["data", "info", record, "--json"])
     assert "NaN" not in out
     json.loads(out)
 
