@@ -12,6 +12,7 @@ from railmodal.errors import InputError
 from railmodal.io.readers import hdf5_probe, read_recording
 
 
+@pytest.mark.slow
 def test_attribute_loop_is_refused_within_the_limit(monkeypatch, data_dir):
     # This file (a valid railmodal HDF5 recording with 5 flipped bytes, found by fuzzing) makes
     # h5py spin forever on its first root attribute.
@@ -25,6 +26,7 @@ def test_attribute_loop_is_refused_within_the_limit(monkeypatch, data_dir):
     assert "could not be read within 3 s" in message
 
 
+@pytest.mark.slow
 def test_probe_passes_a_valid_file(tmp_path):
     import h5py
     import numpy as np
@@ -37,6 +39,7 @@ def test_probe_passes_a_valid_file(tmp_path):
     assert read_recording(path).sample_rate_hz == 100.0
 
 
+@pytest.mark.slow
 def test_probe_reports_h5py_error_in_one_line(tmp_path):
     path = tmp_path / "text.h5"
     path.write_text("not hdf5 at all\n")

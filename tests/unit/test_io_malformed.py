@@ -186,6 +186,7 @@ def test_mat_truncated(tmp_path):
     assert_input_error(tmp_path / "cut.mat", "not a readable MAT file")
 
 
+@pytest.mark.slow
 def test_mdf_truncated(tmp_path):
     asammdf = pytest.importorskip("asammdf")
     t = np.arange(512) / 512.0
@@ -215,6 +216,7 @@ def test_csv_without_rate(tmp_path):
     assert read_recording(tmp_path / "n.csv", sample_rate_hz=100.0, check=False).n_samples == 2
 
 
+@pytest.mark.slow
 def test_hdf5_truncated(tmp_path):
     write_recording(small_recording(), tmp_path / "ok.h5")
     raw = (tmp_path / "ok.h5").read_bytes()
@@ -222,6 +224,7 @@ def test_hdf5_truncated(tmp_path):
     assert_input_error(tmp_path / "cut.h5", "not a readable HDF5 file")
 
 
+@pytest.mark.slow
 def test_hdf5_channels_of_different_length(tmp_path):
     import h5py
 
@@ -363,6 +366,7 @@ def valid_files(tmp_path_factory):
     return files
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", list(_SUFFIX))
 @settings(
     max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]

@@ -78,6 +78,7 @@ def recording() -> Recording:
     return bogie_recording()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("suffix", "options", "rtol"),
     [
@@ -247,6 +248,7 @@ def _write_mat73(path, variables):
         handle.write(header.ljust(116, b" ") + b"\x00" * 8 + b"\x00\x02IM" + b"\x00" * 384)
 
 
+@pytest.mark.slow
 def test_mat_v73_written_as_matlab_does(tmp_path, recording):
     variables = _matlab_layout(recording)
     variables["sensitivities"] = np.array(
@@ -259,6 +261,7 @@ def test_mat_v73_written_as_matlab_does(tmp_path, recording):
     assert_same(recording, back)
 
 
+@pytest.mark.slow
 def test_mat_v73_written_by_hdf5storage(tmp_path, recording):
     """An independent MATLAB 7.3 writer (hdf5storage, matlab_compatible=True)."""
     hdf5storage = pytest.importorskip("hdf5storage")
@@ -269,6 +272,7 @@ def test_mat_v73_written_by_hdf5storage(tmp_path, recording):
     assert_same(recording, back)
 
 
+@pytest.mark.slow
 def test_hdf5_one_dataset_per_channel(tmp_path, recording):
     h5py = pytest.importorskip("h5py")
     with h5py.File(tmp_path / "chan.h5", "w") as f:
@@ -285,6 +289,7 @@ def test_hdf5_one_dataset_per_channel(tmp_path, recording):
     assert_same(reordered, back)
 
 
+@pytest.mark.slow
 def test_mdf4_written_by_asammdf(tmp_path, recording):
     asammdf = pytest.importorskip("asammdf")
     t = recording.time_s
@@ -305,6 +310,7 @@ def test_mdf4_written_by_asammdf(tmp_path, recording):
     assert_same(recording, back)
 
 
+@pytest.mark.slow
 def test_mdf_duplicate_names_made_unique(tmp_path):
     asammdf = pytest.importorskip("asammdf")
     t = np.arange(2048) / FS
@@ -375,6 +381,7 @@ def test_csv_semicolon_decimal_comma_units_row(tmp_path):
     assert [c.unit for c in back.channels] == ["m/s^2", "g"]
 
 
+@pytest.mark.slow
 def test_hdf5_metadata_json_round_trip(tmp_path, recording):
     write_recording(recording, tmp_path / "m.h5")
     back = read_recording(tmp_path / "m.h5", channels=["A101Z"])
@@ -382,6 +389,7 @@ def test_hdf5_metadata_json_round_trip(tmp_path, recording):
     assert json.loads(json.dumps(back.metadata))["vehicle"] == "metro bogie"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("suffix", "options"),
     [

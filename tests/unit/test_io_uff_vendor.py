@@ -64,6 +64,7 @@ def test_multipoint_58b_four_channels(vendor):
     assert rec.checks is not None and not rec.checks.fatal
 
 
+@pytest.mark.slow
 def test_58_ascii_and_58b_binary_samples_agree(vendor):
     ascii_rec = read_recording(vendor("sample_58_ascii.uff"))
     binary_rec = read_recording(vendor("sample_58b_binary.uff"))

@@ -124,6 +124,7 @@ def test_stationary_segment_finds_the_planted_window():
     assert result.rms.shape == (3, 100)
 
 
+@pytest.mark.slow
 def test_overlapping_windows_place_the_ends_finely():
     # impact at 75.2 s: with 1 s windows every 0.1 s the segment ends between 74.2 and 75.2 s
     result = stationary_segment(_run_with_segments(), FS, min_length_s=30.0, hop_s=0.1)

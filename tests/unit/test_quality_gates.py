@@ -111,6 +111,7 @@ def test_bad_channels_are_left_out_and_the_modes_still_found(tmp_path):
     }
 
 
+@pytest.mark.slow
 def test_decay_test_false_alarm_rate_on_white_noise():
     rng = np.random.default_rng(12)
     hits = sum(

@@ -49,6 +49,7 @@ def test_gravity_conversions():
         conversion_factor("g", "m/s")
 
 
+@pytest.mark.slow
 @given(st.floats(-1e6, 1e6), st.sampled_from(["g", "mm/s^2", "mg", "in/s^2", "m/s^2"]))
 def test_conversion_round_trip(value, unit):
     there = convert(np.array([value]), unit, "m/s^2")

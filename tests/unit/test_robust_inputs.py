@@ -170,6 +170,7 @@ def test_printed_resolution():
     np.testing.assert_allclose(printed_resolution(["3,25", "7"]), [5e-3, 5e-3])
 
 
+@pytest.mark.slow
 def test_spreadsheet_csv_time_column_is_accepted_with_an_estimated_rate(tmp_path):
     rate = 2048.0
     t = np.arange(round(rate * 30)) / rate
