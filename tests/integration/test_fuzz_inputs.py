@@ -3,7 +3,7 @@ command must give "exit 2 with one line" or a valid result (exit 0), never a tra
 within a time bound.
 
 Runs derandomized in CI (tests/conftest.py). To look for new failing cases run
-``RAILMODAL_FUZZ_FACTOR=20 python -m pytest tests/test_fuzz_inputs.py
+``RAILMODAL_FUZZ_FACTOR=20 python -m pytest tests/integration/test_fuzz_inputs.py
 --hypothesis-profile=explore --hypothesis-seed=random`` (see docs/recordings.md,
 "Finding new bad inputs").
 """
@@ -27,7 +27,8 @@ from hypothesis import strategies as st
 from railmodal.errors import InputError
 from railmodal.io.readers.hdf5_probe import PROBE_BASE_TIMEOUT_S
 from railmodal.recording import Channel, Recording
-from tests._helpers import CORRUPTIONS, corrupt, one_line_error, run_cli
+from tests._helpers import CORRUPTIONS, corrupt, one_line_error
+from tests._helpers import run_cli as run_cli_streams
 
 TIME_LIMIT_S = PROBE_BASE_TIMEOUT_S + 10.0
 """Longest a single corrupted input may take to be read or refused (s): a corrupt HDF5
@@ -45,10 +46,14 @@ def fuzz(examples: int):
     )
 
 
-def timed_cli(args) -> tuple[int, str, str, float]:
-    """:func:`tests._helpers.run_cli` and its wall time: (exit code, stdout, stderr, s)."""
+def run_cli(args) -> tuple[int, str, str, float]:
+    """:func:`tests._helpers.run_cli` and its wall time: (exit code, stdout, stderr, s).
+
+    (The name is kept so that the test functions' source, and with it the derandomized
+    examples hypothesis draws for them, stay as they were.)
+    """
     start = time.perf_counter()
-    code, out, err = run_cli(args)
+    code, out, err = run_cli_streams(args)
     return code, out, err, time.perf_counter() - start
 
 
@@ -109,9 +114,9 @@ def test_corrupted_recordings(originals, tmp_path, fmt, how):
         pytest.skip(f"no {fmt} writer")
     path = tmp_path / f"bad.{fmt}"
     path.write_bytes(corrupt(originals[fmt], how))
-    code, _, err, elapsed = timed_cli(["data", "info", path])
+    code, _, err, elapsed = run_cli(["data", "info", path])
     assert_refused_or_valid(code, err, elapsed, (fmt, how))
-    code, _, err, elapsed = timed_cli(["data", "convert", path, tmp_path / "out.npz"])
+    code, _, err, elapsed = run_cli(["data", "convert", path, tmp_path / "out.npz"])
     assert_refused_or_valid(code, err, elapsed, (fmt, how, "convert"))
 
 
@@ -177,7 +182,7 @@ def vehicle_document():
 def test_mutated_vehicle_files(vehicle_document, tmp_path, data):
     path = tmp_path / "vehicle.yaml"
     path.write_text(_dump(mutate(vehicle_document, data)))
-    code, _, err, elapsed = timed_cli(["vehicle", "modes", "--vehicle", path])
+    code, _, err, elapsed = run_cli(["vehicle", "modes", "--vehicle", path])
     assert_refused_or_valid(code, err, elapsed, path.read_text()[:2000])
 
 
@@ -193,7 +198,7 @@ def plan_document():
 def test_mutated_plan_files(plan_document, tmp_path, data):
     path = tmp_path / "plan.yaml"
     path.write_text(_dump(mutate(plan_document, data)))
-    code, _, err, elapsed = timed_cli(["plan", path])
+    code, _, err, elapsed = run_cli(["plan", path])
     assert_refused_or_valid(code, err, elapsed, path.read_text()[:2000])
 
 
@@ -288,5 +293,5 @@ def test_mutated_manifests(tmp_path, rows):
 )
 def test_output_targets(tmp_path, target, option):
     with contextlib.chdir(tmp_path):  # relative names land in the test's folder
-        code, _, err, elapsed = timed_cli(["vehicle", "modes", "--preset", "metro", option, target])
+        code, _, err, elapsed = run_cli(["vehicle", "modes", "--preset", "metro", option, target])
     assert_refused_or_valid(code, err, elapsed, (option, target))
