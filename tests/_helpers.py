@@ -206,12 +206,19 @@ def corrupt(raw: bytes, how: tuple) -> bytes:
 
 
 # --- batch runs ---------------------------------------------------------------------------
-def batch_run_command(manifest: Path, config: Path, store: Path | str, *extra: str) -> list[str]:
-    """``python -m railmodal -q batch run MANIFEST --config CONFIG --store STORE EXTRA...``."""
+def batch_run_args(manifest: Path, config: Path, store: Path | str, *extra: str) -> list[str]:
+    """The arguments of ``railmodal -q batch run MANIFEST --config CONFIG --store STORE EXTRA...``.
+
+    Parameters
+    ----------
+    manifest, config : pathlib.Path
+        The fleet's manifest and its OMA configuration file.
+    store : pathlib.Path or str
+        The result store (SQLite file or database URL).
+    *extra : str
+        Further options (``--workers``, ``--block-size``, ...).
+    """
     return [
-        sys.executable,
-        "-m",
-        "railmodal",
         "-q",
         "batch",
         "run",
@@ -222,6 +229,11 @@ def batch_run_command(manifest: Path, config: Path, store: Path | str, *extra: s
         str(store),
         *extra,
     ]
+
+
+def batch_run_command(manifest: Path, config: Path, store: Path | str, *extra: str) -> list[str]:
+    """:func:`batch_run_args` as a subprocess command (``python -m railmodal ...``)."""
+    return [sys.executable, "-m", "railmodal", *batch_run_args(manifest, config, store, *extra)]
 
 
 def subprocess_env() -> dict[str, str]:

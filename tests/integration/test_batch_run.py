@@ -9,8 +9,7 @@ import pytest
 
 from railmodal.batch.store import ResultStore
 from railmodal.batch.synthetic import FleetSpec
-from railmodal.cli import main
-from tests._helpers import run_cli, write_fleet_inputs
+from tests._helpers import batch_run_args, run_cli, write_fleet_inputs
 
 SPEC = FleetSpec(
     vehicles=("V1", "V2"),
@@ -30,22 +29,8 @@ def fleet(tmp_path_factory):
 def processed(fleet):
     folder, manifest, config = fleet
     store = folder / "fleet.db"
-    with pytest.raises(SystemExit) as info:
-        main(
-            [
-                "-q",
-                "batch",
-                "run",
-                str(manifest),
-                "--config",
-                str(config),
-                "--store",
-                str(store),
-                "--workers",
-                "2",
-            ]
-        )
-    assert info.value.code == 0
+    code, _, err = run_cli(batch_run_args(manifest, config, store, "--workers", "2"))
+    assert code == 0, err
     return store
 
 
@@ -143,16 +128,6 @@ def test_status_and_bad_inputs(processed, fleet, tmp_path):
     code, _, err = run_cli(["batch", "trends", "--store", str(processed), "--vehicle", "V9"])
     assert code == 2 and "V9" in err
     code, _, err = run_cli(
-        [
-            "batch",
-            "run",
-            str(manifest),
-            "--config",
-            str(config),
-            "--store",
-            str(tmp_path / "n.db"),
-            "--scheduler",
-            "nowhere",
-        ]
+        batch_run_args(manifest, config, tmp_path / "n.db", "--scheduler", "nowhere")
     )
     assert code == 2 and "--scheduler" in err
