@@ -120,7 +120,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_wheel_lift_detected_at_the_papers_200_mm",  # 0.7 s
     ),
     "unit/test_vehicle_droptest.py": (
-        "test_mem_reconstructs_state_and_shares_sum_to_one",  # 3.2 s (4 cases)
+        "test_mem_reconstructs_state_and_energies_of_the_contributions",  # 3.2 s (4 cases)
         "test_response_is_linear_in_drop_height",  # 2.1 s
     ),
     "unit/test_vehicle_model.py": (

@@ -97,20 +97,30 @@ def test_wilson_theta_drop_agrees_with_exact_reference(metro):
 
 
 @pytest.mark.parametrize("name", ["a", "b", "c", "d"])
-def test_mem_reconstructs_state_and_shares_sum_to_one(metro, name):
+def test_mem_reconstructs_state_and_energies_of_the_contributions(metro, name):
     model, modes = metro
     response = simulate_drop(model, CONDITIONS[name], DropSettings(duration_s=4.0))
     state = np.concatenate([response.displacement.T, response.velocity.T])
     parts = modal_contributions(modes, state)
     np.testing.assert_allclose(parts.sum(axis=0), state, atol=1e-12 * np.abs(state).max() + 1e-15)
-    energy = motion_mode_energy(model, modes, response.time_s, response.displacement,
-                                response.velocity)
-    ratio = energy.ratio
-    alive = energy.modal_energy_sum_j > 0
-    np.testing.assert_allclose(ratio[:, alive].sum(axis=0), 1.0, rtol=1e-12)
-    for window in ((None, 0.5), (0.5, None), (None, None)):
-        assert energy.window_shares(*window).sum() == pytest.approx(1.0, rel=1e-12)
-    assert np.all(energy.energy_j >= -1e-9)
+    energy = motion_mode_energy(
+        model, modes, response.time_s, response.displacement, response.velocity
+    )
+    # E_i = ½ x_iᵀ blkdiag(K, M) x_i of each contribution x_i, formed here directly; the module
+    # evaluates it in closed form from the modal coordinates without forming x_i.
+    n = model.n_dof
+    direct = 0.5 * (
+        np.einsum("mit,ij,mjt->mt", parts[:, :n], model.stiffness, parts[:, :n])
+        + np.einsum("mit,ij,mjt->mt", parts[:, n:], model.mass, parts[:, n:])
+    )
+    np.testing.assert_allclose(energy.energy_j, direct, rtol=1e-7, atol=1e-9 * direct.max())
+    t = response.time_s
+    for lo, hi in ((None, 0.5), (0.5, None), (None, None)):
+        inside = (t >= (-np.inf if lo is None else lo)) & (t <= (np.inf if hi is None else hi))
+        integral = np.trapezoid(direct[:, inside], t[inside], axis=1)
+        np.testing.assert_allclose(
+            energy.window_shares(lo, hi), integral / integral.sum(), rtol=1e-7, atol=1e-12
+        )
 
 
 def test_mem_single_mode_free_vibration_is_all_in_that_mode(metro):
