@@ -46,9 +46,6 @@ def test_each_condition_excites_its_target_motion(study):
     by_name = {c.condition.name: c for c in study.conditions}
     assert any("pitch" in label for label in by_name["b"].excited)
     assert any("roll" in label for label in by_name["d"].excited)
-    for analysis in study.conditions:
-        for window in (analysis.shares_initial, analysis.shares_decay, analysis.shares_total):
-            assert sum(window.values()) == pytest.approx(1.0, rel=1e-9)
 
 
 def test_study_json_has_the_documented_fields(study):

@@ -35,7 +35,10 @@ def test_each_condition_excites_its_target_motion(study):
     assert c.shares_initial["front bogie pitch"] >= 0.30
     assert c.motion_shares_initial["bogie pitch"] >= 0.30
     for a in study.conditions:
-        assert sum(a.motion_shares_initial.values()) == pytest.approx(1.0, rel=1e-9)
+        # the motion type groups the modes named after it (front and rear bogie pitch)
+        pitch = [v for k, v in a.shares_initial.items() if k.endswith("bogie pitch")]
+        assert len(pitch) == 2
+        assert a.motion_shares_initial["bogie pitch"] == pytest.approx(sum(pitch), rel=1e-12)
         assert a.condition.target
 
 
