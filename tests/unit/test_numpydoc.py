@@ -25,7 +25,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from _pending import ROOT, compare, pending
+from tests._pending import ROOT, compare, pending
 
 # Importing these runs code: the CLI entry point, and the fork server's preload module
 # (it ties the importing process's life to its parent's); neither defines a public name.

@@ -14,7 +14,7 @@ from collections import Counter
 
 import pytest
 
-from _pending import ROOT, compare, pending
+from tests._pending import ROOT, compare, pending
 
 ERROR = re.compile(r"^(?P<path>src/railmodal/[^:]+\.py):\d+(?::\d+)?: error: ")
 
