@@ -11,12 +11,12 @@ between 0.3 and 1.5 m, got 84``.
 type                   range                   used for
 =====================  ======================  ==========================================
 ``Mass``               1 g … 10⁶ kg            bodies, frames, equipment, lumped masses
-``Inertia``            > 0 … 10⁸ kg·m²         rotary inertias
+``Inertia``            1 g·m² … 10⁸ kg·m²      rotary inertias
 ``InertiaOrZero``      0 … 10⁸ kg·m²           inertias that may be zero
-``Stiffness``          > 0 … 10¹² N/m          springs
+``Stiffness``          1 … 10¹² N/m            springs
 ``StiffnessOrZero``    0 … 10¹² N/m            spring components that may be zero
 ``Damping``            0 … 10⁹ N·s/m           viscous dampers
-``Length``             > 0 … 100 m             dimensions, distances, lengths
+``Length``             1 mm … 100 m            dimensions, distances, lengths
 ``Position``           −1000 … 1000 m          coordinates
 ``Modulus``            10⁵ … 10¹⁶ Pa           Young's modulus (rubber to quasi-rigid parts)
 ``Density``            1 … 25 000 kg/m³        material density
@@ -146,12 +146,12 @@ def bounded(
 
 
 Mass = bounded(1e-3, 1e6, "kg", "a mass", low_open=False)
-Inertia = bounded(0.0, 1e8, "kg·m²", "an inertia", low_open=True)
+Inertia = bounded(1e-3, 1e8, "kg·m²", "an inertia")
 InertiaOrZero = bounded(0.0, 1e8, "kg·m²", "an inertia")
-Stiffness = bounded(0.0, 1e12, "N/m", "a stiffness", low_open=True)
+Stiffness = bounded(1.0, 1e12, "N/m", "a stiffness")
 StiffnessOrZero = bounded(0.0, 1e12, "N/m", "a stiffness")
 Damping = bounded(0.0, 1e9, "N·s/m", "a damping coefficient")
-Length = bounded(0.0, 100.0, "m", "a length", low_open=True)
+Length = bounded(1e-3, 100.0, "m", "a length")
 Position = bounded(-1000.0, 1000.0, "m", "a coordinate")
 Modulus = bounded(1e5, 1e16, "Pa", "a Young's modulus")
 Density = bounded(1.0, 25000.0, "kg/m³", "a density")

@@ -57,6 +57,23 @@ def vehicle_text():
             "  primary_stiffness_n_per_m: -5.0",
             ("primary_stiffness_n_per_m", "got -5"),
         ),
+        # denormal values passed the old open "> 0" bounds and reached the eigen solver
+        # (exit 1: "the model has a mechanism", or a LAPACK failure)
+        (
+            "  primary_stiffness_n_per_m: 1700000.0",
+            "  primary_stiffness_n_per_m: 1.0e-320",
+            ("suspension.primary_stiffness_n_per_m", "between 1 and 1e+12 N/m"),
+        ),
+        (
+            "  roll_inertia_kg_m2: 29300.0",
+            "  roll_inertia_kg_m2: 1.0e-320",
+            ("carbody.roll_inertia_kg_m2", "between 0.001 and 1e+08"),
+        ),
+        (
+            "  bogie_semi_distance_m: 6.3",
+            "  bogie_semi_distance_m: 1.0e-320",
+            ("geometry.bogie_semi_distance_m", "between 0.001 and 100 m"),
+        ),
     ],
 )
 def test_vehicle_parameter_bounds_and_types(tmp_path, vehicle_text, old, new, words):
