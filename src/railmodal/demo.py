@@ -32,7 +32,6 @@ import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -192,13 +191,11 @@ def _vehicle(run: _Run, quick: bool):
 def _fe_config(quick: bool, true_system: bool = False):
     """The built-in frame configuration: the FE model, or (``true_system``) the frame the
     synthetic recordings come from (:data:`TRUE_SYSTEM`)."""
-    import yaml
-
     from railmodal.fem.config import FEConfig
     from railmodal.io.config import validate_model
+    from railmodal.io.fe_config import builtin_frame_data
 
-    text = resources.files("railmodal.data").joinpath("fem/frame.yaml").read_text("utf-8")
-    data = yaml.safe_load(text)
+    data = builtin_frame_data()
     if quick:
         data["frame"]["mesh_size_m"] = 0.24
         data["frame"]["joint_mesh_size_m"] = 0.12

@@ -445,6 +445,18 @@ class ModeSet(Sequence[Mode]):
             rows.append(row)
         return rows
 
+    def to_dataframe(self) -> Any:
+        """The rows of :meth:`table_rows` as a :class:`pandas.DataFrame` (one row per mode).
+
+        Columns: ``mode`` (1-based), ``label``, ``frequency_hz`` and ``damped_frequency_hz``
+        (Hz), ``damping_ratio`` (fraction of critical), ``overdamped``, then the scalar
+        ``extra`` fields. Requires pandas (``pip install 'railmodal[pandas]'``).
+        """
+        from railmodal._optional import require
+
+        pandas = require("pandas", "pandas", "ModeSet.to_dataframe")
+        return pandas.DataFrame(self.table_rows())
+
     def to_csv(self, include_shapes: bool = True) -> str:
         """CSV text: one row per mode; shapes as ``<coordinate>_re`` / ``_im`` columns."""
         rows = self.table_rows()

@@ -386,14 +386,12 @@ class Recording:
         Raises
         ------
         ImportError
-            If xarray is not installed.
+            If xarray is not installed (a :class:`~railmodal._optional.MissingDependencyError`
+            naming ``pip install 'railmodal[xarray]'``).
         """
-        try:
-            import xarray as xr
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "Recording.to_xarray needs the optional package xarray (pip install xarray)"
-            ) from exc
+        from railmodal._optional import require
+
+        xr = require("xarray", "xarray", "Recording.to_xarray")
         sensitivity = [np.nan if c.sensitivity is None else c.sensitivity for c in self.channels]
         attrs = {"sample_rate_hz": self.sample_rate_hz, "start_time_s": self.start_time_s}
         attrs.update({k: v for k, v in self.metadata.items() if isinstance(v, str | int | float)})

@@ -12,7 +12,6 @@ import logging
 import sys
 
 import click
-from rich.console import Console
 
 from railmodal._version import __version__
 from railmodal.cli._common import CliState
@@ -65,7 +64,6 @@ def cli(ctx: click.Context, quiet: bool, verbose: int) -> None:
     ctx.obj = CliState(quiet=quiet, verbose=verbose)
     if ctx.meta.get("railmodal.document_to_stdout"):
         # A document goes to stdout: tables and summaries go to stderr so it stays clean.
-        ctx.obj.console = Console(stderr=True, highlight=False)
         ctx.obj.messages_to_stderr = True
     if verbose:
         logging.basicConfig(

@@ -6,26 +6,41 @@ import contextlib
 import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
-from rich.console import Console
-from rich.progress import BarColumn, Progress, TaskProgressColumn, TextColumn, TimeElapsedColumn
-from rich.table import Table
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 
 @dataclass
 class CliState:
-    """Global options of one CLI invocation."""
+    """Global options of one CLI invocation.
+
+    ``messages_to_stderr`` sends summaries and tables to standard error (a document is being
+    written to standard output). The rich console is created on first use, so that a command
+    that prints no table does not import rich.
+    """
 
     quiet: bool = False
     verbose: int = 0
     messages_to_stderr: bool = False
-    console: Console = field(
-        default_factory=lambda: Console(
-            highlight=False, width=None if sys.stdout.isatty() else 120
-        )
-    )
+    _console: Console | None = field(default=None, repr=False)
+
+    @property
+    def console(self) -> Console:
+        """The rich console of the tables (stderr if ``messages_to_stderr``)."""
+        if self._console is None:
+            from rich.console import Console
+
+            if self.messages_to_stderr:
+                self._console = Console(stderr=True, highlight=False)
+            else:
+                self._console = Console(
+                    highlight=False, width=None if sys.stdout.isatty() else 120
+                )
+        return self._console
 
     @property
     def interactive(self) -> bool:
@@ -55,6 +70,8 @@ def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]
     st = state()
     if st.quiet:
         return
+    from rich.table import Table
+
     table = Table(title=title, show_lines=False)
     for column in columns:
         table.add_column(column, overflow="fold")
@@ -81,6 +98,15 @@ def progress_bar() -> Iterator[Any]:
     if not st.interactive:
         yield None
         return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TaskProgressColumn,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
     tasks: dict[str, Any] = {}
     with Progress(
         TextColumn("{task.description}"),

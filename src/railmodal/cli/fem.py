@@ -3,32 +3,23 @@
 from __future__ import annotations
 
 import time
-from importlib import resources
 from pathlib import Path
 
 import click
 import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar
+from railmodal.io.fe_config import BUILTIN_FRAME_SOURCE
 
 _DIRS = ["x (kg)", "y (kg)", "z (kg)"]
 
 
-def _template_text() -> str:
-    return resources.files("railmodal").joinpath("data/fem/frame.yaml").read_text("utf-8")
-
-
 def _load(config: str | None):
-    from railmodal.fem.config import FEConfig
-    from railmodal.io.config import load_config_file, validate_model
+    from railmodal.io.fe_config import builtin_frame_config, load_fe_config
 
     if config is None:
-        import yaml
-
-        data = yaml.safe_load(_template_text())
-        return validate_model(FEConfig, data, "built-in frame.yaml"), Path("."), None
-    data = load_config_file(config)
-    return validate_model(FEConfig, data, config), Path(config).resolve().parent, config
+        return builtin_frame_config(), Path("."), None
+    return load_fe_config(config), Path(config).resolve().parent, config
 
 
 @click.group()
@@ -118,7 +109,7 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     try:
         mesh = mesh_frame_config(cfg.frame, write_to=out)
     except InputError as exc:
-        raise InputError(exc.detail, source=source or "built-in frame.yaml",
+        raise InputError(exc.detail, source=source or BUILTIN_FRAME_SOURCE,
                          field=exc.field) from None
     echo(f"frame: {mesh.n_cells} {mesh.cell_type}, {mesh.n_dof} DOF, seats: "
          f"{', '.join(sorted(mesh.surfaces))}")
@@ -206,7 +197,7 @@ def _report(path, title, cfg, source, model, comparison=None, results=()) -> Non
     from railmodal.report.sections import fem_section
 
     report = Report(title, subtitle=str(source or "built-in frame"),
-                    settings={"config": str(source or "built-in frame.yaml")})
+                    settings={"config": str(source or BUILTIN_FRAME_SOURCE)})
     fem_section(report, comparison, results, model)
     report.sections[-1].add_settings(cfg.model_dump(mode="json"), title="FE configuration")
     report.render(path)
@@ -233,4 +224,6 @@ def _fmt_hz(value: float) -> str:
 @fem.command()
 def template() -> None:
     """Print a commented configuration (the built-in frame in service)."""
-    click.echo(_template_text(), nl=False)
+    from railmodal.io.fe_config import builtin_frame_text
+
+    click.echo(builtin_frame_text(), nl=False)

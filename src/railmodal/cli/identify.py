@@ -5,11 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.errors import InputError
-from railmodal.recording import Channel, Recording
+from railmodal.recording import Recording
 
 
 @click.group()
@@ -131,47 +130,16 @@ def decay(
 
 
 def load_recording(path: Path) -> Recording:
-    """Read a recording with :mod:`railmodal.io.readers`, or NPZ if those are missing.
+    """Read a recording with :func:`railmodal.io.readers.read_recording` (any format).
 
-    The NPZ fallback expects ``data`` (channels × samples), ``fs`` (Hz) and optionally
-    ``channels`` (names).
+    The quality gate runs later, so that NaN channels are left out rather than refusing the
+    whole file; the reader's notes are printed as warnings.
     """
-    try:
-        from railmodal.io.readers import read_recording
-    except ImportError:
-        return _read_npz(path)
-    # NaN channels are left out by the quality gate rather than refusing the whole file.
+    from railmodal.io.readers import read_recording
+
     recording = read_recording(path, check=False)
     for key in ("sample_rate_note", "reader_warning"):
         note = recording.metadata.get(key)
         if note:
             click.echo(f"railmodal: warning: {path}: {note}", err=True)
     return recording
-
-
-def _read_npz(path: Path) -> Recording:
-    if not path.is_file():
-        raise InputError("file does not exist", source=path)
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"not a readable NPZ file ({exc})", source=path) from None
-    with archive:
-        if not hasattr(archive, "files"):
-            raise InputError("expected an NPZ archive with 'data' and 'fs'", source=path)
-        for key in ("data", "fs"):
-            if key not in archive.files:
-                raise InputError(f"missing array '{key}' (have {', '.join(archive.files)})",
-                                 source=path, field=key)
-        data = np.asarray(archive["data"], dtype=float)
-        fs = float(np.asarray(archive["fs"]).reshape(-1)[0])
-        names = (
-            [str(n) for n in archive["channels"].reshape(-1)]
-            if "channels" in archive.files else None
-        )
-    try:
-        channels = tuple(Channel(n) for n in names) if names else ()
-        return Recording(data=data, sample_rate_hz=fs, channels=channels,
-                         metadata={"source_file": str(path)})
-    except InputError as exc:
-        raise InputError(exc.detail, source=path, field=exc.field) from None

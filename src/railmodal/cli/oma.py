@@ -11,12 +11,10 @@ recording analysed by the hidden default sub-command ``run``.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.errors import InputError
@@ -42,50 +40,6 @@ def oma() -> None:
     railmodal oma RECORDING [options]     identify modes (see `railmodal oma run --help`)
     railmodal oma compare A.json B.json   pair modes across conditions, % change table
     """
-
-
-def _read_recording(path: Path) -> Any:
-    """Read a recording with the project's readers, or an NPZ file if they are absent.
-
-    NPZ layout: ``data`` (channels × samples), ``fs`` (Hz), optional ``channels`` (names).
-    """
-    try:
-        from railmodal.io.readers import read_recording  # type: ignore[import-not-found]
-    except ImportError:
-        read_recording = None
-    if read_recording is not None:
-        return read_recording(path)
-    from railmodal.recording import Channel, Recording
-
-    if not path.exists():
-        raise InputError("file does not exist", source=path)
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"not a readable NPZ file ({exc})", source=path) from None
-    with archive:
-        if "data" not in archive.files:
-            raise InputError("missing array 'data' (channels × samples)", source=path,
-                             field="data")
-        if "fs" not in archive.files:
-            raise InputError("missing sampling rate 'fs' in Hz", source=path, field="fs")
-        data = np.asarray(archive["data"], dtype=float)
-        try:
-            fs = float(np.asarray(archive["fs"]).reshape(-1)[0])
-        except (TypeError, ValueError, IndexError):
-            raise InputError("'fs' must be a number in Hz", source=path, field="fs") from None
-        names = [str(n) for n in archive["channels"]] if "channels" in archive.files else None
-    if data.ndim != 2 or data.shape[1] < 64:
-        raise InputError(f"expected channels × samples (≥ 64 samples), got shape {data.shape}",
-                         source=path, field="data")
-    if not math.isfinite(fs) or fs <= 0:
-        raise InputError(f"sampling rate must be > 0 Hz, got {fs!r}", source=path, field="fs")
-    channels = tuple(Channel(n) for n in names) if names else ()
-    try:
-        return Recording(data=data, sample_rate_hz=fs, channels=channels,
-                         metadata={"source_file": str(path)})
-    except InputError as exc:
-        raise InputError(exc.detail, source=path, field=exc.field) from None
 
 
 def _csv_list(value: str | None, kind: type, name: str) -> list[Any] | None:
@@ -129,15 +83,12 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
         cross_check: bool,
         json_out: Path | None, png_out: Path | None, report_out: Path | None) -> None:
     """Identify modes of RECORDING (NPZ: data channels × samples, fs [Hz], channels)."""
+    from railmodal.io.readers import read_recording
     from railmodal.io.results import write_json
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
 
-    record = _read_recording(recording)
-    checks = getattr(record, "checks", None)
-    if checks is None:
-        from railmodal.checks import check_recording
-
-        checks = check_recording(record, source=recording)
+    record = read_recording(recording)
+    checks = record.checks
     grouped: dict[tuple[str, str], list[str]] = {}
     for issue in checks.warnings:  # one line per finding, channels with the same one joined
         grouped.setdefault((issue.kind, issue.message), []).append(

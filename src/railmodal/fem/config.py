@@ -17,6 +17,7 @@ Units are SI and named in the keys. A spring's stiffness is either one triple
 
 from __future__ import annotations
 
+import os
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -275,6 +276,21 @@ class FEConfig(_Strict):
                     raise ValueError(f"springs[{i}] has no stiffness for load condition(s) "
                                      f"{sorted(missing)}")
         return self
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> FEConfig:
+        """Read and validate a configuration file (YAML or TOML); see
+        :func:`railmodal.io.fe_config.load_fe_config`."""
+        from railmodal.io.fe_config import load_fe_config
+
+        return load_fe_config(path)
+
+    @classmethod
+    def builtin_frame(cls) -> FEConfig:
+        """The built-in bogie frame in service (``railmodal fem template`` prints it)."""
+        from railmodal.io.fe_config import builtin_frame_config
+
+        return builtin_frame_config()
 
     def loads(self) -> list[str]:
         """Load conditions: the declared list, else those named by the springs."""

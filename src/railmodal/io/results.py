@@ -26,10 +26,14 @@ def rows_to_csv(rows: list[dict[str, Any]]) -> str:
     return buffer.getvalue()
 
 
+def json_text(document: Any) -> str:
+    """JSON text of ``document`` as railmodal writes it (numpy values converted, NaN as null)."""
+    return json.dumps(jsonable(document), indent=2, allow_nan=False, ensure_ascii=False)
+
+
 def write_json(path: str | os.PathLike[str], document: Any) -> None:
-    """Write a JSON document atomically (numpy values converted, NaN written as null)."""
-    text = json.dumps(jsonable(document), indent=2, allow_nan=False, ensure_ascii=False)
-    atomic_write_text(path, text + "\n")
+    """Write a JSON document atomically (see :func:`json_text`)."""
+    atomic_write_text(path, json_text(document) + "\n")
 
 
 def write_modeset_json(

@@ -19,6 +19,7 @@ modes; 2.3× removed it); modes are reported only inside ``[fmin_hz, fmax_hz]``.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
@@ -188,6 +189,39 @@ class OmaResult:
             [h.frequency_hz for h in self.selection.harmonics] if self.selection else []
         )
         return document
+
+    def to_json(self, path: str | os.PathLike[str] | None = None) -> str:
+        """The :meth:`to_dict` document as JSON text, written atomically to ``path`` if given."""
+        from railmodal.io.results import json_text, write_json
+
+        if path is not None:
+            write_json(path, self.to_dict())
+        return json_text(self.to_dict())
+
+    def to_dataframe(self) -> Any:
+        """The modes as a :class:`pandas.DataFrame` (see :meth:`ModeSet.to_dataframe`)."""
+        return self.modes.to_dataframe()
+
+    def plot_stabilization(
+        self, path: str | os.PathLike[str], title: str = "Stabilization diagram"
+    ) -> None:
+        """Write the stabilization diagram with the selected modes to a PNG file.
+
+        The frequency axis spans the analysed band (``settings.fmin_hz``–``fmax_hz``, Hz).
+        Delegates to :func:`railmodal.plots.stabilization.plot_stabilization`.
+
+        Raises
+        ------
+        InputError
+            The method has no diagram (FDD).
+        """
+        if self.diagram is None:
+            raise InputError("FDD has no stabilization diagram; use polymax or ssi",
+                             field="method")
+        from railmodal.plots.stabilization import plot_stabilization
+
+        plot_stabilization(self.diagram, path, self.selection, title=title,
+                           fmin_hz=self.settings.fmin_hz, fmax_hz=self.settings.fmax_hz)
 
 
 def _unpack(record: Recording | np.ndarray, sample_rate_hz: float | None,

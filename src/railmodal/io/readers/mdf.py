@@ -158,13 +158,9 @@ def read_mdf(
     InputError
         asammdf missing, unreadable file, no data channel, uneven or differing time bases.
     """
-    try:
-        from asammdf import MDF
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise InputError(
-            "reading MDF needs the optional package asammdf: pip install 'railmodal[mdf]'",
-            source=path,
-        ) from None
+    from railmodal._optional import require
+
+    MDF = require("asammdf", "mdf", "reading MDF", source=path).MDF
     path = Path(path)
     failure: InputError | None = None
     with _quiet_asammdf_finalizers() as log:
