@@ -86,7 +86,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from railmodal.fem.assembly import Material
-    from railmodal.fem.calculix import ccx_executable, run_frequency
+    from railmodal.peers.calculix import ccx_executable, run_frequency
     from railmodal.fem.mesh import read_mesh
 
     load = os.getloadavg()[0]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from railmodal.fem.assembly import Material, assemble
-from railmodal.fem.calculix import ccx_executable, read_frequencies, run_frequency
+from railmodal.peers.calculix import ccx_executable, read_frequencies, run_frequency
 from railmodal.fem.solve import solve_modes
 
 pytestmark = pytest.mark.skipif(ccx_executable() is None, reason="ccx not installed")

@@ -228,7 +228,7 @@ def test_mutated_vehicle_files(vehicle_document, tmp_path, data):
 
 @pytest.fixture(scope="module")
 def plan_document():
-    from railmodal.planning.schema import template_text
+    from railmodal.io.plan import template_text
 
     return yaml.safe_load(template_text())
 
@@ -244,7 +244,7 @@ def test_mutated_plan_files(plan_document, tmp_path, data):
 
 @pytest.fixture(scope="module")
 def fe_document():
-    from railmodal.cli.fem import _template_text
+    from railmodal.io.fe_config import builtin_frame_text as _template_text
 
     return yaml.safe_load(_template_text())
 

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from railmodal.cli import main
+from railmodal.io.plan import load_plan_file, template_text
 from railmodal.modal import Mode, ModeSet
-from railmodal.planning.schema import load_plan_file, parse_orders, parse_range, template_text
+from railmodal.planning.schema import parse_orders, parse_range
 
 
 def run(args, capsys):

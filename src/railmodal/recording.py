@@ -26,7 +26,7 @@ from railmodal.errors import InputError
 from railmodal.units import Unit, conversion_factor, parse_unit
 
 if TYPE_CHECKING:  # pragma: no cover
-    from railmodal.checks import CheckReport
+    from railmodal.check_report import CheckReport
 
 DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z", "")
 """Accepted channel directions (empty string: unknown)."""

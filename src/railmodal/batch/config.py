@@ -273,7 +273,7 @@ def load_alarm_plan(config: BatchConfig):
     path = config.plan_path()
     if path is None:
         return None
-    from railmodal.planning.schema import load_plan_file
+    from railmodal.io.plan import load_plan_file
 
     plan = load_plan_file(path)
     names = {c.name for case in plan.cases for c in case.criteria}

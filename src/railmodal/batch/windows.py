@@ -5,16 +5,14 @@ Windows are numbered from 0 in time order. Window ``k`` of a recording with ``n`
 and ``hop = max(1, round(length · (1 − overlap)))``; a trailing partial window is kept
 when it holds at least ``min_length_fraction · length`` samples.
 
-Recordings are read with :func:`railmodal.io.readers.read_recording` when that module is
-installed, else from NPZ files (``data`` channels × samples, ``fs`` in Hz, optional
-``channels`` names). Metadata keys stored as scalars in an NPZ (``vehicle``, ``bogie``,
-``condition``, ``speed_kmh``, ``timestamp``, ``wheel_state``, ``wheel_diameter_m``) are
-merged into ``Recording.metadata`` in both cases.
+Recordings are read with :func:`railmodal.io.readers.read_recording`; NPZ files are probed
+from their headers (:func:`railmodal.io.readers.npz.probe_npz`). Metadata keys stored as
+scalars in an NPZ (``vehicle``, ``bogie``, ``condition``, ``speed_kmh``, ``timestamp``,
+``wheel_state``, ``wheel_diameter_m``) are merged into ``Recording.metadata``.
 """
 
 from __future__ import annotations
 
-import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +22,9 @@ import numpy as np
 
 from railmodal.batch.config import WindowConfig
 from railmodal.errors import InputError
-from railmodal.recording import Channel, Recording
+from railmodal.io.readers import read_recording
+from railmodal.io.readers.npz import npz_scalars, probe_npz
+from railmodal.recording import Recording
 
 METADATA_KEYS = (
     "vehicle", "bogie", "condition", "speed_kmh", "timestamp", "wheel_state",
@@ -110,51 +110,6 @@ def plan_windows(n_samples: int, sample_rate_hz: float, config: WindowConfig) ->
     return windows
 
 
-def _scalar(value: np.ndarray) -> Any:
-    item = value.item() if value.ndim == 0 or value.size == 1 else value.tolist()
-    return item.decode() if isinstance(item, bytes) else item
-
-
-def _npz_metadata(archive: Any) -> dict[str, Any]:
-    return {key: _scalar(archive[key]) for key in METADATA_KEYS if key in archive.files}
-
-
-def _npz_rate(archive: Any, source: Path) -> float:
-    for key in ("fs", "sample_rate_hz"):
-        if key in archive.files:
-            return float(np.asarray(archive[key]).reshape(-1)[0])
-    raise InputError("NPZ recording has no 'fs' (sample rate in Hz)", source=source, field="fs")
-
-
-def _npz_names(archive: Any, n_channels: int, source: Path) -> tuple[str, ...]:
-    if "channels" not in archive.files:
-        return tuple(f"ch{i + 1}" for i in range(n_channels))
-    names = tuple(str(v) for v in np.asarray(archive["channels"]).reshape(-1))
-    if len(names) != n_channels:
-        raise InputError(f"{len(names)} channel names for {n_channels} data rows",
-                         source=source, field="channels")
-    return names
-
-
-def _open_npz(source: Path) -> Any:
-    try:
-        return np.load(source, allow_pickle=False)
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=source) from None
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise InputError(f"not a readable NPZ file: {exc}", source=source) from None
-
-
-def _npz_data_shape(source: Path) -> tuple[int, ...]:
-    """Shape of the ``data`` member read from its header only (no samples loaded)."""
-    with zipfile.ZipFile(source) as archive, archive.open("data.npy") as member:
-        version = np.lib.format.read_magic(member)
-        reader = (np.lib.format.read_array_header_1_0 if version == (1, 0)
-                  else np.lib.format.read_array_header_2_0)
-        shape, _, _ = reader(member)
-    return tuple(shape)
-
-
 def probe_recording(path: str | Path) -> RecordingInfo:
     """Sample rate, length, channel names and metadata of a recording.
 
@@ -167,46 +122,14 @@ def probe_recording(path: str | Path) -> RecordingInfo:
     """
     source = Path(path)
     if source.suffix.lower() == ".npz":
-        with _open_npz(source) as archive:
-            if "data" not in archive.files:
-                raise InputError("NPZ recording has no 'data' array", source=source,
-                                 field="data")
-            try:
-                shape = _npz_data_shape(source)
-            except (KeyError, ValueError, zipfile.BadZipFile) as exc:
-                raise InputError(f"cannot read the 'data' header: {exc}", source=source,
-                                 field="data") from None
-            if len(shape) == 1:
-                shape = (1, shape[0])
-            if len(shape) != 2:
-                raise InputError(f"'data' must be channels × samples, got shape {shape}",
-                                 source=source, field="data")
-            return RecordingInfo(
-                _npz_rate(archive, source), int(shape[1]),
-                _npz_names(archive, int(shape[0]), source), _npz_metadata(archive),
-            )
+        return RecordingInfo(*probe_npz(source, METADATA_KEYS))
     recording = load_recording(source)
     return RecordingInfo(recording.sample_rate_hz, recording.n_samples,
                          tuple(recording.channel_names), dict(recording.metadata))
 
 
-def _read_npz(source: Path) -> Recording:
-    with _open_npz(source) as archive:
-        if "data" not in archive.files:
-            raise InputError("NPZ recording has no 'data' array", source=source, field="data")
-        data = np.asarray(archive["data"])
-        if data.ndim == 1:
-            data = data[None, :]
-        names = _npz_names(archive, data.shape[0], source)
-        return Recording(
-            data=data, sample_rate_hz=_npz_rate(archive, source),
-            channels=tuple(Channel(name) for name in names),
-            metadata={"source": str(source), **_npz_metadata(archive)},
-        )
-
-
 def load_recording(path: str | Path, channels: Sequence[str] | None = None) -> Recording:
-    """Read a recording (all formats of :mod:`railmodal.io.readers`, or NPZ without it).
+    """Read a recording (any format of :func:`railmodal.io.readers.read_recording`).
 
     Parameters
     ----------
@@ -221,23 +144,11 @@ def load_recording(path: str | Path, channels: Sequence[str] | None = None) -> R
         Missing file, unreadable content or an unknown channel name.
     """
     source = Path(path)
-    try:
-        from railmodal.io.readers import read_recording
-    except ImportError:
-        read_recording = None
-    if read_recording is None:
-        if source.suffix.lower() != ".npz":
-            raise InputError("only .npz recordings can be read without railmodal.io.readers",
-                             source=source)
-        recording = _read_npz(source)
-    else:
-        recording = read_recording(source, check=False)
-        if source.suffix.lower() == ".npz":
-            with _open_npz(source) as archive:
-                extra = _npz_metadata(archive)
-            recording = Recording(recording.data, recording.sample_rate_hz,
-                                  recording.channels, recording.start_time_s,
-                                  {**recording.metadata, **extra})
+    recording = read_recording(source, check=False)
+    if source.suffix.lower() == ".npz":
+        extra = npz_scalars(source, METADATA_KEYS)
+        recording = Recording(recording.data, recording.sample_rate_hz, recording.channels,
+                              recording.start_time_s, {**recording.metadata, **extra})
     if channels:
         try:
             recording = recording.select(list(channels))

@@ -196,7 +196,8 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diamete
     run the quick form on wheel-polygon orders. --speed and --diameter also override a
     plan file's grids.
     """
-    from railmodal.planning.schema import DEFAULT_CRITERIA, load_plan_file, template_text
+    from railmodal.io.plan import load_plan_file, template_text
+    from railmodal.planning.schema import DEFAULT_CRITERIA
 
     if plan_file == "template":
         click.echo(template_text(), nl=False)

@@ -2,7 +2,8 @@
 plan that checks components' modes against them (bogie-frame frequency-matching paper,
 Eq. 9–15).
 
-The numerical core only: plan files are read by :mod:`railmodal.planning.schema`, charts
+The numerical core only: plan files are read by :func:`railmodal.io.plan.load_plan_file` (and
+validated by :mod:`railmodal.planning.schema`), charts
 are drawn by :mod:`railmodal.plots.planning`.
 """
 

@@ -1,23 +1,21 @@
 """The plan file (YAML or TOML): schema, validation and conversion to a
 :class:`~railmodal.planning.plan.FrequencyPlan`.
 
-This module is the file boundary of the planning package: it reads the plan and the
-mode-set files it names; the numerical modules (excitations, criteria, transmissibility,
-plan) never touch files. ``railmodal plan template`` prints a commented example
-(:func:`template_text`); every key is described there.
+This module validates a parsed plan and builds the plan from it and the mode sets it
+names; it reads no file: :func:`railmodal.io.plan.load_plan_file` reads the plan and its
+mode-set files. ``railmodal plan template`` prints a commented example
+(:func:`railmodal.io.plan.template_text`); every key is described there.
 
 Units are in the key names: ``speed_kmh`` (km/h), ``diameter_m`` (m), ``frequency_hz``
 (Hz), ``wavelength_m``/``spacing_m`` (m); damping ratios and factors are dimensionless.
-Relative ``modes_file`` paths are resolved against the plan file's folder.
+Relative ``modes_file`` paths are resolved against the plan file's folder (by the reader).
 """
 
 from __future__ import annotations
 
 import math
-import os
 import re
-from importlib import resources
-from pathlib import Path
+from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -25,8 +23,6 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from railmodal import bounds
 from railmodal.errors import InputError
-from railmodal.io.config import load_config_file, validate_model
-from railmodal.io.results import read_modeset
 from railmodal.modal import ModeSet
 from railmodal.planning import excitations as exc
 from railmodal.planning.criteria import (
@@ -42,10 +38,8 @@ __all__ = [
     "DEFAULT_CRITERIA",
     "PlanSpec",
     "build_plan",
-    "load_plan_file",
     "parse_orders",
     "parse_range",
-    "template_text",
 ]
 
 DEFAULT_CRITERIA: tuple[str, ...] = ("eq10", "eq11", "eq14")
@@ -444,7 +438,7 @@ def select_modes(modes: ModeSet, max_modes: int | None = None,
     return freqs, tuple(labels)
 
 
-def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
+def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
                source: str = "plan") -> FrequencyPlan:
     """Turn a validated :class:`PlanSpec` into a :class:`FrequencyPlan`.
 
@@ -452,17 +446,19 @@ def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
     ----------
     spec : PlanSpec
         Validated plan.
-    base_dir : path-like
-        Folder against which relative ``modes_file`` paths are resolved.
+    mode_sets : mapping of str to ModeSet, optional
+        The mode sets of the conditions that name a ``modes_file``, keyed by that name as
+        written in the plan (:func:`railmodal.io.plan.load_plan_file` reads them).
     source : str
         Name of the plan (file) used in error messages.
 
     Raises
     ------
     InputError
-        Unknown criterion, missing or bad mode file, empty mode selection, bad grid.
+        Unknown criterion, a ``modes_file`` without its mode set, empty mode selection, bad
+        grid.
     """
-    base = Path(base_dir)
+    mode_sets = {} if mode_sets is None else mode_sets
     try:
         speeds = _axis(spec.speed_kmh, "speed_kmh")
         diameters = _axis(spec.diameter_m, "diameter_m")
@@ -482,12 +478,16 @@ def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
             where = (f"components.{ci}.conditions.{ki}" if comp.conditions is not None
                      else f"components.{ci}")
             if cond.modes_file is not None:
-                path = Path(cond.modes_file)
-                path = path if path.is_absolute() else base / path
-                if not path.is_file():
-                    raise InputError(f"mode file {str(path)!r} does not exist",
-                                     source=source, field=f"{where}.modes_file")
-                modeset = read_modeset(path)
+                try:
+                    modeset = mode_sets[cond.modes_file]
+                except KeyError:
+                    raise InputError(f"mode file {cond.modes_file!r} was not read",
+                                     source=source, field=f"{where}.modes_file") from None
+                except InputError as err:  # a reader's error without a source: name the plan
+                    if err.source:
+                        raise
+                    raise InputError(err.detail, source=source,
+                                     field=f"{where}.modes_file") from None
                 freqs, labels = select_modes(modeset, cond.max_modes, cond.frequency_range_hz)
                 origin = str(cond.modes_file)
             else:
@@ -518,24 +518,3 @@ def build_plan(spec: PlanSpec, base_dir: str | os.PathLike[str] = ".",
                              spec.title)
     except InputError as err:
         raise InputError(err.detail, source=source, field=err.field) from None
-
-
-def load_plan_file(path: str | os.PathLike[str]) -> FrequencyPlan:
-    """Read, validate and build a plan file (YAML or TOML).
-
-    Raises
-    ------
-    InputError
-        With a one-line message naming the file and the field.
-    """
-    source = Path(path)
-    data = load_config_file(source)
-    spec = validate_model(PlanSpec, data, source=source)
-    return build_plan(spec, base_dir=source.parent, source=str(source))
-
-
-def template_text() -> str:
-    """The commented example plan printed by ``railmodal plan template``."""
-    return (resources.files("railmodal") / "data" / "plans" / "template.yaml").read_text(
-        encoding="utf-8"
-    )

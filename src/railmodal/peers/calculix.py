@@ -1,5 +1,8 @@
 """Exchange with CalculiX (``ccx``): write a frequency-step deck, run it, read the result.
 
+A peer-tool driver, not part of :mod:`railmodal.fem`: it runs a subprocess in a scratch
+folder, which the numerical core never does.
+
 Used to cross-check railmodal against the free peer tool on identical meshes and by the
 benchmark. The deck uses the mesh's own element type (``C3D4``, ``C3D10``, ``C3D8``,
 ``C3D20``; node order as in :mod:`railmodal.fem.elements`, which is CalculiX's) and an
