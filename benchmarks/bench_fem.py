@@ -86,8 +86,8 @@ def main() -> None:
     args = parser.parse_args()
 
     from railmodal.fem.assembly import Material
-    from railmodal.peers.calculix import ccx_executable, run_frequency
     from railmodal.fem.mesh import read_mesh
+    from railmodal.peers.calculix import ccx_executable, run_frequency
 
     load = os.getloadavg()[0]
     print(f"machine: {os.cpu_count()} cores, load average {load:.1f} at start "

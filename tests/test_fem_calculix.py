@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from railmodal.fem.assembly import Material, assemble
-from railmodal.peers.calculix import ccx_executable, read_frequencies, run_frequency
 from railmodal.fem.solve import solve_modes
+from railmodal.peers.calculix import ccx_executable, read_frequencies, run_frequency
 
 pytestmark = pytest.mark.skipif(ccx_executable() is None, reason="ccx not installed")
 STEEL = Material(2.06e11, 0.3, 7850.0)
