@@ -27,8 +27,7 @@ from railmodal.fem.mesh import SolidMesh
 
 __all__ = ["CalculixRun", "ccx_executable", "read_frequencies", "run_frequency", "write_deck"]
 
-_CCX_TYPES = {"tetra": "C3D4", "tetra10": "C3D10", "hexahedron": "C3D8",
-              "hexahedron20": "C3D20"}
+_CCX_TYPES = {"tetra": "C3D4", "tetra10": "C3D10", "hexahedron": "C3D8", "hexahedron20": "C3D20"}
 
 
 def ccx_executable() -> str | None:
@@ -36,8 +35,14 @@ def ccx_executable() -> str | None:
     return shutil.which("ccx") or shutil.which("ccx_2.20")
 
 
-def write_deck(mesh: SolidMesh, material: Material, n_modes: int, path: str | os.PathLike[str],
-               fixed: np.ndarray | None = None, shift_hz: float | None = None) -> None:
+def write_deck(
+    mesh: SolidMesh,
+    material: Material,
+    n_modes: int,
+    path: str | os.PathLike[str],
+    fixed: np.ndarray | None = None,
+    shift_hz: float | None = None,
+) -> None:
     """Write a CalculiX input deck with one ``*FREQUENCY`` step for ``n_modes`` modes.
 
     Coordinates are written with 13 significant digits (CalculiX reads at most 20
@@ -48,8 +53,9 @@ def write_deck(mesh: SolidMesh, material: Material, n_modes: int, path: str | os
     """
     lines = ["*HEADING", "railmodal cross-check", "*NODE"]
     ids = np.arange(1, mesh.n_nodes + 1)
-    lines += [f"{i},{x:.12e},{y:.12e},{z:.12e}" for i, (x, y, z) in zip(ids, mesh.points,
-                                                                      strict=True)]
+    lines += [
+        f"{i},{x:.12e},{y:.12e},{z:.12e}" for i, (x, y, z) in zip(ids, mesh.points, strict=True)
+    ]
     lines.append(f"*ELEMENT, TYPE={_CCX_TYPES[mesh.cell_type]}, ELSET=EALL")
     conn = mesh.cells + 1
     for e, row in enumerate(conn, start=1):
@@ -64,12 +70,19 @@ def write_deck(mesh: SolidMesh, material: Material, n_modes: int, path: str | os
         for dof in np.asarray(fixed, dtype=np.int64):
             node, d = divmod(int(dof), 3)
             lines.append(f"{node + 1},{d + 1},{d + 1}")
-    lines += ["*MATERIAL, NAME=MAT", "*ELASTIC",
-              f"{material.youngs_modulus_pa:.12e},{material.poisson_ratio:.12e}",
-              "*DENSITY", f"{material.density_kg_m3:.12e}",
-              "*SOLID SECTION, ELSET=EALL, MATERIAL=MAT", "*STEP", "*FREQUENCY",
-              f"{n_modes}" + (f",{shift_hz:.6g}" if shift_hz is not None else ""),
-              "*END STEP", ""]
+    lines += [
+        "*MATERIAL, NAME=MAT",
+        "*ELASTIC",
+        f"{material.youngs_modulus_pa:.12e},{material.poisson_ratio:.12e}",
+        "*DENSITY",
+        f"{material.density_kg_m3:.12e}",
+        "*SOLID SECTION, ELSET=EALL, MATERIAL=MAT",
+        "*STEP",
+        "*FREQUENCY",
+        f"{n_modes}" + (f",{shift_hz:.6g}" if shift_hz is not None else ""),
+        "*END STEP",
+        "",
+    ]
     Path(path).write_text("\n".join(lines), encoding="ascii")
 
 
@@ -121,10 +134,15 @@ _WRAPPER = (
 )
 
 
-def run_frequency(mesh: SolidMesh, material: Material, n_modes: int,
-                  workdir: str | os.PathLike[str], fixed: np.ndarray | None = None,
-                  threads: int | None = None,
-                  shift_hz: float | None = None) -> CalculixRun:
+def run_frequency(
+    mesh: SolidMesh,
+    material: Material,
+    n_modes: int,
+    workdir: str | os.PathLike[str],
+    fixed: np.ndarray | None = None,
+    threads: int | None = None,
+    shift_hz: float | None = None,
+) -> CalculixRun:
     """Write the deck, run ``ccx`` in ``workdir`` and read its frequencies.
 
     Raises
@@ -143,11 +161,19 @@ def run_frequency(mesh: SolidMesh, material: Material, n_modes: int,
         env["OMP_NUM_THREADS"] = str(threads)
         env["CCX_NPROC_EQUATION_SOLVER"] = str(threads)
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-c", _WRAPPER, exe, "job"], cwd=work, env=env,
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", _WRAPPER, exe, "job"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise RuntimeError(f"ccx failed: {proc.stderr.strip()[-500:]}")
     peak_kb = int(proc.stdout.strip().splitlines()[-1])
-    return CalculixRun(frequencies_hz=read_frequencies(work / "job.dat"), wall_time_s=wall,
-                       peak_memory_bytes=peak_kb * 1024)
+    return CalculixRun(
+        frequencies_hz=read_frequencies(work / "job.dat"),
+        wall_time_s=wall,
+        peak_memory_bytes=peak_kb * 1024,
+    )

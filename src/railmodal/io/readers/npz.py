@@ -87,8 +87,11 @@ def _npz_names(archive: Any, n_channels: int, source: Path) -> tuple[str, ...]:
         return tuple(f"ch{i + 1}" for i in range(n_channels))
     names = tuple(str(v) for v in np.asarray(archive["channels"]).reshape(-1))
     if len(names) != n_channels:
-        raise InputError(f"{len(names)} channel names for {n_channels} data rows",
-                         source=source, field="channels")
+        raise InputError(
+            f"{len(names)} channel names for {n_channels} data rows",
+            source=source,
+            field="channels",
+        )
     return names
 
 
@@ -105,8 +108,11 @@ def _npz_data_shape(source: Path) -> tuple[int, ...]:
     """Shape of the ``data`` member read from its header only (no samples loaded)."""
     with zipfile.ZipFile(source) as archive, archive.open("data.npy") as member:
         version = np.lib.format.read_magic(member)
-        reader = (np.lib.format.read_array_header_1_0 if version == (1, 0)
-                  else np.lib.format.read_array_header_2_0)
+        reader = (
+            np.lib.format.read_array_header_1_0
+            if version == (1, 0)
+            else np.lib.format.read_array_header_2_0
+        )
         shape, _, _ = reader(member)
     return tuple(shape)
 
