@@ -8,21 +8,21 @@ used (``railmodal --version`` and the CLI's start-up pay only for what a command
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 
 def lazy_exports(
-    package: str, exports: Mapping[str, str], namespace: dict[str, Any]
-) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
-    """Module ``__getattr__`` and ``__dir__`` that import ``exports`` on first use.
+    package: str, exports: Mapping[str, Sequence[str]], namespace: dict[str, Any]
+) -> tuple[Callable[[str], Any], Callable[[], list[str]], list[str]]:
+    """Module ``__getattr__``, ``__dir__`` and ``__all__`` that import ``exports`` on use.
 
     Parameters
     ----------
     package : str
-        Dotted name of the package (its ``__name__``), for the error message.
-    exports : mapping of str to str
-        Public name -> dotted name of the module defining it.
+        Dotted name of the package (its ``__name__``).
+    exports : mapping of str to sequence of str
+        Submodule name (relative to ``package``) -> the public names it defines.
     namespace : dict
         The package's ``globals()``; an imported name is cached there.
 
@@ -30,10 +30,13 @@ def lazy_exports(
     -------
     getattr, dir : callable
         To assign to the package's ``__getattr__`` and ``__dir__``.
+    all : list of str
+        The public names, sorted (the package's ``__all__``).
     """
+    where = {name: f"{package}.{module}" for module, names in exports.items() for name in names}
 
     def __getattr__(name: str) -> Any:
-        module = exports.get(name)
+        module = where.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
         value = getattr(importlib.import_module(module), name)
@@ -41,6 +44,6 @@ def lazy_exports(
         return value
 
     def __dir__() -> list[str]:
-        return sorted(set(namespace) | set(exports))
+        return sorted(set(namespace) | set(where))
 
-    return __getattr__, __dir__
+    return __getattr__, __dir__, sorted(where)

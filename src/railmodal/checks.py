@@ -61,6 +61,20 @@ def _runs_of_equal(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return starts, lengths
 
 
+def _runs_issue(
+    kind: str, channel: str, run_lengths: np.ndarray, first_time_s: float, description: str
+) -> CheckIssue:
+    """A warning about runs of equal samples: ``description``, then the first run's time (s)."""
+    return CheckIssue(
+        kind,
+        "warning",
+        channel,
+        f"{description}, first at t = {first_time_s:.6g} s",
+        n_samples=int(run_lengths.sum()),
+        first_time_s=first_time_s,
+    )
+
+
 def check_channel(
     values: np.ndarray,
     name: str,
@@ -144,34 +158,24 @@ def check_channel(
     at_extreme = (run_values == high) | (run_values == low)
     clip = at_extreme & (lengths >= clip_min_run)
     if np.any(clip):
-        first = int(starts[np.argmax(clip)])
+        first_s = start_time_s + int(starts[np.argmax(clip)]) / fs
         issues.append(
-            CheckIssue(
-                "clipping",
-                "warning",
-                name,
+            _runs_issue(
+                "clipping", name, lengths[clip], first_s,
                 f"{int(np.count_nonzero(clip))} flat tops at the range limits "
-                f"({low:.6g} / {high:.6g}), {int(lengths[clip].sum())} samples, "
-                f"first at t = {start_time_s + first / fs:.6g} s",
-                n_samples=int(lengths[clip].sum()),
-                first_time_s=start_time_s + first / fs,
+                f"({low:.6g} / {high:.6g}), {int(lengths[clip].sum())} samples",
             )
         )
     min_run = max(int(dropout_min_samples), round(dropout_min_s * fs))
     drop = (lengths >= min_run) & ~clip & np.isfinite(run_values)
     if np.any(drop):
-        first = int(starts[np.argmax(drop)])
+        first_s = start_time_s + int(starts[np.argmax(drop)]) / fs
         longest = int(lengths[drop].max())
         issues.append(
-            CheckIssue(
-                "dropout",
-                "warning",
-                name,
+            _runs_issue(
+                "dropout", name, lengths[drop], first_s,
                 f"{int(np.count_nonzero(drop))} runs of identical values (≥ {min_run} samples), "
-                f"{int(lengths[drop].sum())} samples in all, longest {longest / fs:.4g} s, "
-                f"first at t = {start_time_s + first / fs:.6g} s",
-                n_samples=int(lengths[drop].sum()),
-                first_time_s=start_time_s + first / fs,
+                f"{int(lengths[drop].sum())} samples in all, longest {longest / fs:.4g} s",
             )
         )
     return issues

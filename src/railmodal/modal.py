@@ -465,14 +465,19 @@ class ModeSet(Sequence[Mode]):
                 for name, value in zip(self.coordinates, mode.shape, strict=True):
                     row[f"{name}_re"] = float(value.real)
                     row[f"{name}_im"] = float(value.imag)
-        header: list[str] = []
-        for row in rows:
-            header.extend(k for k in row if k not in header)
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-        return buffer.getvalue()
+        return rows_to_csv(rows)
+
+
+def rows_to_csv(rows: list[dict[str, Any]]) -> str:
+    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
+    header: list[str] = []
+    for row in rows:
+        header.extend(k for k in row if k not in header)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
 
 
 def _jsonable(value: Any) -> Any:

@@ -231,12 +231,7 @@ class Recording:
                 f"{self.start_time_s}–{self.start_time_s + self.duration_s} s",
                 field="segment",
             )
-        return replace(
-            self,
-            data=self.data[:, first:last],
-            start_time_s=self.start_time_s + first / self.sample_rate_hz,
-            checks=None,
-        )
+        return self._samples(first, last)
 
     def slice_samples(self, first: int, last: int) -> Recording:
         """Recording restricted to samples ``first ≤ k < last`` (0-based; a view)."""
@@ -246,6 +241,10 @@ class Recording:
                 f"sample window {first}:{last} is empty (recording has {self.n_samples})",
                 field="segment",
             )
+        return self._samples(first, last)
+
+    def _samples(self, first: int, last: int) -> Recording:
+        """Samples ``first ≤ k < last`` (a valid, non-empty range) as a view, unchecked."""
         return replace(
             self,
             data=self.data[:, first:last],

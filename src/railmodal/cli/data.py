@@ -250,27 +250,27 @@ def convert(
     channels: str | None,
     to_format: str | None,
     segment: str | None,
-    unit: str | None,
-    detrend: str | None,
-    highpass: float | None,
-    lowpass: float | None,
-    decimate: int | None,
-    resample: float | None,
     ascii_uff: bool,
+    **steps: Any,
 ) -> None:
-    """Read SOURCE, select channels and a time segment, prepare, and write TARGET."""
+    """Read SOURCE, select channels and a time segment, prepare, and write TARGET.
+
+    ``steps`` are the preparation options of :func:`_prepare` (``unit``, ``detrend``,
+    ``highpass``, ``lowpass``, ``decimate``, ``resample``).
+    """
     from railmodal.io.atomic import check_output_target
     from railmodal.io.writers import output_format, write_recording
 
     window = _segment_option(segment)
     target_format = output_format(target, to_format)
-    _check_prepare_options(highpass, lowpass, decimate, resample)
+    _check_prepare_options(steps["highpass"], steps["lowpass"], steps["decimate"],
+                           steps["resample"])
     check_output_target(target)  # before reading: a bad target wastes no work
     recording = _read(source, fmt, rate, channels, check=True)
     for issue in recording.checks.warnings if recording.checks else ():
         if not state().quiet:
             click.echo(f"railmodal: warning: {issue.channel or source}: {issue.message}", err=True)
-    recording = _prepare(recording, window, unit, detrend, highpass, lowpass, decimate, resample)
+    recording = _prepare(recording, window, **steps)
     options = {"binary": not ascii_uff} if target_format == "uff" else {}
     written = write_recording(recording, target, format=target_format, **options)
     echo(

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
 import numpy as np
@@ -67,6 +69,23 @@ def _csv_text(rows) -> str:
             writer.writeheader()
         writer.writerow(row)
     return buffer.getvalue()
+
+
+def _write_tables(rows: Callable[[], Any], rows_name: str, csv_out: str | Path | None,
+                  document: Callable[[], Any], document_name: str,
+                  json_out: str | Path | None) -> None:
+    """Write ``rows()`` as CSV to ``csv_out`` and ``document()`` as JSON to ``json_out``
+    (each if given), saying so."""
+    if csv_out is not None:
+        from railmodal.io.atomic import atomic_write_text
+
+        atomic_write_text(csv_out, _csv_text(rows()))
+        echo(f"{rows_name} written to {csv_out}")
+    if json_out is not None:
+        from railmodal.io.results import write_json
+
+        write_json(json_out, document())
+        echo(f"{document_name} written to {json_out}")
 
 
 def _print_plan(result, all_checks: bool) -> None:
@@ -228,16 +247,7 @@ def plan(plan_file, json_out, csv_out, chart_out, chart_criterion, chart_diamete
         save_campbell_chart(result, chart_out, criterion=chart_criterion,
                             diameter_m=chart_diameter, title=frequency_plan.title)
         echo(f"chart written to {chart_out}")
-    if csv_out is not None:
-        from railmodal.io.atomic import atomic_write_text
-
-        atomic_write_text(csv_out, _csv_text(result.check_rows()))
-        echo(f"checks written to {csv_out}")
-    if json_out is not None:
-        from railmodal.io.results import write_json
-
-        write_json(json_out, result.to_dict())
-        echo(f"plan result written to {json_out}")
+    _write_tables(result.check_rows, "checks", csv_out, result.to_dict, "plan result", json_out)
     if report_out is not None:
         from railmodal.report import Report
         from railmodal.report.sections import plan_section
@@ -334,16 +344,7 @@ def correlate(test_file, fe_file, json_out, csv_out, method, min_mac, max_deviat
         print_table("CoMAC (lowest first)", ["coordinate", "CoMAC"],
                     [(result.common_coordinates[k], float(result.comac[k]))
                      for k in order[:20]])
-    if csv_out is not None:
-        from railmodal.io.atomic import atomic_write_text
-
-        atomic_write_text(csv_out, _csv_text(result.table_rows()))
-        echo(f"pairs written to {csv_out}")
-    if json_out is not None:
-        from railmodal.io.results import write_json
-
-        write_json(json_out, result.to_dict())
-        echo(f"correlation written to {json_out}")
+    _write_tables(result.table_rows, "pairs", csv_out, result.to_dict, "correlation", json_out)
     if report_out is not None:
         from railmodal.report import Report
         from railmodal.report.sections import correlation_section

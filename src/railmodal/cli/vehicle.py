@@ -15,6 +15,13 @@ REPORT_OPTION = click.option(
     "--report", "report_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
     help="Write an interactive, offline HTML report.",
 )
+def _file_option(name: str, dest: str, help: str, folder: bool = False):
+    """A ``--name FILE`` (or folder) option stored as a :class:`~pathlib.Path` in ``dest``."""
+    kind = (click.Path(file_okay=False, path_type=Path) if folder
+            else click.Path(dir_okay=False, path_type=Path))
+    return click.option(name, dest, type=kind, help=help)
+
+
 VEHICLE_OPTION = click.option(
     "--vehicle",
     "vehicle_file",
@@ -32,10 +39,8 @@ def vehicle() -> None:
 @vehicle.command("modes")
 @PRESET_OPTION
 @VEHICLE_OPTION
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write the damped modes as JSON.")
-@click.option("--csv", "csv_out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write the damped modes as CSV.")
+@_file_option("--json", "json_out", "Write the damped modes as JSON.")
+@_file_option("--csv", "csv_out", "Write the damped modes as CSV.")
 @REPORT_OPTION
 def modes_command(
     preset: str | None,
@@ -160,14 +165,13 @@ def sensors_command(preset: str | None, vehicle_file: Path | None) -> None:
 @click.option("--contact", is_flag=True,
               help="Also run the nonlinear drop (wheelsets as bodies, contact that cannot "
                    "pull) and show how far its identified frequencies move.")
-@click.option("--measured", "measured_file", type=click.Path(dir_okay=False, path_type=Path),
-              help="Recording of a drop test to compare with the simulation.")
-@click.option("--sensors", "sensors_file", type=click.Path(dir_okay=False, path_type=Path),
-              help="Sensor layout YAML (`railmodal vehicle sensors` prints the default).")
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write energy shares and identified modes as JSON.")
-@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Folder for PNG figures (time histories, energy ratios, spectra).")
+@_file_option("--measured", "measured_file",
+              "Recording of a drop test to compare with the simulation.")
+@_file_option("--sensors", "sensors_file",
+              "Sensor layout YAML (`railmodal vehicle sensors` prints the default).")
+@_file_option("--json", "json_out", "Write energy shares and identified modes as JSON.")
+@_file_option("--plots", "plots_dir",
+              "Folder for PNG figures (time histories, energy ratios, spectra).", folder=True)
 @REPORT_OPTION
 def droptest_command(
     preset: str | None,

@@ -18,56 +18,20 @@ schema). CalculiX decks for cross-checks are written by :mod:`railmodal.peers.ca
 The names below are imported on first use.
 """
 
-from typing import TYPE_CHECKING
-
 from railmodal._lazy import lazy_exports
 
-if TYPE_CHECKING:
-    from railmodal.fem.analysis import (
-        FEModel,
-        FEModeResult,
-        StateComparison,
-        build_model,
-        compare_states,
-        solve_state,
-    )
-    from railmodal.fem.config import FEConfig, FrameConfig
-    from railmodal.fem.geometry import FrameParameters
-    from railmodal.fem.mesh import SolidMesh, box_mesh, frame_mesh, read_mesh
-    from railmodal.fem.solve import EigenSolution, solve_modes
-
 _EXPORTS = {
-    "FEModel": "railmodal.fem.analysis",
-    "FEModeResult": "railmodal.fem.analysis",
-    "StateComparison": "railmodal.fem.analysis",
-    "build_model": "railmodal.fem.analysis",
-    "compare_states": "railmodal.fem.analysis",
-    "solve_state": "railmodal.fem.analysis",
-    "FEConfig": "railmodal.fem.config",
-    "FrameConfig": "railmodal.fem.config",
-    "FrameParameters": "railmodal.fem.geometry",
-    "SolidMesh": "railmodal.fem.mesh",
-    "box_mesh": "railmodal.fem.mesh",
-    "frame_mesh": "railmodal.fem.mesh",
-    "read_mesh": "railmodal.fem.mesh",
-    "EigenSolution": "railmodal.fem.solve",
-    "solve_modes": "railmodal.fem.solve",
+    "analysis": (
+        "FEModeResult",
+        "FEModel",
+        "StateComparison",
+        "build_model",
+        "compare_states",
+        "solve_state",
+    ),
+    "config": ("FEConfig", "FrameConfig"),
+    "geometry": ("FrameParameters",),
+    "mesh": ("SolidMesh", "box_mesh", "frame_mesh", "read_mesh"),
+    "solve": ("EigenSolution", "solve_modes"),
 }
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
-__all__ = [
-    "EigenSolution",
-    "FEConfig",
-    "FEModeResult",
-    "FEModel",
-    "FrameConfig",
-    "FrameParameters",
-    "SolidMesh",
-    "StateComparison",
-    "box_mesh",
-    "build_model",
-    "compare_states",
-    "frame_mesh",
-    "read_mesh",
-    "solve_modes",
-    "solve_state",
-]
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

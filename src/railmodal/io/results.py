@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 from pathlib import Path
@@ -11,19 +9,17 @@ from typing import Any
 
 from railmodal.errors import InputError
 from railmodal.io.atomic import atomic_write_text
-from railmodal.modal import ModeSet, ShapeLayout, jsonable
+from railmodal.modal import ModeSet, ShapeLayout, jsonable, rows_to_csv
 
-
-def rows_to_csv(rows: list[dict[str, Any]]) -> str:
-    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
-    header: list[str] = []
-    for row in rows:
-        header.extend(k for k in row if k not in header)
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
+__all__ = [
+    "json_text",
+    "read_json",
+    "read_modeset",
+    "rows_to_csv",
+    "write_json",
+    "write_modeset_csv",
+    "write_modeset_json",
+]
 
 
 def json_text(document: Any) -> str:

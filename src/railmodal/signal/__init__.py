@@ -13,35 +13,10 @@ prominences) and :mod:`~railmodal.signal.preprocess` (detrend, zero-phase filter
 decimation, resampling, stationary segments). The names below are imported on first use.
 """
 
-from typing import TYPE_CHECKING
-
 from railmodal._lazy import lazy_exports
 
-if TYPE_CHECKING:
-    from railmodal.signal.preprocess import (
-        StationarySegment,
-        butterworth_sos,
-        decimate,
-        detrend,
-        filter_zero_phase,
-        resample,
-        stationary_segment,
-        window_statistics,
-    )
-    from railmodal.signal.spectra import (
-        Correlations,
-        CrossSpectra,
-        choose_references,
-        correlation_functions,
-        exponential_window_decay,
-        peak_prominences,
-        positive_power_spectra,
-        welch_cross_spectra,
-    )
-
 _EXPORTS = {
-    name: "railmodal.signal.preprocess"
-    for name in (
+    "preprocess": (
         "StationarySegment",
         "butterworth_sos",
         "decimate",
@@ -50,10 +25,8 @@ _EXPORTS = {
         "resample",
         "stationary_segment",
         "window_statistics",
-    )
-} | {
-    name: "railmodal.signal.spectra"
-    for name in (
+    ),
+    "spectra": (
         "Correlations",
         "CrossSpectra",
         "choose_references",
@@ -62,24 +35,6 @@ _EXPORTS = {
         "peak_prominences",
         "positive_power_spectra",
         "welch_cross_spectra",
-    )
+    ),
 }
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
-__all__ = [
-    "Correlations",
-    "CrossSpectra",
-    "StationarySegment",
-    "butterworth_sos",
-    "choose_references",
-    "correlation_functions",
-    "decimate",
-    "detrend",
-    "exponential_window_decay",
-    "filter_zero_phase",
-    "peak_prominences",
-    "positive_power_spectra",
-    "resample",
-    "stationary_segment",
-    "welch_cross_spectra",
-    "window_statistics",
-]
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())
