@@ -111,12 +111,13 @@ def _block_config(tmp_path):
 
 @pytest.fixture(scope="module")
 def fe(tmp_path_factory):
-    from railmodal.fem.analysis import build_model, compare_states, solve_state
+    from railmodal.fem.analysis import compare_states, solve_state
     from railmodal.fem.config import FEConfig
+    from railmodal.io.fe_config import build_fe_model
 
     folder = tmp_path_factory.mktemp("fe")
     _, cfg = _block_config(folder)
-    model = build_model(FEConfig.model_validate(cfg), base_dir=folder)
+    model = build_fe_model(FEConfig.model_validate(cfg), base_dir=folder)
     return (model, compare_states(model, n_modes=3),
             [solve_state(model, "free", n_modes=3),
              solve_state(model, "constrained", load="AW3", n_modes=3)])

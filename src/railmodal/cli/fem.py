@@ -43,15 +43,16 @@ def fem() -> None:
 def modes(config: str, state: str, load: str | None, n_modes: int | None,
           json_out: str | None, vtu_out: str | None, report_out: str | None) -> None:
     """Compute the elastic modes of the structure in CONFIG (YAML or TOML)."""
-    from railmodal.fem.analysis import build_model, solve_state
+    from railmodal.fem.analysis import solve_state
     from railmodal.fem.describe import vtu_point_data
     from railmodal.fem.mesh import write_mesh
+    from railmodal.io.fe_config import build_fe_model
     from railmodal.io.results import write_json
 
     cfg, base, source = _load(config)
     started = time.perf_counter()
     with progress_bar() as progress:
-        model = build_model(cfg, base_dir=base, source=source, progress=progress)
+        model = build_fe_model(cfg, base_dir=base, source=source, progress=progress)
         result = solve_state(model, state, load=load, n_modes=n_modes, progress=progress)
     rows = [
         [j + 1, float(f), lab, *[float(v) for v in em[:3]]]
@@ -101,7 +102,7 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     from railmodal.errors import InputError
     from railmodal.fem.analysis import build_model, compare_states, mesh_frame_config
 
-    cfg, base, source = _load(config)
+    cfg, _, source = _load(config)
     if cfg.frame is None:
         raise InputError("has no 'frame:' section (the built-in frame's parameters)",
                          source=config)
@@ -118,7 +119,7 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
     if mesh_only:
         return
     with progress_bar() as progress:
-        model = build_model(cfg, base_dir=base, source=source, progress=progress, mesh=mesh)
+        model = build_model(cfg, source=source, progress=progress, mesh=mesh)
         cmp = compare_states(model, n_modes=n_modes, progress=progress)
     for line in frame_table_lines(cmp):
         echo(line)

@@ -19,7 +19,6 @@ from __future__ import annotations
 import itertools
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -29,7 +28,7 @@ from railmodal.fem.assembly import Material, SystemMatrices, assemble
 from railmodal.fem.boundary import Selection, fixed_dofs, mass_matrix, select_faces, spring_matrix
 from railmodal.fem.config import FEConfig, FrameConfig, SelectConfig
 from railmodal.fem.describe import Sensor, effective_masses, label_modes, sensor_shapes
-from railmodal.fem.mesh import SolidMesh, frame_mesh, read_mesh
+from railmodal.fem.mesh import SolidMesh, frame_mesh
 from railmodal.fem.solve import solve_modes
 from railmodal.fem.suspension import GRAVITY_M_S2, AirSpring, LoadCase, RubberSpring, SpringState
 from railmodal.fem.tracking import TrackedPath
@@ -160,21 +159,21 @@ def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | Non
                       max_elements=max_elements)
 
 
-def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
-                source: str | None = None, progress: ProgressCallback | None = None,
+def build_model(cfg: FEConfig, source: str | None = None,
+                progress: ProgressCallback | None = None,
                 mesh: SolidMesh | None = None) -> FEModel:
-    """Mesh (or read), assemble and prepare the boundary conditions of ``cfg``.
+    """Mesh the built-in frame (or take ``mesh``), assemble and prepare the boundary
+    conditions of ``cfg``.
 
-    Relative mesh paths are resolved against ``base_dir``; ``source`` (the config file
-    name) prefixes error messages. A ready ``mesh`` replaces the config's mesh/frame.
+    ``source`` (the config file name) prefixes error messages. A ready ``mesh`` replaces
+    the config's mesh/frame; a config naming a mesh file needs it (the file is read by
+    :func:`railmodal.io.fe_config.build_fe_model`, which calls this).
     """
     if mesh is not None:
         pass
     elif cfg.mesh is not None:
-        path = Path(cfg.mesh)
-        if not path.is_absolute():
-            path = Path(base_dir) / path
-        mesh = read_mesh(path)
+        raise InputError("names a mesh file: read it with railmodal.io.fe_config."
+                         "read_config_mesh and pass it as mesh", source=source, field="mesh")
     else:
         try:
             mesh = mesh_frame_config(cfg.frame)

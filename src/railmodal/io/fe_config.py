@@ -1,4 +1,5 @@
-"""Loading FE modal configurations: a YAML/TOML file, or the built-in bogie frame.
+"""Loading FE modal configurations (a YAML/TOML file, or the built-in bogie frame) and
+the mesh files they name.
 
 The one home of the built-in frame configuration (``railmodal/data/fem/frame.yaml``), used
 by ``railmodal fem``, ``railmodal demo`` and :meth:`railmodal.fem.config.FEConfig.builtin_frame`.
@@ -8,10 +9,14 @@ from __future__ import annotations
 
 import os
 from importlib import resources
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from railmodal.fem.analysis import FEModel
     from railmodal.fem.config import FEConfig
+    from railmodal.fem.mesh import SolidMesh
+    from railmodal.progress import ProgressCallback
 
 #: Name under which errors in the built-in configuration are reported.
 BUILTIN_FRAME_SOURCE = "built-in frame.yaml"
@@ -68,3 +73,45 @@ def load_fe_config(path: str | os.PathLike[str]) -> FEConfig:
     from railmodal.io.config import load_config_file
 
     return fe_config_from_data(load_config_file(path), path)
+
+
+def read_config_mesh(config: FEConfig, base_dir: str | os.PathLike[str] = ".") -> SolidMesh | None:
+    """The mesh file named by ``config.mesh``, read (None for the built-in frame).
+
+    Parameters
+    ----------
+    config : FEConfig
+        The configuration.
+    base_dir : str or path-like
+        Folder against which a relative ``mesh`` path is resolved (the config file's).
+
+    Raises
+    ------
+    InputError
+        Missing or unreadable mesh file, or elements of an unsupported type.
+    """
+    if config.mesh is None:
+        return None
+    from railmodal.fem.mesh import read_mesh
+
+    path = Path(config.mesh)
+    if not path.is_absolute():
+        path = Path(base_dir) / path
+    return read_mesh(path)
+
+
+def build_fe_model(
+    config: FEConfig,
+    base_dir: str | os.PathLike[str] = ".",
+    source: str | None = None,
+    progress: ProgressCallback | None = None,
+) -> FEModel:
+    """Read the mesh file of ``config`` (if it names one) and build the FE model.
+
+    See :func:`read_config_mesh` and :func:`railmodal.fem.analysis.build_model`; ``source``
+    (the config file's name) prefixes error messages.
+    """
+    from railmodal.fem.analysis import build_model
+
+    mesh = read_config_mesh(config, base_dir)
+    return build_model(config, source=source, progress=progress, mesh=mesh)
