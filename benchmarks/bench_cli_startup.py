@@ -11,7 +11,9 @@ Times, as whole processes (``python -m railmodal ...``, wall clock, best and med
 * ``railmodal oma RECORD.npz --method polymax`` on the six-mode 18 ch × 30 s × 1024 Hz bogie
   record of the OMA benchmark, default settings, JSON written (target < 0.6 s);
 * the same identification called in-process (no start-up), for the share the imports take;
-* ``python -c "import railmodal.oma"`` and ``import railmodal.cli.oma``, the import costs alone.
+* the import costs alone: numpy; the scipy modules the PolyMAX path needs (``linalg``,
+  ``fft``, ``cluster.hierarchy``); ``railmodal.oma.analysis``; ``railmodal.io.readers``;
+  ``railmodal.cli.oma``.
 
 The machine is shared: the script prints the load average before and after.
 """
@@ -90,7 +92,13 @@ def main() -> None:
         ]
         best, median = _time_process(oma_cmd, args.repeat, env)
         rows.append(("railmodal oma (polymax, defaults)", best, median, 0.6))
-        for module in ("railmodal.oma", "railmodal.cli.oma"):
+        for module in (
+            "numpy",
+            "scipy.linalg, scipy.fft, scipy.cluster.hierarchy",
+            "railmodal.oma.analysis",
+            "railmodal.io.readers",
+            "railmodal.cli.oma",
+        ):
             best, median = _time_process([python, "-c", f"import {module}"], args.repeat, env)
             rows.append((f"import {module}", best, median, None))
 

@@ -27,16 +27,12 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
-import hashlib
 import os
 import re
-import secrets
 import shutil
 import signal
-import socket
 import stat
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Iterator
@@ -82,6 +78,8 @@ class OutputTarget:
 
 def _host_tag() -> str:
     """Six hex digits identifying this host in temporary names."""
+    import hashlib
+    import socket  # lazy: only when needed (CLI start-up)
     return hashlib.sha1(socket.gethostname().encode("utf-8", "replace")).hexdigest()[:6]
 
 
@@ -263,6 +261,7 @@ def _install_signal_handlers() -> None:
 
 
 def _temp_name(folder: Path, target_name: str, suffix: str) -> Path:
+    import secrets  # lazy: only when needed (CLI start-up)
     token = secrets.token_hex(4)
     head = target_name[:_MAX_NAME]
     return folder / f".{head}.{TEMP_TAG}-{_host_tag()}-{os.getpid()}-{token}{suffix}"
@@ -378,6 +377,7 @@ def _staged(target: OutputTarget, suffix: str) -> Iterator[Path]:
         prune_stale_temporaries(target.path)
         folder, name = target.path.parent, target.path.name
     else:
+        import tempfile  # lazy: only when needed (CLI start-up)
         folder, name = Path(tempfile.gettempdir()), "railmodal-output"
     tmp = _temp_name(folder, name, suffix)
     _register(str(tmp))

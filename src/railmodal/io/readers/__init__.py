@@ -23,7 +23,6 @@ format       suffixes                              module
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -271,6 +270,7 @@ def _read_recording(
     if table_path is None:
         sidecar = path.with_name(path.name + SIDECAR_SUFFIX)
         table_path = sidecar if sidecar.exists() else None
+    import inspect  # lazy: only when needed (CLI start-up)
     accepted = inspect.signature(reader).parameters
     unknown = sorted(set(kwargs) - set(accepted))
     if unknown:
