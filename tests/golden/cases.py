@@ -220,11 +220,20 @@ def _relative_paths(value: object, folder: str) -> object:
     return value
 
 
+#: Keys left out of the demo's documents: the plan's 19,680-row check table (7 MB; the plan
+#: code is covered row by row by the ``plan_*`` cases, and its counts stay in ``summary.json``).
+DEMO_OMITTED = {"plan/plan.json": ("checks",)}
+
+
 def demo_documents(folder: Path) -> dict[str, object]:
-    """Every JSON file the demo wrote, by path relative to ``folder``."""
+    """Every JSON file the demo wrote, by path relative to ``folder`` (see ``DEMO_OMITTED``)."""
     import json
 
-    return {
-        p.relative_to(folder).as_posix(): json.loads(p.read_text())
-        for p in sorted(folder.rglob("*.json"))
-    }
+    documents = {}
+    for path in sorted(folder.rglob("*.json")):
+        name = path.relative_to(folder).as_posix()
+        document = json.loads(path.read_text())
+        for key in DEMO_OMITTED.get(name, ()):
+            document.pop(key)
+        documents[name] = document
+    return documents

@@ -120,6 +120,13 @@ def _npz_data_shape(source: Path) -> tuple[int, ...]:
 def npz_scalars(path: str | Path, keys: Sequence[str]) -> dict[str, Any]:
     """The members of an NPZ file named in ``keys`` that it holds, as Python scalars or lists.
 
+    Parameters
+    ----------
+    path : str or Path
+        The ``.npz`` file.
+    keys : sequence of str
+        Member names to return where present (others are ignored).
+
     Raises
     ------
     InputError
@@ -135,8 +142,13 @@ def probe_npz(
     """Sample rate (Hz), samples per channel, channel names and metadata of an NPZ recording,
     read from the array headers (no samples loaded).
 
-    Channel names default to ``ch1``, ``ch2``, ...; ``metadata_keys`` name scalar members
-    to return (see :func:`npz_scalars`).
+    Parameters
+    ----------
+    path : str or Path
+        The ``.npz`` file (``data`` channels × samples, ``fs`` or ``sample_rate_hz`` in Hz,
+        optional ``channels``); names default to ``ch1``, ``ch2``, ...
+    metadata_keys : sequence of str
+        Scalar members to return as metadata (see :func:`npz_scalars`).
 
     Raises
     ------
