@@ -445,6 +445,18 @@ class ModeSet(Sequence[Mode]):
             rows.append(row)
         return rows
 
+    def to_dataframe(self) -> Any:
+        """The rows of :meth:`table_rows` as a :class:`pandas.DataFrame` (one row per mode).
+
+        Columns: ``mode`` (1-based), ``label``, ``frequency_hz`` and ``damped_frequency_hz``
+        (Hz), ``damping_ratio`` (fraction of critical), ``overdamped``, then the scalar
+        ``extra`` fields. Requires pandas (``pip install 'railmodal[pandas]'``).
+        """
+        from railmodal._optional import require
+
+        pandas = require("pandas", "pandas", "ModeSet.to_dataframe")
+        return pandas.DataFrame(self.table_rows())
+
     def to_csv(self, include_shapes: bool = True) -> str:
         """CSV text: one row per mode; shapes as ``<coordinate>_re`` / ``_im`` columns."""
         rows = self.table_rows()
@@ -453,14 +465,19 @@ class ModeSet(Sequence[Mode]):
                 for name, value in zip(self.coordinates, mode.shape, strict=True):
                     row[f"{name}_re"] = float(value.real)
                     row[f"{name}_im"] = float(value.imag)
-        header: list[str] = []
-        for row in rows:
-            header.extend(k for k in row if k not in header)
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-        return buffer.getvalue()
+        return rows_to_csv(rows)
+
+
+def rows_to_csv(rows: list[dict[str, Any]]) -> str:
+    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
+    header: list[str] = []
+    for row in rows:
+        header.extend(k for k in row if k not in header)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
 
 
 def _jsonable(value: Any) -> Any:

@@ -26,7 +26,7 @@ from railmodal.errors import InputError
 from railmodal.units import Unit, conversion_factor, parse_unit
 
 if TYPE_CHECKING:  # pragma: no cover
-    from railmodal.checks import CheckReport
+    from railmodal.check_report import CheckReport
 
 DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z", "")
 """Accepted channel directions (empty string: unknown)."""
@@ -231,12 +231,7 @@ class Recording:
                 f"{self.start_time_s}–{self.start_time_s + self.duration_s} s",
                 field="segment",
             )
-        return replace(
-            self,
-            data=self.data[:, first:last],
-            start_time_s=self.start_time_s + first / self.sample_rate_hz,
-            checks=None,
-        )
+        return self._samples(first, last)
 
     def slice_samples(self, first: int, last: int) -> Recording:
         """Recording restricted to samples ``first ≤ k < last`` (0-based; a view)."""
@@ -246,6 +241,10 @@ class Recording:
                 f"sample window {first}:{last} is empty (recording has {self.n_samples})",
                 field="segment",
             )
+        return self._samples(first, last)
+
+    def _samples(self, first: int, last: int) -> Recording:
+        """Samples ``first ≤ k < last`` (a valid, non-empty range) as a view, unchecked."""
         return replace(
             self,
             data=self.data[:, first:last],
@@ -386,14 +385,12 @@ class Recording:
         Raises
         ------
         ImportError
-            If xarray is not installed.
+            If xarray is not installed (a :class:`~railmodal._optional.MissingDependencyError`
+            naming ``pip install 'railmodal[xarray]'``).
         """
-        try:
-            import xarray as xr
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "Recording.to_xarray needs the optional package xarray (pip install xarray)"
-            ) from exc
+        from railmodal._optional import require
+
+        xr = require("xarray", "xarray", "Recording.to_xarray")
         sensitivity = [np.nan if c.sensitivity is None else c.sensitivity for c in self.channels]
         attrs = {"sample_rate_hz": self.sample_rate_hz, "start_time_s": self.start_time_s}
         attrs.update({k: v for k, v in self.metadata.items() if isinstance(v, str | int | float)})

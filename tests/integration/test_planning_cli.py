@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from railmodal.io.plan import load_plan_file, template_text
 from railmodal.modal import Mode, ModeSet
-from railmodal.planning.schema import load_plan_file, parse_orders, parse_range, template_text
+from railmodal.planning.schema import parse_orders, parse_range
 from tests._helpers import run_cli
 
 

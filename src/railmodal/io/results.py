@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 from pathlib import Path
@@ -11,25 +9,27 @@ from typing import Any
 
 from railmodal.errors import InputError
 from railmodal.io.atomic import atomic_write_text
-from railmodal.modal import ModeSet, ShapeLayout, jsonable
+from railmodal.modal import ModeSet, ShapeLayout, jsonable, rows_to_csv
+
+__all__ = [
+    "json_text",
+    "read_json",
+    "read_modeset",
+    "rows_to_csv",
+    "write_json",
+    "write_modeset_csv",
+    "write_modeset_json",
+]
 
 
-def rows_to_csv(rows: list[dict[str, Any]]) -> str:
-    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
-    header: list[str] = []
-    for row in rows:
-        header.extend(k for k in row if k not in header)
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=header, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
+def json_text(document: Any) -> str:
+    """JSON text of ``document`` as railmodal writes it (numpy values converted, NaN as null)."""
+    return json.dumps(jsonable(document), indent=2, allow_nan=False, ensure_ascii=False)
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> None:
-    """Write a JSON document atomically (numpy values converted, NaN written as null)."""
-    text = json.dumps(jsonable(document), indent=2, allow_nan=False, ensure_ascii=False)
-    atomic_write_text(path, text + "\n")
+    """Write a JSON document atomically (see :func:`json_text`)."""
+    atomic_write_text(path, json_text(document) + "\n")
 
 
 def write_modeset_json(
