@@ -135,8 +135,21 @@ class DecimatedDecay:
     input_rate_hz: float | None = None
 
     def gain(self, poles: np.ndarray) -> np.ndarray:
-        """Complex gain ``H(e^{sΔt})`` of the filter on a free decay ``e^{st}`` per pole
-        ``s`` (rad/s); a mode's residue in :attr:`samples` is ``H(s)`` times the input's."""
+        """Return the complex gain ``H(e^{sΔt})`` of the filter on a free decay ``e^{st}``.
+
+        A mode's residue in :attr:`samples` is ``H(s)`` times its residue in the input.
+
+        Parameters
+        ----------
+        poles : numpy.ndarray
+            Continuous-time poles ``s`` in rad/s, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex gain (dimensionless) per pole, shape of ``poles``; all ones when the
+            window was not filtered.
+        """
         poles = np.asarray(poles, dtype=complex)
         if self.filter_sections is None:
             return np.ones(poles.shape, dtype=complex)
@@ -246,7 +259,7 @@ class EraSettings:
 
     def to_dict(self, bands_hz: Sequence[tuple[float, float]],
                 analysis_rates_hz: Sequence[float]) -> dict[str, Any]:
-        """The settings as recorded in :attr:`EraResult.settings` (keys name their units).
+        """Return the settings as recorded in :attr:`EraResult.settings`.
 
         Parameters
         ----------
@@ -254,6 +267,11 @@ class EraSettings:
             The bands analysed (Hz), after the default split.
         analysis_rates_hz : sequence of float
             Sampling rate of each band after decimation (Hz).
+
+        Returns
+        -------
+        dict
+            JSON-ready settings; each key names its unit (``start_s``, ``fmax_hz``, ...).
         """
         return {
             "method": "era",
@@ -287,7 +305,26 @@ def _settings(settings: EraSettings | None, options: dict[str, Any]) -> EraSetti
 
 def era_modes(data: ArrayLike, sample_rate_hz: float, settings: EraSettings | None = None,
               **options: Any) -> ModeSet:
-    """Identified modes only; see :func:`era_free_decay` for the arguments."""
+    """Return only the modes that :func:`era_free_decay` identifies.
+
+    Parameters
+    ----------
+    data : array_like
+        Samples ``(n_channels, n_samples)``, e.g. accelerations in m/s²; a 1-D array is
+        one channel.
+    sample_rate_hz : float
+        Sampling rate in Hz.
+    settings : EraSettings, optional
+        Settings (default :class:`EraSettings`).
+    **options
+        Fields of :class:`EraSettings` given one by one; they replace those of
+        ``settings``.
+
+    Returns
+    -------
+    ModeSet
+        :attr:`EraResult.modes` of :func:`era_free_decay`.
+    """
     return era_free_decay(data, sample_rate_hz, settings, **options).modes
 
 
@@ -328,6 +365,16 @@ def era_free_decay(
     Returns
     -------
     EraResult
+        The identified modes (frequencies in Hz, damping ratios, complex shapes per
+        channel), the stabilization diagram, the analysis rate (Hz) and fit residual per
+        band, and the settings used.
+
+    Raises
+    ------
+    InputError
+        If the samples, the sampling rate or a setting is invalid (the field is named).
+    TypeError
+        If ``options`` holds a name that is not a field of :class:`EraSettings`.
 
     Examples
     --------
@@ -731,6 +778,13 @@ def decimated_free_decay(
     Returns
     -------
     DecimatedDecay
+        The filtered, decimated window with its rate (Hz), the filter's poles (rad/s) and
+        sections, and the decimation factor.
+
+    Raises
+    ------
+    InputError
+        If the samples or the sampling rate are invalid, or ``oversampling`` < 2.5.
     """
     samples = _as_channels(data)
     rate = _positive(sample_rate_hz, "sample_rate_hz")

@@ -160,6 +160,8 @@ def amplitude_spectrum(
     Returns
     -------
     Spectrum
+        Bin frequencies (Hz), magnitude per channel (the channels' unit × s) and the
+        normalised combined power.
     """
     samples = _as_channels(data)
     rate = _positive(sample_rate_hz, "sample_rate_hz")
@@ -231,6 +233,8 @@ def fft_peak_frequencies(
     Returns
     -------
     SpectrumPeaks
+        Peak frequencies (Hz), relative powers, half-power damping ratios, the spectrum
+        and the settings used.
     """
     rate = _positive(sample_rate_hz, "sample_rate_hz")
     upper = rate / 2 if fmax_hz is None else float(fmax_hz)

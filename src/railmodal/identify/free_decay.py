@@ -73,14 +73,18 @@ class FreeDecayIdentification:
     decay: DecayTest | None = None
 
     def modes_table(self) -> list[dict[str, Any]]:
-        """One row per identified mode and method (JSON-ready), increasing frequency.
+        """Return one row per identified mode and method (JSON-ready).
 
-        Keys: ``method`` (``"era"`` or ``"fft-peak"``), ``damped_frequency_hz`` (Hz),
-        ``frequency_hz`` (undamped, Hz; None for FFT), ``damping_ratio`` (ERA; half-power
-        estimate or None for FFT), ``damped_frequency_std_hz``, ``damping_ratio_std``,
-        ``energy_share`` (ERA: energy of the mode alone over that of the band's RMS-scaled
-        signals; can exceed 1 for close modes that partly cancel) or ``relative_power``
-        (FFT: combined power at the peak over the in-band maximum).
+        Returns
+        -------
+        list of dict
+            ERA rows first, then FFT rows, each in increasing frequency. Keys: ``method``
+            (``"era"`` or ``"fft-peak"``), ``damped_frequency_hz`` (Hz), ``frequency_hz``
+            (undamped, Hz; None for FFT), ``damping_ratio`` (ERA; half-power estimate or
+            None for FFT), ``damped_frequency_std_hz`` (Hz), ``damping_ratio_std``,
+            ``energy_share`` (ERA: energy of the mode alone over that of the band's
+            RMS-scaled signals; can exceed 1 for close modes that partly cancel) or
+            ``relative_power`` (FFT: combined power at the peak over the in-band maximum).
         """
         rows: list[dict[str, Any]] = []
         for mode in self.parametric:
@@ -110,8 +114,16 @@ class FreeDecayIdentification:
         return rows
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary: window, channels, settings, the modes table and the ERA
-        mode set (shapes as mapping channel → [re, im])."""
+        """Return a JSON-ready summary of the identification.
+
+        Returns
+        -------
+        dict
+            ``sample_rate_hz`` (Hz), ``start_s`` and ``stop_s`` (s), ``channels``,
+            ``settings``, ``quality`` (the quality findings), ``decay_test``, ``modes``
+            (:meth:`modes_table`) and ``era_modes`` (the ERA mode set, shapes as mapping
+            channel → [re, im]).
+        """
         return {
             "sample_rate_hz": self.sample_rate_hz,
             "start_s": self.start_s,
@@ -160,7 +172,13 @@ class ModeComparison:
     fft_error_percent: float | None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict of the fields."""
+        """Return the fields as a plain dict.
+
+        Returns
+        -------
+        dict
+            Field name → value (frequencies in Hz, errors in percent).
+        """
         return asdict(self)
 
 
@@ -216,6 +234,8 @@ def identify_free_decay(
     Returns
     -------
     FreeDecayIdentification
+        The FFT peaks and ERA modes of the window, with the window (s), sampling rate
+        (Hz), channels, settings and quality findings.
 
     Raises
     ------
@@ -300,6 +320,7 @@ def compare_with_reference(
     Parameters
     ----------
     identification : FreeDecayIdentification
+        The identified modes (ERA and FFT peaks) to pair.
     reference : ModeSet
         Reference modes (``damped_frequency_hz`` and ``damping_ratio`` are used).
     max_relative_deviation : float

@@ -199,8 +199,11 @@ class CampbellData:
 
     @property
     def marked_speeds_kmh(self) -> tuple[float, float] | None:
-        """Speed band in km/h a chart shades: ±0.5 km/h about the speed of a one-speed
-        plan (whose axis starts at standstill); None when the axis is the plan's range."""
+        """Speed band in km/h that a chart shades, or None.
+
+        ±0.5 km/h about the speed of a one-speed plan (whose axis starts at standstill);
+        None when the axis is the plan's range.
+        """
         if not self.single_speed:
             return None
         speed = self.operating_range_kmh[0]
@@ -238,6 +241,8 @@ def campbell_data(
     Returns
     -------
     CampbellData
+        The chart's speed axis (km/h), its excitation lines and mode bands (Hz), and the
+        conflicts between them.
 
     Examples
     --------

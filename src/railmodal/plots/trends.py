@@ -11,15 +11,19 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from railmodal.io.atomic import atomic_path
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["save_trend_chart", "trend_figure"]
 
 
-def trend_figure(tracks: Sequence[Any], bands: Mapping[str, Sequence[Any]] | None = None,
-                 title: str = ""):
+def trend_figure(
+    tracks: Sequence[Any], bands: Mapping[str, Sequence[Any]] | None = None, title: str = ""
+) -> Figure:
     """Build the trend chart.
 
     Parameters
@@ -28,13 +32,16 @@ def trend_figure(tracks: Sequence[Any], bands: Mapping[str, Sequence[Any]] | Non
         One :class:`~railmodal.batch.tracking.Track` per load condition (same vehicle and
         mode number).
     bands : mapping of str to sequence of ForbiddenBand, optional
-        Forbidden bands (Hz) to shade, by condition.
+        Forbidden bands to shade, by load condition; each band has ``low_hz`` and
+        ``high_hz`` in Hz and a ``label``.
     title : str
-        Figure title.
+        Figure title (none when empty).
 
     Returns
     -------
     matplotlib.figure.Figure
+        The chart on an Agg canvas: time (or window number, when a window has no time) on
+        x, frequency in Hz on y.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -54,7 +61,7 @@ def trend_figure(tracks: Sequence[Any], bands: Mapping[str, Sequence[Any]] | Non
         x = times if use_time else list(range(len(track.points)))
         ax.plot(x, track.frequencies_hz, ".", ms=3, alpha=0.35, color=colour)
         rows = trend_rows(track)
-        rx = [r.time for r in rows] if use_time else [
+        rx: list[Any] = [r.time for r in rows] if use_time else [
             next(j for j, p in enumerate(track.points) if p.window.path == r.path)
             for r in rows]
         ax.errorbar(rx, [r.frequency_hz for r in rows], yerr=[r.frequency_std_hz for r in rows],
@@ -87,7 +94,22 @@ def trend_figure(tracks: Sequence[Any], bands: Mapping[str, Sequence[Any]] | Non
 def save_trend_chart(tracks: Sequence[Any], path: str | os.PathLike[str],
                      bands: Mapping[str, Sequence[Any]] | None = None, title: str = "",
                      dpi: int = 120) -> None:
-    """Draw :func:`trend_figure` and write it atomically as PNG."""
+    """Draw :func:`trend_figure` and write it atomically as PNG.
+
+    Parameters
+    ----------
+    tracks : sequence of Track
+        One :class:`~railmodal.batch.tracking.Track` per load condition (same vehicle and
+        mode number).
+    path : str or os.PathLike
+        Output PNG file.
+    bands : mapping of str to sequence of ForbiddenBand, optional
+        Forbidden bands to shade, by load condition (``low_hz``, ``high_hz`` in Hz).
+    title : str
+        Figure title (none when empty).
+    dpi : int
+        Resolution of the PNG in dots per inch.
+    """
     fig = trend_figure(tracks, bands, title)
     with atomic_path(path, suffix=".png") as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "BOGIE_Z_M",
@@ -89,6 +90,8 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
     Returns
     -------
     VehicleWireframe
+        Node names and coordinates (m), the lines joining them, and the body and
+        body-fixed point (m) behind every node.
     """
     p = model.parameters
     g = p.geometry
@@ -172,7 +175,7 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
 
 
 def vehicle_node_displacements(
-    model: Any, points: Sequence[tuple[str, float, float]], shape: Sequence[complex]
+    model: Any, points: Sequence[tuple[str, float, float]], shape: ArrayLike
 ) -> np.ndarray:
     """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
 
@@ -182,7 +185,7 @@ def vehicle_node_displacements(
         The model (:meth:`point_row` maps the DOF vector to a point's vertical motion).
     points : sequence of (str, float, float)
         Body and body-fixed point (m) of each node (:attr:`VehicleWireframe.points`).
-    shape : sequence of complex
+    shape : array_like of complex
         Mode shape over the model's DOFs (m, rad), in ``dof_names`` order.
 
     Returns

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from railmodal.errors import InputError
 from railmodal.modal import ModeSet
@@ -58,7 +59,7 @@ class Wireframe:
 
 
 def node_displacements(
-    shape: Sequence[complex],
+    shape: ArrayLike,
     coordinate_dofs: Sequence[tuple[str, str]],
     node_names: Sequence[str],
 ) -> np.ndarray:
@@ -66,7 +67,7 @@ def node_displacements(
 
     Parameters
     ----------
-    shape : sequence of complex
+    shape : array_like of complex
         One shape entry per coordinate (e.g. ``Mode.shape`` of a sensor ModeSet).
     coordinate_dofs : sequence of (str, str)
         For every coordinate the node name and direction, ``"+x"``, ``"-x"``, ... ``"-z"``

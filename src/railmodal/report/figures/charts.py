@@ -4,9 +4,10 @@ families 3–6)."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from railmodal.errors import InputError
 from railmodal.modal import ModeSet
@@ -135,7 +136,7 @@ def automac_heatmap(modes: ModeSet, other: ModeSet | None = None, **kwargs: Any)
 
 # -- (4) energy shares ---------------------------------------------------------------------
 def energy_share_curves(
-    time_s: Sequence[float],
+    time_s: ArrayLike,
     shares: Any,
     labels: Sequence[str],
     *,
@@ -147,7 +148,7 @@ def energy_share_curves(
 
     Parameters
     ----------
-    time_s : sequence of float
+    time_s : array_like of float
         Time axis in s, ``(n_times,)``.
     shares : array_like
         ``(n_modes, n_times)`` shares as fractions (0–1); for ``stacked=True`` each column
@@ -203,7 +204,7 @@ def energy_share_curves(
 
 # -- (5) spectra with peaks ----------------------------------------------------------------
 def spectra_with_peaks(
-    frequencies_hz: Sequence[float],
+    frequencies_hz: ArrayLike,
     spectra: Any,
     labels: Sequence[str],
     *,
@@ -217,7 +218,7 @@ def spectra_with_peaks(
 
     Parameters
     ----------
-    frequencies_hz : sequence of float
+    frequencies_hz : array_like of float
         Common frequency axis in Hz, ``(n_freq,)``.
     spectra : array_like
         ``(n_curves, n_freq)`` magnitudes (units of the data, named in ``y_title``).
@@ -252,14 +253,16 @@ def spectra_with_peaks(
     if peaks_hz is None or len(peaks_hz) == 0:
         per_curve = [[] for _ in labels]
     elif len(peaks_hz) and all(np.isscalar(p) for p in peaks_hz):
-        per_curve = [[float(p) for p in peaks_hz] for _ in labels]  # type: ignore[union-attr]
+        flat = cast(Sequence[float], peaks_hz)
+        per_curve = [[float(p) for p in flat] for _ in labels]
     else:
         if len(peaks_hz) != len(labels):
             raise InputError(
                 f"has {len(peaks_hz)} lists but there are {len(labels)} curves", field="peaks_hz"
             )
-        per_curve = [[float(p) for p in curve] for curve in peaks_hz]  # type: ignore[union-attr]
-    traces = []
+        nested = cast(Sequence[Sequence[float]], peaks_hz)
+        per_curve = [[float(p) for p in curve] for curve in nested]
+    traces: list[dict[str, Any]] = []
     for n, (label, row) in enumerate(zip(labels, values, strict=True)):
         color = _PALETTE[n % len(_PALETTE)]
         traces.append(
@@ -312,7 +315,7 @@ def spectra_with_peaks(
 
 # -- (6) Campbell chart --------------------------------------------------------------------
 def campbell_chart(
-    speeds_kmh: Sequence[float],
+    speeds_kmh: ArrayLike,
     excitations: Mapping[str, Sequence[float]],
     modes: Sequence[Mapping[str, Any]],
     *,
@@ -325,7 +328,7 @@ def campbell_chart(
 
     Parameters
     ----------
-    speeds_kmh : sequence of float
+    speeds_kmh : array_like of float
         Vehicle speeds in km/h (x axis), increasing.
     excitations : mapping of str to sequence of float
         Excitation frequency in Hz at every speed, per label (e.g. ``"polygon order 4"``).
