@@ -45,7 +45,7 @@ def plot_time_histories(
     max_channels: int = 12,
     title: str = "Free decay",
 ) -> Path:
-    """Time histories of the channels, one axis each (at most ``max_channels``).
+    """Plot the time histories of the channels, one axis each (at most ``max_channels``).
 
     Parameters
     ----------
@@ -70,7 +70,8 @@ def plot_time_histories(
 
     Returns
     -------
-    Path
+    pathlib.Path
+        The PNG file written.
     """
     plt = _pyplot()
     samples = np.atleast_2d(np.asarray(data, dtype=float))[:max_channels]
@@ -99,7 +100,7 @@ def plot_spectrum_peaks(
     *,
     title: str = "Spectrum of the free decay",
 ) -> Path:
-    """Combined FFT spectrum with the picked peaks (and ERA damped frequencies).
+    """Plot the combined FFT spectrum with the picked peaks (and ERA damped frequencies).
 
     Parameters
     ----------
@@ -114,7 +115,8 @@ def plot_spectrum_peaks(
 
     Returns
     -------
-    Path
+    pathlib.Path
+        The PNG file written.
     """
     plt = _pyplot()
     spectrum = peaks.spectrum

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from railmodal.io.atomic import atomic_path
 from railmodal.vehicle.droptest import DropResponse
 from railmodal.vehicle.energy import ModalEnergy
+
+if TYPE_CHECKING:
+    from railmodal.vehicle.measured import MeasuredComparison
 
 
 def _figure(rows: int, cols: int = 1, height: float = 2.4):
@@ -25,7 +29,17 @@ def _save(fig, path: str | os.PathLike[str]) -> None:
 
 def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
                         max_time_s: float | None = 4.0) -> None:
-    """Vertical accelerations of the sensors, grouped by body (m/s² over s)."""
+    """Plot the vertical accelerations of the sensors, one axis per body, as PNG.
+
+    Parameters
+    ----------
+    response : DropResponse
+        Simulated drop; its sensor accelerations (m/s²) are drawn over time (s).
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    max_time_s : float or None
+        Time span shown after the drop in s; None (or 0) shows all of it.
+    """
     groups: dict[str, list[int]] = {}
     for index, sensor in enumerate(response.sensors):
         groups.setdefault(sensor.body, []).append(index)
@@ -47,7 +61,22 @@ def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
 
 def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title: str = "",
                        min_share: float = 0.02, max_time_s: float | None = 3.0) -> None:
-    """Motion-mode energy contribution ratios over time (modes above ``min_share``)."""
+    """Plot the motion-mode energy contribution ratios over time as PNG.
+
+    Parameters
+    ----------
+    energy : ModalEnergy
+        Modal energy over time (s) with its ratios (dimensionless, 0–1) per mode.
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    title : str
+        Figure title (default: a generic one).
+    min_share : float
+        Modes whose ratio never reaches this fraction (dimensionless) in the time span
+        shown are left out.
+    max_time_s : float or None
+        Time span shown after the drop in s; None (or 0) shows all of it.
+    """
     fig, _, _ = _figure(1, height=4.0)
     ax = fig.subplots()
     t = energy.time_s
@@ -67,16 +96,19 @@ def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title:
     _save(fig, path)
 
 
-def plot_measured_overlay(comparison, path: str | os.PathLike[str],
+def plot_measured_overlay(comparison: MeasuredComparison, path: str | os.PathLike[str],
                           max_time_s: float = 4.0) -> None:
-    """Measured and simulated motion accelerations after the drop, one panel per motion
-    (the paper's Figure 13 for every tabulated motion).
+    """Plot measured and simulated motion accelerations after the drop as PNG.
+
+    One panel per motion (the paper's Figure 13 for every tabulated motion).
 
     Parameters
     ----------
     comparison : railmodal.vehicle.measured.MeasuredComparison
-    path : path-like
-        PNG file.
+        Measured and simulated motion accelerations (m/s², rad/s²) on a common time base
+        (s after the drop), with their agreement per motion.
+    path : str or os.PathLike
+        PNG file to write (atomically).
     max_time_s : float
         Time span shown after the drop (s).
     """

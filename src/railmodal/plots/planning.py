@@ -14,17 +14,20 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from railmodal.io.atomic import atomic_path
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 __all__ = ["campbell_figure", "save_campbell_chart"]
 
 
 def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float | None = None,
-                    title: str = ""):
+                    title: str = "") -> Figure:
     """Build the Campbell chart of a :class:`~railmodal.planning.plan.PlanResult`.
 
     Parameters
@@ -38,11 +41,13 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
         used (default: the largest, i.e. a new wheel). The whole diameter range is
         shaded around each line.
     title : str
-        Figure title.
+        Figure title (none when empty).
 
     Returns
     -------
     matplotlib.figure.Figure
+        One panel per plan case on an Agg canvas: speed in km/h on x, frequency in Hz on
+        y.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -109,10 +114,15 @@ def save_campbell_chart(result: Any, path: str | os.PathLike[str], criterion: st
     ----------
     result : PlanResult
         Evaluated plan.
-    path : path-like
+    path : str or os.PathLike
         Output file (``.png``).
-    criterion, diameter_m, title
-        As in :func:`campbell_figure`.
+    criterion : str, optional
+        Criterion whose bands and conflicts are drawn (default: each case's first).
+    diameter_m : float, optional
+        Wheel diameter (m) of the drawn lines and conflicts, as in
+        :func:`campbell_figure` (default: the largest).
+    title : str
+        Figure title (none when empty).
     dpi : int
         Resolution (dots per inch).
     """

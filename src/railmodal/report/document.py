@@ -46,7 +46,12 @@ __all__ = ["Report", "Section", "plotly_js", "software_versions"]
 
 # -- page assets ---------------------------------------------------------------------------
 def plotly_js() -> str:
-    """The minified plotly.js bundled with the installed ``plotly`` Python package.
+    """Return the minified plotly.js bundled with the installed ``plotly`` Python package.
+
+    Returns
+    -------
+    str
+        The JavaScript source.
 
     Raises
     ------
@@ -68,12 +73,18 @@ def _plotly_js_version(source: str) -> str:
 
 
 def software_versions(extra: Mapping[str, str] | None = None) -> dict[str, str]:
-    """Versions of Python, railmodal and the numerical packages used to make a report.
+    """Return the versions of Python, railmodal and the numerical packages in use.
 
     Parameters
     ----------
     extra : mapping, optional
         Further ``name → version`` entries (e.g. a solver binary).
+
+    Returns
+    -------
+    dict of str to str
+        Package name → version (installed packages only), ``python``, ``platform``
+        (system and machine), then the ``extra`` entries.
     """
     from railmodal._version import __version__
 
@@ -214,6 +225,16 @@ class Section:
             with ``data``, ``layout`` and optionally ``frames``).
         caption : str
             Text under the figure (same markup as :meth:`add_text`).
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
+
+        Raises
+        ------
+        InputError
+            If ``figure`` is not a figure dict.
         """
         self.items.append(_Figure(_check_figure(figure), str(caption)))
         return self
@@ -239,6 +260,17 @@ class Section:
             One entry of the chooser per figure.
         caption : str
             Text under the gallery.
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
+
+        Raises
+        ------
+        InputError
+            If there is no figure, not one label per figure, a figure is not a figure
+            dict, or one is a stabilization diagram.
         """
         if not figures or len(figures) != len(labels):
             raise InputError("needs one label per figure and at least one figure",
@@ -264,6 +296,16 @@ class Section:
             Alternative text.
         caption : str
             Text under the image.
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
+
+        Raises
+        ------
+        InputError
+            If ``png`` does not start with the PNG signature.
         """
         if not bytes(png[:8]) == b"\x89PNG\r\n\x1a\n":
             raise InputError("is not PNG data", field="png")
@@ -287,6 +329,11 @@ class Section:
             Columns for plain rows (default: the first row's keys).
         caption : str
             Caption for plain rows.
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
         """
         if isinstance(content, Table):
             self.items.append(_Table(content))
@@ -306,6 +353,11 @@ class Section:
             dotted keys, lists as JSON.
         title : str
             Heading of the block.
+
+        Returns
+        -------
+        Section
+            This section (calls chain).
         """
         self.items.append(_Settings(str(title), tuple(_flatten(settings))))
         return self
@@ -348,6 +400,11 @@ class Report:
             Section heading.
         text : str
             Optional first paragraph(s), as for :meth:`Section.add_text`.
+
+        Returns
+        -------
+        Section
+            The new, last section of the report.
         """
         section = Section(str(title))
         if text:
@@ -357,7 +414,18 @@ class Report:
 
     # -- rendering ---------------------------------------------------------------------
     def to_html(self) -> str:
-        """The complete HTML page as a string."""
+        """Render the complete, self-contained HTML page.
+
+        Returns
+        -------
+        str
+            The page (plotly.js, figures and tables embedded).
+
+        Raises
+        ------
+        InputError
+            If ``plotly`` is not installed.
+        """
         js = plotly_js()
         versions = software_versions(self.versions)
         versions["plotly.js"] = _plotly_js_version(js)

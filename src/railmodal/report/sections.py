@@ -73,8 +73,10 @@ def _fmt_hz(value: float | None) -> str:
 
 # -- vehicle model -------------------------------------------------------------------------
 def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, float]]]:
-    """The vehicle drawing of :func:`railmodal.vehicle.geometry.vehicle_wireframe_geometry`
-    as a report :class:`Wireframe`, and the body-fixed point behind every node.
+    """Return the vehicle drawing as a report :class:`Wireframe`, with its body points.
+
+    The drawing is that of :func:`railmodal.vehicle.geometry.vehicle_wireframe_geometry`;
+    the body-fixed point behind every node maps a mode shape onto the drawing.
 
     Parameters
     ----------
@@ -220,9 +222,12 @@ _IDENTIFICATION_COLUMNS = [
 def drop_study_section(report: Report, study: Any, max_time_s: float = 3.0,
                        contact_shifts: Sequence[Any] | None = None,
                        measured: Any = None) -> Report:
-    """Drop tests: summary tables (per mode, and per motion as the paper's Table 3), the
-    validity warnings, one section per condition (MEM beside the paper's statements), and
-    optionally the contact model's frequency shifts and a measured-vs-simulated section.
+    """Add the drop-test sections: summary tables, one section per condition, options.
+
+    The summary holds tables per mode and per motion (as the paper's Table 3) and the
+    validity warnings; each condition's section sets the modal energy shares (MEM) beside
+    the paper's statements; optionally the contact model's frequency shifts and a
+    measured-vs-simulated section follow.
 
     Parameters
     ----------
@@ -435,7 +440,7 @@ def _measured_section(report: Report, comparison: Any, max_time_s: float = 4.0) 
 
 def decay_section(report: Report, result: Any, title: str = "Free-decay identification",
                   source: str = "") -> Report:
-    """Spectrum with FFT peaks and ERA frequencies, and the identified-mode table.
+    """Add a section with the spectrum, its FFT peaks and ERA frequencies, and the modes.
 
     Parameters
     ----------
@@ -451,6 +456,7 @@ def decay_section(report: Report, result: Any, title: str = "Free-decay identifi
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     section = report.add_section(
         title,
@@ -574,7 +580,7 @@ def _frame_table(section: Any, comparison: Any) -> None:
 def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] = (),
                 model: Any = None, max_animated_modes: int = 6,
                 title: str = "Finite-element modes") -> Report:
-    """FE modes: free vs constrained table, effective masses, animated surface modes.
+    """Add a section on FE modes: free vs constrained, effective masses, animated shapes.
 
     Parameters
     ----------
@@ -595,6 +601,7 @@ def fem_section(report: Report, comparison: Any = None, results: Sequence[Any] =
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     section = report.add_section(title)
     if model is not None:
@@ -671,7 +678,9 @@ def _representative_poles(diagram: Any, selection: Any) -> list[int]:
 def oma_section(report: Report, result: Any, title: str = "Operational modal analysis",
                 wireframe: Wireframe | None = None,
                 coordinate_dofs: Sequence[tuple[str, str]] | None = None) -> Report:
-    """Stabilization diagram (click to pick), identified modes, AutoMAC, mode shapes.
+    """Add a section with the stabilization diagram, the modes, AutoMAC and mode shapes.
+
+    The stabilization diagram lets the reader pick poles with a click.
 
     Parameters
     ----------
@@ -689,6 +698,7 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     from railmodal.oma.stabilization import PoleStatus
 
@@ -752,7 +762,9 @@ def oma_section(report: Report, result: Any, title: str = "Operational modal ana
 def oma_comparison_section(report: Report, results: Mapping[str, Any],
                            title: str = "Modes across conditions", min_mac: float = 0.6,
                            max_frequency_change: float = 0.2) -> Report:
-    """Modes of the first condition paired in every other, with % change, and a MAC map.
+    """Add a section pairing the first condition's modes in every other, with a MAC map.
+
+    Each pair shows the frequency change in percent.
 
     Parameters
     ----------
@@ -768,6 +780,7 @@ def oma_comparison_section(report: Report, results: Mapping[str, Any],
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     from railmodal.oma.compare import comparison_table
 
@@ -796,7 +809,7 @@ def oma_comparison_section(report: Report, results: Mapping[str, Any],
 # -- correlation ---------------------------------------------------------------------------
 def correlation_section(report: Report, correlations: Mapping[str, Any],
                         title: str = "Test–FE correlation") -> Report:
-    """Pairs, deviations and MAC per FE state, with the MAC heat map and CoMAC.
+    """Add a section with pairs, deviations and MAC per FE state, MAC heat map and CoMAC.
 
     Parameters
     ----------
@@ -810,6 +823,7 @@ def correlation_section(report: Report, correlations: Mapping[str, Any],
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     section = report.add_section(
         title, "Deviation = 100·(f_FE − f_test)/f_test; MAC on the common coordinates.")
@@ -901,7 +915,7 @@ def _case_chart(result: Any, case_index: int, criterion: str | None,
 
 def plan_section(report: Report, result: Any, title: str = "Frequency plan",
                  criterion: str | None = None, diameter_m: float | None = None) -> Report:
-    """Campbell chart per case, verdict table and conflict speed ranges.
+    """Add a section with a Campbell chart per case, verdicts and conflict speed ranges.
 
     The charts span the plan's speed range (a single speed: from standstill, that speed
     shaded), at the largest wheel diameter unless ``diameter_m`` is given; the excitation
@@ -924,6 +938,7 @@ def plan_section(report: Report, result: Any, title: str = "Frequency plan",
     Returns
     -------
     Report
+        ``report``, with the new section last.
     """
     plan = result.plan
     speeds = np.asarray(plan.speeds_kmh)

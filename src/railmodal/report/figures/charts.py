@@ -108,7 +108,7 @@ def _mode_labels(modes: ModeSet) -> list[str]:
 
 
 def automac_heatmap(modes: ModeSet, other: ModeSet | None = None, **kwargs: Any) -> dict[str, Any]:
-    """MAC heat map of a :class:`ModeSet` with itself (AutoMAC) or with ``other``.
+    """Build the MAC heat map of a :class:`ModeSet` with itself (AutoMAC) or with ``other``.
 
     Parameters
     ----------
@@ -118,6 +118,11 @@ def automac_heatmap(modes: ModeSet, other: ModeSet | None = None, **kwargs: Any)
         Column modes; MAC is taken over the common coordinates (:meth:`ModeSet.mac`).
     **kwargs
         Passed to :func:`mac_heatmap` (``title``, ``row_title``, ``column_title``, ...).
+
+    Returns
+    -------
+    dict
+        Figure of :func:`mac_heatmap`, labelled with mode number and frequency (Hz).
     """
     matrix = modes.mac(other)
     if other is None:

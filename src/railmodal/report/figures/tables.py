@@ -80,7 +80,18 @@ class Table:
     verdict_key: str | None = None
 
     def to_html(self, table_id: str | None = None) -> str:
-        """The table as an HTML fragment (values escaped; raw values in ``data-value``)."""
+        """Render the table as an HTML fragment.
+
+        Parameters
+        ----------
+        table_id : str, optional
+            ``id`` attribute of the ``<table>`` element (none by default).
+
+        Returns
+        -------
+        str
+            The ``<table>`` element; values escaped, numbers' raw values in ``data-value``.
+        """
         ident = f' id="{html.escape(table_id)}"' if table_id else ""
         out = [f'<table class="rm-table sortable"{ident}>']
         if self.caption:
@@ -119,7 +130,7 @@ def table(
     percent: Sequence[str] = (),
     verdict_key: str | None = None,
 ) -> Table:
-    """Generic table from row mappings.
+    """Build a generic table from row mappings.
 
     Parameters
     ----------
@@ -135,6 +146,11 @@ def table(
         Columns shown in percent (values are fractions).
     verdict_key : str, optional
         Column that colours its row (see :class:`Table`).
+
+    Returns
+    -------
+    Table
+        The table, its rows copied.
     """
     cols = tuple((c, c) if isinstance(c, str) else (str(c[0]), str(c[1])) for c in columns)
     return Table(
@@ -148,7 +164,7 @@ def table(
 
 
 def mode_table(modes: ModeSet, *, caption: str = "", extra_keys: Sequence[str] = ()) -> Table:
-    """Table of a :class:`ModeSet`: number, label, f_n (Hz), f_d (Hz), ζ (%), extras.
+    """Build the table of a :class:`ModeSet`: number, label, f_n (Hz), f_d (Hz), ζ (%), extras.
 
     Parameters
     ----------
@@ -158,6 +174,11 @@ def mode_table(modes: ModeSet, *, caption: str = "", extra_keys: Sequence[str] =
         Caption (default: the set's ``source``).
     extra_keys : sequence of str
         Scalar keys of ``Mode.extra`` / ``dominant_share`` to add as columns.
+
+    Returns
+    -------
+    Table
+        One row per mode; frequencies in Hz (5 digits), damping ratio shown in percent.
     """
     columns: list[tuple[str, str]] = [
         ("mode", "#"),
@@ -184,14 +205,30 @@ def verdict_table(
     caption: str = "",
     digits: Mapping[str, int] | None = None,
 ) -> Table:
-    """Table whose rows are coloured by a verdict column (pass / fail / warn ...).
+    """Build a table whose rows are coloured by a verdict column (pass / fail / warn ...).
 
     Parameters
     ----------
-    columns, rows, caption, digits
-        As for :func:`table`.
+    columns : sequence of (key, header) or of key
+        Columns in display order, as for :func:`table`.
+    rows : sequence of mapping
+        The rows.
     verdict_key : str
         The verdict column (must be among ``columns``).
+    caption : str
+        Caption.
+    digits : mapping of str to int, optional
+        Significant digits per float column.
+
+    Returns
+    -------
+    Table
+        The table with ``verdict_key`` set.
+
+    Raises
+    ------
+    InputError
+        If ``verdict_key`` is not among the columns (field ``verdict_key``).
     """
     cols = table(columns, rows).columns
     if verdict_key not in {k for k, _ in cols}:
