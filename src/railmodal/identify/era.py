@@ -233,17 +233,20 @@ class EraSettings:
         if not (math.isfinite(self.start_s) and self.start_s >= 0):
             raise InputError(f"must be ≥ 0 s, got {self.start_s!r}", field="start_s")
         if self.stop_s is not None and not self.stop_s > self.start_s:
-            raise InputError(f"must be after start_s = {self.start_s!r} s, got "
-                             f"{self.stop_s!r}", field="stop_s")
-        if not (math.isfinite(self.fmin_hz) and math.isfinite(self.fmax_hz)
-                and 0 <= self.fmin_hz < self.fmax_hz):
+            raise InputError(
+                f"must be after start_s = {self.start_s!r} s, got {self.stop_s!r}", field="stop_s"
+            )
+        if not (
+            math.isfinite(self.fmin_hz)
+            and math.isfinite(self.fmax_hz)
+            and 0 <= self.fmin_hz < self.fmax_hz
+        ):
             raise InputError(
                 f"need 0 ≤ fmin_hz < fmax_hz, got {self.fmin_hz!r}–{self.fmax_hz!r} Hz",
                 field="fmax_hz",
             )
         if self.max_order < 2 or int(self.max_order) != self.max_order:
-            raise InputError(f"must be an integer ≥ 2, got {self.max_order!r}",
-                             field="max_order")
+            raise InputError(f"must be an integer ≥ 2, got {self.max_order!r}", field="max_order")
         if not self.oversampling >= 2.5:
             raise InputError(f"must be ≥ 2.5, got {self.oversampling!r}", field="oversampling")
         for name in ("max_damping_ratio", "stability_frequency_tol", "stability_damping_tol"):
@@ -251,14 +254,17 @@ class EraSettings:
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be > 0, got {value!r}", field=name)
         if not 0 < self.min_stable_fraction <= 1:
-            raise InputError(f"must be in (0, 1], got {self.min_stable_fraction!r}",
-                             field="min_stable_fraction")
+            raise InputError(
+                f"must be in (0, 1], got {self.min_stable_fraction!r}", field="min_stable_fraction"
+            )
         if not (math.isfinite(self.min_energy_share) and self.min_energy_share >= 0):
-            raise InputError(f"must be ≥ 0, got {self.min_energy_share!r}",
-                             field="min_energy_share")
+            raise InputError(
+                f"must be ≥ 0, got {self.min_energy_share!r}", field="min_energy_share"
+            )
 
-    def to_dict(self, bands_hz: Sequence[tuple[float, float]],
-                analysis_rates_hz: Sequence[float]) -> dict[str, Any]:
+    def to_dict(
+        self, bands_hz: Sequence[tuple[float, float]], analysis_rates_hz: Sequence[float]
+    ) -> dict[str, Any]:
         """Return the settings as recorded in :attr:`EraResult.settings`.
 
         Parameters
@@ -297,14 +303,17 @@ def _settings(settings: EraSettings | None, options: dict[str, Any]) -> EraSetti
     """``settings`` (default :class:`EraSettings`) with the keyword ``options`` applied."""
     unknown = sorted(set(options) - {f.name for f in fields(EraSettings)})
     if unknown:
-        raise TypeError(f"era_free_decay() got unknown settings {unknown}; the settings are "
-                        "the fields of EraSettings")
+        raise TypeError(
+            f"era_free_decay() got unknown settings {unknown}; the settings are "
+            "the fields of EraSettings"
+        )
     base = settings if settings is not None else EraSettings()
     return replace(base, **options) if options else base
 
 
-def era_modes(data: ArrayLike, sample_rate_hz: float, settings: EraSettings | None = None,
-              **options: Any) -> ModeSet:
+def era_modes(
+    data: ArrayLike, sample_rate_hz: float, settings: EraSettings | None = None, **options: Any
+) -> ModeSet:
     """Return only the modes that :func:`era_free_decay` identifies.
 
     Parameters
@@ -420,7 +429,11 @@ def _era_free_decay(
     rates: list[float] = []
     residuals: list[float] = []
     top = decimated_free_decay(
-        samples, rate, fmax_hz=bands[-1][1], start_s=start_s, stop_s=stop_s,
+        samples,
+        rate,
+        fmax_hz=bands[-1][1],
+        start_s=start_s,
+        stop_s=stop_s,
         oversampling=oversampling,
     )
     top_time = np.arange(top.samples.shape[1]) / top.rate_hz
@@ -437,13 +450,19 @@ def _era_free_decay(
             analysed = _block_mean(remaining, factor)
             analysis_rate, fixed = top.rate_hz / factor, np.zeros(0, complex)
         band = _identify_band(
-            analysed, analysis_rate, fixed, low, high,
-            max_order=int(settings.max_order) // 2 * 2, block_rows=settings.block_rows,
+            analysed,
+            analysis_rate,
+            fixed,
+            low,
+            high,
+            max_order=int(settings.max_order) // 2 * 2,
+            block_rows=settings.block_rows,
             max_damping_ratio=float(settings.max_damping_ratio),
             tol_f=float(settings.stability_frequency_tol),
             tol_zeta=float(settings.stability_damping_tol),
             min_stable_fraction=float(settings.min_stable_fraction),
-            min_energy_share=min_energy_share, refine=bool(settings.refine),
+            min_energy_share=min_energy_share,
+            refine=bool(settings.refine),
         )
         if step > 0:
             # energy left for this band relative to the top band's (RMS-scaled channels):
@@ -452,8 +471,7 @@ def _era_free_decay(
             # is not reported as modes
             ratio = float(np.mean(np.mean(analysed**2, axis=1) / top_power))
             band["modes"] = [
-                m for m in band["modes"]
-                if m["share"] * ratio >= 0.01 * min_energy_share
+                m for m in band["modes"] if m["share"] * ratio >= 0.01 * min_energy_share
             ]
         # residues referred to the top band's time base (block means scale them) ...
         gain = _block_mean_gain(band["poles"], factor, top.rate_hz)
@@ -472,8 +490,9 @@ def _era_free_decay(
             # real decays (overdamped modes) too: they belong to no band
             decays = band["decays"].astype(complex)
             decay_gain = _block_mean_gain(decays, factor, top.rate_hz)
-            remaining -= _contributions(top_time, decays,
-                                        band["decay_amplitudes"] / decay_gain[None, :])
+            remaining -= _contributions(
+                top_time, decays, band["decay_amplitudes"] / decay_gain[None, :]
+            )
         stab = band["stabilization"]
         stab["band"] = np.full(stab["order"].size, band_index)
         diagnostics.append(stab)
@@ -526,25 +545,49 @@ def _era_free_decay(
     )
 
 
-def _era_diagram(stab: dict[str, np.ndarray], mode_index: np.ndarray,
-                 settings: dict[str, Any]) -> StabilizationDiagram:
+def _era_diagram(
+    stab: dict[str, np.ndarray], mode_index: np.ndarray, settings: dict[str, Any]
+) -> StabilizationDiagram:
     """The poles of all orders and bands as the common stabilization type."""
     n = stab["order"].size
     status = np.where(stab["stable"], int(PoleStatus.DAMPING), int(PoleStatus.NEW))
     no_shape = np.full(n, np.nan)
     return StabilizationDiagram(
-        poles=PoleSet(stab["order"], stab["pole"], np.zeros((n, 0), complex),
-                      np.zeros((n, 0), complex), "era", dict(settings)),
-        status=status, hard_ok=np.ones(n, dtype=bool), mpc=no_shape, mpd_deg=no_shape.copy(),
-        criteria=None, spectrum_frequencies_hz=np.zeros(0), spectrum=np.zeros(0),
-        mode_index=mode_index, band_index=stab["band"],
+        poles=PoleSet(
+            stab["order"],
+            stab["pole"],
+            np.zeros((n, 0), complex),
+            np.zeros((n, 0), complex),
+            "era",
+            dict(settings),
+        ),
+        status=status,
+        hard_ok=np.ones(n, dtype=bool),
+        mpc=no_shape,
+        mpd_deg=no_shape.copy(),
+        criteria=None,
+        spectrum_frequencies_hz=np.zeros(0),
+        spectrum=np.zeros(0),
+        mode_index=mode_index,
+        band_index=stab["band"],
     )
 
 
 def _identify_band(
-    analysed: np.ndarray, analysis_rate: float, fixed: np.ndarray, low: float, high: float,
-    *, max_order: int, block_rows: int | None, max_damping_ratio: float, tol_f: float,
-    tol_zeta: float, min_stable_fraction: float, min_energy_share: float, refine: bool,
+    analysed: np.ndarray,
+    analysis_rate: float,
+    fixed: np.ndarray,
+    low: float,
+    high: float,
+    *,
+    max_order: int,
+    block_rows: int | None,
+    max_damping_ratio: float,
+    tol_f: float,
+    tol_zeta: float,
+    min_stable_fraction: float,
+    min_energy_share: float,
+    refine: bool,
 ) -> dict[str, Any]:
     """ERA, stabilization and refinement on one decimated band.
 
@@ -570,17 +613,30 @@ def _identify_band(
     if order_cap < 2:
         raise NumericalError("the free decay has rank < 2; no mode can be identified")
     poles_by_order = _poles_by_order(
-        u[:, :order_cap], sigma[:order_cap], vt[:order_cap], h1, order_cap, analysis_rate,
+        u[:, :order_cap],
+        sigma[:order_cap],
+        vt[:order_cap],
+        h1,
+        order_cap,
+        analysis_rate,
         n_samples,
     )
     nyquist = analysis_rate / 2
     physical = [
-        p[(p["fd"] > 0) & (p["fd"] < 0.95 * nyquist) & (p["zeta"] > 0)
-          & ((p["zeta"] < 1) | p["real"])]
+        p[
+            (p["fd"] > 0)
+            & (p["fd"] < 0.95 * nyquist)
+            & (p["zeta"] > 0)
+            & ((p["zeta"] < 1) | p["real"])
+        ]
         for p in poles_by_order
     ]
     clusters, stab = _stable_clusters(
-        physical, tol_f, tol_zeta, min_stable_fraction, min_energy_share,
+        physical,
+        tol_f,
+        tol_zeta,
+        min_stable_fraction,
+        min_energy_share,
         signal_energy=float(np.sum(scaled**2)),
     )
     time = np.arange(n_samples) / analysis_rate
@@ -607,7 +663,14 @@ def _identify_band(
     fit_signal, fit_time = scaled[:, :n_fit], time[:n_fit]
     if refine and reportable.any():
         poles, decays, refined, std_fd, std_zeta = _refine(
-            fit_signal, fit_time, poles, decays, fixed, reportable, tol_f, tol_zeta,
+            fit_signal,
+            fit_time,
+            poles,
+            decays,
+            fixed,
+            reportable,
+            tol_f,
+            tol_zeta,
             max_damping_ratio,
         )
         heavy = np.array([-p.real / abs(p) >= max_damping_ratio for p in poles], dtype=bool)
@@ -617,7 +680,14 @@ def _identify_band(
             clusters = [c for c, k in zip(clusters, keep, strict=True) if k]
             poles, reportable = poles[keep], reportable[keep]
             poles, decays, refined, std_fd, std_zeta = _refine(
-                fit_signal, fit_time, poles, decays, fixed, reportable, tol_f, tol_zeta,
+                fit_signal,
+                fit_time,
+                poles,
+                decays,
+                fixed,
+                reportable,
+                tol_f,
+                tol_zeta,
                 max_damping_ratio,
             )
     residues_scaled, fixed_scaled, decay_scaled, residual = _fit_residues(
@@ -634,17 +704,27 @@ def _identify_band(
     share = energy / max(float(np.sum(scaled**2)), np.finfo(float).tiny)
     modes = [
         {
-            "pole": poles[i], "share": share[i], "count": clusters[i]["count"],
-            "refined": refined[i], "std_fd": std_fd[i], "std_zeta": std_zeta[i],
-            "cluster": i, "stabilization_cluster": clusters[i]["index"],
+            "pole": poles[i],
+            "share": share[i],
+            "count": clusters[i]["count"],
+            "refined": refined[i],
+            "std_fd": std_fd[i],
+            "std_zeta": std_zeta[i],
+            "cluster": i,
+            "stabilization_cluster": clusters[i]["index"],
         }
         for i in range(poles.size)
         if reportable[i] and share[i] >= min_energy_share
     ]
     return {
-        "modes": modes, "poles": poles, "residues": residues,
-        "fixed_residues": fixed_residues, "decays": decays,
-        "decay_amplitudes": decay_amplitudes, "stabilization": stab, "residual": residual,
+        "modes": modes,
+        "poles": poles,
+        "residues": residues,
+        "fixed_residues": fixed_residues,
+        "decays": decays,
+        "decay_amplitudes": decay_amplitudes,
+        "stabilization": stab,
+        "residual": residual,
     }
 
 
@@ -677,14 +757,18 @@ def _matches_any(pole: complex, others: np.ndarray, tol_f: float, tol_zeta: floa
     for other in others:
         if abs(other) == 0:
             continue
-        if (abs(abs(pole) - abs(other)) < 3 * tol_f * abs(other)
-                and abs(-pole.real / abs(pole) + other.real / abs(other)) < 3 * tol_zeta):
+        if (
+            abs(abs(pole) - abs(other)) < 3 * tol_f * abs(other)
+            and abs(-pole.real / abs(pole) + other.real / abs(other)) < 3 * tol_zeta
+        ):
             return True
     return False
 
 
 def _bands(
-    bands_hz: Sequence[tuple[float, float]] | None, fmin_hz: float, fmax_hz: float,
+    bands_hz: Sequence[tuple[float, float]] | None,
+    fmin_hz: float,
+    fmax_hz: float,
     rate: float,
 ) -> list[tuple[float, float]]:
     """Analysis sub-bands: given, or a geometric split with ratio ≤ 12 per band."""
@@ -699,8 +783,9 @@ def _bands(
         try:
             low, high = (float(v) for v in item)
         except (TypeError, ValueError):
-            raise InputError(f"expected (low_hz, high_hz) pairs, got {item!r}",
-                             field="bands_hz") from None
+            raise InputError(
+                f"expected (low_hz, high_hz) pairs, got {item!r}", field="bands_hz"
+            ) from None
         if not 0 <= low < high <= 0.4 * rate:
             raise InputError(
                 f"band {low:g}–{high:g} Hz must satisfy 0 ≤ low < high ≤ 0.4 × the "
@@ -719,6 +804,7 @@ def _merge_bands(
     """One entry per physical mode: modes seen in two bands are kept from the band that
     contains their frequency (the larger stable count breaks ties); modes outside every
     band are dropped."""
+
     def inside(mode: dict[str, Any]) -> bool:
         low, high = bands[mode["band"]]
         return low <= mode["pole"].imag / (2 * np.pi) <= high
@@ -819,7 +905,11 @@ def decimated_free_decay(
 
 
 def _block_rows(
-    requested: int | None, n_channels: int, max_order: int, rate: float, fmin_hz: float,
+    requested: int | None,
+    n_channels: int,
+    max_order: int,
+    rate: float,
+    fmin_hz: float,
     n_samples: int,
 ) -> int:
     if requested is not None:
@@ -874,16 +964,27 @@ def _hankel_pair(samples: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray
 
 
 def _poles_by_order(
-    u: np.ndarray, sigma: np.ndarray, vt: np.ndarray, h1: np.ndarray, max_order: int,
-    rate: float, n_samples: int,
+    u: np.ndarray,
+    sigma: np.ndarray,
+    vt: np.ndarray,
+    h1: np.ndarray,
+    max_order: int,
+    rate: float,
+    n_samples: int,
 ) -> list[np.ndarray]:
     """Poles of every order: oscillating ones (upper half plane) and real decaying ones
     (``real`` set; their ``fd`` holds the pseudo-frequency ``−s/2π`` and ``zeta`` 1, so
     that the stability check and the clustering treat both alike)."""
     projected = u.T @ (h1 @ vt.T)  # (max_order, max_order)
     out = []
-    dtype = [("pole", complex), ("fd", float), ("zeta", float), ("energy", float),
-             ("order", int), ("real", bool)]
+    dtype = [
+        ("pole", complex),
+        ("fd", float),
+        ("zeta", float),
+        ("energy", float),
+        ("order", int),
+        ("real", bool),
+    ]
     for order in range(2, max_order + 1, 2):
         root = np.sqrt(sigma[:order])
         a = projected[:order, :order] / root[:, None] / root[None, :]
@@ -908,8 +1009,9 @@ def _poles_by_order(
         magnitude = np.abs(poles)
         record["fd"] = np.where(real, -poles.real, poles.imag) / (2 * np.pi)
         record["zeta"] = np.where(
-            real, 1.0, np.where(magnitude > 0, -poles.real / np.where(magnitude > 0,
-                                                                      magnitude, 1), 0)
+            real,
+            1.0,
+            np.where(magnitude > 0, -poles.real / np.where(magnitude > 0, magnitude, 1), 0),
         )
         record["energy"] = residue_norm * sums
         record["order"] = order
@@ -920,8 +1022,12 @@ def _poles_by_order(
 
 
 def _stable_clusters(
-    poles_by_order: list[np.ndarray], tol_f: float, tol_zeta: float, min_fraction: float,
-    min_energy_share: float, signal_energy: float,
+    poles_by_order: list[np.ndarray],
+    tol_f: float,
+    tol_zeta: float,
+    min_fraction: float,
+    min_energy_share: float,
+    signal_energy: float,
 ) -> tuple[list[dict[str, Any]], dict[str, np.ndarray]]:
     """Mark poles stable between successive orders and cluster them into modes.
 
@@ -967,14 +1073,15 @@ def _stable_clusters(
         near = candidates[
             ~assigned[candidates]
             & (real[candidates] == real[seed])
-            & (np.abs(fd[candidates] - fd[seed])
-               < 2 * tol_f * (5 if real[seed] else 1) * fd[seed])
+            & (np.abs(fd[candidates] - fd[seed]) < 2 * tol_f * (5 if real[seed] else 1) * fd[seed])
             & (np.abs(zeta[candidates] - zeta[seed]) < 2 * tol_zeta * max(zeta[seed], 1e-3))
         ]
         # one pole per order: the one closest to the seed
         members = np.array(
-            [near[order[near] == o][np.argmin(np.abs(fd[near[order[near] == o]] - fd[seed]))]
-             for o in np.unique(order[near])],
+            [
+                near[order[near] == o][np.argmin(np.abs(fd[near[order[near] == o]] - fd[seed]))]
+                for o in np.unique(order[near])
+            ],
             dtype=int,
         )
         if members.size < needed:
@@ -983,11 +1090,22 @@ def _stable_clusters(
         index = len(clusters)
         cluster_of[members] = index
         highest = members[np.argmax(order[members])]
-        clusters.append({"pole": pole[highest], "count": int(members.size), "index": index,
-                         "real": bool(real[seed])})
+        clusters.append(
+            {
+                "pole": pole[highest],
+                "count": int(members.size),
+                "index": index,
+                "real": bool(real[seed]),
+            }
+        )
     return clusters, {
-        "order": order, "fd": fd, "zeta": zeta, "stable": stable, "cluster": cluster_of,
-        "real": real, "pole": pole,
+        "order": order,
+        "fd": fd,
+        "zeta": zeta,
+        "stable": stable,
+        "cluster": cluster_of,
+        "real": real,
+        "pole": pole,
     }
 
 
@@ -998,7 +1116,10 @@ def _basis(time: np.ndarray, poles: np.ndarray) -> np.ndarray:
 
 
 def _fit_residues(
-    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, fixed: np.ndarray,
+    samples: np.ndarray,
+    time: np.ndarray,
+    poles: np.ndarray,
+    fixed: np.ndarray,
     decays: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Least-squares complex residues ``R`` with ``y_c(t) ≈ Re Σ R_cm e^{s_m t}``.
@@ -1037,8 +1158,14 @@ def _mode_energies(residues: np.ndarray, poles: np.ndarray, time: np.ndarray) ->
 
 
 def _refine(
-    samples: np.ndarray, time: np.ndarray, poles: np.ndarray, decays: np.ndarray,
-    fixed: np.ndarray, checked: np.ndarray, tol_f: float, tol_zeta: float,
+    samples: np.ndarray,
+    time: np.ndarray,
+    poles: np.ndarray,
+    decays: np.ndarray,
+    fixed: np.ndarray,
+    checked: np.ndarray,
+    tol_f: float,
+    tol_zeta: float,
     max_damping: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Variable-projection least-squares refinement of the poles.
@@ -1073,8 +1200,14 @@ def _refine(
         basis = np.hstack([growth.real, growth.imag, real_growth, fixed_basis])
         q, r = np.linalg.qr(basis)
         coefficients = np.linalg.lstsq(r, q.T @ targets, rcond=None)[0]
-        cache.update(params=params.copy(), growth=growth, real_growth=real_growth, q=q,
-                     coefficients=coefficients, residual=targets - basis @ coefficients)
+        cache.update(
+            params=params.copy(),
+            growth=growth,
+            real_growth=real_growth,
+            q=q,
+            coefficients=coefficients,
+            residual=targets - basis @ coefficients,
+        )
 
     def residual(params: np.ndarray) -> np.ndarray:
         project(params)
@@ -1087,10 +1220,8 @@ def _refine(
         c_re, c_im = c[:n], c[n : 2 * n]  # (n, n_channels): weights of Re and Im e^{st}
         c_real = c[2 * n : 2 * n + m]  # weights of the real decays
         # basis columns Re g, Im g; ∂/∂σ: (Re tg, Im tg); ∂/∂ω: (−Im tg, Re tg)
-        d_sigma = (t_growth.real[:, :, None] * c_re[None] + t_growth.imag[:, :, None]
-                   * c_im[None])
-        d_omega = (-t_growth.imag[:, :, None] * c_re[None] + t_growth.real[:, :, None]
-                   * c_im[None])
+        d_sigma = t_growth.real[:, :, None] * c_re[None] + t_growth.imag[:, :, None] * c_im[None]
+        d_omega = -t_growth.imag[:, :, None] * c_re[None] + t_growth.real[:, :, None] * c_im[None]
         d_decay = (time[:, None] * cache["real_growth"])[:, :, None] * c_real[None]
         derivative = np.concatenate([d_sigma, d_omega, d_decay], axis=1)  # (n_t, p, n_ch)
         n_params = 2 * n + m
@@ -1103,8 +1234,14 @@ def _refine(
     failed = (poles, decays, np.zeros(n, bool), np.full(n, math.nan), np.full(n, math.nan))
     try:
         solution = scipy.optimize.least_squares(
-            residual, start, jac=jacobian, method="lm", x_scale=np.abs(start),
-            xtol=1e-8, ftol=1e-10, max_nfev=20 * (2 * n + m + 1),
+            residual,
+            start,
+            jac=jacobian,
+            method="lm",
+            x_scale=np.abs(start),
+            xtol=1e-8,
+            ftol=1e-10,
+            max_nfev=20 * (2 * n + m + 1),
         )
     except (ValueError, np.linalg.LinAlgError):
         return failed

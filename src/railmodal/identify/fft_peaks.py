@@ -127,8 +127,9 @@ def decay_window(n_samples: int, taper_fraction: float = 0.1) -> np.ndarray:
     weights = np.ones(n_samples)
     n_taper = round(taper_fraction * n_samples)
     if n_taper > 0:
-        weights[n_samples - n_taper :] = 0.5 * (1 + np.cos(np.pi * np.arange(1, n_taper + 1)
-                                                            / n_taper))
+        weights[n_samples - n_taper :] = 0.5 * (
+            1 + np.cos(np.pi * np.arange(1, n_taper + 1) / n_taper)
+        )
     return weights
 
 
@@ -240,8 +241,7 @@ def fft_peak_frequencies(
     upper = rate / 2 if fmax_hz is None else float(fmax_hz)
     if not 0 <= fmin_hz < upper <= rate / 2:
         raise InputError(
-            f"need 0 ≤ fmin_hz < fmax_hz ≤ Nyquist ({rate / 2:g} Hz), got "
-            f"{fmin_hz:g}–{upper:g} Hz",
+            f"need 0 ≤ fmin_hz < fmax_hz ≤ Nyquist ({rate / 2:g} Hz), got {fmin_hz:g}–{upper:g} Hz",
             field="fmax_hz",
         )
     if interpolation not in ("gaussian", "quadratic", "none"):
@@ -266,8 +266,9 @@ def fft_peak_frequencies(
     df = spectrum.resolution_hz
     offsets = np.array([_interpolate(power, k, interpolation) for k in candidates])
     frequency = (candidates + offsets) * df if candidates.size else np.zeros(0)
-    damping = np.array([_half_power_damping(freq, power, k, f) for k, f in
-                        zip(candidates, frequency, strict=True)])
+    damping = np.array(
+        [_half_power_damping(freq, power, k, f) for k, f in zip(candidates, frequency, strict=True)]
+    )
     return SpectrumPeaks(
         frequency_hz=np.asarray(frequency, dtype=float),
         bin_index=candidates.astype(int),
@@ -301,9 +302,7 @@ def _interpolate(power: np.ndarray, index: int, method: str) -> float:
     return float(np.clip(0.5 * (left - right) / denominator, -0.5, 0.5))
 
 
-def _half_power_damping(
-    freq: np.ndarray, power: np.ndarray, index: int, peak_hz: float
-) -> float:
+def _half_power_damping(freq: np.ndarray, power: np.ndarray, index: int, peak_hz: float) -> float:
     """Half-power bandwidth damping ratio around the peak at bin ``index``."""
     half = 0.5 * power[index]
     left = index

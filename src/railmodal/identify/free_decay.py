@@ -245,8 +245,9 @@ def identify_free_decay(
     if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
         raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="fmin_hz")
     if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
-        raise InputError(f"expected a frequency above fmin_hz = {fmin_hz:g} Hz, got "
-                         f"{fmax_hz:g}", field="fmax_hz")
+        raise InputError(
+            f"expected a frequency above fmin_hz = {fmin_hz:g} Hz, got {fmax_hz:g}", field="fmax_hz"
+        )
     recording = _as_recording(source, sample_rate_hz)
     if channels:
         recording = recording.select(list(channels))
@@ -267,13 +268,16 @@ def identify_free_decay(
     gate = None
     decay = None
     if quality_gate:
-        window = Recording(data=recording.data[:, first:last], sample_rate_hz=rate,
-                           channels=recording.channels, start_time_s=start)
+        window = Recording(
+            data=recording.data[:, first:last],
+            sample_rate_hz=rate,
+            channels=recording.channels,
+            start_time_s=start,
+        )
         gate = gate_channels(window, fmin_hz=fmin_hz, source=source_name)
         if len(gate.usable) < recording.n_channels:
             recording = recording.select(list(gate.usable))
-        decay = decay_test(recording.data[:, first:last], rate, fmin_hz,
-                           min(fmax_hz, rate / 2))
+        decay = decay_test(recording.data[:, first:last], rate, fmin_hz, min(fmax_hz, rate / 2))
         if not decay.significant:
             ratio = "n/a" if math.isnan(decay.energy_ratio) else f"{decay.energy_ratio:.3g}"
             raise InputError(
@@ -281,15 +285,25 @@ def identify_free_decay(
                 f"over the window (fitted first/last segment energy ratio {ratio}, t = "
                 f"{decay.t_statistic:.3g}, needs < {decay.threshold:.3g}); no mode can be told "
                 "from the noise (for ambient vibration use `railmodal oma`)",
-                source=source_name)
+                source=source_name,
+            )
     era = era_free_decay(
-        recording.data, rate, era_settings, channel_names=recording.channel_names,
-        start_s=offset_start, stop_s=offset_stop, fmin_hz=fmin_hz, fmax_hz=fmax_hz,
+        recording.data,
+        rate,
+        era_settings,
+        channel_names=recording.channel_names,
+        start_s=offset_start,
+        stop_s=offset_stop,
+        fmin_hz=fmin_hz,
+        fmax_hz=fmax_hz,
         progress=progress,
     )
     fft = fft_peak_frequencies(
-        recording.data[:, first:last], rate, fmin_hz=fmin_hz,
-        fmax_hz=min(fmax_hz, rate / 2), **dict(fft_options or {}),
+        recording.data[:, first:last],
+        rate,
+        fmin_hz=fmin_hz,
+        fmax_hz=min(fmax_hz, rate / 2),
+        **dict(fft_options or {}),
     )
     return FreeDecayIdentification(
         parametric=era.modes,
@@ -355,7 +369,8 @@ def compare_with_reference(
                 parametric_damping_ratio=z_era,
                 parametric_error_percent=None if f_era is None else 100 * (f_era / f_ref - 1),
                 damping_error_percent=(
-                    None if z_era is None or mode.damping_ratio == 0
+                    None
+                    if z_era is None or mode.damping_ratio == 0
                     else 100 * (z_era / mode.damping_ratio - 1)
                 ),
                 fft_damped_frequency_hz=f_fft,
@@ -391,8 +406,9 @@ def _as_recording(source: Recording | ArrayLike, sample_rate_hz: float | None) -
             )
         return source
     if sample_rate_hz is None:
-        raise InputError("is required when the samples are given as an array",
-                         field="sample_rate_hz")
+        raise InputError(
+            "is required when the samples are given as an array", field="sample_rate_hz"
+        )
     return Recording(data=np.asarray(source, dtype=float), sample_rate_hz=sample_rate_hz)
 
 

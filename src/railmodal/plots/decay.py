@@ -78,7 +78,10 @@ def plot_time_histories(
     names = list(channel_names or [f"ch{i + 1}" for i in range(samples.shape[0])])
     time = start_time_s + np.arange(samples.shape[1]) / sample_rate_hz
     figure, axes = plt.subplots(
-        samples.shape[0], 1, sharex=True, figsize=(9, 1.3 + 1.1 * samples.shape[0]),
+        samples.shape[0],
+        1,
+        sharex=True,
+        figsize=(9, 1.3 + 1.1 * samples.shape[0]),
         squeeze=False,
     )
     for row, axis in enumerate(axes[:, 0]):
@@ -130,12 +133,23 @@ def plot_spectrum_peaks(
         values = np.interp(peaks.frequency_hz, spectrum.frequency_hz, spectrum.combined_power)
         axis.semilogy(peaks.frequency_hz, values, "v", color="C3", label="FFT peaks")
         for f, v in zip(peaks.frequency_hz, values, strict=True):
-            axis.annotate(f"{f:.3f}", (f, v), textcoords="offset points", xytext=(0, 6),
-                          ha="center", fontsize=7)
+            axis.annotate(
+                f"{f:.3f}",
+                (f, v),
+                textcoords="offset points",
+                xytext=(0, 6),
+                ha="center",
+                fontsize=7,
+            )
     if parametric is not None:
         for index, mode in enumerate(parametric):
-            axis.axvline(mode.damped_frequency_hz, color="C2", lw=0.8, ls="--",
-                         label="ERA damped frequencies" if index == 0 else None)
+            axis.axvline(
+                mode.damped_frequency_hz,
+                color="C2",
+                lw=0.8,
+                ls="--",
+                label="ERA damped frequencies" if index == 0 else None,
+            )
     axis.set_xlabel("frequency [Hz]")
     axis.set_ylabel("power (per-channel normalised, summed)")
     axis.set_xlim(low, high)

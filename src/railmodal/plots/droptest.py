@@ -27,8 +27,9 @@ def _save(fig, path: str | os.PathLike[str]) -> None:
         fig.savefig(tmp, dpi=110, format="png")
 
 
-def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
-                        max_time_s: float | None = 4.0) -> None:
+def plot_time_histories(
+    response: DropResponse, path: str | os.PathLike[str], max_time_s: float | None = 4.0
+) -> None:
     """Plot the vertical accelerations of the sensors, one axis per body, as PNG.
 
     Parameters
@@ -49,8 +50,12 @@ def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
     mask = t <= max_time_s if max_time_s else np.ones_like(t, dtype=bool)
     for ax, (body, indices) in zip(axes, groups.items(), strict=True):
         for i in indices:
-            ax.plot(t[mask], response.sensor_acceleration_m_s2[mask, i], lw=0.8,
-                    label=response.sensors[i].name)
+            ax.plot(
+                t[mask],
+                response.sensor_acceleration_m_s2[mask, i],
+                lw=0.8,
+                label=response.sensors[i].name,
+            )
         ax.set_ylabel(f"{body.replace('_', ' ')}\nacc. (m/s²)")
         ax.legend(fontsize=7, ncol=5, loc="upper right")
         ax.grid(alpha=0.3)
@@ -59,8 +64,13 @@ def plot_time_histories(response: DropResponse, path: str | os.PathLike[str],
     _save(fig, path)
 
 
-def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title: str = "",
-                       min_share: float = 0.02, max_time_s: float | None = 3.0) -> None:
+def plot_energy_ratios(
+    energy: ModalEnergy,
+    path: str | os.PathLike[str],
+    title: str = "",
+    min_share: float = 0.02,
+    max_time_s: float | None = 3.0,
+) -> None:
     """Plot the motion-mode energy contribution ratios over time as PNG.
 
     Parameters
@@ -96,8 +106,9 @@ def plot_energy_ratios(energy: ModalEnergy, path: str | os.PathLike[str], title:
     _save(fig, path)
 
 
-def plot_measured_overlay(comparison: MeasuredComparison, path: str | os.PathLike[str],
-                          max_time_s: float = 4.0) -> None:
+def plot_measured_overlay(
+    comparison: MeasuredComparison, path: str | os.PathLike[str], max_time_s: float = 4.0
+) -> None:
     """Plot measured and simulated motion accelerations after the drop as PNG.
 
     One panel per motion (the paper's Figure 13 for every tabulated motion).
@@ -119,14 +130,17 @@ def plot_measured_overlay(comparison: MeasuredComparison, path: str | os.PathLik
     mask = t <= max_time_s
     for ax, row in zip(axes, comparison.rows, strict=False):
         unit = "m/s²" if row.motion.endswith("bounce") else "rad/s²"
-        ax.plot(t[mask], comparison.measured_motions[row.motion][mask], lw=0.8,
-                label="measured")
-        ax.plot(t[mask], comparison.simulated_motions[row.motion][mask], lw=0.8, ls="--",
-                label="simulated")
+        ax.plot(t[mask], comparison.measured_motions[row.motion][mask], lw=0.8, label="measured")
+        ax.plot(
+            t[mask],
+            comparison.simulated_motions[row.motion][mask],
+            lw=0.8,
+            ls="--",
+            label="simulated",
+        )
         rel = " rel. carbody" if row.motion.startswith("equipment") else ""
         ax.set_ylabel(f"{row.motion}{rel}\n({unit})", fontsize=7)
-        ax.set_title(f"ρ = {row.correlation:.3f}, NRMSE = {row.nrmse:.3f}", fontsize=7,
-                     loc="right")
+        ax.set_title(f"ρ = {row.correlation:.3f}, NRMSE = {row.nrmse:.3f}", fontsize=7, loc="right")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("time after the drop (s)")

@@ -26,8 +26,9 @@ if TYPE_CHECKING:
 __all__ = ["campbell_figure", "save_campbell_chart"]
 
 
-def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float | None = None,
-                    title: str = "") -> Figure:
+def campbell_figure(
+    result: Any, criterion: str | None = None, diameter_m: float | None = None, title: str = ""
+) -> Figure:
     """Build the Campbell chart of a :class:`~railmodal.planning.plan.PlanResult`.
 
     Parameters
@@ -60,8 +61,16 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
     fig = Figure(figsize=(5.2 * ncols, 4.4 * nrows), layout="constrained")
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
-    colors = ["tab:blue", "tab:green", "tab:purple", "tab:brown", "tab:olive", "tab:cyan",
-              "tab:pink", "tab:gray"]
+    colors = [
+        "tab:blue",
+        "tab:green",
+        "tab:purple",
+        "tab:brown",
+        "tab:olive",
+        "tab:cyan",
+        "tab:pink",
+        "tab:gray",
+    ]
 
     for case_index, ax in enumerate(axes[:n]):
         data = campbell_data(result, case_index, criterion, diameter_m)
@@ -82,21 +91,33 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
             ax.plot(v, f[:, 1], color=color, lw=1.0, label=line.name if line.first_order else None)
             y_end = float(f[-1, 1])
             if y_end < y_top:
-                ax.annotate(str(line.order), (v[-1], y_end), fontsize=7,
-                            color=color, xytext=(2, 0), textcoords="offset points",
-                            va="center", clip_on=True)
+                ax.annotate(
+                    str(line.order),
+                    (v[-1], y_end),
+                    fontsize=7,
+                    color=color,
+                    xytext=(2, 0),
+                    textcoords="offset points",
+                    va="center",
+                    clip_on=True,
+                )
         for conflict in data.conflicts:
-            ax.plot([conflict.speed_from_kmh, conflict.speed_to_kmh],
-                    [conflict.frequency_from_hz, conflict.frequency_to_hz],
-                    color="red", lw=3.5, solid_capstyle="butt")
+            ax.plot(
+                [conflict.speed_from_kmh, conflict.speed_to_kmh],
+                [conflict.frequency_from_hz, conflict.frequency_to_hz],
+                color="red",
+                lw=3.5,
+                solid_capstyle="butt",
+            )
         if data.marked_speeds_kmh is not None:
             ax.axvspan(*data.marked_speeds_kmh, color="gray", alpha=0.08, lw=0)
         ax.set_xlim(float(v[0]), float(v[-1]) + 0.08 * float(v[-1] - v[0]))
         ax.set_ylim(0.0, y_top)
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel("frequency (Hz)")
-        ax.set_title(f"{data.title}: {data.criterion} (D = {data.selected_diameter_m:g} m)",
-                     fontsize=9)
+        ax.set_title(
+            f"{data.title}: {data.criterion} (D = {data.selected_diameter_m:g} m)", fontsize=9
+        )
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
     for ax in axes[n:]:
@@ -106,8 +127,14 @@ def campbell_figure(result: Any, criterion: str | None = None, diameter_m: float
     return fig
 
 
-def save_campbell_chart(result: Any, path: str | os.PathLike[str], criterion: str | None = None,
-                        diameter_m: float | None = None, title: str = "", dpi: int = 130) -> None:
+def save_campbell_chart(
+    result: Any,
+    path: str | os.PathLike[str],
+    criterion: str | None = None,
+    diameter_m: float | None = None,
+    title: str = "",
+    dpi: int = 130,
+) -> None:
     """Draw :func:`campbell_figure` and write it atomically as PNG.
 
     Parameters

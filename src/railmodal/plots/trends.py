@@ -61,27 +61,50 @@ def trend_figure(
         x = times if use_time else list(range(len(track.points)))
         ax.plot(x, track.frequencies_hz, ".", ms=3, alpha=0.35, color=colour)
         rows = trend_rows(track)
-        rx: list[Any] = [r.time for r in rows] if use_time else [
-            next(j for j, p in enumerate(track.points) if p.window.path == r.path)
-            for r in rows]
-        ax.errorbar(rx, [r.frequency_hz for r in rows], yerr=[r.frequency_std_hz for r in rows],
-                    fmt="o-", ms=5, lw=1, capsize=2, color=colour,
-                    label=f"{condition}: mode {track.number} (recording median ± std)")
+        rx: list[Any] = (
+            [r.time for r in rows]
+            if use_time
+            else [
+                next(j for j, p in enumerate(track.points) if p.window.path == r.path) for r in rows
+            ]
+        )
+        ax.errorbar(
+            rx,
+            [r.frequency_hz for r in rows],
+            yerr=[r.frequency_std_hz for r in rows],
+            fmt="o-",
+            ms=5,
+            lw=1,
+            capsize=2,
+            color=colour,
+            label=f"{condition}: mode {track.number} (recording median ± std)",
+        )
         for band in (bands or {}).get(track.group[2], ()):
             key = f"{band.low_hz:.3f}-{band.high_hz:.3f}"
             if key in shown_labels:
                 continue
             shown_labels.add(key)
             ax.axhspan(band.low_hz, band.high_hz, color=colour, alpha=0.12, lw=0)
-            ax.text(0.995, band.high_hz, f" {band.label} ({condition})", ha="right", va="bottom",
-                    fontsize=7, color=colour, transform=ax.get_yaxis_transform())
+            ax.text(
+                0.995,
+                band.high_hz,
+                f" {band.label} ({condition})",
+                ha="right",
+                va="bottom",
+                fontsize=7,
+                color=colour,
+                transform=ax.get_yaxis_transform(),
+            )
     if tracks:
         lo = min(float(t.frequencies_hz.min()) for t in tracks)
         hi = max(float(t.frequencies_hz.max()) for t in tracks)
         pad = 0.05 * max(hi - lo, 0.02 * hi)
         ax.set_ylim(lo - 4 * pad, hi + 4 * pad)
-    ax.set_xlabel("time" if tracks and all(
-        p.window.time is not None for t in tracks for p in t.points) else "window")
+    ax.set_xlabel(
+        "time"
+        if tracks and all(p.window.time is not None for t in tracks for p in t.points)
+        else "window"
+    )
     ax.set_ylabel("frequency (Hz)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="best")
@@ -91,9 +114,13 @@ def trend_figure(
     return fig
 
 
-def save_trend_chart(tracks: Sequence[Any], path: str | os.PathLike[str],
-                     bands: Mapping[str, Sequence[Any]] | None = None, title: str = "",
-                     dpi: int = 120) -> None:
+def save_trend_chart(
+    tracks: Sequence[Any],
+    path: str | os.PathLike[str],
+    bands: Mapping[str, Sequence[Any]] | None = None,
+    title: str = "",
+    dpi: int = 120,
+) -> None:
     """Draw :func:`trend_figure` and write it atomically as PNG.
 
     Parameters

@@ -273,13 +273,11 @@ class Section:
             dict, or one is a stabilization diagram.
         """
         if not figures or len(figures) != len(labels):
-            raise InputError("needs one label per figure and at least one figure",
-                             field="gallery")
+            raise InputError("needs one label per figure and at least one figure", field="gallery")
         checked = tuple(_check_figure(f) for f in figures)
         if any((f.get("railmodal") or {}).get("kind") == "stabilization" for f in checked):
             raise InputError(
-                "a stabilization diagram needs its own place (add_figure) for its picked "
-                "table",
+                "a stabilization diagram needs its own place (add_figure) for its picked table",
                 field="gallery",
             )
         self.items.append(_Gallery(checked, tuple(str(s) for s in labels), str(caption)))
