@@ -14,7 +14,7 @@ __all__ = ["fe_surface"]
 
 
 def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Boundary triangles of an FE mesh on its own (compacted) corner nodes.
+    """Return the boundary triangles of an FE mesh on its own (compacted) corner nodes.
 
     Parameters
     ----------

@@ -110,7 +110,7 @@ class SpectrumPeaks:
 
 
 def decay_window(n_samples: int, taper_fraction: float = 0.1) -> np.ndarray:
-    """Flat window with a half-cosine taper to zero over the last ``taper_fraction``.
+    """Return a flat window with a half-cosine taper to zero over the last ``taper_fraction``.
 
     Parameters
     ----------
@@ -142,7 +142,7 @@ def amplitude_spectrum(
     fmin_hz: float = 0.0,
     fmax_hz: float | None = None,
 ) -> Spectrum:
-    """Windowed, zero-padded magnitude spectra of the channels.
+    """Compute the windowed, zero-padded magnitude spectra of the channels.
 
     Parameters
     ----------

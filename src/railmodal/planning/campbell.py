@@ -222,7 +222,7 @@ def campbell_data(
     diameter_m: float | None = None,
     n_speeds: int = 101,
 ) -> CampbellData:
-    """Campbell-chart data of one case of an evaluated plan.
+    """Compute the Campbell-chart data of one case of an evaluated plan.
 
     Parameters
     ----------

@@ -24,7 +24,7 @@ def mac_heatmap_png(
     annotate: bool = True,
     dpi: int = 120,
 ) -> bytes:
-    """MAC (or AutoMAC) matrix as a PNG heat map.
+    """Draw a MAC (or AutoMAC) matrix as a PNG heat map.
 
     Parameters
     ----------
@@ -58,8 +58,15 @@ def mac_heatmap_png(
     axes.set_title(title)
     if annotate:
         for (i, j), value in np.ndenumerate(matrix):
-            axes.text(j, i, f"{value:.2f}", ha="center", va="center", fontsize=7,
-                      color="white" if value > 0.6 else "black")
+            axes.text(
+                j,
+                i,
+                f"{value:.2f}",
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="white" if value > 0.6 else "black",
+            )
     figure.colorbar(image, ax=axes, shrink=0.8, label="MAC")
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png")

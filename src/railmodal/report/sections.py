@@ -100,7 +100,7 @@ def vehicle_wireframe(model: Any) -> tuple[Wireframe, list[tuple[str, float, flo
 
 def vehicle_modes_section(report: Report, model: Any, modes: Any,
                           title: str = "Vehicle system modes") -> Report:
-    """Mode table, animated mode shapes on the vehicle wireframe and AutoMAC.
+    """Add a section with the mode table, mode shapes on the vehicle wireframe and AutoMAC.
 
     Parameters
     ----------

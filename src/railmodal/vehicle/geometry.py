@@ -74,7 +74,7 @@ class VehicleWireframe:
 
 
 def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
-    """Wireframe of the vehicle model and the body-fixed point behind every node.
+    """Return the wireframe of the vehicle model and the body-fixed point behind every node.
 
     Carbody: a box (floor and roof corners) of half-length ``l_b + l_w + 1.5 m`` and
     half-width ``d_s + 0.4 m``; bogie frames: the rectangle ``(±l_w, ±d_p)`` about each
@@ -177,7 +177,7 @@ def vehicle_wireframe_geometry(model: Any) -> VehicleWireframe:
 def vehicle_node_displacements(
     model: Any, points: Sequence[tuple[str, float, float]], shape: ArrayLike
 ) -> np.ndarray:
-    """Vertical displacement ``w = z − x·θ + y·φ`` of every wireframe node for one shape.
+    """Return the vertical displacement ``w = z − x·θ + y·φ`` of every node for one shape.
 
     Parameters
     ----------

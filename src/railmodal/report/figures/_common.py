@@ -111,7 +111,7 @@ def _check_same_length(name_a: str, a: Sequence, name_b: str, b: Sequence) -> No
 def labelled_mac(
     mac: Any, row_labels: Sequence[str], column_labels: Sequence[str] | None
 ) -> tuple[np.ndarray, list[str], list[str]]:
-    """A MAC matrix with its row and column labels, checked against each other.
+    """Return a MAC matrix with its row and column labels, checked against each other.
 
     Shared by the HTML heat map and its PNG counterpart
     (:func:`railmodal.plots.report_figures.mac_heatmap_png`).

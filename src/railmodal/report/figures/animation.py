@@ -267,7 +267,7 @@ def mode_shape_animation(
     precision: int | None = 6,
     loop: bool = True,
 ) -> dict[str, Any]:
-    """Animated 3-D mode shape on a wireframe of nodes and lines.
+    """Build an animated 3-D mode shape on a wireframe of nodes and lines.
 
     Parameters
     ----------
@@ -375,7 +375,7 @@ def mode_shape_animations(
     coordinate_dofs: Sequence[tuple[str, str]],
     **kwargs: Any,
 ) -> tuple[list[dict[str, Any]], list[str]]:
-    """One :func:`mode_shape_animation` per mode of a sensor :class:`ModeSet`.
+    """Build one :func:`mode_shape_animation` per mode of a sensor :class:`ModeSet`.
 
     Parameters
     ----------
@@ -426,7 +426,7 @@ def surface_mode_animation(
     wireframe: Wireframe | None = None,
     embed_frames: bool | None = None,
 ) -> dict[str, Any]:
-    """Animated 3-D mode shape on an FE surface of triangles.
+    """Build an animated 3-D mode shape on an FE surface of triangles.
 
     Parameters
     ----------

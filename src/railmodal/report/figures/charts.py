@@ -32,7 +32,7 @@ def mac_heatmap(
     column_title: str = "",
     annotate: bool = True,
 ) -> dict[str, Any]:
-    """Heat map of a MAC (or AutoMAC) matrix with labelled rows and columns.
+    """Build the heat map of a MAC (or AutoMAC) matrix with labelled rows and columns.
 
     Parameters
     ----------
@@ -108,7 +108,7 @@ def _mode_labels(modes: ModeSet) -> list[str]:
 
 
 def automac_heatmap(modes: ModeSet, other: ModeSet | None = None, **kwargs: Any) -> dict[str, Any]:
-    """Build the MAC heat map of a :class:`ModeSet` with itself (AutoMAC) or with ``other``.
+    """Build the MAC heat map of a :class:`ModeSet` with itself (AutoMAC) or ``other``.
 
     Parameters
     ----------
@@ -149,7 +149,7 @@ def energy_share_curves(
     title: str = "Energy share per mode",
     y_title: str = "share of energy",
 ) -> dict[str, Any]:
-    """Energy share of each mode (or body) over time.
+    """Build the chart of the energy share of each mode (or body) over time.
 
     Parameters
     ----------
@@ -219,7 +219,7 @@ def spectra_with_peaks(
     title: str = "Spectra",
     y_title: str = "amplitude",
 ) -> dict[str, Any]:
-    """Spectra with their picked peaks marked and labelled.
+    """Build the chart of spectra with their picked peaks marked and labelled.
 
     Parameters
     ----------
@@ -329,7 +329,7 @@ def campbell_chart(
     mark_crossings: bool = True,
     title: str = "Campbell chart",
 ) -> dict[str, Any]:
-    """Campbell chart: excitation frequencies over speed against mode frequencies.
+    """Build a Campbell chart: excitation frequencies over speed against mode frequencies.
 
     Parameters
     ----------

@@ -52,7 +52,7 @@ def stabilization_diagram(
     preselected: Sequence[int] = (),
     title: str = "Stabilization diagram",
 ) -> dict[str, Any]:
-    """Stabilization diagram with click-to-pick poles over a spectrum.
+    """Build the stabilization diagram with click-to-pick poles over a spectrum.
 
     Parameters
     ----------

@@ -164,7 +164,7 @@ def table(
 
 
 def mode_table(modes: ModeSet, *, caption: str = "", extra_keys: Sequence[str] = ()) -> Table:
-    """Build the table of a :class:`ModeSet`: number, label, f_n (Hz), f_d (Hz), ζ (%), extras.
+    """Build the table of a :class:`ModeSet`: number, label, f_n, f_d (Hz), ζ (%), extras.
 
     Parameters
     ----------
@@ -205,7 +205,7 @@ def verdict_table(
     caption: str = "",
     digits: Mapping[str, int] | None = None,
 ) -> Table:
-    """Build a table whose rows are coloured by a verdict column (pass / fail / warn ...).
+    """Build a table whose rows are coloured by a verdict column (pass, fail, warn ...).
 
     Parameters
     ----------
