@@ -73,14 +73,18 @@ class FreeDecayIdentification:
     decay: DecayTest | None = None
 
     def modes_table(self) -> list[dict[str, Any]]:
-        """One row per identified mode and method (JSON-ready), increasing frequency.
+        """Return one row per identified mode and method (JSON-ready).
 
-        Keys: ``method`` (``"era"`` or ``"fft-peak"``), ``damped_frequency_hz`` (Hz),
-        ``frequency_hz`` (undamped, Hz; None for FFT), ``damping_ratio`` (ERA; half-power
-        estimate or None for FFT), ``damped_frequency_std_hz``, ``damping_ratio_std``,
-        ``energy_share`` (ERA: energy of the mode alone over that of the band's RMS-scaled
-        signals; can exceed 1 for close modes that partly cancel) or ``relative_power``
-        (FFT: combined power at the peak over the in-band maximum).
+        Returns
+        -------
+        list of dict
+            ERA rows first, then FFT rows, each in increasing frequency. Keys: ``method``
+            (``"era"`` or ``"fft-peak"``), ``damped_frequency_hz`` (Hz), ``frequency_hz``
+            (undamped, Hz; None for FFT), ``damping_ratio`` (ERA; half-power estimate or
+            None for FFT), ``damped_frequency_std_hz`` (Hz), ``damping_ratio_std``,
+            ``energy_share`` (ERA: energy of the mode alone over that of the band's
+            RMS-scaled signals; can exceed 1 for close modes that partly cancel) or
+            ``relative_power`` (FFT: combined power at the peak over the in-band maximum).
         """
         rows: list[dict[str, Any]] = []
         for mode in self.parametric:
@@ -110,8 +114,16 @@ class FreeDecayIdentification:
         return rows
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary: window, channels, settings, the modes table and the ERA
-        mode set (shapes as mapping channel → [re, im])."""
+        """Return a JSON-ready summary of the identification.
+
+        Returns
+        -------
+        dict
+            ``sample_rate_hz`` (Hz), ``start_s`` and ``stop_s`` (s), ``channels``,
+            ``settings``, ``quality`` (the quality findings), ``decay_test``, ``modes``
+            (:meth:`modes_table`) and ``era_modes`` (the ERA mode set, shapes as mapping
+            channel → [re, im]).
+        """
         return {
             "sample_rate_hz": self.sample_rate_hz,
             "start_s": self.start_s,
@@ -160,7 +172,13 @@ class ModeComparison:
     fft_error_percent: float | None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict of the fields."""
+        """Return the fields as a plain dict.
+
+        Returns
+        -------
+        dict
+            Field name → value (frequencies in Hz, errors in percent).
+        """
         return asdict(self)
 
 
@@ -216,6 +234,8 @@ def identify_free_decay(
     Returns
     -------
     FreeDecayIdentification
+        The FFT peaks and ERA modes of the window, with the window (s), sampling rate
+        (Hz), channels, settings and quality findings.
 
     Raises
     ------
@@ -225,8 +245,9 @@ def identify_free_decay(
     if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
         raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="fmin_hz")
     if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
-        raise InputError(f"expected a frequency above fmin_hz = {fmin_hz:g} Hz, got "
-                         f"{fmax_hz:g}", field="fmax_hz")
+        raise InputError(
+            f"expected a frequency above fmin_hz = {fmin_hz:g} Hz, got {fmax_hz:g}", field="fmax_hz"
+        )
     recording = _as_recording(source, sample_rate_hz)
     if channels:
         recording = recording.select(list(channels))
@@ -247,13 +268,16 @@ def identify_free_decay(
     gate = None
     decay = None
     if quality_gate:
-        window = Recording(data=recording.data[:, first:last], sample_rate_hz=rate,
-                           channels=recording.channels, start_time_s=start)
+        window = Recording(
+            data=recording.data[:, first:last],
+            sample_rate_hz=rate,
+            channels=recording.channels,
+            start_time_s=start,
+        )
         gate = gate_channels(window, fmin_hz=fmin_hz, source=source_name)
         if len(gate.usable) < recording.n_channels:
             recording = recording.select(list(gate.usable))
-        decay = decay_test(recording.data[:, first:last], rate, fmin_hz,
-                           min(fmax_hz, rate / 2))
+        decay = decay_test(recording.data[:, first:last], rate, fmin_hz, min(fmax_hz, rate / 2))
         if not decay.significant:
             ratio = "n/a" if math.isnan(decay.energy_ratio) else f"{decay.energy_ratio:.3g}"
             raise InputError(
@@ -261,15 +285,25 @@ def identify_free_decay(
                 f"over the window (fitted first/last segment energy ratio {ratio}, t = "
                 f"{decay.t_statistic:.3g}, needs < {decay.threshold:.3g}); no mode can be told "
                 "from the noise (for ambient vibration use `railmodal oma`)",
-                source=source_name)
+                source=source_name,
+            )
     era = era_free_decay(
-        recording.data, rate, era_settings, channel_names=recording.channel_names,
-        start_s=offset_start, stop_s=offset_stop, fmin_hz=fmin_hz, fmax_hz=fmax_hz,
+        recording.data,
+        rate,
+        era_settings,
+        channel_names=recording.channel_names,
+        start_s=offset_start,
+        stop_s=offset_stop,
+        fmin_hz=fmin_hz,
+        fmax_hz=fmax_hz,
         progress=progress,
     )
     fft = fft_peak_frequencies(
-        recording.data[:, first:last], rate, fmin_hz=fmin_hz,
-        fmax_hz=min(fmax_hz, rate / 2), **dict(fft_options or {}),
+        recording.data[:, first:last],
+        rate,
+        fmin_hz=fmin_hz,
+        fmax_hz=min(fmax_hz, rate / 2),
+        **dict(fft_options or {}),
     )
     return FreeDecayIdentification(
         parametric=era.modes,
@@ -300,6 +334,7 @@ def compare_with_reference(
     Parameters
     ----------
     identification : FreeDecayIdentification
+        The identified modes (ERA and FFT peaks) to pair.
     reference : ModeSet
         Reference modes (``damped_frequency_hz`` and ``damping_ratio`` are used).
     max_relative_deviation : float
@@ -334,7 +369,8 @@ def compare_with_reference(
                 parametric_damping_ratio=z_era,
                 parametric_error_percent=None if f_era is None else 100 * (f_era / f_ref - 1),
                 damping_error_percent=(
-                    None if z_era is None or mode.damping_ratio == 0
+                    None
+                    if z_era is None or mode.damping_ratio == 0
                     else 100 * (z_era / mode.damping_ratio - 1)
                 ),
                 fft_damped_frequency_hz=f_fft,
@@ -370,8 +406,9 @@ def _as_recording(source: Recording | ArrayLike, sample_rate_hz: float | None) -
             )
         return source
     if sample_rate_hz is None:
-        raise InputError("is required when the samples are given as an array",
-                         field="sample_rate_hz")
+        raise InputError(
+            "is required when the samples are given as an array", field="sample_rate_hz"
+        )
     return Recording(data=np.asarray(source, dtype=float), sample_rate_hz=sample_rate_hz)
 
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from railmodal.errors import InputError
 from railmodal.modal import ModeSet
@@ -58,7 +59,7 @@ class Wireframe:
 
 
 def node_displacements(
-    shape: Sequence[complex],
+    shape: ArrayLike,
     coordinate_dofs: Sequence[tuple[str, str]],
     node_names: Sequence[str],
 ) -> np.ndarray:
@@ -66,7 +67,7 @@ def node_displacements(
 
     Parameters
     ----------
-    shape : sequence of complex
+    shape : array_like of complex
         One shape entry per coordinate (e.g. ``Mode.shape`` of a sensor ModeSet).
     coordinate_dofs : sequence of (str, str)
         For every coordinate the node name and direction, ``"+x"``, ``"-x"``, ... ``"-z"``
@@ -266,7 +267,7 @@ def mode_shape_animation(
     precision: int | None = 6,
     loop: bool = True,
 ) -> dict[str, Any]:
-    """Animated 3-D mode shape on a wireframe of nodes and lines.
+    """Build an animated 3-D mode shape on a wireframe of nodes and lines.
 
     Parameters
     ----------
@@ -374,7 +375,7 @@ def mode_shape_animations(
     coordinate_dofs: Sequence[tuple[str, str]],
     **kwargs: Any,
 ) -> tuple[list[dict[str, Any]], list[str]]:
-    """One :func:`mode_shape_animation` per mode of a sensor :class:`ModeSet`.
+    """Build one :func:`mode_shape_animation` per mode of a sensor :class:`ModeSet`.
 
     Parameters
     ----------
@@ -425,7 +426,7 @@ def surface_mode_animation(
     wireframe: Wireframe | None = None,
     embed_frames: bool | None = None,
 ) -> dict[str, Any]:
-    """Animated 3-D mode shape on an FE surface of triangles.
+    """Build an animated 3-D mode shape on an FE surface of triangles.
 
     Parameters
     ----------
