@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from railmodal.errors import InputError
-from railmodal.signal.spectra import CrossSpectra, choose_references, peak_prominences
+from railmodal.signal.spectra import (
+    CrossSpectra,
+    choose_references,
+    noise_floor_singular_vectors,
+    prominent_peaks,
+)
 
 SIGNIFICANT = 4.0
 """A singular value of the noise-floor-scaled spectral matrix at or above this (6 dB above
@@ -71,31 +75,11 @@ def independent_references(
     tuple of int
         Chosen channel rows, in the order they were picked.
     """
-    if spectra.n_references != spectra.n_channels:
-        raise InputError("choosing references needs the full spectral matrix", field="spectra")
-    n_references = int(n_references)
-    if not 1 <= n_references <= spectra.n_channels:
-        raise InputError(
-            f"n_references must be within 1..{spectra.n_channels}", field="n_references"
-        )
-    fmax_hz = spectra.frequencies_hz[-1] if fmax_hz is None else fmax_hz
-    band = (spectra.frequencies_hz >= fmin_hz) & (spectra.frequencies_hz <= fmax_hz)
-    matrix = spectra.values[band]
-    floor = np.percentile(np.real(np.einsum("fii->fi", matrix)), 10, axis=0)
-    scale = 1.0 / np.sqrt(np.where(floor > 0, floor, 1.0))
-    matrix = matrix * scale[None, :, None] * scale[None, None, :]
-    u, s, _ = np.linalg.svd(matrix, hermitian=True)
-    level = 10 * np.log10(np.maximum(s[:, 0], np.finfo(float).tiny))
-    peaks, prominences = peak_prominences(level)
+    u, s = noise_floor_singular_vectors(spectra, n_references, fmin_hz, fmax_hz)
     # a peak must stand out of the estimate's own scatter: the standard deviation of a
     # Welch level is 10 / ln(10) / sqrt(n_averages) dB; ripples below 6 of these are noise
     min_prominence = 6 * 10 / np.log(10) / np.sqrt(max(1, spectra.n_averages))
-    real = prominences >= min_prominence
-    peaks, prominences = peaks[real], prominences[real]
-    if peaks.size == 0:
-        peaks = np.array([int(np.argmax(s[:, 0]))])
-    else:
-        peaks = peaks[np.argsort(prominences, kind="stable")[::-1][:n_peaks]]
+    peaks = prominent_peaks(s[:, 0], n_peaks, min_prominence)
     bases = []
     for p in peaks:
         # beyond the noise floor (1 after scaling), an estimate of a strong mode leaks

@@ -215,8 +215,9 @@ def correlation_functions(
         spectra_out = sp_fft.rfft(padded[:, :count], axis=-1)  # ch × blocks × lines
         spectra_ref = sp_fft.rfft(padded[ref_rows, :count, :block], n=n_fft, axis=-1)
         # Σ_blocks X_i(f) conj(X_j(f)) → lines × channels × references
-        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(spectra_ref, 2, 0).conj(
-        ).transpose(0, 2, 1)
+        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(
+            spectra_ref, 2, 0
+        ).conj().transpose(0, 2, 1)
         report(progress, "correlations", min(first + count, n_blocks), n_blocks)
     sums = sp_fft.irfft(accumulated, n=n_fft, axis=0)[:n_lags]
     counts = (n_samples - np.arange(n_lags)).astype(float)
@@ -338,9 +339,7 @@ def welch_cross_spectra(
         window = np.ones(1)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
     n_keep = (
-        frequencies.size
-        if fmax_hz is None
-        else int(np.searchsorted(frequencies, fmax_hz, "right"))
+        frequencies.size if fmax_hz is None else int(np.searchsorted(frequencies, fmax_hz, "right"))
     )
     n_first = int(np.searchsorted(frequencies, fmin_hz, "left"))
     frequencies = frequencies[n_first:n_keep]
@@ -356,8 +355,9 @@ def welch_cross_spectra(
         total += spectra_t @ spectra_t[:, ref_rows].conj().transpose(0, 2, 1)
         report(progress, "spectra", min(first + per_chunk, starts.size), starts.size)
     scale = 1.0 / (sample_rate_hz * np.sum(window**2) * starts.size)
-    return CrossSpectra(frequencies, total * scale, refs, float(sample_rate_hz), "welch",
-                        0.0, int(starts.size))
+    return CrossSpectra(
+        frequencies, total * scale, refs, float(sample_rate_hz), "welch", 0.0, int(starts.size)
+    )
 
 
 def choose_references(
@@ -394,6 +394,58 @@ def choose_references(
     tuple of int
         Chosen channel rows, in the order they were picked.
     """
+    u, s = noise_floor_singular_vectors(spectra, n_references, fmin_hz, fmax_hz)
+    # peaks ranked by prominence in dB, so that noise ripples on the flank of one big peak
+    # do not take the places of weaker modes
+    peaks = prominent_peaks(s[:, 0], n_peaks)
+    n_vectors = min(2, s.shape[1])
+    weights = s[peaks, :n_vectors] / s[peaks, :1]  # peaks × vectors
+    energy = np.abs(u[peaks, :, :n_vectors]) ** 2  # peaks × channels × vectors
+    chosen: list[int] = []
+    covered = np.zeros((peaks.size, n_vectors))
+    for _ in range(n_references):
+        candidates = [c for c in range(spectra.n_channels) if c not in chosen]
+        scores = [
+            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :]))) for c in candidates
+        ]
+        best = candidates[int(np.argmax(scores))]
+        chosen.append(best)
+        covered = covered + energy[:, best, :]
+    return tuple(chosen)
+
+
+def noise_floor_singular_vectors(
+    spectra: CrossSpectra,
+    n_references: int,
+    fmin_hz: float = 0.0,
+    fmax_hz: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Singular vectors and values, line by line, of the noise-floor-scaled spectral matrix.
+
+    The opening shared by the reference choosers (:func:`choose_references`,
+    :func:`railmodal.oma.references.independent_references`): the request is checked, the
+    band selected and each channel scaled to a unit noise floor (the 10th percentile of its
+    auto spectrum in the band), so that a channel loud everywhere (a light local mass,
+    another unit) does not own the first singular vector at every line while a channel that
+    sees a mode with a high signal-to-noise ratio keeps its advantage.
+
+    Parameters
+    ----------
+    spectra : CrossSpectra
+        Full Welch spectral matrix (all channels as references), units²/Hz.
+    n_references : int
+        Number of references wanted (checked to be within 1 … number of channels).
+    fmin_hz, fmax_hz : float
+        Band in Hz (default: all lines).
+
+    Returns
+    -------
+    u : numpy.ndarray
+        Left singular vectors ``(n_band_lines, n_channels, n_channels)`` complex.
+    s : numpy.ndarray
+        Singular values ``(n_band_lines, n_channels)``, descending, in units of the unit
+        noise floor (dimensionless).
+    """
     if spectra.n_references != spectra.n_channels:
         raise InputError("choosing references needs the full spectral matrix", field="spectra")
     n_references = int(n_references)
@@ -404,38 +456,41 @@ def choose_references(
     fmax_hz = spectra.frequencies_hz[-1] if fmax_hz is None else fmax_hz
     band = (spectra.frequencies_hz >= fmin_hz) & (spectra.frequencies_hz <= fmax_hz)
     matrix = spectra.values[band]
-    # each channel scaled to a unit noise floor (10th percentile of its auto spectrum in the
-    # band): a channel loud everywhere (a light local mass, another unit) must not own the
-    # first singular vector at every line, while a channel that sees a mode with a high
-    # signal-to-noise ratio keeps its advantage
     floor = np.percentile(np.real(np.einsum("fii->fi", matrix)), 10, axis=0)
     scale = 1.0 / np.sqrt(np.where(floor > 0, floor, 1.0))
     matrix = matrix * scale[None, :, None] * scale[None, None, :]
     u, s, _ = np.linalg.svd(matrix, hermitian=True)
-    first = s[:, 0]
-    # peaks ranked by prominence in dB, so that noise ripples on the flank of one big peak
-    # do not take the places of weaker modes
+    return u, s
+
+
+def prominent_peaks(
+    first_singular_values: np.ndarray, n_peaks: int, min_prominence_db: float = 0.0
+) -> np.ndarray:
+    """The ``n_peaks`` most prominent peaks (in dB) of a first-singular-value spectrum.
+
+    Parameters
+    ----------
+    first_singular_values : numpy.ndarray
+        First singular value per line ``(n_lines,)`` (any positive unit).
+    n_peaks : int
+        Number of peaks kept at most.
+    min_prominence_db : float
+        Peaks less prominent than this (dB) are left out.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        Line indices, most prominent first; the line of the largest value when no peak
+        passes.
+    """
+    first = np.asarray(first_singular_values, dtype=float)
     level = 10 * np.log10(np.maximum(first, np.finfo(float).tiny))
     peaks, prominences = peak_prominences(level)
+    real = prominences >= min_prominence_db
+    peaks, prominences = peaks[real], prominences[real]
     if peaks.size == 0:
-        peaks = np.array([int(np.argmax(first))])
-    else:
-        peaks = peaks[np.argsort(prominences, kind="stable")[::-1][:n_peaks]]
-    n_vectors = min(2, s.shape[1])
-    weights = s[peaks, :n_vectors] / s[peaks, :1]  # peaks × vectors
-    energy = np.abs(u[peaks, :, :n_vectors]) ** 2  # peaks × channels × vectors
-    chosen: list[int] = []
-    covered = np.zeros((peaks.size, n_vectors))
-    for _ in range(n_references):
-        candidates = [c for c in range(spectra.n_channels) if c not in chosen]
-        scores = [
-            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :])))
-            for c in candidates
-        ]
-        best = candidates[int(np.argmax(scores))]
-        chosen.append(best)
-        covered = covered + energy[:, best, :]
-    return tuple(chosen)
+        return np.array([int(np.argmax(first))])
+    return peaks[np.argsort(prominences, kind="stable")[::-1][:n_peaks]]
 
 
 def peak_prominences(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
