@@ -33,7 +33,10 @@ from railmodal.oma.structures import CORPUS, generate, true_modes
 
 CASES = {case.name: case for case in CORPUS}
 
-# measured shortfalls (see docs/oma.md); strict: a fix turns them into XPASS
+# measured shortfalls (see docs/oma.md); strict: a fix turns them into XPASS. Each MAC
+# shortfall is the weaker member of a close pair carrying part of its partner's shape; it
+# varies with the seed and falls with the record length (docs/oma.md, "Why one member of
+# some close pairs has a low MAC")
 KNOWN = {
     ("pairs_pink_100hz", "ssi"): "MAC 0.949 on the 10.89 Hz mode of the 0.8 % pair",
     ("local_drift_hum_200hz", "polymax"): "MAC 0.90 on the 23.63 Hz mode of the 0.75 % pair",
@@ -41,11 +44,11 @@ KNOWN = {
     (
         "heldout_local_clip_hum_120hz",
         "polymax",
-    ): "7/7 found, MAC 0.467 on the 21.686 Hz mode (seen mainly by the clipped b3)",
+    ): "7/7 found, MAC 0.467 on the 21.686 Hz mode (0.45 % pair; 0.499 without clipping)",
     (
         "heldout_local_clip_hum_120hz",
         "ssi",
-    ): "7/7 found, MAC 0.388 on the 21.686 Hz mode (clipped b3), 0.856 on 15.02 Hz",
+    ): "7/7 found, MAC 0.388 on the 21.686 Hz mode (0.45 % pair), 0.856 on 15.02 Hz",
 }
 
 # FDD, per (case, true mode in Hz rounded to 0.001): measured on the branch ``oma``
