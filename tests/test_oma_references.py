@@ -63,3 +63,27 @@ def test_bad_input():
     with pytest.raises(InputError):
         independent_references(half, 1)
     assert len(independent_references(full, 3)) == 3  # white noise: still three channels
+
+
+def test_shared_opening_is_independent_of_channel_units():
+    # the reference choosers' shared opening scales every channel to a unit noise floor:
+    # a channel recorded in other units (x 1000) gives the same singular values, and the
+    # peaks it returns are at the sources' frequencies (iirpeak truth)
+    from railmodal.signal.spectra import noise_floor_singular_vectors, prominent_peaks
+
+    rng = np.random.default_rng(9)
+    n = 60_000
+    src = _sources([40.0, 95.0], n, rng)
+    mixing = np.array([[1.0, 0.1], [0.2, 1.0], [0.6, 0.6]])
+    data = mixing @ src + 0.05 * rng.standard_normal((3, n))
+    scaled = data * np.array([[1.0], [1000.0], [1.0]])
+    one = welch_cross_spectra(data, FS, 1024)
+    other = welch_cross_spectra(scaled, FS, 1024)
+    _, s_one = noise_floor_singular_vectors(one, 2, 10.0, 200.0)
+    _, s_other = noise_floor_singular_vectors(other, 2, 10.0, 200.0)
+    np.testing.assert_allclose(s_other, s_one, rtol=1e-9)
+    band = one.frequencies_hz[(one.frequencies_hz >= 10.0) & (one.frequencies_hz <= 200.0)]
+    peaks = prominent_peaks(s_one[:, 0], 2, min_prominence_db=3.0)
+    assert sorted(np.round(band[peaks])) == pytest.approx([40.0, 95.0], abs=1.0)
+    with pytest.raises(InputError, match="n_references"):
+        noise_floor_singular_vectors(one, 4, 10.0, 200.0)
