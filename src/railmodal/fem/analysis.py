@@ -26,7 +26,15 @@ import scipy.sparse as sp
 
 from railmodal.errors import InputError
 from railmodal.fem.assembly import Material, SystemMatrices, assemble
-from railmodal.fem.boundary import Selection, fixed_dofs, mass_matrix, select_faces, spring_matrix
+from railmodal.fem.boundary import (
+    Equipment,
+    Selection,
+    attach_equipment,
+    constraint_transformation,
+    fixed_dofs,
+    select_faces,
+    spring_matrix,
+)
 from railmodal.fem.config import FEConfig, FrameConfig, SelectConfig
 from railmodal.fem.describe import Sensor, effective_masses, label_modes, sensor_shapes
 from railmodal.fem.mesh import SolidMesh, frame_mesh, read_mesh
@@ -74,11 +82,16 @@ class FEModel:
     sprung_mass_kg : float
         Bogie mass (kg) carried by the primary springs besides the carbody share.
     masses : list of (name, csr_matrix)
-        Mass matrices (kg) of the coupled lumped masses.
+        Mass matrices (kg) of the lumped masses on the extended DOF vector (size
+        ``n_total``).
     sensors : list of Sensor
         Sensor points for the mode sets.
     config : FEConfig
         The validated configuration.
+    equipment : list of Equipment
+        The lumped masses with their attachment (``springs``, ``rbe2``, ``rbe3``); a
+        ``springs`` or ``rbe2`` body adds six DOFs after the structure's
+        (:class:`railmodal.fem.boundary.Equipment`).
     """
 
     mesh: SolidMesh
@@ -91,6 +104,28 @@ class FEModel:
     spring_parts: list[tuple[str, str, dict[str, sp.csr_matrix]]] = field(default_factory=list)
     suspension_states: dict[str, dict[str, SpringState]] = field(default_factory=dict)
     sprung_mass_kg: float = 0.0
+    equipment: list[Equipment] = field(default_factory=list)
+
+    @property
+    def n_total(self) -> int:
+        """DOFs of the structure plus six per ``springs`` / ``rbe2`` body."""
+        return self.mesh.n_dof + 6 * sum(e.body is not None for e in self.equipment)
+
+    def pad(self, matrix: sp.spmatrix) -> sp.csr_matrix:
+        """A structure-sized matrix extended by zero body rows and columns."""
+        extra = self.n_total - matrix.shape[0]
+        if extra == 0:
+            return sp.csr_matrix(matrix)
+        return sp.block_diag([matrix, sp.csr_matrix((extra, extra))], format="csr")
+
+    def link_stiffness(self) -> sp.csr_matrix | None:
+        """Sum of the ``springs`` links' stiffness (N/m, extended size), or None."""
+        links = [e.links for e in self.equipment if e.links is not None]
+        return sp.csr_matrix(sum(links[1:], links[0])) if links else None
+
+    def attachments(self) -> dict[str, str]:
+        """Attachment kind per lumped mass, e.g. ``{"motor front": "springs"}``."""
+        return {e.name: e.kind for e in self.equipment}
 
     @property
     def loads(self) -> list[str]:
@@ -115,8 +150,8 @@ class FEModel:
         return total
 
     def lumped_mass(self) -> sp.csr_matrix:
-        """Sum of the coupled-mass matrices (kg)."""
-        n = self.mesh.n_dof
+        """Sum of the lumped-mass matrices (kg, extended size ``n_total``)."""
+        n = self.n_total
         total = sp.csr_matrix((n, n))
         for _, mm in self.masses:
             total = total + mm
@@ -218,16 +253,22 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
             suspension_faces.append(select_faces(mesh, _selection(e.select), field=where))
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
-    masses = []
+    n_total = mesh.n_dof + 6 * sum(m.attachment != "rbe3" for m in cfg.masses)
+    equipment: list[Equipment] = []
+    offset = mesh.n_dof
     for i, mcfg in enumerate(cfg.masses):
         where = f"masses[{i}].attach"
         try:
             faces = select_faces(mesh, _selection(mcfg.attach), field=where)
+            name = mcfg.name or (mcfg.attach.surface or f"mass {i + 1}")
+            equipment.append(attach_equipment(
+                mesh, faces, name, mcfg.mass_kg, mcfg.inertia_kg_m2, mcfg.position_m,
+                mcfg.attachment, n_total=n_total, body_offset=offset,
+                link_stiffness_n_per_m=mcfg.link_stiffness_n_per_m))
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
-        name = mcfg.name or (mcfg.attach.surface or f"mass {i + 1}")
-        masses.append((name, mass_matrix(mesh, faces, mcfg.mass_kg, mcfg.inertia_kg_m2,
-                                         mcfg.position_m)))
+        offset += 6 if mcfg.attachment != "rbe3" else 0
+    masses = [(e.name, e.mass) for e in equipment]
     sensors = [Sensor(s.name, tuple(s.position_m), tuple(s.directions)) for s in cfg.sensors]
     # assemble last: selections are checked before the expensive part
     system = assemble(mesh, material, backend=cfg.solver.assembly, progress=progress)
@@ -240,7 +281,8 @@ def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",
                        {load: st.stiffness_n_per_m for load, st in states[e.name].items()})
     return FEModel(mesh=mesh, system=system, fixed=np.unique(np.concatenate(fixed)),
                    springs=springs, masses=masses, sensors=sensors, config=cfg,
-                   spring_parts=parts, suspension_states=states, sprung_mass_kg=sprung)
+                   spring_parts=parts, suspension_states=states, sprung_mass_kg=sprung,
+                   equipment=equipment)
 
 
 def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
@@ -301,7 +343,8 @@ class FEModeResult:
     frequencies_hz : ndarray
         Elastic modes (Hz), ascending.
     vectors : ndarray, shape (n_dof, n_modes)
-        Mass-normalised shapes.
+        Mass-normalised shapes (normalised with the equipment bodies' DOFs, which are
+        then dropped: the structure's DOFs only).
     labels : list of str
         Deformation-pattern labels.
     effective_mass : ndarray, shape (n_modes, 6)
@@ -383,10 +426,23 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     if load is not None and loads and load not in loads:
         raise InputError(f"unknown load condition '{load}' (expected one of {loads})")
     k0, m0 = model.system.stiffness, model.system.mass
+    n = model.mesh.n_dof
     ks = model.spring_stiffness(load) if use_springs and model.springs else None
     k = k0 + ks if ks is not None else k0
-    m = m0 + model.lumped_mass() if use_masses and model.masses else m0
+    m = m0
     fixed = model.fixed if use_supports else None
+    transform = None
+    bodies: list[tuple[float, float, float]] = []
+    if use_masses and model.masses:
+        # the extended vector: structure DOFs, then six per springs/rbe2 body
+        k = model.pad(k)
+        links = model.link_stiffness()
+        if links is not None:
+            k = k + links
+        ks = model.pad(ks) if ks is not None else None
+        m = model.pad(m0) + model.lumped_mass()
+        bodies = [e.position_m for e in model.equipment if e.body is not None]
+        transform = constraint_transformation(model.n_total, model.equipment, fixed)
     grounded = (fixed is not None and fixed.size > 0) or ks is not None
     n_extra = 0 if grounded else 6
     notes: list[str] = []
@@ -395,11 +451,18 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                      "free (rigid-body modes skipped)"
                      + (", with the coupled masses" if use_masses and model.masses else ""))
     n_susp = 6 if ks is not None else 0
-    sol = solve_modes(k, m, n_modes + n_susp, fixed=fixed, band_hz=cfg.band_hz,
-                      n_rigid_expected=n_extra, shift_hz=cfg.solver.shift_hz,
-                      factorization=cfg.solver.factorization, threads=cfg.solver.threads,
-                      progress=progress)
-    f, v = sol.frequencies_hz, sol.vectors
+    options = dict(band_hz=cfg.band_hz, n_rigid_expected=n_extra, shift_hz=cfg.solver.shift_hz,
+                   factorization=cfg.solver.factorization, threads=cfg.solver.threads,
+                   progress=progress)
+    if transform is None:
+        sol = solve_modes(k, m, n_modes + n_susp, fixed=fixed, **options)
+        f, v, rigid_f = sol.frequencies_hz, sol.vectors, sol.rigid_body_frequencies_hz
+    else:
+        # rbe2 ties (and the supports) eliminated exactly: u = T w
+        sol = solve_modes(sp.csr_matrix(transform.T @ k @ transform),
+                          sp.csr_matrix(transform.T @ m @ transform), n_modes + n_susp,
+                          **options)
+        f, v, rigid_f = sol.frequencies_hz, transform @ sol.vectors, sol.rigid_body_frequencies_hz
     susp = np.zeros(f.size, dtype=bool)
     if ks is not None and f.size:
         es = np.einsum("ij,ij->j", v, ks @ v)
@@ -409,13 +472,13 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     if cfg.band_hz is None:
         f_el, v_el = f_el[:n_modes], v_el[:, :n_modes]
         if f_el.size < n_modes:
+            n_free = model.mesh.n_dof - (0 if fixed is None else fixed.size)
             notes.append(f"{n_modes} elastic modes asked, {f_el.size} found: the model has "
-                         f"{model.mesh.n_dof - (0 if fixed is None else fixed.size)} free DOF"
+                         f"{n_free} free DOF"
                          + (f", {int(susp.sum())} modes are suspension modes" if susp.any()
                             else "")
-                         + (f", {sol.rigid_body_frequencies_hz.size} rigid-body"
-                            if sol.rigid_body_frequencies_hz.size else ""))
-    labels = label_modes(model.mesh.points, m0, v_el) if f_el.size else []
+                         + (f", {rigid_f.size} rigid-body" if rigid_f.size else ""))
+    labels = label_modes(model.mesh.points, m0, v_el[:n]) if f_el.size else []
     if use_masses and model.masses and f_el.size:
         # a mode whose kinetic energy sits mostly in one lumped mass is that mass on its mount
         shares = np.array([np.einsum("ij,ij->j", v_el, mm @ v_el) for _, mm in model.masses])
@@ -428,7 +491,8 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                 top = np.argsort(shares[:, j])[::-1][:2]
                 parts = ", ".join(f"{model.masses[t][0]} {100 * shares[t, j]:.0f} %" for t in top)
                 labels[j] = f"masses on their mounts ({parts} of kinetic energy)"
-    eff, totals = effective_masses(model.mesh.points, m, v_el)
+    eff, totals = effective_masses(model.mesh.points, m, v_el, bodies)
+    v_el = v_el[:n]  # the structure's DOFs (the bodies' own are dropped from the result)
     coords, shapes = sensor_shapes(model.mesh, model.sensors, v_el)
     name = state if springs is None and masses is None else (
         "springs only" if use_springs and not use_masses else
@@ -443,7 +507,7 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                                 "mesh": model.mesh.source})
     return FEModeResult(state=name, load=load, frequencies_hz=f_el, vectors=v_el,
                         labels=labels, effective_mass=eff, total_mass=totals,
-                        rigid_body_frequencies_hz=sol.rigid_body_frequencies_hz,
+                        rigid_body_frequencies_hz=rigid_f,
                         suspension_frequencies_hz=f[susp], n_dof=model.mesh.n_dof,
                         modeset=modeset, factorization=sol.factorization,
                         timings_s=sol.timings_s, notes=tuple(notes))
@@ -566,7 +630,7 @@ class StateComparison:
         mine = {mode, int(self.shape_match[mode])} - {-1}
         out: list[str] = []
         for v in self.path.veerings:
-            if v.stage != "masses" or not mine & set(v.branches):
+            if v.stage not in ("links", "masses") or not mine & set(v.branches):
                 continue
             for b in v.branches:
                 if b in mine:
@@ -664,14 +728,20 @@ def sensitivities(model: FEModel, load: str, vec: np.ndarray, frequency_hz: floa
     group and direction (at ``load``) and every lumped mass, largest |value| first."""
     lam = (2 * np.pi * frequency_hz) ** 2
     acc: dict[str, float] = {}
+    u = vec[: model.mesh.n_dof]
     for name, d, per_load in model.spring_parts:
         mat = per_load.get(load, per_load.get("*"))
         if mat is None or mat.nnz == 0:
             continue
         key = f"{_group(name, model)} {d}"
-        acc[key] = acc.get(key, 0.0) + float(vec @ (mat @ vec)) / (2 * lam)
+        acc[key] = acc.get(key, 0.0) + float(u @ (mat @ u)) / (2 * lam)
+    if vec.size == model.n_total:
+        for e in model.equipment:
+            if e.links is not None:
+                acc[f"links {e.name}"] = float(vec @ (e.links @ vec)) / (2 * lam)
     for name, mm in model.masses:
-        acc[f"mass {name}"] = -0.5 * float(vec @ (mm @ vec))
+        if vec.size == mm.shape[0]:
+            acc[f"mass {name}"] = -0.5 * float(vec @ (mm @ vec))
     out = [Sensitivity(k, v) for k, v in acc.items()]
     out.sort(key=lambda x: -abs(x.value))
     return out
@@ -698,28 +768,49 @@ def compare_states(model: FEModel, n_modes: int | None = None,
 
     loads = loads if loads is not None else (model.loads or [None])
     n_modes = n_modes or model.config.n_modes
+    tied = [e.name for e in model.equipment if e.kind == "rbe2"]
+    if tied:
+        raise InputError(f"the state comparison switches the equipment on continuously; "
+                         f"an rbe2 tie ({', '.join(tied)}) is a rigid constraint that cannot "
+                         "be switched on in steps — use attachment: springs (whose stiff "
+                         "limit is rbe2) or rbe3", field="masses")
     k0, m0 = model.system.stiffness, model.system.mass
+    n = model.mesh.n_dof
     fixed = model.fixed if model.fixed.size else None
     first = loads[0]
     ks = {load: model.spring_stiffness(load) for load in loads}
     ml = model.lumped_mass()
+    links = model.link_stiffness()
     patches = [per[first] if first in per else per["*"]
                for _, _, per in model.spring_parts
                if (per.get(first, per.get("*")) is not None
                    and per.get(first, per.get("*")).nnz)]
-    patches += [mm for _, mm in model.masses]
+    # what each attachment can apply to the structure: the links' seat forces, or the
+    # rbe3 mass's inertia
+    patches += [e.seat_stiffness if e.links is not None else e.mass[:n, :n]
+                for e in model.equipment]
     grounded = fixed is not None
     basis = reduced_basis(k0, m0, model.mesh.points, patches, n_modes + 10, fixed=fixed,
                           grounded=grounded, factorization=model.config.solver.factorization)
+    n_body = model.n_total - n
+    if n_body:  # the bodies' own DOFs join the basis as they are
+        basis = np.block([[basis, np.zeros((n, n_body))],
+                          [np.zeros((n_body, basis.shape[1])), np.eye(n_body)]])
+    pad = model.pad
     report(progress, "tracking", 0, 1)
-    stages = [Stage(f"springs {first or '-'}", project(basis, ks[first]), None, steps),
-              Stage("masses", None, project(basis, ml), steps)]
+    stages = [Stage(f"springs {first or '-'}", project(basis, pad(ks[first])), None, steps)]
+    if links is not None:
+        # the links first, with the bodies still massless (condensed exactly): the stiff
+        # equipment stiffens its seats; then their mass
+        stages.append(Stage("links", project(basis, links), None, max(4, steps // 2)))
+    stages.append(Stage("masses", None, project(basis, ml), steps))
+    off = len(stages) - 2  # 1 with a links stage
     for prev, load in itertools.pairwise(loads):
-        stages.append(Stage(f"{prev}→{load}", project(basis, ks[load] - ks[prev]), None,
+        stages.append(Stage(f"{prev}→{load}", project(basis, pad(ks[load] - ks[prev])), None,
                             max(4, steps // 3)))
     n_window = n_modes + 3 * len(model.masses) + 10
-    m_r = project(basis, m0)
-    path = track_modes(project(basis, k0), m_r, stages, n_modes, n_window=n_window,
+    m_r = project(basis, pad(m0))
+    path = track_modes(project(basis, pad(k0)), m_r, stages, n_modes, n_window=n_window,
                        mac_mass=m_r, progress=progress)
     path.start_vectors = basis @ path.start_vectors
     path.end_vectors = basis @ path.end_vectors
@@ -727,11 +818,11 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     n_b = path.frequencies_hz.shape[1]
     tag = [load or "-" for load in loads]
     freqs = {"free": path.at_stage_end(-1), f"springs {tag[0]}": path.at_stage_end(0),
-             f"constrained {tag[0]}": path.at_stage_end(1)}
-    stage_end = {f"constrained {tag[0]}": 1}
+             f"constrained {tag[0]}": path.at_stage_end(1 + off)}
+    stage_end = {f"constrained {tag[0]}": 1 + off}
     for i, load in enumerate(tag[1:]):
-        freqs[f"constrained {load}"] = path.at_stage_end(2 + i)
-        stage_end[f"constrained {load}"] = 2 + i
+        freqs[f"constrained {load}"] = path.at_stage_end(2 + off + i)
+        stage_end[f"constrained {load}"] = 2 + off + i
     macs = {}
     for col in freqs:
         upto = {"free": 0, f"springs {tag[0]}": 1}.get(col, stage_end.get(col, 0) + 1)
@@ -740,7 +831,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         seen = np.isfinite(block).any(axis=0)
         macs[col] = np.full(block.shape[1], np.nan)
         macs[col][seen] = np.nanmin(block[:, seen], axis=0)
-    free_labels = label_modes(model.mesh.points, m0, path.start_vectors[:, :n_modes])
+    free_labels = label_modes(model.mesh.points, m0, path.start_vectors[:n, :n_modes])
     labels = list(free_labels) + [
         f"entered at {path.stage_names[path.stage_of_step[path.born[b]]]}"
         for b in range(n_modes, n_b)]
@@ -748,10 +839,10 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     for col, si in stage_end.items():
         load = loads[tag.index(col.split(" ", 1)[1])]
         vecs = path.stage_vectors[si]
-        k = k0 + ks[load]
+        k = pad(k0 + ks[load]) + (links if links is not None else 0)
         f = freqs[col]
         alive = [j for j in range(n_b) if np.isfinite(f[j])]
-        shape_labels = dict(zip(alive, label_modes(model.mesh.points, m0, vecs[:, alive])
+        shape_labels = dict(zip(alive, label_modes(model.mesh.points, m0, vecs[:n, alive])
                                 if alive else [], strict=True))
         end_labels[col], kinds[col], sens[col] = [], [], []
         for j in range(n_b):
@@ -760,14 +851,14 @@ def compare_states(model: FEModel, n_modes: int | None = None,
                 kinds[col].append("")
                 sens[col].append([])
                 continue
-            kind, lab = _kind_and_label(model, vecs[:, j], ks[load], k, shape_labels[j])
+            kind, lab = _kind_and_label(model, vecs[:, j], pad(ks[load]), k, shape_labels[j])
             end_labels[col].append(lab)
             kinds[col].append(kind)
             sens[col].append(sensitivities(model, load, vecs[:, j], float(f[j])))
     # the branch carrying each free mode's (springs-stage) shape at the first load
     col0 = f"constrained {tag[0]}"
-    springs_vec = path.stage_vectors[0][:, :n_modes]
-    end_vec = path.stage_vectors[1]
+    springs_vec = path.stage_vectors[0][:n, :n_modes]
+    end_vec = path.stage_vectors[1 + off][:n]
     frame = [b for b in range(n_b) if kinds[col0][b] == "frame"]
     match = np.full(n_modes, -1)
     match_mac = np.zeros(n_modes)

@@ -13,6 +13,12 @@ and M (DOF order ``3 * node + direction``):
   ``q = T u`` with ``T = G⁻¹ ∫ Sᵀ N dA``, ``G = ∫ Sᵀ S dA``, ``S(x) = [I, -[x - p]×]``
   (p = mass position). The mass adds ``Tᵀ diag(m, m, m, I) T`` to M and no stiffness: it
   does not stiffen its mount, unlike a "stiff spring" link.
+* **Attachments** of a lumped mass (:func:`attach_equipment`): ``rbe3`` (the kinematic
+  coupling above), ``springs`` (the paper's way: the mass is a rigid body with six DOFs
+  of its own on stiff springs spread over the seat, :func:`link_matrices`) and ``rbe2``
+  (the seat nodes follow the body rigidly, eliminated exactly by a master–slave
+  transformation, :func:`constraint_transformation`). The last two extend the DOF vector
+  by six body DOFs ``[u, θ]`` at the mass centre, after the structure's.
 
 Rotations are small rotation vectors (rad) about the global axes; rotary inertia (kg·m²)
 is about the mass's own centre in global axes.
@@ -31,13 +37,20 @@ from railmodal.fem.elements import gauss_quad, gauss_tri, reference_element
 from railmodal.fem.mesh import SolidMesh, boundary_faces
 
 __all__ = [
+    "ATTACHMENTS",
+    "DEFAULT_LINK_STIFFNESS_N_PER_M",
     "DIRECTIONS",
     "CoupledMass",
+    "Equipment",
     "GroundedSpring",
     "Selection",
+    "attach_equipment",
+    "constraint_transformation",
     "coupling_matrix",
     "fixed_dofs",
+    "link_matrices",
     "mass_matrix",
+    "rigid_node_map",
     "select_faces",
     "select_nodes",
     "spring_matrix",
@@ -163,16 +176,12 @@ def spring_matrix(mesh: SolidMesh, faces: np.ndarray,
                          shape=(n, n))
 
 
-def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]):
-    """RBE3-style kinematic coupling of a reference point to a patch.
+def _rigid_patch(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]):
+    """Quadrature of a patch with the rigid-motion operator about ``position_m``.
 
-    Returns
-    -------
-    dofs : ndarray, shape (n_patch_dof,)
-        Global DOF indices of the patch nodes.
-    t : ndarray, shape (6, n_patch_dof)
-        ``[u_x, u_y, u_z, θ_x, θ_y, θ_z]`` of the reference point (m, rad) per unit patch
-        DOF: the area-weighted least-squares rigid-body fit of the patch motion.
+    Returns the patch's nodes, the face-local node index into them, ``S(x) = [I,
+    -[x - p]×]`` at the quadrature points (f, q, 3, 6), the weights (f, q) (m²) and the
+    shape values (q, n_face_nodes).
     """
     pts, w, nq = surface_integrals(mesh, faces)
     nodes, local = np.unique(faces, return_inverse=True)
@@ -184,12 +193,34 @@ def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[flo
     s[..., 0, 4], s[..., 0, 5] = r[..., 2], -r[..., 1]
     s[..., 1, 3], s[..., 1, 5] = -r[..., 2], r[..., 0]
     s[..., 2, 3], s[..., 2, 4] = r[..., 1], -r[..., 0]
-    g = np.einsum("fq,fqij,fqik->jk", w, s, s)
-    # B[:, node, d] = ∫ S[d, :] N_node dA
-    b = np.zeros((6, nodes.size, 3))
-    contrib = np.einsum("fq,fqdj,qa->fajd", w, s, nq)  # (f, a, 6, 3)
-    for a in range(faces.shape[1]):
+    return nodes, local, s, w, nq
+
+
+def _moments(local: np.ndarray, n_nodes: int, s: np.ndarray, w: np.ndarray, nq: np.ndarray,
+             weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``G = Σ_d c_d ∫ S_dᵀ S_d dA`` (6, 6) and ``B[:, a, d] = c_d ∫ S_d N_a dA`` (6, n, 3)
+    for per-direction weights ``c = weight`` (3,)."""
+    g = np.einsum("fq,fqdi,d,fqdj->ij", w, s, weight, s)
+    b = np.zeros((6, n_nodes, 3))
+    contrib = np.einsum("fq,fqdj,d,qa->fajd", w, s, weight, nq)  # (f, a, 6, 3)
+    for a in range(local.shape[1]):
         np.add.at(b, (slice(None), local[:, a]), contrib[:, a].transpose(1, 0, 2))
+    return g, b
+
+
+def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]):
+    """RBE3-style kinematic coupling of a reference point to a patch.
+
+    Returns
+    -------
+    dofs : ndarray, shape (n_patch_dof,)
+        Global DOF indices of the patch nodes.
+    t : ndarray, shape (6, n_patch_dof)
+        ``[u_x, u_y, u_z, θ_x, θ_y, θ_z]`` of the reference point (m, rad) per unit patch
+        DOF: the area-weighted least-squares rigid-body fit of the patch motion.
+    """
+    nodes, local, s, w, nq = _rigid_patch(mesh, faces, position_m)
+    g, b = _moments(local, nodes.size, s, w, nq, np.ones(3))
     try:
         t = np.linalg.solve(g, b.reshape(6, -1))
     except np.linalg.LinAlgError:
@@ -279,3 +310,204 @@ class CoupledMass:
     inertia_kg_m2: tuple[float, float, float]
     position_m: tuple[float, float, float]
     selection: Selection
+
+
+#: How a lumped mass is attached to its mount surface (see :func:`attach_equipment`).
+ATTACHMENTS = ("springs", "rbe2", "rbe3")
+
+#: Default total stiffness (N/m) per direction of the ``springs`` attachment. The paper sets
+#: "a relatively large stiffness value" without a number; 1e10 N/m puts a 600 kg motor's
+#: bounce on its links at sqrt(k/m)/2π = 650 Hz (180 kg gearbox: 1.2 kHz), far above the
+#: frame modes of interest, while 1e9 N/m (205 Hz) lowered modes above 65 Hz by 3–8 %
+#: (REFERENCES §8). Assumed, like every link stiffness; not from the paper.
+DEFAULT_LINK_STIFFNESS_N_PER_M = 1.0e10
+
+
+def rigid_node_map(points: np.ndarray, nodes: np.ndarray, position_m: Sequence[float]
+                   ) -> np.ndarray:
+    """``(3 n, 6)`` map from a rigid body's motion at ``position_m`` ``[u, θ]`` (m, rad) to
+    the displacements of ``nodes`` (DOF order ``3 * node + direction``)."""
+    r = points[nodes] - np.asarray(position_m, dtype=float)
+    out = np.zeros((nodes.size, 3, 6))
+    out[:, 0, 0] = out[:, 1, 1] = out[:, 2, 2] = 1.0
+    out[:, 0, 4], out[:, 0, 5] = r[:, 2], -r[:, 1]
+    out[:, 1, 3], out[:, 1, 5] = -r[:, 2], r[:, 0]
+    out[:, 2, 3], out[:, 2, 4] = r[:, 1], -r[:, 0]
+    return out.reshape(3 * nodes.size, 6)
+
+
+def link_matrices(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float],
+                  stiffness_n_per_m: Sequence[float]):
+    """Stiff-spring link between a rigid body (6 DOFs at ``position_m``) and a patch.
+
+    The springs are spread over the patch like the grounded springs
+    (:func:`spring_matrix`): energy ``½ Σ_d (k_d/A) ∫ (N u - S q)_d² dA``, ``k_d`` the
+    total stiffness (N/m) in direction d, ``q = [u, θ]`` the body's motion. A rigid
+    translation of the patch against the body meets exactly ``k_d``; the rotational
+    stiffness follows from the patch's extent (``k_rot,x = k_y ∫z² + k_z ∫y²`` over A, r
+    from the body point).
+
+    Returns
+    -------
+    k_uu : csr_matrix, shape (n_dof, n_dof)
+        Patch block (N/m): the same as :func:`spring_matrix`.
+    dofs : ndarray of int
+        Patch DOFs (rows of ``k_uq``).
+    k_uq : ndarray, shape (n_patch_dof, 6)
+        Coupling block (N/m, N/rad).
+    k_qq : ndarray, shape (6, 6)
+        Body block: the 6-component stiffness of the link against a rigid patch.
+    """
+    nodes, local, s, w, nq = _rigid_patch(mesh, faces, position_m)
+    area = float(w.sum())
+    weight = np.asarray(stiffness_n_per_m, dtype=float) / area
+    g, b = _moments(local, nodes.size, s, w, nq, weight)
+    dofs = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
+    return spring_matrix(mesh, faces, stiffness_n_per_m), dofs, -b.reshape(6, -1).T, g
+
+
+@dataclass(frozen=True)
+class Equipment:
+    """A lumped mass and its attachment, as matrices on the extended DOF vector.
+
+    The extended vector is the structure's DOFs (``3 * node + direction``) followed by
+    six DOFs ``[u_x, u_y, u_z, θ_x, θ_y, θ_z]`` (m, rad) for each body attached by
+    ``springs`` or ``rbe2``, at its centre of mass.
+
+    Attributes
+    ----------
+    name : str
+        Label.
+    kind : {"springs", "rbe2", "rbe3"}
+        ``springs``: the body on stiff springs to the seat (:func:`link_matrices`);
+        ``rbe2``: the seat nodes follow the body rigidly (master–slave elimination,
+        :func:`constraint_transformation`); ``rbe3``: no body DOFs, the mass follows the
+        seat's least-squares rigid motion and adds no stiffness (:func:`mass_matrix`).
+    mass : csr_matrix, shape (n_total, n_total)
+        Its mass matrix (kg, kg·m²).
+    links : csr_matrix or None
+        Link stiffness (N/m) on the extended vector (``springs``).
+    seat_stiffness : csr_matrix or None
+        The links' patch block (N/m, structure DOFs): the forces the links can apply to
+        the seat (for the reduced basis).
+    body : slice or None
+        The body's six DOFs in the extended vector.
+    slaves : ndarray of int or None
+        Seat DOFs tied to the body (``rbe2``).
+    slave_map : ndarray or None
+        ``(n_slaves, 6)``: their displacement per unit body motion (``rbe2``).
+    link_stiffness_n_per_m : tuple or None
+        The links' total stiffness per direction (N/m).
+    position_m : tuple
+        The mass centre (m).
+    """
+
+    name: str
+    kind: str
+    mass: sp.csr_matrix
+    links: sp.csr_matrix | None = None
+    seat_stiffness: sp.csr_matrix | None = None
+    body: slice | None = None
+    slaves: np.ndarray | None = None
+    slave_map: np.ndarray | None = None
+    link_stiffness_n_per_m: tuple[float, float, float] | None = None
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def _body_mass(mass_kg: float, inertia_kg_m2) -> np.ndarray:
+    inertia = np.asarray(inertia_kg_m2, dtype=float)
+    if inertia.shape == (3,):
+        inertia = np.diag(inertia)
+    m_rb = np.zeros((6, 6))
+    m_rb[:3, :3] = mass_kg * np.eye(3)
+    m_rb[3:, 3:] = inertia
+    return m_rb
+
+
+def _embed(n: int, rows: np.ndarray, cols: np.ndarray, block: np.ndarray) -> sp.csr_matrix:
+    return sp.csr_matrix((block.ravel(), (np.repeat(rows, cols.size),
+                                          np.tile(cols, rows.size))), shape=(n, n))
+
+
+def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: float,
+                     inertia_kg_m2: Sequence[float] | np.ndarray, position_m: Sequence[float],
+                     kind: str = "springs", *, n_total: int | None = None,
+                     body_offset: int | None = None,
+                     link_stiffness_n_per_m: Sequence[float] | None = None) -> Equipment:
+    """Matrices of one lumped mass attached to the patch ``faces`` by ``kind``.
+
+    ``n_total`` is the extended DOF count and ``body_offset`` the first of this body's six
+    DOFs (``springs``, ``rbe2``); ``link_stiffness_n_per_m`` the links' total stiffness
+    per direction (default :data:`DEFAULT_LINK_STIFFNESS_N_PER_M`).
+    """
+    if kind not in ATTACHMENTS:
+        raise InputError(f"unknown attachment '{kind}' (expected one of {list(ATTACHMENTS)})")
+    n = mesh.n_dof
+    n_total = n if n_total is None else n_total
+    pos = tuple(float(v) for v in position_m)
+    if kind == "rbe3":
+        mm = mass_matrix(mesh, faces, mass_kg, inertia_kg_m2, position_m)
+        if n_total > n:
+            mm = sp.csr_matrix(sp.block_diag([mm, sp.csr_matrix((n_total - n,) * 2)]))
+        return Equipment(name, kind, mm, position_m=pos)
+    if body_offset is None or body_offset + 6 > n_total:
+        raise ValueError("a springs/rbe2 attachment needs its six body DOFs in n_total")
+    body = np.arange(body_offset, body_offset + 6)
+    mm = _embed(n_total, body, body, _body_mass(mass_kg, inertia_kg_m2))
+    if kind == "rbe2":
+        nodes = np.unique(faces)
+        slaves = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
+        return Equipment(name, kind, mm, body=slice(body_offset, body_offset + 6),
+                         slaves=slaves,
+                         slave_map=rigid_node_map(mesh.points, nodes, position_m),
+                         position_m=pos)
+    k = tuple(float(v) for v in (link_stiffness_n_per_m if link_stiffness_n_per_m is not None
+                                 else (DEFAULT_LINK_STIFFNESS_N_PER_M,) * 3))
+    k_uu, dofs, k_uq, k_qq = link_matrices(mesh, faces, position_m, k)
+    pad = sp.block_diag([k_uu, sp.csr_matrix((n_total - n,) * 2)], format="csr")
+    links = (pad + _embed(n_total, dofs, body, k_uq) + _embed(n_total, body, dofs, k_uq.T)
+             + _embed(n_total, body, body, k_qq))
+    return Equipment(name, kind, mm, links=sp.csr_matrix(links), seat_stiffness=k_uu,
+                     body=slice(body_offset, body_offset + 6), link_stiffness_n_per_m=k,
+                     position_m=pos)
+
+
+def constraint_transformation(n_total: int, equipment: Sequence[Equipment],
+                              fixed: np.ndarray | None = None) -> sp.csr_matrix | None:
+    """Master–slave elimination of the ``rbe2`` ties and of the fixed DOFs.
+
+    Returns ``T`` (n_total, n_kept) with ``u = T w``: each kept DOF is one column; a slave
+    DOF (an ``rbe2`` seat DOF) is ``slave_map @ q`` of its body's columns; fixed DOFs are
+    zero rows. None when there is no ``rbe2`` tie. The reduced problem ``Tᵀ K T``,
+    ``Tᵀ M T`` is exact: the constraint is eliminated, not approximated by a stiffness.
+
+    Raises
+    ------
+    InputError
+        A seat DOF tied to two bodies, or tied and fixed.
+    """
+    tied = [e for e in equipment if e.kind == "rbe2"]
+    if not tied:
+        return None
+    owner = np.full(n_total, -1)
+    fixed_mask = np.zeros(n_total, dtype=bool)
+    if fixed is not None and len(fixed):
+        fixed_mask[np.asarray(fixed, dtype=np.int64)] = True
+    for i, e in enumerate(tied):
+        if (owner[e.slaves] >= 0).any():
+            raise InputError(f"rbe2 '{e.name}' ties seat nodes already tied to "
+                             f"'{tied[int(owner[e.slaves].max())].name}'")
+        if fixed_mask[e.slaves].any():
+            raise InputError(f"rbe2 '{e.name}' ties seat nodes that a support fixes")
+        owner[e.slaves] = i
+    kept = np.nonzero((owner < 0) & ~fixed_mask)[0]
+    col = np.full(n_total, -1)
+    col[kept] = np.arange(kept.size)
+    rows, cols, vals = [kept], [col[kept]], [np.ones(kept.size)]
+    for e in tied:
+        body_cols = col[np.arange(n_total)[e.body]]
+        rows.append(np.repeat(e.slaves, 6))
+        cols.append(np.tile(body_cols, e.slaves.size))
+        vals.append(e.slave_map.ravel())
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(n_total, kept.size))

@@ -107,17 +107,32 @@ class SpringConfig(_Strict):
 
 
 class MassConfig(_Strict):
-    """Lumped mass with rotary inertia (about its centre, global axes), RBE3-coupled."""
+    """Lumped mass with rotary inertia (about its centre, global axes) on a mount surface.
+
+    ``attachment`` (:func:`railmodal.fem.boundary.attach_equipment`): ``springs`` (default,
+    the paper's way: a rigid body on stiff springs to the seat, total stiffness
+    ``link_stiffness_n_per_m`` per direction, N/m, default 1e10), ``rbe2`` (the seat
+    follows the body rigidly) or ``rbe3`` (kinematic averaging, no added stiffness).
+    """
 
     name: str | None = None
     mass_kg: bounds.Mass
     inertia_kg_m2: Vec3 = (0.0, 0.0, 0.0)
     position_m: Vec3
     attach: SelectConfig
+    attachment: Literal["springs", "rbe2", "rbe3"] = "springs"
+    link_stiffness_n_per_m: Vec3 | None = None
 
     @model_validator(mode="after")
     def _check(self) -> MassConfig:
         _nonneg(self.inertia_kg_m2, "inertia")
+        if self.link_stiffness_n_per_m is not None:
+            if self.attachment != "springs":
+                raise ValueError("link_stiffness_n_per_m belongs to attachment: springs")
+            _nonneg(self.link_stiffness_n_per_m, "link_stiffness_n_per_m", high=1e15)
+            if min(self.link_stiffness_n_per_m) <= 0:
+                raise ValueError("link_stiffness_n_per_m must be > 0 in x, y and z (a "
+                                 "body on a zero spring is not attached)")
         return self
 
 

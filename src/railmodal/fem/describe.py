@@ -52,9 +52,15 @@ class Sensor:
     directions: tuple[str, ...] = ("x", "y", "z")
 
 
-def rigid_body_vectors(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
+def rigid_body_vectors(points: np.ndarray, centre: np.ndarray,
+                       body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
     """Six unit rigid-body motions (n_dof, 6): translations x, y, z; rotations about x, y, z
-    through ``centre`` (m)."""
+    through ``centre`` (m).
+
+    ``body_positions`` (m): rigid bodies whose six DOFs ``[u, θ]`` follow the node DOFs
+    (the extended DOF vector of :class:`railmodal.fem.analysis.FEModel`); each adds six
+    rows, ``u = t + θ × (p - centre)``, ``θ``.
+    """
     n = points.shape[0]
     r = points - centre
     rb = np.zeros((n, 3, 6))
@@ -63,27 +69,38 @@ def rigid_body_vectors(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
     rb[:, 1, 3], rb[:, 2, 3] = -r[:, 2], r[:, 1]
     rb[:, 0, 4], rb[:, 2, 4] = r[:, 2], -r[:, 0]
     rb[:, 0, 5], rb[:, 1, 5] = -r[:, 1], r[:, 0]
-    return rb.reshape(3 * n, 6)
+    out = rb.reshape(3 * n, 6)
+    if len(body_positions):
+        bodies = np.asarray(body_positions, dtype=float).reshape(-1, 3)
+        extra = np.zeros((bodies.shape[0], 2, 3, 6))
+        extra[:, 0] = rigid_body_vectors(bodies, centre).reshape(-1, 3, 6)
+        extra[:, 1, :, 3:] = np.eye(3)
+        out = np.vstack([out, extra.reshape(-1, 6)])
+    return out
 
 
-def mass_centre(points: np.ndarray, mass: sp.spmatrix) -> np.ndarray:
-    """Centre of mass (m) of the system ``mass`` on nodes ``points``."""
-    rb = rigid_body_vectors(points, np.zeros(3))[:, :3]
+def mass_centre(points: np.ndarray, mass: sp.spmatrix,
+                body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
+    """Centre of mass (m) of the system ``mass`` on nodes ``points`` (and bodies)."""
+    rb = rigid_body_vectors(points, np.zeros(3), body_positions)
     mt = rb.T @ (mass @ rb)
-    total = np.trace(mt) / 3
-    m_nodes = mass @ rb  # (n_dof, 3): mass of the system moving with each unit translation
-    first = np.array([np.dot(points[:, d], m_nodes[d::3, d]) for d in range(3)])
-    return first / total
+    # rigid translation t carries momentum M t; its moment about the origin gives m·c
+    total = np.trace(mt[:3, :3]) / 3
+    # mt[3:, :3] = m [c]×  (θ · (c × t) m): read c off the skew part
+    skew = mt[3:, :3] / total
+    return np.array([skew[1, 2], skew[2, 0], skew[0, 1]]) * -1.0
 
 
-def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray
+def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
+                     body_positions: Sequence[Sequence[float]] = ()
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Effective modal masses (n_modes, 6) and the totals (6,) they add up to.
 
     Translations in kg, rotations in kg·m² about the axes through the mass centre.
+    ``body_positions`` as in :func:`rigid_body_vectors`.
     """
-    centre = mass_centre(points, mass)
-    rb = rigid_body_vectors(points, centre)
+    centre = mass_centre(points, mass, body_positions)
+    rb = rigid_body_vectors(points, centre, body_positions)
     mr = mass @ rb
     gamma = vectors.T @ mr  # (n_modes, 6)
     totals = np.einsum("ij,ij->j", rb, mr)

@@ -161,6 +161,33 @@ def _mac(a: np.ndarray, b: np.ndarray, mass: sp.spmatrix, n: int) -> np.ndarray:
     return cross**2 / np.maximum(np.outer(na, nb), 1e-300)
 
 
+def _dense_modes(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All modes of dense ``(K, M)`` whose M may be singular on some coordinates.
+
+    A coordinate without mass and stiffness (an equipment body not yet attached) is left
+    out (zero in every vector); one with stiffness but no mass (a massless body on its
+    links) is condensed statically, exactly — its eigenvalues are infinite:
+    ``K_c = K_aa - K_ab K_bb⁻¹ K_ba``, ``x_b = -K_bb⁻¹ K_ba x_a``.
+    """
+    mrow = np.abs(m).sum(axis=1)
+    krow = np.abs(k).sum(axis=1)
+    has_m = mrow > 1e-14 * max(float(mrow.max(initial=0.0)), 1e-300)
+    has_k = krow > 1e-14 * max(float(krow.max(initial=0.0)), 1e-300)
+    if has_m.all():
+        return eigh(k, m)
+    a, b = np.nonzero(has_m)[0], np.nonzero(~has_m & has_k)[0]
+    vec = np.zeros((k.shape[0], a.size))
+    if b.size:
+        x = np.linalg.solve(k[np.ix_(b, b)], k[np.ix_(b, a)])
+        kc = k[np.ix_(a, a)] - k[np.ix_(a, b)] @ x
+        lam, va = eigh(0.5 * (kc + kc.T), m[np.ix_(a, a)])
+        vec[b] = -x @ va
+    else:
+        lam, va = eigh(k[np.ix_(a, a)], m[np.ix_(a, a)])
+    vec[a] = va
+    return lam, vec
+
+
 def track_modes(
     stiffness: sp.spmatrix,
     mass: sp.spmatrix,
@@ -185,7 +212,8 @@ def track_modes(
     ----------
     stiffness, mass : sparse matrices or dense ndarrays
         K (N/m) and M (kg) at the start of the path. Dense (reduced) matrices are solved
-        completely with ``scipy.linalg.eigh`` at each step (``fixed`` then unused); sparse
+        completely with ``scipy.linalg.eigh`` at each step (``fixed`` then unused;
+        coordinates without mass are condensed statically, see :func:`_dense_modes`); sparse
         ones with :func:`railmodal.fem.solve.solve_modes`.
     stages : sequence of Stage
         The linear stages, in order.
@@ -230,7 +258,7 @@ def track_modes(
 
     def solve(k, m):
         if dense:
-            lam, vec = eigh(0.5 * (k + k.T), 0.5 * (m + m.T))
+            lam, vec = _dense_modes(0.5 * (k + k.T), 0.5 * (m + m.T))
             scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
             rigid = lam < rigid_rtol * scale
             f_all = np.sqrt(np.maximum(lam, 0.0)) / (2 * np.pi)
