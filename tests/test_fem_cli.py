@@ -133,12 +133,15 @@ def test_frame_comparison_table(tmp_path):
 
 # -- robustness: refuse honestly, one line --------------------------------------------------
 def test_tiny_mesh_size_is_refused_before_meshing(tmp_path, capsys, monkeypatch):
+    import subprocess
+
     import railmodal.fem.mesh as fem_mesh
 
     def no_gmsh(*args, **kwargs):  # pragma: no cover - reached only if the check is missing
         raise AssertionError("gmsh was called")
 
     monkeypatch.setattr(fem_mesh, "generate_mesh", no_gmsh)
+    monkeypatch.setattr(subprocess, "run", no_gmsh)  # the meshing child
     cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
     cfg["frame"].update(mesh_size_m=1e-4, joint_mesh_size_m=1e-4)
     (tmp_path / "f.yaml").write_text(yaml.safe_dump(cfg))
@@ -220,3 +223,38 @@ def test_rigid_body_split_does_not_depend_on_the_factorization(monkeypatch, disa
     ref = solve_modes(sm.stiffness, sm.mass, 4, n_rigid_expected=6, factorization="scipy",
                       shift_hz=0.05 * 245477.0)
     np.testing.assert_allclose(sol.frequencies_hz, ref.frequencies_hz, rtol=1e-6)
+
+
+def _frame_cli_error(tmp_path, capsys, extra=None):
+    cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
+    cfg["frame"].update(mesh_size_m=0.3, joint_mesh_size_m=0.3, **(extra or {}))
+    (tmp_path / "f.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(SystemExit) as exc:
+        main(["fem", "frame", "--config", str(tmp_path / "f.yaml"), "--mesh-only"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+def test_gmsh_abort_becomes_one_line(tmp_path, capsys, monkeypatch):
+    """gmsh's C++ code calls abort() when curving fails; it meshes in a child process, so
+    the SIGABRT (here a child that aborts the same way) is one error line, exit 2."""
+    pytest.importorskip("gmsh")
+    import railmodal.fem.mesh as fem_mesh
+
+    monkeypatch.setattr(fem_mesh, "_CHILD", "import os; os.abort()")
+    err = _frame_cli_error(tmp_path, capsys)
+    assert "gmsh was killed by signal 6 while meshing the built-in frame" in err
+    assert "mesh_size_m 0.3 m / joint_mesh_size_m 0.3 m, walls 16 / 14 mm" in err
+
+
+def test_gmsh_stalling_on_thin_walls_is_stopped_at_the_time_limit(tmp_path, capsys):
+    """8 mm walls with 0.3 m elements: gmsh did not finish in 180 s (measured twice, at
+    0.3/0.3 and 0.24/0.12 m); the child is stopped at ``frame.mesh_time_limit_s``."""
+    pytest.importorskip("gmsh")
+    err = _frame_cli_error(tmp_path, capsys, {"side_beam_wall_m": 0.008,
+                                              "cross_beam_wall_m": 0.008,
+                                              "mesh_time_limit_s": 20})
+    assert "gmsh did not finish meshing the built-in frame within 20 s" in err
+    assert "walls 8 / 8 mm" in err

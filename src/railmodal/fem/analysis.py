@@ -191,8 +191,9 @@ def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | Non
     params = frame.model_dump()
     order = params.pop("element_order")
     max_elements = params.pop("max_elements")
+    limit = params.pop("mesh_time_limit_s")
     return frame_mesh(FrameParameters(**params), order=order, write_to=write_to,
-                      max_elements=max_elements)
+                      max_elements=max_elements, time_limit_s=limit)
 
 
 def build_model(cfg: FEConfig, base_dir: str | os.PathLike[str] = ".",

@@ -177,6 +177,8 @@ class FrameConfig(_Strict):
     joint_mesh_size_m: float = Field(default=0.035, gt=0)
     element_order: Literal[1, 2] = 2
     max_elements: int = Field(default=1_000_000, ge=1)
+    #: wall-clock limit (s) of gmsh's meshing (it runs in a child process)
+    mesh_time_limit_s: float = Field(default=600.0, gt=0)
 
 
 class AirSpringConfig(_Strict):

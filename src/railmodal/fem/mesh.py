@@ -352,9 +352,40 @@ def generate_mesh(order: int = 2, high_order_optimize: int = 2) -> None:
     gmsh.model.mesh.generate(3)
 
 
+#: Seconds gmsh may take to mesh the built-in frame in its child process (default).
+FRAME_MESH_TIME_LIMIT_S = 600.0
+
+_CHILD = """
+import json, sys
+import gmsh
+from railmodal.fem.geometry import FrameParameters, build_frame
+from railmodal.fem.mesh import generate_mesh
+params, order, out = json.loads(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+gmsh.initialize(interruptible=False)
+gmsh.option.setNumber("General.Terminal", 0)
+build_frame(FrameParameters(**params))
+generate_mesh(order=order)
+gmsh.option.setNumber("Mesh.Binary", 1)  # exact coordinates
+gmsh.write(out)
+gmsh.finalize()
+"""
+
+
+def _describe_sizes(p) -> str:
+    return (f"mesh_size_m {p.mesh_size_m:g} m / joint_mesh_size_m {p.joint_mesh_size_m:g} m, "
+            f"walls {p.side_beam_wall_m * 1e3:g} / {p.cross_beam_wall_m * 1e3:g} mm")
+
+
 def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | None = None,
-               max_elements: int = 1_000_000) -> SolidMesh:
+               max_elements: int = 1_000_000,
+               time_limit_s: float | None = FRAME_MESH_TIME_LIMIT_S) -> SolidMesh:
     """Build, mesh and return the parametric bogie frame (:mod:`railmodal.fem.geometry`).
+
+    gmsh meshes in a child process (it writes a ``.msh`` that is then loaded here, which
+    does not mesh again): an abort inside gmsh's C++ code (it calls ``abort()`` when
+    curving or optimising fails) or a meshing that does not finish within
+    ``time_limit_s`` becomes one :class:`InputError` line instead of killing or hanging
+    the caller.
 
     Parameters
     ----------
@@ -366,33 +397,60 @@ def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | N
         Also write gmsh's own ``.msh`` (with physical groups) there, atomically.
     max_elements : int
         Refuse (before meshing) sizes estimated to give more elements than this.
+    time_limit_s : float or None
+        Wall-clock limit (s) of the meshing child; None: no limit.
 
     Raises
     ------
     InputError
-        The mesh sizes would exceed ``max_elements``.
+        The mesh sizes would exceed ``max_elements``, gmsh aborted, or it did not finish
+        in time.
     """
+    import json
+    import subprocess
+    import sys
+    import tempfile
+
     import gmsh
 
-    from railmodal.fem.geometry import FrameParameters, build_frame, check_mesh_size
+    from railmodal.fem.geometry import FrameParameters, check_mesh_size
 
-    check_mesh_size(params or FrameParameters(), max_elements)
+    p = params or FrameParameters()
+    check_mesh_size(p, max_elements)
     from railmodal.io.atomic import atomic_path
 
-    started = gmsh.isInitialized()
-    if not started:
-        gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        build_frame(params)
-        generate_mesh(order=order)
-        if write_to is not None:
-            with atomic_path(write_to, suffix=Path(write_to).suffix or ".msh") as tmp:
-                gmsh.write(str(tmp))
-        return mesh_from_gmsh(source="built-in frame")
-    finally:
+    with tempfile.TemporaryDirectory(prefix="railmodal_gmsh_") as tmp:
+        out = Path(tmp) / "frame.msh"
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p_ for p_ in sys.path if p_)}
+        try:
+            proc = subprocess.run(
+                [sys.executable, "-c", _CHILD, json.dumps(p.as_dict()), str(order), str(out)],
+                capture_output=True, text=True, timeout=time_limit_s, env=env)
+        except subprocess.TimeoutExpired:
+            raise InputError(f"gmsh did not finish meshing the built-in frame within "
+                             f"{time_limit_s:g} s ({_describe_sizes(p)}); thin walls with "
+                             "coarse elements can stall it: use smaller mesh sizes or thicker "
+                             "walls", field="frame.mesh_size_m") from None
+        if proc.returncode != 0 or not out.exists():
+            how = (f"was killed by signal {-proc.returncode}" if proc.returncode < 0 else
+                   f"failed (exit code {proc.returncode})")
+            last = (proc.stderr.strip().splitlines() or [""])[-1][:160]
+            raise InputError(f"gmsh {how} while meshing the built-in frame "
+                             f"({_describe_sizes(p)})" + (f": {last}" if last else "")
+                             + "; try other mesh sizes", field="frame.mesh_size_m")
+        started = gmsh.isInitialized()
         if not started:
-            gmsh.finalize()
+            gmsh.initialize(interruptible=False)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(str(out))  # reads the mesh and its physical groups; no meshing
+            if write_to is not None:
+                with atomic_path(write_to, suffix=Path(write_to).suffix or ".msh") as tmp_out:
+                    gmsh.write(str(tmp_out))
+            return mesh_from_gmsh(source="built-in frame")
+        finally:
+            if not started:
+                gmsh.finalize()
 
 
 def box_mesh(lengths_m, divisions, cell_type: str = "hexahedron20",
