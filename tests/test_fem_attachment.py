@@ -186,3 +186,39 @@ def test_attachment_is_chosen_per_item_in_the_config():
     with pytest.raises(ValueError, match="link_stiffness_n_per_m belongs to attachment"):
         FEConfig.model_validate({**base, "masses": [{**item, "attachment": "rbe3",
                                                      "link_stiffness_n_per_m": [1, 1, 1]}]})
+
+
+def test_tracked_path_with_stiff_links_matches_the_full_solves():
+    """A free bar on grounded springs with a body on links: the path (springs → links
+    with massless bodies, condensed exactly → masses) ends where the full extended solve
+    is, the stages are monotone, and each branch's links share is ≥ 0, its inertia share
+    ≤ 0 (Hellmann–Feynman signs)."""
+    from railmodal.fem.analysis import build_model, compare_states, solve_state
+    from railmodal.fem.config import FEConfig
+
+    mesh = box_mesh((1.0, 0.1, 0.1), (8, 1, 1), "hexahedron20")
+    cfg = FEConfig.model_validate({
+        "mesh": "bar.inp",
+        "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3,
+                     "density_kg_m3": 7850},
+        "springs": [{"name": "seat", "select": {"box": [[-1e-9, -1, -1], [0.13, 1, 1e-9]]},
+                     "stiffness_n_per_m": [1e7, 1e7, 4e7]}],
+        "masses": [{"name": "box", "mass_kg": 50.0, "inertia_kg_m2": [0.5, 0.8, 0.6],
+                    "position_m": [0.9, 0.05, 0.25],
+                    "attach": {"box": [[0.75, -1, 0.1 - 1e-9], [1.01, 1, 0.1 + 1e-9]]}}],
+        "n_modes": 3})
+    model = build_model(cfg, mesh=mesh)
+    cmp = compare_states(model, n_modes=3, steps=6)
+    assert cmp.path.stage_names == ["springs -", "links", "masses"]
+    assert max(cmp.path.monotonicity.values()) <= 1e-9
+    # the reduced basis (modes, seat and mount responses, the links' mode corrections)
+    # reproduces the full extended solve to 1.2e-4 here (measured)
+    assert cmp.reduction_error < 5e-4
+    full = solve_state(model, "constrained", n_modes=6)
+    tracked = np.sort(cmp.frequencies_hz["constrained -"][np.isfinite(
+        cmp.frequencies_hz["constrained -"])])
+    for f in full.frequencies_hz[:3]:
+        assert np.min(np.abs(tracked / f - 1)) < 5e-4
+    parts = cmp.contributions("-")
+    assert np.all(parts["links"] >= -1e-9) and np.all(parts["inertia"] <= 1e-9)
+    np.testing.assert_allclose(parts["links"] + parts["inertia"], parts["masses"])

@@ -22,7 +22,7 @@ and PNG results and one HTML report into an output folder. Steps:
 6. the frequency plan of the identified frame modes against wheel-polygon orders at
    100–120 km/h.
 
-``quick=True`` shortens everything (coarse mesh, fewer FE states, shorter records) for
+``quick=True`` shortens everything (coarse mesh, fewer tracking steps, shorter records) for
 smoke tests.
 """
 
@@ -223,45 +223,39 @@ def _fe_config(quick: bool, true_system: bool = False):
 
 
 def _fem(run: _Run, quick: bool):
-    from railmodal.fem.analysis import build_model, compare_states, solve_state
+    from railmodal.fem.analysis import build_model, compare_states, frame_modeset
 
     cfg = _fe_config(quick)
     model = build_model(cfg)
     n_modes = 8
-    comparison = None
-    if quick:
-        results = {"free": solve_state(model, "free", n_modes=n_modes)}
-        for load in DEMO_LOADS:
-            results[f"constrained {load}"] = solve_state(
-                model, "constrained", load=load, n_modes=n_modes + 16
-            )
-    else:
-        comparison = compare_states(model, n_modes=n_modes, loads=list(DEMO_LOADS))
-        results = comparison.results
-        rows = []
-        for j, label in enumerate(comparison.labels):
-            row: dict[str, Any] = {"free_mode": j + 1, "label": label}
-            for column, values in comparison.frequencies_hz.items():
-                row[f"{column}_hz"] = float(values[j])
-            if j < comparison.n_free:
-                for load in comparison.loads:
-                    for part, values in comparison.contributions(load).items():
-                        row[f"shift_{part}_{load}_hz"] = float(values[j])
-            rows.append(row)
-        atomic_write_text(run.path("fem/free_vs_constrained.csv"), rows_to_csv(rows))
+    # the free modes followed continuously to the constrained states (fewer steps in the
+    # quick run); the frame modes are picked from that path, not by a MAC threshold
+    comparison = compare_states(model, n_modes=n_modes, loads=list(DEMO_LOADS),
+                                steps=8 if quick else 24)
+    results = comparison.results
+    rows = []
+    for j, label in enumerate(comparison.labels):
+        row: dict[str, Any] = {"free_mode": j + 1, "label": label}
+        for column, values in comparison.frequencies_hz.items():
+            row[f"{column}_hz"] = float(values[j])
+        if j < comparison.n_free:
+            for load in comparison.loads:
+                for part, values in comparison.contributions(load).items():
+                    row[f"shift_{part}_{load}_hz"] = float(values[j])
+        rows.append(row)
+    atomic_write_text(run.path("fem/free_vs_constrained.csv"), rows_to_csv(rows))
     for name, result in results.items():
         write_json(run.path(f"fem/{name.replace(' ', '_')}.json"), result.to_dict())
     loads = list(DEMO_LOADS)
     frames = {"free": _labelled(results["free"])}
     for load in loads:
-        frames[f"constrained {load}"] = _frame_modes(
-            model, results["free"], results[f"constrained {load}"]
-        )
+        frames[f"constrained {load}"] = frame_modeset(model, comparison, load)
         write_modeset_json(
             run.path(f"fem/frame_modes_constrained_{load}.json"), frames[f"constrained {load}"]
         )
     run.result.summary["fem"] = {
         "n_dof": model.mesh.n_dof,
+        "attachments": model.attachments(),
         "free_hz": [round(float(f), 2) for f in results["free"].frequencies_hz[:4]],
         **{
             f"constrained_{load}_hz": [
@@ -284,37 +278,17 @@ def _labelled(result) -> ModeSet:
     )
 
 
-def _frame_modes(model, free, constrained) -> ModeSet:
-    """The constrained modes that continue the free frame's elastic modes (best mass-weighted
-    MAC ≥ 0.5), labelled like them; local modes of the coupled masses are left out."""
-    from railmodal.fem.analysis import matched_modes
-
-    index, _ = matched_modes(free, constrained, model.system.mass)
-    chosen: dict[int, str] = {}
-    for i, j in enumerate(index):
-        if j >= 0 and j not in chosen:
-            chosen[int(j)] = free.labels[i]
-    modes = [constrained.modeset[j].with_label(label) for j, label in sorted(chosen.items())]
-    modes.sort(key=lambda m: m.frequency_hz)
-    return ModeSet(
-        modes=tuple(modes),
-        coordinates=constrained.modeset.coordinates,
-        source=f"FE constrained {constrained.load} (frame modes)",
-        metadata=constrained.modeset.metadata,
-    )
-
-
 def _true_frame(run: _Run, quick: bool):
     """The frame the synthetic recordings come from: constrained modes at the demo's loads
     (the frame modes, labelled), and the differences from the FE model."""
-    from railmodal.fem.analysis import build_model, solve_state
+    from railmodal.fem.analysis import build_model, compare_states, frame_modeset
 
     model = build_model(_fe_config(quick, true_system=True))
-    free = solve_state(model, "free", n_modes=8)
+    comparison = compare_states(model, n_modes=8, loads=list(DEMO_LOADS),
+                                steps=8 if quick else 24)
     frames = {}
     for load in DEMO_LOADS:
-        con = solve_state(model, "constrained", load=load, n_modes=24)
-        frames[f"constrained {load}"] = _frame_modes(model, free, con)
+        frames[f"constrained {load}"] = frame_modeset(model, comparison, load)
         write_modeset_json(run.path(f"true_system/frame_modes_constrained_{load}.json"),
                            frames[f"constrained {load}"])
     run.result.summary["true_system"] = {

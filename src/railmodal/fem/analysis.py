@@ -51,6 +51,7 @@ __all__ = [
     "StateComparison",
     "build_model",
     "compare_states",
+    "frame_modeset",
     "sensitivities",
     "solve_state",
 ]
@@ -592,6 +593,10 @@ class StateComparison:
     shape_match: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     shape_mac: np.ndarray = field(default_factory=lambda: np.zeros(0))
     reduction_error: float = float("nan")
+    stage_of_column: dict[str, int] = field(default_factory=dict)
+    """Path stage whose end is each constrained column (index into ``path.stage_vectors``)."""
+    attachments: dict[str, str] = field(default_factory=dict)
+    """Attachment kind per lumped mass (``springs``, ``rbe3``)."""
 
     @property
     def n_free(self) -> int:
@@ -609,17 +614,28 @@ class StateComparison:
         return np.where(idx >= 0, f[np.maximum(idx, 0)], np.nan)
 
     def contributions(self, load: str) -> dict[str, np.ndarray]:
-        """Shift (Hz) of each free mode's shape from free to constrained at ``load``:
-        ``springs`` (the first load's springs on the bare structure: one continuous
-        branch), ``masses`` (the masses on the sprung structure, to the branch carrying
-        the shape at the end: a jump across a veering where the shape changed branch),
-        ``load`` (first load → ``load`` along that branch) and ``total``."""
+        """Shift (Hz) of each free mode from free to constrained at ``load``, along its own
+        branch (one continuous eigenvalue curve, no jump to another mode):
+
+        ``springs`` (the first load's grounded springs, ≥ 0), ``links`` (the stiff
+        equipment links with the bodies still massless, ≥ 0; zero without ``springs``
+        attachments), ``inertia`` (the equipment masses, ≤ 0), ``masses`` = links +
+        inertia (the equipment stage), ``load`` (first load → ``load``, ≥ 0 for springs
+        that stiffen with load) and ``total``. The signs follow from Hellmann–Feynman
+        (dλ/ds = φᵀ(ΔK − λΔM)φ) on each stage; a branch may change shape at a veering,
+        its frequency does not jump. NaN where the branch left the solved window.
+        """
+        n = self.n_free
         first = self.loads[0]
-        f0 = self.shape_frequencies("free")
-        fs = self.shape_frequencies(f"springs {first}")
-        fc0 = self.shape_frequencies(f"constrained {first}")
-        fc = self.shape_frequencies(f"constrained {load}")
-        return {"springs": fs - f0, "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
+
+        def at(col: str) -> np.ndarray:
+            return self.frequencies_hz[col][:n]
+
+        f0, fs, fc0 = at("free"), at(f"springs {first}"), at(f"constrained {first}")
+        fl = at(f"links {first}") if f"links {first}" in self.frequencies_hz else fs
+        fc = at(f"constrained {load}")
+        return {"springs": fs - f0, "links": fl - fs, "inertia": fc0 - fl,
+                "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
 
     def veered_with(self, mode: int) -> list[str]:
         """End labels (first constrained state) of the branches that veered, in the
@@ -791,8 +807,10 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     patches += [e.seat_stiffness if e.links is not None else e.mass[:n, :n]
                 for e in model.equipment]
     grounded = fixed is not None
+    seats = [e.seat_stiffness for e in model.equipment if e.seat_stiffness is not None]
     basis = reduced_basis(k0, m0, model.mesh.points, patches, n_modes + 10, fixed=fixed,
-                          grounded=grounded, factorization=model.config.solver.factorization)
+                          grounded=grounded, factorization=model.config.solver.factorization,
+                          stiffening=[sum(seats[1:], seats[0])] if seats else ())
     n_body = model.n_total - n
     if n_body:  # the bodies' own DOFs join the basis as they are
         basis = np.block([[basis, np.zeros((n, n_body))],
@@ -818,15 +836,18 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     path.stage_vectors = [basis @ v for v in path.stage_vectors]
     n_b = path.frequencies_hz.shape[1]
     tag = [load or "-" for load in loads]
-    freqs = {"free": path.at_stage_end(-1), f"springs {tag[0]}": path.at_stage_end(0),
-             f"constrained {tag[0]}": path.at_stage_end(1 + off)}
+    freqs = {"free": path.at_stage_end(-1), f"springs {tag[0]}": path.at_stage_end(0)}
+    if off:
+        freqs[f"links {tag[0]}"] = path.at_stage_end(1)
+    freqs[f"constrained {tag[0]}"] = path.at_stage_end(1 + off)
     stage_end = {f"constrained {tag[0]}": 1 + off}
     for i, load in enumerate(tag[1:]):
         freqs[f"constrained {load}"] = path.at_stage_end(2 + off + i)
         stage_end[f"constrained {load}"] = 2 + off + i
     macs = {}
     for col in freqs:
-        upto = {"free": 0, f"springs {tag[0]}": 1}.get(col, stage_end.get(col, 0) + 1)
+        upto = {"free": 0, f"springs {tag[0]}": 1, f"links {tag[0]}": 2}.get(
+            col, stage_end.get(col, 0) + 1)
         last = np.nonzero(path.stage_of_step <= upto - 1)[0][-1] if upto else 0
         block = path.consecutive_mac[: last + 1]
         seen = np.isfinite(block).any(axis=0)
@@ -890,4 +911,38 @@ def compare_states(model: FEModel, n_modes: int | None = None,
                            results=results, end_labels=end_labels, kinds=kinds,
                            sensitivities=sens, path=path, shape_match=match,
                            shape_mac=match_mac,
-                           reduction_error=max(errors) if errors else float("nan"))
+                           reduction_error=max(errors) if errors else float("nan"),
+                           stage_of_column=stage_end, attachments=model.attachments())
+
+
+def frame_modeset(model: FEModel, comparison: StateComparison, load: str) -> ModeSet:
+    """The frame modes of the constrained state at ``load``, picked by continuous tracking.
+
+    Every branch of ``comparison``'s path that is a frame mode at the end of the
+    ``load`` column (not a suspension mode, not a mass rocking on its mount) — its shape
+    at the sensor points and its tracked frequency (Hz). A branch that started as free
+    mode j keeps free mode j's label (it *is* that mode, followed without jumps);
+    a branch that entered along the path is labelled by its end shape.
+    """
+    col = f"constrained {load}"
+    if col not in comparison.stage_of_column or comparison.path is None:
+        raise InputError(f"the comparison has no column '{col}' (has: "
+                         f"{sorted(comparison.stage_of_column)})")
+    n = model.mesh.n_dof
+    f = comparison.frequencies_hz[col]
+    vecs = comparison.path.stage_vectors[comparison.stage_of_column[col]][:n]
+    chosen = [b for b, kind in enumerate(comparison.kinds[col])
+              if kind == "frame" and np.isfinite(f[b])]
+    chosen.sort(key=lambda b: f[b])
+    coords, shapes = sensor_shapes(model.mesh, model.sensors, vecs[:, chosen])
+    modes = []
+    for j, b in enumerate(chosen):
+        label = (comparison.labels[b] if b < comparison.n_free
+                 else comparison.end_labels[col][b])
+        modes.append(Mode(frequency_hz=float(f[b]), damping_ratio=0.0, shape=shapes[:, j],
+                          label=label, extra={"branch": int(b)}))
+    return ModeSet(modes=tuple(modes), coordinates=coords,
+                   source=f"FE constrained {load} (frame modes, tracked)",
+                   metadata={"state": "constrained", "load": load, "n_dof": n,
+                             "mesh": model.mesh.source,
+                             "attachments": model.attachments()})

@@ -7,7 +7,9 @@ surfaces), so every state's low modes lie, to high accuracy, in the span of
 * the static responses to the forces the boundary conditions can apply: ``(K - σM)⁻¹
   F`` with ``F = K_s R`` for each spring patch and ``F = M_m R`` for each coupled mass,
   R the six rigid-body motions (the "attachment modes" of component mode synthesis), and
-  one more Krylov block, ``(K - σM)⁻¹ M x`` for each of those x (their inertia).
+  one more Krylov block, ``(K - σM)⁻¹ M x`` for each of those x (their inertia), and
+* for stiffness that deforms a patch (stiff equipment links), the corrections
+  ``(K - σM)⁻¹ ΔK φ`` of the bare modes φ and ``(K - σM)⁻¹ ΔK`` of those (second order).
 
 The basis is mass-orthonormalised (``Vᵀ M V = I``); projected matrices ``Vᵀ A V`` are
 small and dense, so a path of many states costs one factorisation. Its accuracy is
@@ -31,7 +33,8 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
                   patch_matrices: Sequence[sp.spmatrix], n_modes: int, *,
                   fixed: np.ndarray | None = None, grounded: bool = False,
                   shift_hz: float = 1.0, factorization: str = "auto",
-                  rtol: float = 1e-8) -> np.ndarray:
+                  rtol: float = 1e-8,
+                  stiffening: Sequence[sp.spmatrix] = ()) -> np.ndarray:
     """Mass-orthonormal basis (n_dof, r) of modes and attachment vectors.
 
     Parameters
@@ -57,6 +60,10 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
         After orthogonalisation against the basis so far, directions of a block whose
         M-Gram eigenvalue is below ``rtol`` (the columns being M-normalised first) are
         dropped as linearly dependent.
+    stiffening : sequence of sparse matrices
+        Stiffness changes that deform a patch rather than move it (stiff equipment links
+        making a seat rigid, N/m): their mode corrections ``(K - σM)⁻¹ ΔK φ`` for every
+        bare mode φ, and the same applied once more, join the basis.
     """
     n = stiffness.shape[0]
     sol = solve_modes(stiffness, mass, n_modes, fixed=fixed,
@@ -101,6 +108,9 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
             blocks.append(solve_block(force[:, keep]))
     # second Krylov block: the static response to the inertia of the first one
     blocks += [solve_block(mass @ x) for x in list(blocks)]
+    for mat in stiffening:
+        first = solve_block(sp.csr_matrix(mat) @ sol.vectors)
+        blocks += [first, solve_block(sp.csr_matrix(mat) @ first)]  # first and second order
     mb = mass @ basis
     for x in blocks:
         basis, mb = _extend(basis, mb, x, mass, rtol)

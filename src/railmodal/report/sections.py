@@ -577,12 +577,28 @@ def fe_surface(model: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _attachment_text(model: Any) -> str:
-    """How the lumped equipment is attached to the structure."""
-    names = ", ".join(name for name, _ in model.masses)
-    return (f"Equipment masses ({names}) are attached by kinematic averaging (RBE3 kind): "
-            "each mass follows the area-weighted rigid-body motion of its mount surface "
-            "and adds no stiffness. The paper attaches motor and gearbox by stiff springs; "
-            "stiff-spring and RBE2 attachments are not available here.")
+    """How the lumped equipment is attached to the structure (per item)."""
+    what = {
+        "springs": "on stiff springs (the paper's way: the item is a rigid body with its own "
+                   "six DOFs, linked to every seat node by springs spread over the seat; "
+                   "total link stiffness {k} per direction, assumed — the paper gives no "
+                   "value)",
+        "rbe2": "by an RBE2 tie (the seat nodes follow the item rigidly; master–slave "
+                "elimination)",
+        "rbe3": "by kinematic averaging (RBE3: the item follows the area-weighted rigid "
+                "motion of its seat and adds no stiffness)",
+    }
+    equipment = getattr(model, "equipment", None) or []
+    groups: dict[str, list[str]] = {}
+    for e in equipment:
+        k = e.link_stiffness_n_per_m
+        key = what[e.kind].format(k="" if k is None else
+                                  "/".join(f"{v:.3g}" for v in sorted(set(k))) + " N/m")
+        groups.setdefault(key, []).append(e.name)
+    if not groups:
+        return "No lumped equipment is attached."
+    return "Equipment attachment: " + "; ".join(
+        f"{', '.join(names)} {how}" for how, names in groups.items()) + "."
 
 
 def _suspension_table(section: Any, model: Any) -> None:
