@@ -15,14 +15,25 @@ from railmodal.fem.config import FEConfig
 from railmodal.modal import ModeSet
 
 
-@pytest.fixture(scope="module")
-def model():
+#: Two meshes whose free modes agree within 0.3 % (measured: 33.02/33.00, 34.37/34.46,
+#: 80.22/80.19, 97.25/97.32, 112.26/112.23 Hz; 63 246 / 64 203 DOF), against 33.04, 34.68,
+#: 80.52, 96.54, 112.18 Hz on the template's 0.11 / 0.055 m mesh. The joint size sets the
+#: racking mode: 0.2 / 0.12 m gives 43.85 Hz, 0.2 / 0.06 m 36.44 Hz.
+CONVERGED_MESHES = ((0.2, 0.045), (0.16, 0.05))
+
+
+def _template_model(mesh_size_m, joint_mesh_size_m):
     pytest.importorskip("gmsh")
     text = CliRunner().invoke(cli, ["fem", "template"]).output
     data = yaml.safe_load(text)
-    data["frame"].update(mesh_size_m=0.2, joint_mesh_size_m=0.12)  # coarse: CI time
+    data["frame"].update(mesh_size_m=mesh_size_m, joint_mesh_size_m=joint_mesh_size_m)
     data["n_modes"] = 4
     return build_model(FEConfig.model_validate(data))
+
+
+@pytest.fixture(scope="module")
+def model():
+    return _template_model(*CONVERGED_MESHES[0])
 
 
 def test_free_frame(model):
@@ -75,24 +86,20 @@ def test_aw3_raises_the_first_frame_mode_by_2_to_8_percent(comparison):
     assert top.parameter == "primary springs z" and top.value > 0
 
 
+@pytest.mark.slow
 def test_decomposition_agrees_between_two_mesh_sizes(comparison):
-    """The same path on a finer mesh: the springs, masses and load shares of every free
-    mode both meshes resolve (free frequencies within 3 %) and found in both, and the
-    first frame mode, agree within 1 Hz. (The racking mode's free frequency itself moves
-    by about 10 % between these coarse meshes — joint flexibility — and is left out.)"""
-    text = CliRunner().invoke(cli, ["fem", "template"]).output
-    data = yaml.safe_load(text)
-    data["frame"].update(mesh_size_m=0.16, joint_mesh_size_m=0.08)
-    fine = compare_states(build_model(FEConfig.model_validate(data)), n_modes=4, steps=12,
-                          loads=["AW0", "AW3"])
-    a, b = comparison.contributions("AW3"), fine.contributions("AW3")
+    """The same path on a second converged mesh (:data:`CONVERGED_MESHES`): every free
+    mode's springs, equipment (links + inertia) and load shares — each along its own
+    branch — agree within 1 Hz, and so does the first frame mode."""
+    fine = compare_states(_template_model(*CONVERGED_MESHES[1]), n_modes=4, steps=12)
     assert comparison.labels[:4] == fine.labels[:4]
-    resolved = np.abs(fine.frequencies_hz["free"][:4] / comparison.frequencies_hz["free"][:4]
-                      - 1) < 0.03
-    both = resolved & np.isfinite(a["masses"][:4]) & np.isfinite(b["masses"][:4])
-    assert both.sum() >= 2
-    for part in ("springs", "masses", "load"):
-        assert np.max(np.abs(a[part][:4][both] - b[part][:4][both])) < 1.0, part
+    np.testing.assert_allclose(fine.frequencies_hz["free"][:4],
+                               comparison.frequencies_hz["free"][:4], rtol=0.01)
+    for load in ("AW0", "AW3"):
+        a, b = comparison.contributions(load), fine.contributions(load)
+        for part in ("springs", "links", "inertia", "masses", "load", "total"):
+            assert np.all(np.isfinite(a[part][:4])) and np.all(np.isfinite(b[part][:4]))
+            assert np.max(np.abs(a[part][:4] - b[part][:4])) < 1.0, (load, part)
     fa = comparison.frequencies_hz["constrained AW0"][comparison.first_frame_mode("AW0")]
     fb = fine.frequencies_hz["constrained AW0"][fine.first_frame_mode("AW0")]
     assert abs(fa - fb) < 1.0

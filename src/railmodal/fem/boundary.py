@@ -229,6 +229,18 @@ def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[flo
     return dofs, t
 
 
+def _body_mass(mass_kg: float, inertia_kg_m2) -> np.ndarray:
+    """6 × 6 rigid-body mass (kg, kg·m²) about the mass centre; inertia [Ixx, Iyy, Izz]
+    or a 3 × 3 tensor."""
+    inertia = np.asarray(inertia_kg_m2, dtype=float)
+    if inertia.shape == (3,):
+        inertia = np.diag(inertia)
+    m_rb = np.zeros((6, 6))
+    m_rb[:3, :3] = mass_kg * np.eye(3)
+    m_rb[3:, 3:] = inertia
+    return m_rb
+
+
 def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
                 inertia_kg_m2: Sequence[float] | np.ndarray, position_m: Sequence[float]
                 ) -> sp.csr_matrix:
@@ -237,12 +249,7 @@ def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
     ``inertia_kg_m2`` is [Ixx, Iyy, Izz] or a full 3×3 tensor about the mass centre
     (global axes).
     """
-    inertia = np.asarray(inertia_kg_m2, dtype=float)
-    if inertia.shape == (3,):
-        inertia = np.diag(inertia)
-    m_rb = np.zeros((6, 6))
-    m_rb[:3, :3] = mass_kg * np.eye(3)
-    m_rb[3:, 3:] = inertia
+    m_rb = _body_mass(mass_kg, inertia_kg_m2)
     dofs, t = coupling_matrix(mesh, faces, position_m)
     local = t.T @ m_rb @ t
     n = mesh.n_dof
@@ -412,16 +419,6 @@ class Equipment:
     slave_map: np.ndarray | None = None
     link_stiffness_n_per_m: tuple[float, float, float] | None = None
     position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-
-def _body_mass(mass_kg: float, inertia_kg_m2) -> np.ndarray:
-    inertia = np.asarray(inertia_kg_m2, dtype=float)
-    if inertia.shape == (3,):
-        inertia = np.diag(inertia)
-    m_rb = np.zeros((6, 6))
-    m_rb[:3, :3] = mass_kg * np.eye(3)
-    m_rb[3:, 3:] = inertia
-    return m_rb
 
 
 def _embed(n: int, rows: np.ndarray, cols: np.ndarray, block: np.ndarray) -> sp.csr_matrix:
