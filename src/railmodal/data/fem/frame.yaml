@@ -69,8 +69,11 @@ suspension:
     select: {surface: primary_spring_rr}
     rubber: *rubber
 
-# Lumped masses with rotary inertia about their own centre (global axes), coupled to
-# their mount surface by kinematic averaging (RBE3 kind: no added stiffness).
+# Lumped masses with rotary inertia about their own centre (global axes) on their mount
+# surface. attachment: springs (default, the paper's way: a rigid body on stiff springs to
+# the seat; link_stiffness_n_per_m: [kx, ky, kz], default 1e10 N/m, ASSUMED - the paper
+# says only "a relatively large stiffness value"), rbe2 (the seat follows the body
+# rigidly) or rbe3 (kinematic averaging, no added stiffness).
 masses:
   - {name: motor front, mass_kg: 600, inertia_kg_m2: [18, 30, 30], position_m: [0.85, 0.35, 0.0],
      attach: {surface: motor_mount_front}}
