@@ -16,6 +16,10 @@ import pytest
 from railmodal.cli import main
 from railmodal.demo import ACCELEROMETERS, CONDITIONS, run_demo
 
+# the quick demo tracks the FE model and the true frame along their boundary-condition
+# paths (two state comparisons); with other jobs on the 2 cores it can exceed 600 s
+pytestmark = pytest.mark.timeout(1500)
+
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):

@@ -14,7 +14,6 @@ from railmodal.fem.analysis import build_model, compare_states, solve_state
 from railmodal.fem.config import FEConfig
 from railmodal.modal import ModeSet
 
-
 #: Two meshes whose free modes agree within 0.3 % (measured: 33.02/33.00, 34.37/34.46,
 #: 80.22/80.19, 97.25/97.32, 112.26/112.23 Hz; 63 246 / 64 203 DOF), against 33.04, 34.68,
 #: 80.52, 96.54, 112.18 Hz on the template's 0.11 / 0.055 m mesh. The joint size sets the

@@ -637,6 +637,20 @@ class StateComparison:
         return {"springs": fs - f0, "links": fl - fs, "inertia": fc0 - fl,
                 "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
 
+    def shape_contributions(self, load: str) -> dict[str, np.ndarray]:
+        """Shift (Hz) of each free mode's *shape* from free to constrained at ``load``:
+        ``springs`` along its branch (the springs stage), ``masses`` to the branch carrying
+        the shape at the end of the equipment stage (:attr:`shape_match`, a jump where
+        the shape changed branch at a veering), ``load`` along that branch and ``total``.
+        NaN where no constrained frame mode carries the shape (MAC below the threshold).
+        """
+        first = self.loads[0]
+        f0 = self.shape_frequencies("free")
+        fs = self.shape_frequencies(f"springs {first}")
+        fc0 = self.shape_frequencies(f"constrained {first}")
+        fc = self.shape_frequencies(f"constrained {load}")
+        return {"springs": fs - f0, "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
+
     def veered_with(self, mode: int) -> list[str]:
         """End labels (first constrained state) of the branches that veered, in the
         masses stage, with free mode ``mode``'s branch or with the branch carrying its
@@ -807,7 +821,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     patches += [e.seat_stiffness if e.links is not None else e.mass[:n, :n]
                 for e in model.equipment]
     grounded = fixed is not None
-    seats = [e.seat_stiffness for e in model.equipment if e.seat_stiffness is not None]
+    seats = [e.seat_condensed for e in model.equipment if e.seat_condensed is not None]
     basis = reduced_basis(k0, m0, model.mesh.points, patches, n_modes + 10, fixed=fixed,
                           grounded=grounded, factorization=model.config.solver.factorization,
                           stiffening=[sum(seats[1:], seats[0])] if seats else ())

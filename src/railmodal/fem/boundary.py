@@ -397,6 +397,9 @@ class Equipment:
     seat_stiffness : csr_matrix or None
         The links' patch block (N/m, structure DOFs): the forces the links can apply to
         the seat (for the reduced basis).
+    seat_condensed : csr_matrix or None
+        The links with a massless body condensed out (N/m, structure DOFs):
+        ``K_uu − K_uq K_qq⁻¹ K_qu``, the stiffness they add to the seat's deformation.
     body : slice or None
         The body's six DOFs in the extended vector.
     slaves : ndarray of int or None
@@ -414,6 +417,7 @@ class Equipment:
     mass: sp.csr_matrix
     links: sp.csr_matrix | None = None
     seat_stiffness: sp.csr_matrix | None = None
+    seat_condensed: sp.csr_matrix | None = None
     body: slice | None = None
     slaves: np.ndarray | None = None
     slave_map: np.ndarray | None = None
@@ -464,7 +468,9 @@ def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: flo
     pad = sp.block_diag([k_uu, sp.csr_matrix((n_total - n,) * 2)], format="csr")
     links = (pad + _embed(n_total, dofs, body, k_uq) + _embed(n_total, body, dofs, k_uq.T)
              + _embed(n_total, body, body, k_qq))
+    condensed = k_uu - _embed(n, dofs, dofs, k_uq @ np.linalg.solve(k_qq, k_uq.T))
     return Equipment(name, kind, mm, links=sp.csr_matrix(links), seat_stiffness=k_uu,
+                     seat_condensed=sp.csr_matrix(condensed),
                      body=slice(body_offset, body_offset + 6), link_stiffness_n_per_m=k,
                      position_m=pos)
 

@@ -8,8 +8,8 @@ surfaces), so every state's low modes lie, to high accuracy, in the span of
   F`` with ``F = K_s R`` for each spring patch and ``F = M_m R`` for each coupled mass,
   R the six rigid-body motions (the "attachment modes" of component mode synthesis), and
   one more Krylov block, ``(K - σM)⁻¹ M x`` for each of those x (their inertia), and
-* for stiffness that deforms a patch (stiff equipment links), the corrections
-  ``(K - σM)⁻¹ ΔK φ`` of the bare modes φ and ``(K - σM)⁻¹ ΔK`` of those (second order).
+* with stiffness that deforms a patch (stiff equipment links), the static solves are
+  made with it included, and two inverse-iteration blocks of the bare modes join.
 
 The basis is mass-orthonormalised (``Vᵀ M V = I``); projected matrices ``Vᵀ A V`` are
 small and dense, so a path of many states costs one factorisation. Its accuracy is
@@ -61,9 +61,10 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
         M-Gram eigenvalue is below ``rtol`` (the columns being M-normalised first) are
         dropped as linearly dependent.
     stiffening : sequence of sparse matrices
-        Stiffness changes that deform a patch rather than move it (stiff equipment links
-        making a seat rigid, N/m): their mode corrections ``(K - σM)⁻¹ ΔK φ`` for every
-        bare mode φ, and the same applied once more, join the basis.
+        Stiffness that deforms a patch rather than moving it (stiff equipment links
+        making a seat rigid, N/m; no rigid-body part): the static solves use
+        ``K + ΣΔK − σM``, and two inverse-iteration blocks ``(K + ΣΔK − σM)⁻¹ M φ`` of the
+        bare modes φ join the basis (they span the stiffened structure's modes).
     """
     n = stiffness.shape[0]
     sol = solve_modes(stiffness, mass, n_modes, fixed=fixed,
@@ -75,6 +76,8 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
     k = sp.csr_matrix(stiffness)[idx][:, idx].tocsc()
     m = sp.csr_matrix(mass)[idx][:, idx].tocsc()
     sigma = -((2 * np.pi * shift_hz) ** 2)
+    for extra in stiffening:
+        k = k + sp.csr_matrix(extra)[idx][:, idx]
     a = (k - sigma * m).tocsc()
     a.sort_indices()
     method = available_factorizations()[0] if factorization == "auto" else factorization
@@ -108,9 +111,9 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
             blocks.append(solve_block(force[:, keep]))
     # second Krylov block: the static response to the inertia of the first one
     blocks += [solve_block(mass @ x) for x in list(blocks)]
-    for mat in stiffening:
-        first = solve_block(sp.csr_matrix(mat) @ sol.vectors)
-        blocks += [first, solve_block(sp.csr_matrix(mat) @ first)]  # first and second order
+    if len(stiffening):
+        first = solve_block(mass @ sol.vectors)
+        blocks += [first, solve_block(mass @ first)]
     mb = mass @ basis
     for x in blocks:
         basis, mb = _extend(basis, mb, x, mass, rtol)
