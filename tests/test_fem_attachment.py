@@ -55,9 +55,18 @@ def test_body_on_springs_over_a_rigid_clamped_block_matches_the_closed_form():
     (springs spread evenly over the a × a seat)."""
     mesh, sm, fixed = _clamped_block(Material(2e14, 0.3, 1000.0))
     k_link = (2.0e5, 3.0e5, 1.0e6)
-    e = attach_equipment(mesh, select_faces(mesh, TOP), "box", M_BODY, I_BODY, (0, 0, H),
-                         "springs", n_total=mesh.n_dof + 6, body_offset=mesh.n_dof,
-                         link_stiffness_n_per_m=k_link)
+    e = attach_equipment(
+        mesh,
+        select_faces(mesh, TOP),
+        "box",
+        M_BODY,
+        I_BODY,
+        (0, 0, H),
+        "springs",
+        n_total=mesh.n_dof + 6,
+        body_offset=mesh.n_dof,
+        link_stiffness_n_per_m=k_link,
+    )
     k, m, _ = _extended(mesh, sm, [e])
     sol = solve_modes(k, m, 6, fixed=fixed)
     a2 = A * A / 12
@@ -83,16 +92,26 @@ def test_stiff_springs_converge_to_rbe2_from_below():
     mesh, sm, fixed, seat = _steel_bar()
     n = mesh.n_dof
     pos = (0.9, 0.05, 0.25)
-    rbe2 = attach_equipment(mesh, seat, "body", 50.0, (0.5, 0.8, 0.6), pos, "rbe2",
-                            n_total=n + 6, body_offset=n)
+    rbe2 = attach_equipment(
+        mesh, seat, "body", 50.0, (0.5, 0.8, 0.6), pos, "rbe2", n_total=n + 6, body_offset=n
+    )
     k, m, n_total = _extended(mesh, sm, [rbe2])
     t = constraint_transformation(n_total, [rbe2], fixed)
     exact = solve_modes(sp.csr_matrix(t.T @ k @ t), sp.csr_matrix(t.T @ m @ t), 6)
     errors = []
     for stiffness in (1e10, 1e11, 1e12, 1e13, 1e14):
-        e = attach_equipment(mesh, seat, "body", 50.0, (0.5, 0.8, 0.6), pos, "springs",
-                             n_total=n + 6, body_offset=n,
-                             link_stiffness_n_per_m=(stiffness,) * 3)
+        e = attach_equipment(
+            mesh,
+            seat,
+            "body",
+            50.0,
+            (0.5, 0.8, 0.6),
+            pos,
+            "springs",
+            n_total=n + 6,
+            body_offset=n,
+            link_stiffness_n_per_m=(stiffness,) * 3,
+        )
         k, m, _ = _extended(mesh, sm, [e])
         f = solve_modes(k, m, 6, fixed=fixed).frequencies_hz
         # finite links are softer than the rigid tie (Rayleigh): never above it
@@ -117,8 +136,9 @@ def test_rbe2_assembly_has_the_exact_rigid_body_mass_properties():
     top = select_faces(mesh, Selection(box=((-1, -1, c - 1e-9), (1, 1, c + 1e-9))))
     pos = np.array([0.1, -0.05, 0.45])
     inertia = np.array([[3.0, 0.2, 0.0], [0.2, 5.0, 0.1], [0.0, 0.1, 4.0]])
-    e = attach_equipment(mesh, top, "body", 120.0, inertia, pos, "rbe2", n_total=n + 6,
-                         body_offset=n)
+    e = attach_equipment(
+        mesh, top, "body", 120.0, inertia, pos, "rbe2", n_total=n + 6, body_offset=n
+    )
     k, m, n_total = _extended(mesh, sm, [e])
     t = constraint_transformation(n_total, [e])
     o = np.array([0.0, 0.0, c])
@@ -142,16 +162,24 @@ def test_rbe2_assembly_has_the_exact_rigid_body_mass_properties():
     expected = body6(m_block, np.array([0, 0, c / 2]), i_block) + body6(120.0, pos, inertia)
     np.testing.assert_allclose(m6, expected, rtol=1e-10, atol=1e-9 * m_block)
     # and the free assembly has exactly six rigid-body modes
-    sol = solve_modes(sp.csr_matrix(t.T @ k @ t), sp.csr_matrix(t.T @ m @ t), 4,
-                      n_rigid_expected=6)
+    sol = solve_modes(sp.csr_matrix(t.T @ k @ t), sp.csr_matrix(t.T @ m @ t), 4, n_rigid_expected=6)
     assert sol.rigid_body_frequencies_hz.size == 6
 
 
 def test_rbe2_tie_on_a_fixed_seat_is_refused():
     mesh, _, fixed = _clamped_block(Material(2.1e11, 0.3, 7850.0))
     n = mesh.n_dof
-    e = attach_equipment(mesh, select_faces(mesh, BOTTOM), "body", 10.0, (1, 1, 1),
-                         (0, 0, -0.1), "rbe2", n_total=n + 6, body_offset=n)
+    e = attach_equipment(
+        mesh,
+        select_faces(mesh, BOTTOM),
+        "body",
+        10.0,
+        (1, 1, 1),
+        (0, 0, -0.1),
+        "rbe2",
+        n_total=n + 6,
+        body_offset=n,
+    )
     with pytest.raises(InputError, match="rbe2 'body' ties seat nodes that a support fixes"):
         constraint_transformation(n + 6, [e], fixed)
 
@@ -162,12 +190,19 @@ def test_attachment_is_chosen_per_item_in_the_config():
 
     mesh = box_mesh((1.0, 0.1, 0.1), (8, 1, 1), "hexahedron20")
     seat = {"box": [[0.75, -1, 0.1 - 1e-9], [1.01, 1, 0.1 + 1e-9]]}
-    base = {"mesh": "bar.inp", "material": {"youngs_modulus_pa": 2.1e11,
-                                            "poisson_ratio": 0.3, "density_kg_m3": 7850},
-            "supports": [{"select": {"box": [[-1e-9, -1, -1], [1e-9, 1, 1]]},
-                          "fix": ["x", "y", "z"]}], "n_modes": 4}
-    item = {"name": "box", "mass_kg": 50.0, "inertia_kg_m2": [0.5, 0.8, 0.6],
-            "position_m": [0.9, 0.05, 0.25], "attach": seat}
+    base = {
+        "mesh": "bar.inp",
+        "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3, "density_kg_m3": 7850},
+        "supports": [{"select": {"box": [[-1e-9, -1, -1], [1e-9, 1, 1]]}, "fix": ["x", "y", "z"]}],
+        "n_modes": 4,
+    }
+    item = {
+        "name": "box",
+        "mass_kg": 50.0,
+        "inertia_kg_m2": [0.5, 0.8, 0.6],
+        "position_m": [0.9, 0.05, 0.25],
+        "attach": seat,
+    }
     assert FEConfig.model_validate({**base, "masses": [item]}).masses[0].attachment == "springs"
     freqs = {}
     for kind in ("springs", "rbe2", "rbe3"):
@@ -184,8 +219,12 @@ def test_attachment_is_chosen_per_item_in_the_config():
     assert np.all(freqs["springs"] <= freqs["rbe2"] * (1 + 1e-9))
     assert abs(freqs["springs"][0] / freqs["rbe2"][0] - 1) < 1e-2
     with pytest.raises(ValueError, match="link_stiffness_n_per_m belongs to attachment"):
-        FEConfig.model_validate({**base, "masses": [{**item, "attachment": "rbe3",
-                                                     "link_stiffness_n_per_m": [1, 1, 1]}]})
+        FEConfig.model_validate(
+            {
+                **base,
+                "masses": [{**item, "attachment": "rbe3", "link_stiffness_n_per_m": [1, 1, 1]}],
+            }
+        )
 
 
 def test_tracked_path_with_stiff_links_matches_the_full_solves():
@@ -197,16 +236,29 @@ def test_tracked_path_with_stiff_links_matches_the_full_solves():
     from railmodal.fem.config import FEConfig
 
     mesh = box_mesh((1.0, 0.1, 0.1), (8, 1, 1), "hexahedron20")
-    cfg = FEConfig.model_validate({
-        "mesh": "bar.inp",
-        "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3,
-                     "density_kg_m3": 7850},
-        "springs": [{"name": "seat", "select": {"box": [[-1e-9, -1, -1], [0.13, 1, 1e-9]]},
-                     "stiffness_n_per_m": [1e7, 1e7, 4e7]}],
-        "masses": [{"name": "box", "mass_kg": 50.0, "inertia_kg_m2": [0.5, 0.8, 0.6],
+    cfg = FEConfig.model_validate(
+        {
+            "mesh": "bar.inp",
+            "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3, "density_kg_m3": 7850},
+            "springs": [
+                {
+                    "name": "seat",
+                    "select": {"box": [[-1e-9, -1, -1], [0.13, 1, 1e-9]]},
+                    "stiffness_n_per_m": [1e7, 1e7, 4e7],
+                }
+            ],
+            "masses": [
+                {
+                    "name": "box",
+                    "mass_kg": 50.0,
+                    "inertia_kg_m2": [0.5, 0.8, 0.6],
                     "position_m": [0.9, 0.05, 0.25],
-                    "attach": {"box": [[0.75, -1, 0.1 - 1e-9], [1.01, 1, 0.1 + 1e-9]]}}],
-        "n_modes": 3})
+                    "attach": {"box": [[0.75, -1, 0.1 - 1e-9], [1.01, 1, 0.1 + 1e-9]]},
+                }
+            ],
+            "n_modes": 3,
+        }
+    )
     model = build_model(cfg, mesh=mesh)
     cmp = compare_states(model, n_modes=3, steps=6)
     assert cmp.path.stage_names == ["springs -", "links", "masses"]
@@ -215,8 +267,9 @@ def test_tracked_path_with_stiff_links_matches_the_full_solves():
     # reproduces the full extended solve to 1.2e-4 here (measured)
     assert cmp.reduction_error < 5e-4
     full = solve_state(model, "constrained", n_modes=6)
-    tracked = np.sort(cmp.frequencies_hz["constrained -"][np.isfinite(
-        cmp.frequencies_hz["constrained -"])])
+    tracked = np.sort(
+        cmp.frequencies_hz["constrained -"][np.isfinite(cmp.frequencies_hz["constrained -"])]
+    )
     for f in full.frequencies_hz[:3]:
         assert np.min(np.abs(tracked / f - 1)) < 5e-4
     parts = cmp.contributions("-")
