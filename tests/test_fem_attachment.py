@@ -272,6 +272,6 @@ def test_tracked_path_with_stiff_links_matches_the_full_solves():
     )
     for f in full.frequencies_hz[:3]:
         assert np.min(np.abs(tracked / f - 1)) < 5e-4
-    parts = cmp.contributions("-")
+    parts = cmp.branch_contributions("-")
     assert np.all(parts["links"] >= -1e-9) and np.all(parts["inertia"] <= 1e-9)
     np.testing.assert_allclose(parts["links"] + parts["inertia"], parts["masses"])

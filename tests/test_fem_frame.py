@@ -81,22 +81,22 @@ def test_aw3_raises_the_first_frame_mode_by_2_to_8_percent(comparison):
     assert "torsion" in comparison.end_labels["constrained AW0"][b]
     # the primary springs' vertical stiffness moves it most among the springs
     top = next(x for x in comparison.sensitivities["constrained AW3"][b]
-               if not x.parameter.startswith("mass"))
+               if not x.parameter.startswith(("mass", "links")))
     assert top.parameter == "primary springs z" and top.value > 0
 
 
 @pytest.mark.slow
 def test_decomposition_agrees_between_two_mesh_sizes(comparison):
     """The same path on a second converged mesh (:data:`CONVERGED_MESHES`): every free
-    mode's springs, equipment (links + inertia) and load shares — each along its own
-    branch — agree within 1 Hz, and so does the first frame mode."""
+    mode's springs, equipment and load shares (the frame table's split, following the
+    shape) agree within 1 Hz, and so does the first frame mode."""
     fine = compare_states(_template_model(*CONVERGED_MESHES[1]), n_modes=4, steps=12)
     assert comparison.labels[:4] == fine.labels[:4]
     np.testing.assert_allclose(fine.frequencies_hz["free"][:4],
                                comparison.frequencies_hz["free"][:4], rtol=0.01)
     for load in ("AW0", "AW3"):
         a, b = comparison.contributions(load), fine.contributions(load)
-        for part in ("springs", "links", "inertia", "masses", "load", "total"):
+        for part in ("springs", "masses", "load", "total"):
             assert np.all(np.isfinite(a[part][:4])) and np.all(np.isfinite(b[part][:4]))
             assert np.max(np.abs(a[part][:4] - b[part][:4])) < 1.0, (load, part)
     fa = comparison.frequencies_hz["constrained AW0"][comparison.first_frame_mode("AW0")]

@@ -613,7 +613,7 @@ class StateComparison:
         idx = self.shape_match[:n]
         return np.where(idx >= 0, f[np.maximum(idx, 0)], np.nan)
 
-    def contributions(self, load: str) -> dict[str, np.ndarray]:
+    def branch_contributions(self, load: str) -> dict[str, np.ndarray]:
         """Shift (Hz) of each free mode from free to constrained at ``load``, along its own
         branch (one continuous eigenvalue curve, no jump to another mode):
 
@@ -637,12 +637,14 @@ class StateComparison:
         return {"springs": fs - f0, "links": fl - fs, "inertia": fc0 - fl,
                 "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
 
-    def shape_contributions(self, load: str) -> dict[str, np.ndarray]:
-        """Shift (Hz) of each free mode's *shape* from free to constrained at ``load``:
-        ``springs`` along its branch (the springs stage), ``masses`` to the branch carrying
-        the shape at the end of the equipment stage (:attr:`shape_match`, a jump where
-        the shape changed branch at a veering), ``load`` along that branch and ``total``.
-        NaN where no constrained frame mode carries the shape (MAC below the threshold).
+    def contributions(self, load: str) -> dict[str, np.ndarray]:
+        """Shift (Hz) of each free mode's *shape* from free to constrained at ``load``
+        (the frame table's split): ``springs`` along its branch (the springs stage),
+        ``masses`` to the branch carrying the shape at the end of the equipment stage
+        (:attr:`shape_match`; where the shape changed branch at a veering this is the
+        frequency difference between the two), ``load`` along that branch and ``total``.
+        NaN where no constrained frame mode carries the shape.
+        :meth:`branch_contributions` gives the split along each eigenvalue curve instead.
         """
         first = self.loads[0]
         f0 = self.shape_frequencies("free")
