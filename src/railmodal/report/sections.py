@@ -597,8 +597,10 @@ def _attachment_text(model: Any) -> str:
         groups.setdefault(key, []).append(e.name)
     if not groups:
         return "No lumped equipment is attached."
-    return "Equipment attachment: " + "; ".join(
-        f"{', '.join(names)} {how}" for how, names in groups.items()) + "."
+    return ("Equipment attachment: " + "; ".join(
+        f"{', '.join(names)} {how}" for how, names in groups.items())
+        + ". Selectable per item (masses[].attachment): springs, RBE2 (rigid tie), RBE3 "
+        "(kinematic averaging).")
 
 
 def _suspension_table(section: Any, model: Any) -> None:
