@@ -53,12 +53,13 @@ def comparison(model):
 
 
 def test_monotonicity_over_every_shipped_state(model, comparison):
-    """Rayleigh: switching springs on (and raising the load, which only stiffens the
-    shipped springs) never lowers a sorted eigenvalue; switching masses on never raises
-    one. Checked at every step of the path through all shipped load conditions."""
+    """Rayleigh: switching the springs and the equipment links on (and raising the load,
+    which only stiffens the shipped springs) never lowers a sorted eigenvalue; switching
+    masses on never raises one. Checked at every step of the path through all shipped
+    load conditions."""
     assert comparison.loads == ["AW0", "AW1", "AW2", "AW3"]
-    assert set(comparison.path.monotonicity) == {"springs AW0", "masses", "AW0→AW1",
-                                                 "AW1→AW2", "AW2→AW3"}
+    assert set(comparison.path.monotonicity) == {"springs AW0", "links", "masses",
+                                                 "AW0→AW1", "AW1→AW2", "AW2→AW3"}
     assert max(comparison.path.monotonicity.values()) <= 1e-9
     # the shipped springs stiffen with load in every direction (the premise above)
     for per_load in model.suspension_states.values():
