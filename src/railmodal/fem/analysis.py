@@ -936,9 +936,10 @@ def frame_modeset(model: FEModel, comparison: StateComparison, load: str) -> Mod
 
     Every branch of ``comparison``'s path that is a frame mode at the end of the
     ``load`` column (not a suspension mode, not a mass rocking on its mount) — its shape
-    at the sensor points and its tracked frequency (Hz). A branch that started as free
-    mode j keeps free mode j's label (it *is* that mode, followed without jumps);
-    a branch that entered along the path is labelled by its end shape.
+    at the sensor points and its tracked frequency (Hz), labelled by its shape there; the
+    free mode the branch started as (or the stage where it entered) is kept in
+    ``extra["branch_started_as"]`` — at a veering a branch keeps its eigenvalue curve and
+    takes its partner's shape, so the two can differ.
     """
     col = f"constrained {load}"
     if col not in comparison.stage_of_column or comparison.path is None:
@@ -951,12 +952,10 @@ def frame_modeset(model: FEModel, comparison: StateComparison, load: str) -> Mod
               if kind == "frame" and np.isfinite(f[b])]
     chosen.sort(key=lambda b: f[b])
     coords, shapes = sensor_shapes(model.mesh, model.sensors, vecs[:, chosen])
-    modes = []
-    for j, b in enumerate(chosen):
-        label = (comparison.labels[b] if b < comparison.n_free
-                 else comparison.end_labels[col][b])
-        modes.append(Mode(frequency_hz=float(f[b]), damping_ratio=0.0, shape=shapes[:, j],
-                          label=label, extra={"branch": int(b)}))
+    modes = [Mode(frequency_hz=float(f[b]), damping_ratio=0.0, shape=shapes[:, j],
+                  label=comparison.end_labels[col][b],
+                  extra={"branch": int(b), "branch_started_as": comparison.labels[b]})
+             for j, b in enumerate(chosen)]
     return ModeSet(modes=tuple(modes), coordinates=coords,
                    source=f"FE constrained {load} (frame modes, tracked)",
                    metadata={"state": "constrained", "load": load, "n_dof": n,
