@@ -115,6 +115,8 @@ def test_frame_mesh_only_writes_msh_with_named_seats(tmp_path):
         assert name in mesh.surfaces
 
 
+@pytest.mark.slow
+@pytest.mark.timeout(1500)  # the tracked path with the equipment on links: 593 s at load 12-16
 def test_frame_comparison_table(tmp_path):
     cfg = yaml.safe_load(CliRunner().invoke(cli, ["fem", "template"]).output)
     cfg["frame"].update(mesh_size_m=0.2, joint_mesh_size_m=0.12)
