@@ -52,10 +52,7 @@ KNOWN = {
 }
 
 # FDD, per (case, true mode in Hz rounded to 0.001): measured on the branch ``oma``
-KNOWN_FDD = {
-    ("local_drift_hum_200hz", 9.131): "local mode at 9.056 Hz (-0.82 %), ζ -9.9 %",
-    ("heldout_local_clip_hum_120hz", 11.985): "local mode 11.985 Hz (+0.00 %), ζ +42.5 %",
-}
+KNOWN_FDD: dict[tuple[str, float], str] = {}
 
 
 @dataclass(frozen=True)

@@ -49,8 +49,17 @@ def test_closed_form_sdof_spectrum(fn, zeta):
     inside = np.flatnonzero(spectrum >= spectrum[peak] / 17)
     lo, hi = inside[0], inside[-1]
     f_est, z_est = sdof_from_bell(spectrum[lo : hi + 1], lo, df, FS)
-    assert abs(f_est - fn) / fn < 1e-3  # truncating the (asymmetric) bell: ≤ 0.05 %
-    assert abs(z_est - zeta) / zeta < 0.05
+    assert abs(f_est - fn) / fn < 1e-3  # truncating the (asymmetric) bell: ≤ 0.015 %
+    # the cut's damping bias (+5.5 … +6 % with the envelope-weighted fit) is corrected on
+    # the SDOF model of the estimate; what is left: ≤ 0.73 %
+    assert abs(z_est - zeta) / zeta < 0.01
+    _, z_raw = sdof_from_bell(spectrum[lo : hi + 1], lo, df, FS, correct_truncation=False)
+    assert 0.04 < (z_raw - zeta) / zeta < 0.08  # the bias the correction removes
+    # a narrow bell (±1 half-power width, down to 1/5 of the peak): still within 5 %
+    inside = np.flatnonzero(spectrum >= spectrum[peak] / 5)
+    f_n5, z_n5 = sdof_from_bell(spectrum[inside[0] : inside[-1] + 1], inside[0], df, FS)
+    assert abs(f_n5 - fn) / fn < 1e-3
+    assert abs(z_n5 - zeta) / zeta < 0.05
     # the whole spectrum (no truncation) is nearly exact
     f_all, z_all = sdof_from_bell(spectrum, 0, df, FS)
     assert abs(f_all - fn) / fn < 1e-4

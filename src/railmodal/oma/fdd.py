@@ -21,8 +21,13 @@ bias. Only lags up to a quarter of the segment are used (beyond, the sampled spe
 correlation is aliased: ``R(τ) + R(T − τ)``). Within the normalised envelope from 0.9 down to
 0.1 (or to the quarter segment), the damped frequency ``f_d`` follows from a linear fit of
 the zero-crossing times and the decay rate ``σ`` from a linear fit of the logarithm of the
-extrema of ``|R(τ)|`` against their times (logarithmic decrement ``δ = σ / f_d``); then
+extrema of ``|R(τ)|`` against their times (logarithmic decrement ``δ = σ / f_d``), both fits
+weighted by the envelope (the correlation's estimation noise is about equal at all lags, so
+late crossings and extrema, near the noise, are the least certain); then
 ``ω_n = sqrt(ω_d² + σ²)`` and ``ζ = σ / ω_n`` (equivalently ``ζ = δ / sqrt(4π² + δ²)``).
+Cutting the bell out of the spectrum biases this damping (+5.5 … +6 % on an exact bell of
+±4 half-power widths): the estimate is repeated on the SDOF model of the estimate on the
+same lines (the expected Hann-Welch spectrum) and the model's damping error subtracted.
 """
 
 from __future__ import annotations
@@ -141,6 +146,7 @@ def sdof_from_bell(
     sample_rate_hz: float,
     segment_length: int | None = None,
     envelope_range: tuple[float, float] = ENVELOPE_RANGE,
+    correct_truncation: bool = True,
 ) -> tuple[float, float]:
     """Natural frequency (Hz) and damping ratio of one SDOF bell, from its correlation.
 
@@ -161,6 +167,12 @@ def sdof_from_bell(
     envelope_range : (float, float)
         Normalised envelope levels (start, stop) between which extrema and zero crossings are
         used; default 0.9 … 0.1.
+    correct_truncation : bool
+        Remove the damping bias of cutting the bell out of the spectrum: the same estimate
+        is made on the SDOF spectrum with the estimated ``f_n``, ``ζ`` on the same lines
+        (exact, or the expected Hann-Welch estimate when ``segment_length`` is given), and
+        its deviation from ``ζ`` is subtracted (one step of a parametric bias correction;
+        ``f_n`` is not corrected).
 
     Returns
     -------
@@ -172,6 +184,63 @@ def sdof_from_bell(
     InputError
         When fewer than three extrema or four zero crossings fall in the envelope range.
     """
+    fn, zeta = _sdof_estimate(bell_power, lo, df_hz, sample_rate_hz, segment_length, envelope_range)
+    if not correct_truncation:
+        return fn, zeta
+    # the exact SDOF (displacement) spectrum of the estimate on the bell's lines: what the
+    # cut and the fit do to its damping is the estimator's bias at this bell, subtracted
+    # once. The frequency is left alone: its bias on an exact ±4 half-power-width bell is
+    # ≤ 0.015 %, and on a bell that is not an exact SDOF (cut off-centre, a sloping
+    # background) the model's frequency shift is mismatch, not bias
+    model = _sdof_model_spectrum(
+        fn, zeta, lo, np.size(bell_power), df_hz, sample_rate_hz, segment_length
+    )
+    try:
+        _, zm = _sdof_estimate(model, lo, df_hz, sample_rate_hz, segment_length, envelope_range)
+    except InputError:
+        return fn, zeta
+    return fn, 2 * zeta - zm
+
+
+def _sdof_model_spectrum(
+    fn: float,
+    zeta: float,
+    lo: int,
+    n: int,
+    df_hz: float,
+    sample_rate_hz: float,
+    segment_length: int | None,
+) -> np.ndarray:
+    """Expected spectrum of an SDOF (displacement, unit scale) on lines ``lo … lo + n − 1``.
+
+    Without ``segment_length`` the exact continuous spectrum at the lines; with it the
+    expectation of the Hann-Welch estimate: ``Σ_|k|<N R(k/fs) r_w(k/N) e^{−2πi f k / fs}``
+    with ``R(τ) = e^{−σ|τ|} (cos ω_d τ + σ/ω_d sin ω_d|τ|)``.
+    """
+    f = df_hz * np.arange(lo, lo + n)
+    wn = 2 * np.pi * fn
+    if segment_length is None:
+        w = 2 * np.pi * f
+        return 1.0 / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+    sigma = zeta * wn
+    wd = wn * np.sqrt(max(1 - zeta**2, 1e-12))
+    k = np.arange(segment_length)
+    tau = k / sample_rate_hz
+    r = np.exp(-sigma * tau) * (np.cos(wd * tau) + sigma / wd * np.sin(wd * tau))
+    r = r * hann_lag_window(k / segment_length)
+    r[1:] *= 2
+    return np.cos(2 * np.pi * np.outer(f, tau)) @ r
+
+
+def _sdof_estimate(
+    bell_power: np.ndarray,
+    lo: int,
+    df_hz: float,
+    sample_rate_hz: float,
+    segment_length: int | None,
+    envelope_range: tuple[float, float],
+) -> tuple[float, float]:
+    """The estimate of :func:`sdof_from_bell` without the truncation correction."""
     # the correlation at lags k / (Δf n_fft); n_fft ≥ 16 samples per period of the bell's
     # highest line (zero padding = band-limited interpolation, for the zero crossings)
     n_fft = 2 * max(round(sample_rate_hz / (2 * df_hz)), 8 * (lo + bell_power.size))
@@ -205,7 +274,12 @@ def sdof_from_bell(
     if cross.size < 2:
         raise InputError("EFDD bell too short to estimate the frequency", field="efdd")
     t_cross = (cross + corr[cross] / (corr[cross] - corr[cross + 1])) * dt
-    half_period = np.polyfit(np.arange(t_cross.size), t_cross, 1)[0]
+    # weighted least squares: the estimation noise of the correlation function is about the
+    # same at every lag past the first periods, so a crossing's time jitter is that noise
+    # over the slope there (∝ envelope · ω) and the error of ln|R| at an extremum is the
+    # noise over the extremum; both fits weight by the envelope (``w = 1 / σ``)
+    env_cross = np.interp(cross, use, np.abs(corr[use]))
+    half_period = np.polyfit(np.arange(t_cross.size), t_cross, 1, w=env_cross)[0]
     omega_d = np.pi / half_period
     # extrema times refined by a parabola through |R|; decay rate from log of the extrema
     a = np.abs(corr)
@@ -214,7 +288,7 @@ def sdof_from_bell(
     shift = np.where(denom != 0, 0.5 * (y0 - y2) / np.where(denom != 0, denom, 1.0), 0.0)
     peak_val = y1 - 0.25 * (y0 - y2) * shift
     t_ext = (use + shift) * dt
-    sigma = -np.polyfit(t_ext, np.log(peak_val), 1)[0]
+    sigma = -np.polyfit(t_ext, np.log(peak_val), 1, w=peak_val)[0]
     omega_n = float(np.hypot(omega_d, sigma))
     return omega_n / (2 * np.pi), float(sigma / omega_n)
 
