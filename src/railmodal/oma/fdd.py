@@ -185,7 +185,7 @@ def sdof_from_bell(
         When fewer than three extrema or four zero crossings fall in the envelope range.
     """
     fn, zeta = _sdof_estimate(bell_power, lo, df_hz, sample_rate_hz, segment_length, envelope_range)
-    if not correct_truncation:
+    if not correct_truncation or not 0 < zeta < 1:  # no SDOF model for a growing response
         return fn, zeta
     # the exact SDOF (displacement) spectrum of the estimate on the bell's lines: what the
     # cut and the fit do to its damping is the estimator's bias at this bell, subtracted
