@@ -25,7 +25,7 @@ import io
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -60,6 +60,11 @@ def pole_to_modal(pole: complex) -> tuple[float, float, float]:
     return magnitude / (2 * math.pi), abs(pole.imag) / (2 * math.pi), -pole.real / magnitude
 
 
+
+def _number_or_nan(value: Any) -> float:
+    """Return ``value`` as a float, or NaN (computed by :class:`Mode`) when it is ``None``."""
+    return math.nan if value is None else float(value)
+
 @dataclass(frozen=True, eq=False)
 class Mode:
     """One mode of vibration.
@@ -76,7 +81,9 @@ class Mode:
     label : str
         Human-readable description, e.g. ``"carbody bounce"``.
     damped_frequency_hz : float, optional
-        Damped natural frequency in Hz; computed from the other two when omitted.
+        Damped natural frequency in Hz. When omitted (NaN, or ``None``), it is computed
+        from the other two: ``f_n·sqrt(1-ζ²)``, 0 when overdamped. A constructed mode
+        always holds a finite float here.
     overdamped : bool
         True when the mode has two real poles (no oscillation).
     dominant_share : float, optional
@@ -90,7 +97,7 @@ class Mode:
     damping_ratio: float
     shape: np.ndarray
     label: str = ""
-    damped_frequency_hz: float | None = None
+    damped_frequency_hz: float = math.nan
     overdamped: bool = False
     dominant_share: float | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
@@ -107,7 +114,7 @@ class Mode:
             raise InputError(
                 f"must be finite, got {self.damping_ratio!r}", field="damping_ratio"
             )
-        if self.damped_frequency_hz is None:
+        if self.damped_frequency_hz is None or math.isnan(self.damped_frequency_hz):
             zeta = self.damping_ratio
             fd = 0.0 if self.overdamped or zeta >= 1 else self.frequency_hz * math.sqrt(
                 max(0.0, 1 - zeta * zeta)
@@ -244,7 +251,13 @@ class ModeSet(Sequence[Mode]):
     def __len__(self) -> int:
         return len(self.modes)
 
-    def __getitem__(self, index):  # type: ignore[override]
+    @overload
+    def __getitem__(self, index: int) -> Mode: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> ModeSet: ...
+
+    def __getitem__(self, index: int | slice) -> Mode | ModeSet:
         if isinstance(index, slice):
             return replace(self, modes=self.modes[index])
         return self.modes[index]
@@ -329,7 +342,7 @@ class ModeSet(Sequence[Mode]):
             entry: dict[str, Any] = {
                 "label": mode.label,
                 "frequency_hz": float(mode.frequency_hz),
-                "damped_frequency_hz": float(mode.damped_frequency_hz or 0.0),
+                "damped_frequency_hz": float(mode.damped_frequency_hz),
                 "damping_ratio": float(mode.damping_ratio),
                 "overdamped": bool(mode.overdamped),
             }
@@ -412,7 +425,7 @@ class ModeSet(Sequence[Mode]):
                     damping_ratio=float(0.0 if damping is None else damping),
                     shape=np.array(values, dtype=complex),
                     label=str(entry.get("label", "")),
-                    damped_frequency_hz=entry.get("damped_frequency_hz"),
+                    damped_frequency_hz=_number_or_nan(entry.get("damped_frequency_hz")),
                     overdamped=bool(entry.get("overdamped", False)),
                     dominant_share=entry.get("dominant_share"),
                     extra={k: v for k, v in entry.items() if k not in known},

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from railmodal._optional import require
 from railmodal._version import __version__
 from railmodal.batch.config import BatchConfig
 from railmodal.batch.manifest import ManifestEntry
@@ -268,11 +269,8 @@ class _DaskEngine:
     """A dask.distributed cluster: an existing one by address, or a local one."""
 
     def __init__(self, scheduler: str, workers: int) -> None:
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise InputError("dask.distributed is not installed (pip install "
-                             "'railmodal[batch]')", field="scheduler") from None
+        distributed = require("distributed", "batch", "a Dask scheduler (--scheduler)")
+        Client, LocalCluster = distributed.Client, distributed.LocalCluster
         self.cluster = None
         if scheduler == "local":
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
@@ -585,7 +583,8 @@ def run_batch(
         blocks = lease()
         while blocks:
             if engine is None:
-                import pyarrow.parquet  # noqa: F401  (imported before the first result)
+                # imported before the first result, so that a missing pyarrow stops the run
+                require("pyarrow.parquet", "batch", "the per-window shape files (Parquet)")
 
                 engine = _PoolEngine(workers) if scheduler is None else \
                     _DaskEngine(scheduler, workers)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from railmodal._optional import require
 from railmodal.io.atomic import atomic_path
 
 
@@ -26,8 +27,8 @@ def write_shapes(path: Path, blocks: Sequence[tuple[int, np.ndarray, Sequence[st
     blocks : sequence of (int, numpy.ndarray, sequence of str)
         One entry per window.
     """
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    pa = require("pyarrow", "batch", "the per-window shape files (Parquet)")
+    pq = require("pyarrow.parquet", "batch", "the per-window shape files (Parquet)")
 
     window, mode, channel, real, imag = [], [], [], [], []
     for index, shapes, names in blocks:
@@ -71,8 +72,7 @@ def read_shapes(path: Path) -> dict[int, tuple[np.ndarray, tuple[str, ...]]]:
     dict of int to (numpy.ndarray, tuple of str)
         Window index → complex shapes ``(n_channels × n_modes)`` and channel names.
     """
-    import pyarrow.parquet as pq
-
+    pq = require("pyarrow.parquet", "batch", "the per-window shape files (Parquet)")
     table = pq.read_table(path)
     window = table.column("window_index").to_numpy()
     mode = table.column("mode_index").to_numpy()

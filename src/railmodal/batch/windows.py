@@ -102,7 +102,7 @@ def plan_windows(n_samples: int, sample_rate_hz: float, config: WindowConfig) ->
         )
     hop = max(1, round(length * (1.0 - config.overlap)))
     minimum = max(16, int(np.ceil(config.min_length_fraction * length)))
-    windows = []
+    windows: list[Window] = []
     start = 0
     while n_samples - start >= minimum:
         windows.append(Window(len(windows), start, min(start + length, n_samples)))

@@ -73,7 +73,7 @@ def modes(config: str, state: str, load: str | None, n_modes: int | None,
         echo(f"wrote {json_out}")
     if vtu_out:
         write_mesh(model.mesh, vtu_out,
-                   point_data=vtu_point_data(result.vectors, result.frequencies_hz))
+                   point_data=vtu_point_data(result.vectors, result.frequencies_hz.tolist()))
         echo(f"wrote {vtu_out}")
     if report_out:
         _report(report_out, "railmodal fem modes", cfg, source, model, results=[result])

@@ -88,9 +88,9 @@ def run(recording: Path, method: str, fmin_hz: float | None, fmax_hz: float | No
     from railmodal.oma.analysis import OmaSettings, operational_modal_analysis
 
     record = read_recording(recording)
-    checks = record.checks
+    warnings = record.checks.warnings if record.checks is not None else []  # set by the reader
     grouped: dict[tuple[str, str], list[str]] = {}
-    for issue in checks.warnings:  # one line per finding, channels with the same one joined
+    for issue in warnings:  # one line per finding, channels with the same one joined
         grouped.setdefault((issue.kind, issue.message), []).append(
             issue.channel or recording.name)
     for (kind, message), where in grouped.items():

@@ -107,7 +107,7 @@ def _print_plan(result, all_checks: bool) -> None:
     verdicts = {(v.case_index, v.criterion, v.line_index): v for v in result.verdicts()}
     for component, case_indices in conditions.items():
         names = [plan.cases[i].condition or "verdict" for i in case_indices]
-        criteria = []
+        criteria: list[str] = []
         for i in case_indices:
             criteria.extend(k.name for k in plan.cases[i].criteria if k.name not in criteria)
         rows = []
@@ -134,7 +134,7 @@ def _print_plan(result, all_checks: bool) -> None:
                     [cells for _, cells in shown])
     conflict_rows = result.conflict_rows()
     if conflict_rows:
-        rows = [
+        conflict_table = [
             (f"{c['component']} {c['condition']}".strip(), f"{c['excitation']} {c['order']}",
              c["diameter_m"], c["mode_frequency_hz"], c["criterion"],
              _ranges_text([(c["speed_from_kmh"], c["speed_to_kmh"])]),
@@ -145,17 +145,18 @@ def _print_plan(result, all_checks: bool) -> None:
         if len(conflict_rows) > _ROW_LIMIT:
             title += f" (first {_ROW_LIMIT} of {len(conflict_rows)}; all in --json)"
         _compact_table(title, ["case", "excitation", "D (m)", "f_n (Hz)", "criterion",
-                               "speed (km/h)", "worst margin %"], rows,
+                               "speed (km/h)", "worst margin %"], conflict_table,
                        collapsible={"case", "D (m)", "f_n (Hz)", "criterion"})
     if all_checks or result.n_checks <= 40:
-        rows = [(f"{r['component']} {r['condition']}".strip(),
+        check_table = [(f"{r['component']} {r['condition']}".strip(),
                  f"{r['excitation']} {r['order']}", r["speed_kmh"], r["diameter_m"],
                  r["frequency_hz"], r["mode_frequency_hz"], r["criterion"], r["ratio"],
                  r["margin_percent"], "pass" if r["passed"] else "FAIL")
                 for r in result.check_rows()]
         _compact_table("checks, λ = f/f_n", ["case", "excitation", "v (km/h)", "D (m)", "f (Hz)",
                                   "f_n (Hz)", "criterion", "λ", "margin %", "verdict"],
-                       rows, collapsible={"case", "v (km/h)", "D (m)", "f_n (Hz)", "criterion"})
+                       check_table,
+                       collapsible={"case", "v (km/h)", "D (m)", "f_n (Hz)", "criterion"})
 
 
 def _compact_table(title, columns, rows, collapsible) -> None:

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from railmodal.cli._common import echo, print_table
+
+if TYPE_CHECKING:
+    from railmodal.vehicle.droptest import Integrator, Profile, Timing
 
 PRESET_OPTION = click.option(
     "--preset", default=None, help="Shipped parameter set (see `railmodal vehicle presets`)."
@@ -77,7 +81,7 @@ def modes_command(
     )
     if parameters.assumptions:
         echo("Assumed values: " + "; ".join(parameters.assumptions))
-    document_extra = {
+    document_extra: dict[str, Any] = {
         "vehicle": parameters.name,
         "dof_order": list(model.dof_names),
         "parameters": parameters.model_dump(mode="json"),
@@ -178,12 +182,12 @@ def droptest_command(
     vehicle_file: Path | None,
     condition: str,
     height_m: float,
-    profile: str,
-    timing: str,
+    profile: Profile,
+    timing: Timing,
     speed_kmh: float,
     duration_s: float,
     dt_s: float,
-    integrator: str,
+    integrator: Integrator,
     theta: float,
     initial_window_s: float,
     contact: bool,
@@ -298,7 +302,7 @@ def droptest_command(
             "frequency_shifts": [asdict(s) for s in shifts],
         }
     comparison = None
-    if recording is not None:
+    if recording is not None and sensors is not None:  # --measured requires --sensors
         from railmodal.vehicle.measured import compare_measured
 
         comparison = compare_measured(recording, sensors, model, conditions[0], settings)

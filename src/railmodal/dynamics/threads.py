@@ -33,11 +33,8 @@ def blas_threads(limit: int | None = 1) -> Iterator[None]:
     if limit is None:
         yield
         return
-    try:
-        from threadpoolctl import ThreadpoolController
-    except ImportError:  # threadpoolctl is a dependency; degrade gracefully anyway
-        yield
-        return
+    from threadpoolctl import ThreadpoolController  # a required dependency of railmodal
+
     if _controller is None:
         _controller = ThreadpoolController()
     with _controller.limit(limits=int(limit), user_api="blas"):

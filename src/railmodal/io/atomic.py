@@ -302,7 +302,7 @@ def prune_stale_temporaries(target: str | os.PathLike[str]) -> list[Path]:
     )
     now = time.time()
     host = _host_tag()
-    removed = []
+    removed: list[Path] = []
     try:
         candidates = list(folder.glob(f".{glob_escape(head)}*"))
         if target.stem != target.name:

@@ -12,6 +12,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from railmodal.errors import InputError
+from railmodal.io._oserror import read_text_file
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -31,16 +32,7 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
             f"unknown configuration format '{suffix}' (expected .yaml, .yml or .toml)",
             source=source,
         )
-    try:
-        text = source.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=source) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, expected a file", source=source) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", source=source) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", source=source) from None
+    text = read_text_file(source)
     try:
         data = tomllib.loads(text) if suffix == ".toml" else load_yaml_text(text, source)
     except tomllib.TOMLDecodeError as exc:
@@ -104,7 +96,8 @@ def load_yaml_text(text: str, source: str | os.PathLike[str] | None = None) -> A
     try:
         return yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
     except _DuplicateKey as exc:
-        raise InputError(f"not valid YAML: {exc.problem}", source=source) from None
+        where = None if source is None else os.fspath(source)
+        raise InputError(f"not valid YAML: {exc.problem}", source=where) from None
 
 
 def _field_path(loc: tuple[Any, ...], data: Any, error_type: str) -> tuple[str, str]:
@@ -163,4 +156,5 @@ def validate_model(
         message += item
         count = len(exc.errors())
         more = f" (and {count - 1} more problem{'s' if count > 2 else ''})" if count > 1 else ""
-        raise InputError(message + more, source=source, field=location) from None
+        where = None if source is None else os.fspath(source)
+        raise InputError(message + more, source=where, field=location) from None

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from railmodal.errors import InputError
+from railmodal.io._oserror import read_text_file
 from railmodal.io.atomic import atomic_write_text
 from railmodal.modal import ModeSet, ShapeLayout, jsonable, rows_to_csv
 
@@ -52,14 +53,7 @@ def write_modeset_csv(
 def read_json(path: str | os.PathLike[str]) -> Any:
     """Read a JSON file; raise :class:`InputError` naming the file on any problem."""
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=source) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", source=source) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file (expected JSON)", source=source) from None
+    text = read_text_file(source, "JSON")
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:

@@ -39,7 +39,7 @@ def load_vehicle_file(path: str | os.PathLike[str]) -> VehicleParameters:
         try:
             data = _merge(preset_data(str(base)), data)
         except InputError as exc:
-            raise InputError(exc.detail, source=path, field="extends") from None
+            raise InputError(exc.detail, source=os.fspath(path), field="extends") from None
     return validate_model(VehicleParameters, data, source=path)
 
 

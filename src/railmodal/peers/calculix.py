@@ -92,7 +92,7 @@ def read_frequencies(dat_path: str | os.PathLike[str]) -> np.ndarray:
     start = text.find("E I G E N V A L U E   O U T P U T")
     if start < 0:
         raise RuntimeError(f"{dat_path}: no eigenvalue output")
-    freqs = []
+    freqs: list[float] = []
     for line in text[start:].splitlines()[1:]:
         parts = line.split()
         if not parts:

@@ -491,6 +491,8 @@ def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
                 freqs, labels = select_modes(modeset, cond.max_modes, cond.frequency_range_hz)
                 origin = str(cond.modes_file)
             else:
+                # the model validator requires exactly one of modes and modes_file
+                assert cond.modes is not None
                 freqs = np.array([m if isinstance(m, float | int) else m.frequency_hz
                                   for m in cond.modes], dtype=float)
                 labels = tuple("" if isinstance(m, float | int) else m.label

@@ -40,7 +40,7 @@ from railmodal.vehicle.droptest import (
 )
 from railmodal.vehicle.energy import ModalEnergy, motion_mode_energy
 from railmodal.vehicle.model import VehicleModel
-from railmodal.vehicle.modes import VehicleModes, damped_hz, vehicle_modes
+from railmodal.vehicle.modes import VehicleModes, vehicle_modes
 from railmodal.vehicle.motion_id import (
     MotionPeak,
     MotionRow,
@@ -326,11 +326,11 @@ def _scored(theory: Mode, method: str, damped_frequency_hz: float | None,
     """One method's estimate (Hz, ζ; None where it found none) against a theoretical mode."""
     return IdentifiedMode(
         label=theory.label, method=method,
-        theoretical_damped_frequency_hz=damped_hz(theory),
+        theoretical_damped_frequency_hz=theory.damped_frequency_hz,
         theoretical_damping_ratio=theory.damping_ratio,
         identified_damped_frequency_hz=damped_frequency_hz,
         identified_damping_ratio=damping_ratio,
-        error_percent=_percent(damped_frequency_hz, damped_hz(theory)),
+        error_percent=_percent(damped_frequency_hz, theory.damped_frequency_hz),
         damping_error_percent=_percent(damping_ratio, theory.damping_ratio),
     )
 
@@ -450,12 +450,12 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
         energy = weights * np.abs(np.asarray(mode.shape)) ** 2
         label = f"equipment {MOTIONS[int(np.argmax(energy))]}"
         near = [m for m in era
-                if abs(damped_hz(m) / damped_hz(mode) - 1) < 0.01]
+                if abs(m.damped_frequency_hz / mode.damped_frequency_hz - 1) < 0.01]
         if not near:
             added.append(replace(mode, label=label, shape=np.zeros(len(channel_names),
                                                                      dtype=complex),
                                  extra={**mode.extra, "from": "equipment relative motion"}))
-    added.sort(key=damped_hz)
+    added.sort(key=lambda m: m.damped_frequency_hz)
     return replace(era, modes=tuple(added))
 
 
@@ -523,9 +523,9 @@ def identify_condition(
         same = [m for m in era if m.label == mode.label]
         if not same:
             same = sorted((m for m in era if motion_type(m.label) == kind),
-                          key=lambda m: abs(damped_hz(m) - damped_hz(mode)))
+                          key=lambda m: abs(m.damped_frequency_hz - mode.damped_frequency_hz))
         found: Mode | None = same[0] if same else None
-        rows.append(_scored(mode, "era", None if found is None else damped_hz(found),
+        rows.append(_scored(mode, "era", None if found is None else found.damped_frequency_hz,
                             None if found is None else found.damping_ratio))
         candidates = [p for name, p in peaks.items() if motion_type(name) == kind]
         peak = max(candidates, key=lambda p: p.magnitude) if candidates else None

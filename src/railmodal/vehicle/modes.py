@@ -80,30 +80,6 @@ class VehicleModes:
     state_indices: tuple[tuple[int, ...], ...]
 
 
-def damped_hz(mode: Mode) -> float:
-    """Return the damped natural frequency of a mode.
-
-    :attr:`railmodal.modal.Mode.damped_frequency_hz` is typed ``float | None`` because its
-    constructor accepts ``None`` ("compute it"); ``Mode.__post_init__`` always replaces that
-    by the value, so a constructed mode has a float. This function states that for the type
-    checker.
-
-    Parameters
-    ----------
-    mode : railmodal.modal.Mode
-        A constructed mode.
-
-    Returns
-    -------
-    float
-        Its damped natural frequency in Hz (0 for an overdamped mode).
-    """
-    value = mode.damped_frequency_hz
-    if value is None:  # not reached: Mode.__post_init__ fills it in
-        raise TypeError("Mode.damped_frequency_hz was not computed")
-    return value
-
-
 def state_matrix(model: VehicleModel) -> np.ndarray:
     """Return the first-order system matrix ``A = [[0, I], [-M⁻¹K, -M⁻¹C]]``.
 

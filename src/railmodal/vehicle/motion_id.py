@@ -33,7 +33,6 @@ import numpy as np
 
 from railmodal.identify.fft_peaks import SpectrumPeaks, fft_peak_frequencies
 from railmodal.modal import ModeSet
-from railmodal.vehicle.modes import damped_hz
 from railmodal.vehicle.sensors import MOTION_TYPES
 
 
@@ -319,7 +318,7 @@ def select_motion_rows(
         same = [m for m in era if motion_type(m.label) == kind] if era is not None else []
         era_condition = condition
         if same:
-            pole = min(same, key=lambda m: abs(damped_hz(m) - peak.damped_frequency_hz))
+            pole = min(same, key=lambda m: abs(m.damped_frequency_hz - peak.damped_frequency_hz))
         else:  # not in that condition's ERA modes: the strongest such pole of any condition
             others = [(m.extra.get("energy_share", 0.0), name, m)
                       for name, modes in era_sets.items() if modes is not None
@@ -327,7 +326,7 @@ def select_motion_rows(
             pole = None
             if others:
                 _, era_condition, pole = max(others, key=lambda item: item[0])
-        if pole is not None and abs(damped_hz(pole) / peak.damped_frequency_hz
+        if pole is not None and abs(pole.damped_frequency_hz / peak.damped_frequency_hz
                                     - 1) > ERA_FFT_CONSISTENCY:
             pole = None  # the two identifications disagree: no ERA value for this motion
         if pole is not None:
@@ -377,7 +376,7 @@ def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[Motion
             continue
         mode = by_label.get(row.era_label) if row.era_label else None
         if mode is None or motion_type(mode.label) != row.motion_type:
-            mode = min(candidates, key=lambda m: abs(damped_hz(m) - row_hz))
+            mode = min(candidates, key=lambda m: abs(m.damped_frequency_hz - row_hz))
         zeta_err = None
         if row.era_damping_ratio is not None and mode.damping_ratio:
             zeta_err = 100 * (row.era_damping_ratio - mode.damping_ratio) / mode.damping_ratio

@@ -27,7 +27,7 @@ import numpy as np
 
 from railmodal.vehicle.droptest import DropResponse
 from railmodal.vehicle.model import VehicleModel
-from railmodal.vehicle.modes import VehicleModes, damped_hz
+from railmodal.vehicle.modes import VehicleModes
 
 
 @dataclass(frozen=True)
@@ -208,7 +208,7 @@ def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
     if settings.profile == "step":
         g = settings.gravity_m_s2 or model.parameters.gravity_m_s2
         fall = float(np.sqrt(2 * h / g))
-        periods = [1 / damped_hz(m) for m in modes.damped if not m.overdamped]
+        periods = [1 / m.damped_frequency_hz for m in modes.damped if not m.overdamped]
         shortest = min(periods)
         if fall > shortest:
             warnings.append(ValidityWarning(

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from railmodal.errors import InputError
+from railmodal.io._oserror import file_access_message
 from railmodal.recording import DIRECTIONS, Channel
 from railmodal.units import canonical_unit
 
@@ -36,12 +37,8 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
             "(corrupt header, or too large a file)",
             source=path,
         ) from None
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=path) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, expected a file", source=path) from None
-    except PermissionError:
-        raise InputError("permission denied", source=path) from None
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        raise InputError(file_access_message(exc), source=path) from None
     except Exception as exc:
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if len(reason) > 160:
@@ -229,7 +226,7 @@ def _text_list(value: Any, n: int | None = None) -> list[str] | None:
     return out
 
 
-def _scalar(value: Any, key: str, source: str | Path | None) -> float:
+def _scalar(value: Any, key: str | None, source: str | Path | None) -> float:
     import numpy as np
 
     array = np.asarray(value)
@@ -421,7 +418,7 @@ def printed_resolution(texts: Any) -> Any:
     return out
 
 
-def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
+def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "time",
                    resolution_s: Any = None) -> float:
     """Sampling rate in Hz from a time vector in s; it must be evenly spaced.
 
@@ -447,7 +444,7 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
     return time_rate(time_s, source, key, resolution_s)[0]
 
 
-def time_rate(time_s: Any, source: str | Path | None, key: str = "time",
+def time_rate(time_s: Any, source: str | Path | None, key: str | None = "time",
               resolution_s: Any = None) -> tuple[float, bool]:
     """Like :func:`rate_from_time`, also saying whether the rate had to be estimated.
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -271,7 +272,7 @@ def read_csv(
         sensitivities=per_column("sensitivities"),
         source=path,
     )
-    metadata = {
+    metadata: dict[str, Any] = {
         k: v for k, v in comments.items() if k not in (*_RATE_KEYS, "start_time_s", *_PER_COLUMN)
     }
     metadata.update({"source_file": str(path), "source_format": "csv"})

@@ -102,7 +102,7 @@ def _split_lines_until_delimiter(
     buf: bytes, pos: int, line_no: int
 ) -> tuple[list[bytes], int, int, bool]:
     """Lines from ``pos`` up to the next delimiter line; returns (lines, pos, line_no, found)."""
-    lines = []
+    lines: list[bytes] = []
     n = len(buf)
     while pos < n:
         end = buf.find(b"\n", pos)
@@ -590,7 +590,8 @@ def read_uff58_records(path: str | Path) -> tuple[list[Uff58Record], dict[int, i
         Data-set number → count of the other data sets in the file (skipped).
     """
     buf = read_uff_bytes(path)
-    records, others = [], {}
+    records: list[Uff58Record] = []
+    others: dict[int, int] = {}
     with reading(path, "UFF"):
         for block in iter_blocks(buf, path):
             if block.dataset == 58:

@@ -7,6 +7,7 @@ CSV of mode sets are in :mod:`railmodal.io.results`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +19,9 @@ from railmodal.io.writers.npz import write_npz
 from railmodal.io.writers.uff import write_modeset_uff, write_uff58
 from railmodal.recording import Recording
 
-WRITE_FORMATS = {"npz": write_npz, "hdf5": write_hdf5, "uff": write_uff58, "csv": write_csv}
+WRITE_FORMATS: dict[str, Callable[..., Path]] = {
+    "npz": write_npz, "hdf5": write_hdf5, "uff": write_uff58, "csv": write_csv
+}
 """Recording formats that can be written."""
 
 _SUFFIXES = {
