@@ -131,7 +131,14 @@ class Mode:
         return complex(-zeta * wn, wn * math.sqrt(1 - zeta * zeta))
 
     def normalized_shape(self) -> np.ndarray:
-        """Shape scaled so that its largest-magnitude entry is real and equal to 1."""
+        """Return the shape scaled so that its largest-magnitude entry is real and 1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex shape (dimensionless), one entry per coordinate; a copy of the shape
+            unchanged when it is empty or all zero.
+        """
         if self.shape.size == 0:
             return self.shape.copy()
         peak = self.shape[np.argmax(np.abs(self.shape))]
@@ -140,7 +147,18 @@ class Mode:
         return self.shape / peak
 
     def with_label(self, label: str) -> Mode:
-        """Return a copy with another label."""
+        """Return a copy with another label.
+
+        Parameters
+        ----------
+        label : str
+            The new label, e.g. ``"carbody bounce"``.
+
+        Returns
+        -------
+        Mode
+            The same mode with ``label`` replaced.
+        """
         return replace(self, label=label)
 
 
@@ -183,6 +201,16 @@ def modal_phase_collinearity(shape: np.ndarray) -> float:
     1 for a real (normal) mode shape, 0 for a shape with circular phase scatter:
     ``MPC = ((λ1 - λ2) / (λ1 + λ2))²`` with λ the eigenvalues of the 2×2 matrix of
     products of the real and imaginary parts (invariant to the shape's complex scale).
+
+    Parameters
+    ----------
+    shape : numpy.ndarray
+        Complex mode shape, one entry per coordinate (any unit; flattened).
+
+    Returns
+    -------
+    float
+        MPC (dimensionless, 0–1); 0 for an all-zero shape.
     """
     phi = np.asarray(shape, dtype=complex).reshape(-1)
     re, im = phi.real, phi.imag
@@ -199,6 +227,16 @@ def mean_phase_deviation(shape: np.ndarray) -> float:
 
     Magnitude-weighted mean deviation of the entries' phase from the best straight line
     through the shape in the complex plane (0° for a real shape).
+
+    Parameters
+    ----------
+    shape : numpy.ndarray
+        Complex mode shape, one entry per coordinate (any unit; flattened).
+
+    Returns
+    -------
+    float
+        MPD in degrees (0–90); 0 for an all-zero shape.
     """
     phi = np.asarray(shape, dtype=complex).reshape(-1)
     weights = np.abs(phi)
@@ -294,7 +332,23 @@ class ModeSet(Sequence[Mode]):
         return np.column_stack([m.shape for m in self.modes])
 
     def mac(self, other: ModeSet | None = None) -> np.ndarray:
-        """MAC matrix with another set over the common coordinates (AutoMAC if None)."""
+        """Return the MAC matrix with another set over the common coordinates.
+
+        Parameters
+        ----------
+        other : ModeSet, optional
+            The set to compare with; None gives the AutoMAC of this set.
+
+        Returns
+        -------
+        numpy.ndarray
+            MAC values (dimensionless, 0–1), shape ``(len(self), len(other))``.
+
+        Raises
+        ------
+        InputError
+            The two sets share no coordinate name.
+        """
         if other is None:
             return mac_matrix(self.shapes)
         common = [c for c in self.coordinates if c in set(other.coordinates)]
@@ -306,7 +360,23 @@ class ModeSet(Sequence[Mode]):
         return mac_matrix(self.restrict(common).shapes, other.restrict(common).shapes)
 
     def restrict(self, coordinates: Iterable[str]) -> ModeSet:
-        """Return the set with shapes restricted (and reordered) to ``coordinates``."""
+        """Return the set with shapes restricted (and reordered) to ``coordinates``.
+
+        Parameters
+        ----------
+        coordinates : iterable of str
+            Coordinate names of this set, in the wanted order.
+
+        Returns
+        -------
+        ModeSet
+            The same modes with shapes over ``coordinates`` only.
+
+        Raises
+        ------
+        InputError
+            A name is not a coordinate of this set.
+        """
         names = list(coordinates)
         index = {c: i for i, c in enumerate(self.coordinates)}
         missing = [c for c in names if c not in index]
@@ -317,19 +387,32 @@ class ModeSet(Sequence[Mode]):
         return replace(self, modes=modes, coordinates=tuple(names))
 
     def sorted(self) -> ModeSet:
-        """Return the set ordered by undamped natural frequency."""
+        """Return the set ordered by undamped natural frequency.
+
+        Returns
+        -------
+        ModeSet
+            The same modes, ascending in ``frequency_hz`` (stable for ties).
+        """
         order = np.argsort(self.frequencies_hz, kind="stable")
         return replace(self, modes=tuple(self.modes[i] for i in order))
 
     # -- export ------------------------------------------------------------------------
     def to_dict(self, shape_layout: ShapeLayout = "mapping") -> dict[str, Any]:
-        """JSON-serialisable dictionary.
+        """Return the set as a JSON-serialisable dictionary.
 
         Parameters
         ----------
         shape_layout : {"mapping", "list"}
             ``"mapping"`` writes each shape as ``{coordinate: [re, im]}``; ``"list"``
             writes ``[[re, im], ...]`` in the order of ``coordinates``.
+
+        Returns
+        -------
+        dict
+            ``schema_version``, ``source``, ``coordinates``, ``metadata`` and ``modes``
+            (per mode: ``label``, ``frequency_hz`` and ``damped_frequency_hz`` in Hz,
+            ``damping_ratio``, ``overdamped``, the ``extra`` fields and ``shape``).
         """
         modes = []
         for mode in self.modes:
@@ -439,7 +522,15 @@ class ModeSet(Sequence[Mode]):
         )
 
     def table_rows(self) -> list[dict[str, Any]]:
-        """One flat row per mode (no shapes), for tables and CSV."""
+        """Return one flat row per mode (no shapes), for tables and CSV.
+
+        Returns
+        -------
+        list of dict
+            Per mode: ``mode`` (1-based), ``label``, ``frequency_hz`` and
+            ``damped_frequency_hz`` (Hz), ``damping_ratio`` (fraction of critical),
+            ``overdamped``, ``dominant_share`` where known, then the scalar ``extra`` fields.
+        """
         rows = []
         for number, mode in enumerate(self.modes, start=1):
             row: dict[str, Any] = {
@@ -459,11 +550,21 @@ class ModeSet(Sequence[Mode]):
         return rows
 
     def to_dataframe(self) -> Any:
-        """The rows of :meth:`table_rows` as a :class:`pandas.DataFrame` (one row per mode).
+        """Return the rows of :meth:`table_rows` as a :class:`pandas.DataFrame`.
 
         Columns: ``mode`` (1-based), ``label``, ``frequency_hz`` and ``damped_frequency_hz``
         (Hz), ``damping_ratio`` (fraction of critical), ``overdamped``, then the scalar
         ``extra`` fields. Requires pandas (``pip install 'railmodal[pandas]'``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per mode.
+
+        Raises
+        ------
+        MissingDependencyError
+            pandas is not installed.
         """
         from railmodal._optional import require
 
@@ -471,7 +572,18 @@ class ModeSet(Sequence[Mode]):
         return pandas.DataFrame(self.table_rows())
 
     def to_csv(self, include_shapes: bool = True) -> str:
-        """CSV text: one row per mode; shapes as ``<coordinate>_re`` / ``_im`` columns."""
+        """Return CSV text: one row per mode; shapes as ``<coordinate>_re`` / ``_im`` columns.
+
+        Parameters
+        ----------
+        include_shapes : bool, optional
+            Append the real and imaginary shape columns (default True).
+
+        Returns
+        -------
+        str
+            The CSV text, columns of :meth:`table_rows` first, with a header line.
+        """
         rows = self.table_rows()
         if include_shapes:
             for row, mode in zip(rows, self.modes, strict=True):
@@ -482,7 +594,18 @@ class ModeSet(Sequence[Mode]):
 
 
 def rows_to_csv(rows: list[dict[str, Any]]) -> str:
-    """CSV text of dict rows; the header is the union of the keys in first-seen order."""
+    """Return CSV text of dict rows; the header is the union of the keys in first-seen order.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows; a key missing from a row gives an empty cell.
+
+    Returns
+    -------
+    str
+        The CSV text with a header line and newline (LF) line ends.
+    """
     header: list[str] = []
     for row in rows:
         header.extend(k for k in row if k not in header)
@@ -512,4 +635,18 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-jsonable = _jsonable
+def jsonable(value: Any) -> Any:
+    """Return ``value`` converted into JSON-serialisable Python objects.
+
+    Parameters
+    ----------
+    value : object
+        Mappings, lists, tuples, numpy arrays and scalars, complex numbers (nested).
+
+    Returns
+    -------
+    object
+        Mappings become dicts with string keys, sequences and arrays lists, complex values
+        ``[re, im]``, numpy scalars Python numbers, and non-finite floats ``None``.
+    """
+    return _jsonable(value)

@@ -170,12 +170,17 @@ class Recording:
 
     # -- selection ---------------------------------------------------------------------
     def channel_index(self, names: Iterable[str | int]) -> list[int]:
-        """Row indices of channels given by name or 0-based index.
+        """Return the row indices of channels given by name or 0-based index.
 
         Parameters
         ----------
         names : iterable of str or int
             Channel names, or row indices ``0 … n_channels − 1``.
+
+        Returns
+        -------
+        list of int
+            Row indices into ``data``, in the order given.
 
         Raises
         ------
@@ -201,12 +206,17 @@ class Recording:
         return rows
 
     def select(self, names: Sequence[str | int]) -> Recording:
-        """Recording restricted to the given channels, in the given order.
+        """Return the recording restricted to the given channels, in the given order.
 
         Parameters
         ----------
         names : sequence of str or int
             Channel names or 0-based row indices (see :meth:`channel_index`).
+
+        Returns
+        -------
+        Recording
+            The chosen channels (rows copied), same rate and start time; ``checks`` is None.
         """
         rows = self.channel_index(names)
         return replace(
@@ -217,7 +227,21 @@ class Recording:
         )
 
     def slice_time(self, start_s: float | None = None, stop_s: float | None = None) -> Recording:
-        """Recording restricted to ``start_s ≤ t < stop_s`` (absolute times in s; a view)."""
+        """Return the recording restricted to ``start_s ≤ t < stop_s`` (absolute times in s).
+
+        Parameters
+        ----------
+        start_s : float, optional
+            First time kept, in s on the recording's clock (default: the start).
+        stop_s : float, optional
+            Time in s before which the slice ends (default: the end).
+
+        Returns
+        -------
+        Recording
+            The samples with ``start_s ≤ t < stop_s``, sharing memory with this one; its
+            ``start_time_s`` is the time of its first sample.
+        """
         first = 0 if start_s is None else round((start_s - self.start_time_s) * self.sample_rate_hz)
         last = (
             self.n_samples
@@ -234,7 +258,21 @@ class Recording:
         return self._samples(first, last)
 
     def slice_samples(self, first: int, last: int) -> Recording:
-        """Recording restricted to samples ``first ≤ k < last`` (0-based; a view)."""
+        """Return the recording restricted to samples ``first ≤ k < last`` (0-based; a view).
+
+        Parameters
+        ----------
+        first : int
+            First sample kept (0-based).
+        last : int
+            Sample before which the slice ends.
+
+        Returns
+        -------
+        Recording
+            The samples ``first ≤ k < last``, sharing memory with this one; its
+            ``start_time_s`` is the time of sample ``first`` in s.
+        """
         first, last = max(0, int(first)), min(self.n_samples, int(last))
         if last <= first:
             raise InputError(
@@ -254,7 +292,14 @@ class Recording:
 
     # -- channel table ----------------------------------------------------------------
     def channel_table(self) -> list[dict[str, Any]]:
-        """One dict per channel: ``name, node, direction, unit, quantity, sensitivity``."""
+        """Return one dict per channel: ``name, node, direction, unit, quantity, sensitivity``.
+
+        Returns
+        -------
+        list of dict
+            Per channel: ``name``, ``node``, ``direction``, ``unit``, ``quantity`` and
+            ``sensitivity`` (in the channel's unit per V, or None).
+        """
         return [
             {
                 "name": c.name,
@@ -268,12 +313,23 @@ class Recording:
         ]
 
     def with_metadata(self, **items: Any) -> Recording:
-        """Copy with ``metadata`` updated by ``items`` (samples shared)."""
+        """Return a copy with ``metadata`` updated by ``items`` (samples shared).
+
+        Parameters
+        ----------
+        **items : object
+            Metadata keys and values to add or replace.
+
+        Returns
+        -------
+        Recording
+            A copy sharing the samples, with the updated ``metadata``.
+        """
         return replace(self, metadata={**self.metadata, **items})
 
     # -- preparation ------------------------------------------------------------------
     def converted(self, unit: str, channels: Sequence[str | int] | None = None) -> Recording:
-        """Copy with the given channels (default: all of the same quantity) in ``unit``.
+        """Return a copy with the given channels (default: all of the same quantity) in ``unit``.
 
         Parameters
         ----------
@@ -282,6 +338,11 @@ class Recording:
         channels : sequence of str or int, optional
             Channels to convert. By default every channel whose unit measures the same
             quantity as ``unit``; the others are left as they are.
+
+        Returns
+        -------
+        Recording
+            A copy with the converted samples and units; ``checks`` is None.
 
         Raises
         ------
@@ -310,12 +371,17 @@ class Recording:
         return replace(self, data=data, channels=tuple(new_channels), checks=None)
 
     def detrended(self, kind: str = "linear") -> Recording:
-        """Copy with the mean or the best-fit line removed from every channel.
+        """Return a copy with the mean or the best-fit line removed from every channel.
 
         Parameters
         ----------
         kind : {"linear", "constant"}
             ``"constant"`` removes the mean, ``"linear"`` the least-squares line.
+
+        Returns
+        -------
+        Recording
+            A copy with the trend removed (same unit); ``checks`` is None.
         """
         from railmodal.signal.preprocess import detrend
 
@@ -327,7 +393,7 @@ class Recording:
         cutoff_hz: float | tuple[float, float],
         order: int = 4,
     ) -> Recording:
-        """Zero-phase Butterworth filtered copy.
+        """Return a zero-phase Butterworth filtered copy.
 
         Parameters
         ----------
@@ -338,7 +404,11 @@ class Recording:
         order : int
             One-pass Butterworth order (the forward–backward pass doubles it).
 
-        See :func:`railmodal.signal.preprocess.filter_zero_phase`.
+        Returns
+        -------
+        Recording
+            The filtered copy (same unit, rate and length); ``checks`` is None. See
+            :func:`railmodal.signal.preprocess.filter_zero_phase`.
         """
         from railmodal.signal.preprocess import filter_zero_phase
 
@@ -346,12 +416,17 @@ class Recording:
         return replace(self, data=data, checks=None)
 
     def decimated(self, factor: int) -> Recording:
-        """Anti-aliased copy at ``sample_rate_hz / factor``.
+        """Return an anti-aliased copy at ``sample_rate_hz / factor``.
 
         Parameters
         ----------
         factor : int
             Integer decimation factor ≥ 1 (see :func:`railmodal.signal.preprocess.decimate`).
+
+        Returns
+        -------
+        Recording
+            The decimated copy at ``sample_rate_hz / factor`` Hz; ``checks`` is None.
         """
         from railmodal.signal.preprocess import decimate
 
@@ -361,13 +436,18 @@ class Recording:
         )
 
     def resampled(self, sample_rate_hz: float) -> Recording:
-        """Copy resampled to a new rate (polyphase, anti-aliased).
+        """Return a copy resampled to a new rate (polyphase, anti-aliased).
 
         Parameters
         ----------
         sample_rate_hz : float
             Wanted rate in Hz; the rate reached (a rational multiple of the current one, see
             :func:`railmodal.signal.preprocess.resample`) is stored.
+
+        Returns
+        -------
+        Recording
+            The resampled copy at the rate reached, in Hz; ``checks`` is None.
         """
         from railmodal.signal.preprocess import resample
 
@@ -381,6 +461,11 @@ class Recording:
         Channel attributes become coordinates along ``channel`` (``node``, ``direction``,
         ``unit``, ``sensitivity``); ``time`` is in s; ``sample_rate_hz`` and the metadata
         are attributes. Requires the optional package ``xarray``.
+
+        Returns
+        -------
+        xarray.DataArray
+            The samples with dims ``("channel", "time")``, channel coordinates and attributes.
 
         Raises
         ------

@@ -56,6 +56,19 @@ class _Strict(BaseModel):
 def parse_orders(text: str | int | list[int], field: str = "orders") -> tuple[int, ...]:
     """Parse an order list: ``"1-5"``, ``"1,3,5-7"``, an integer or a list of integers.
 
+    Parameters
+    ----------
+    text : str or int or list of int
+        The orders (dimensionless harmonic numbers), as written in the plan or on the
+        command line.
+    field : str, optional
+        Name used in error messages (default ``"orders"``).
+
+    Returns
+    -------
+    tuple of int
+        The orders, in the order given (ranges expanded), each ≥ 1.
+
     Raises
     ------
     InputError
@@ -108,6 +121,16 @@ def parse_range(text: str, field: str, default_step: float, minimum: float,
         Largest allowed value (physically plausible bound).
     unit : str
         Unit named in the message.
+
+    Returns
+    -------
+    numpy.ndarray
+        The grid values, in the unit of ``field``, from ``a`` to ``b`` inclusive.
+
+    Raises
+    ------
+    InputError
+        Not one to three finite numbers, or a value outside ``minimum``–``maximum``.
     """
     parts = str(text).split(":")
     try:
@@ -151,7 +174,22 @@ def _grid(start: float, stop: float, step: float | None, count: int | None, fiel
 
 # -- schema ----------------------------------------------------------------------------
 class RangeSpec(_Strict):
-    """An inclusive grid ``start…stop`` by ``step`` or with ``count`` points."""
+    """An inclusive grid ``start…stop`` by ``step`` or with ``count`` points.
+
+    The unit is that of the key holding the grid (km/h for ``speed_kmh``, m for
+    ``diameter_m``).
+
+    Attributes
+    ----------
+    start : float
+        First value, ≥ 0.
+    stop : float
+        Last value, ≥ 0 (included).
+    step : float, optional
+        Spacing, > 0; give it or ``count``, not both.
+    count : int, optional
+        Number of evenly spaced values, ≥ 1; give it or ``step``, not both.
+    """
 
     start: float = Field(ge=0)
     stop: float = Field(ge=0)
@@ -173,7 +211,24 @@ Orders = list[Annotated[int, Field(ge=1)]] | str | Annotated[int, Field(ge=1)]
 
 
 class BandCriterionSpec(_Strict):
-    """A criterion with explicit factors (``kind: band``)."""
+    """A criterion with explicit factors (``kind: band``).
+
+    A mode is violated when ``lower_factor ≤ f / f_n ≤ upper_factor`` for an excitation
+    frequency ``f`` and natural frequency ``f_n`` (both Hz).
+
+    Attributes
+    ----------
+    kind : {"band"}
+        The criterion type.
+    lower_factor : float
+        Lower end of the forbidden ratio band, 0 < factor < 1 (dimensionless).
+    upper_factor : float
+        Upper end of the forbidden ratio band, > 1 (dimensionless).
+    modes : {"all", "first"}
+        Check every mode, or only the lowest one.
+    description : str
+        Free text shown with the criterion.
+    """
 
     kind: Literal["band"]
     lower_factor: float = Field(gt=0, lt=1)
@@ -183,7 +238,22 @@ class BandCriterionSpec(_Strict):
 
 
 class TransmissibilityCriterionSpec(_Strict):
-    """A criterion whose band comes from Eq. 13 (``kind: transmissibility``)."""
+    """A criterion whose band comes from Eq. 13 (``kind: transmissibility``).
+
+    Attributes
+    ----------
+    kind : {"transmissibility"}
+        The criterion type.
+    damping_low : float
+        Lowest damping ratio considered, 0 < ζ < 1 (dimensionless, default 0.001).
+    damping_high : float
+        Highest damping ratio considered, 0 < ζ < 1 (dimensionless, default 0.05).
+    threshold : float
+        Transmissibility rise that defines the band edges, > 0 (dimensionless, default
+        0.03).
+    modes : {"all", "first"}
+        Check every mode, or only the lowest one.
+    """
 
     kind: Literal["transmissibility"]
     damping_low: float = Field(default=0.001, gt=0, lt=1)
@@ -203,26 +273,72 @@ class _ExcitationBase(_Strict):
 
 
 class WheelPolygonSpec(_ExcitationBase):
-    """Wheel polygon orders (Eq. 15); orders default to 1–20."""
+    """Wheel polygon orders (Eq. 15); orders default to 1–20.
+
+    Attributes
+    ----------
+    kind : {"wheel_polygon"}
+        The excitation type.
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["wheel_polygon"]
 
 
 class WheelRotationSpec(_ExcitationBase):
-    """Wheel rotation harmonics."""
+    """Wheel rotation harmonics.
+
+    Attributes
+    ----------
+    kind : {"wheel_rotation"}
+        The excitation type.
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["wheel_rotation"]
 
 
 class MotorRotationSpec(_ExcitationBase):
-    """Motor shaft rotation from the gear ratio."""
+    """Motor shaft rotation from the gear ratio.
+
+    Attributes
+    ----------
+    kind : {"motor_rotation"}
+        The excitation type.
+    gear_ratio : float
+        Motor speed / wheel speed, > 0 (dimensionless).
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["motor_rotation"]
     gear_ratio: Positive
 
 
 class GearMeshSpec(_ExcitationBase):
-    """Gear mesh from gear ratio and pinion tooth count."""
+    """Gear mesh from gear ratio and pinion tooth count.
+
+    Attributes
+    ----------
+    kind : {"gear_mesh"}
+        The excitation type.
+    gear_ratio : float
+        Motor speed / wheel speed, > 0 (dimensionless).
+    pinion_teeth : int
+        Teeth on the pinion (motor-side gear), ≥ 1.
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["gear_mesh"]
     gear_ratio: Positive
@@ -230,21 +346,57 @@ class GearMeshSpec(_ExcitationBase):
 
 
 class RailCorrugationSpec(_ExcitationBase):
-    """Rail corrugation of one wavelength."""
+    """Rail corrugation of one wavelength.
+
+    Attributes
+    ----------
+    kind : {"rail_corrugation"}
+        The excitation type.
+    wavelength_m : float
+        Corrugation wavelength in m, > 0.
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["rail_corrugation"]
     wavelength_m: Positive
 
 
 class SleeperPassingSpec(_ExcitationBase):
-    """Sleeper passing."""
+    """Sleeper passing.
+
+    Attributes
+    ----------
+    kind : {"sleeper_passing"}
+        The excitation type.
+    spacing_m : float
+        Sleeper spacing in m, > 0 (default 0.6).
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["sleeper_passing"]
     spacing_m: Positive = 0.6
 
 
 class FixedSpec(_ExcitationBase):
-    """A speed-independent source."""
+    """A speed-independent source.
+
+    Attributes
+    ----------
+    kind : {"fixed"}
+        The excitation type.
+    frequency_hz : float
+        Its frequency in Hz, > 0.
+    name : str, optional
+        Name shown in results (default: derived from the kind).
+    orders : str or int or list of int, optional
+        Harmonic orders (dimensionless), parsed by :func:`parse_orders`.
+    """
 
     kind: Literal["fixed"]
     frequency_hz: Positive
@@ -258,14 +410,37 @@ ExcitationSpec = Annotated[
 
 
 class ModeSpec(_Strict):
-    """One mode listed in the plan."""
+    """One mode listed in the plan.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Natural frequency in Hz, > 0.
+    label : str
+        Name shown in results, e.g. ``"frame torsion"``.
+    """
 
     frequency_hz: Positive
     label: str = ""
 
 
 class ConditionSpec(_Strict):
-    """Modes of a component in one condition: listed (``modes``) or from a mode-set file."""
+    """Modes of a component in one condition: listed (``modes``) or from a mode-set file.
+
+    Attributes
+    ----------
+    name : str
+        Name of the load condition, e.g. ``"AW0"``.
+    modes : list of float or ModeSpec, optional
+        The modes, as natural frequencies in Hz or :class:`ModeSpec`; give this or
+        ``modes_file``.
+    modes_file : str, optional
+        A mode-set JSON file (relative to the plan file's folder); give this or ``modes``.
+    max_modes : int, optional
+        Keep only the lowest ``max_modes`` modes (after ``frequency_range_hz``), ≥ 1.
+    frequency_range_hz : (float, float), optional
+        Keep modes with ``lo ≤ f ≤ hi`` (Hz), e.g. to drop rigid-body modes.
+    """
 
     name: str = ""
     modes: list[Positive | ModeSpec] | None = None
@@ -283,7 +458,29 @@ class ConditionSpec(_Strict):
 
 
 class ComponentSpec(_Strict):
-    """A component: its criteria and its modes per condition."""
+    """A component: its criteria and its modes per condition.
+
+    Give either ``conditions`` or the mode keys directly (one unnamed condition).
+
+    Attributes
+    ----------
+    name : str
+        Name of the component, e.g. ``"bogie frame"`` (not empty).
+    criteria : list of str
+        Names of the criteria that apply (built-in or defined in the plan); default
+        :data:`DEFAULT_CRITERIA`.
+    conditions : list of ConditionSpec, optional
+        The modes per load condition.
+    modes : list of float or ModeSpec, optional
+        The modes, as natural frequencies in Hz or :class:`ModeSpec`; give this or
+        ``modes_file``.
+    modes_file : str, optional
+        A mode-set JSON file (relative to the plan file's folder); give this or ``modes``.
+    max_modes : int, optional
+        Keep only the lowest ``max_modes`` modes (after ``frequency_range_hz``), ≥ 1.
+    frequency_range_hz : (float, float), optional
+        Keep modes with ``lo ≤ f ≤ hi`` (Hz), e.g. to drop rigid-body modes.
+    """
 
     name: str = Field(min_length=1)
     criteria: list[str] = Field(default_factory=lambda: list(DEFAULT_CRITERIA), min_length=1)
@@ -305,7 +502,13 @@ class ComponentSpec(_Strict):
         return self
 
     def condition_specs(self) -> list[ConditionSpec]:
-        """The conditions (one unnamed condition for the shorthand form)."""
+        """Return the conditions (one unnamed condition for the shorthand form).
+
+        Returns
+        -------
+        list of ConditionSpec
+            ``conditions`` as given, or one condition made of the component's own mode keys.
+        """
         if self.conditions is not None:
             return self.conditions
         return [ConditionSpec(modes=self.modes, modes_file=self.modes_file,
@@ -314,7 +517,24 @@ class ComponentSpec(_Strict):
 
 
 class PlanSpec(_Strict):
-    """The whole plan file."""
+    """The whole plan file.
+
+    Attributes
+    ----------
+    title : str
+        Title shown in results.
+    speed_kmh : RangeSpec or list of float or float
+        Running speeds in km/h, ≥ 0.
+    diameter_m : RangeSpec or list of float or float
+        Wheel rolling diameters in m, > 0 (default 0.84).
+    criteria : dict of str to criterion spec
+        Criteria defined by the plan (:class:`BandCriterionSpec` or
+        :class:`TransmissibilityCriterionSpec`), by name.
+    excitations : list of excitation spec
+        The excitation catalogue (at least one).
+    components : list of ComponentSpec
+        The components to check (at least one).
+    """
 
     title: str = ""
     speed_kmh: RangeSpec | list[NonNegative] | NonNegative
@@ -411,8 +631,9 @@ def _excitation(item, index: int) -> exc.Excitation:
 
 
 def select_modes(modes: ModeSet, max_modes: int | None = None,
-                 frequency_range_hz: tuple[float, float] | None = None):
-    """Frequencies (Hz) and labels of a mode set, sorted, optionally restricted.
+                 frequency_range_hz: tuple[float, float] | None = None,
+                 ) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Return the frequencies (Hz) and labels of a mode set, sorted, optionally restricted.
 
     Parameters
     ----------
@@ -422,6 +643,13 @@ def select_modes(modes: ModeSet, max_modes: int | None = None,
         Keep only the lowest ``max_modes`` (after the frequency range).
     frequency_range_hz : (float, float), optional
         Keep modes with ``lo ≤ f ≤ hi`` (Hz), e.g. to drop rigid-body modes.
+
+    Returns
+    -------
+    frequencies_hz : numpy.ndarray
+        Natural frequencies in Hz, ascending.
+    labels : tuple of str
+        The matching mode labels.
     """
     freqs = modes.frequencies_hz
     labels = modes.labels
@@ -451,6 +679,12 @@ def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
         written in the plan (:func:`railmodal.io.plan.load_plan_file` reads them).
     source : str
         Name of the plan (file) used in error messages.
+
+    Returns
+    -------
+    FrequencyPlan
+        The plan: speed and diameter grids, excitations and one case per component and
+        condition.
 
     Raises
     ------
