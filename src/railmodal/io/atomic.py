@@ -331,7 +331,19 @@ def prune_stale_temporaries(target: str | os.PathLike[str]) -> list[Path]:
 
 
 def glob_escape(text: str) -> str:
-    """Escape the glob metacharacters of ``text``."""
+    """Return ``text`` with its glob metacharacters escaped.
+
+    Parameters
+    ----------
+    text : str
+        A file name or part of one.
+
+    Returns
+    -------
+    str
+        ``text`` with ``*``, ``?`` and ``[`` wrapped in brackets, so that a glob matches it
+        literally.
+    """
     return re.sub(r"([*?\[])", r"[\1]", text)
 
 
@@ -454,6 +466,11 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = "") -> Iterator[Path
         Suffix of the temporary name (some writers choose the format by suffix); the
         target's suffix by default.
 
+    Yields
+    ------
+    Path
+        The temporary file to write (in the target's folder).
+
     Raises
     ------
     InputError
@@ -470,12 +487,38 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = "") -> Iterator[Path
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Destination; ``"-"`` or a FIFO receive the text as a stream.
+    text : str
+        The content.
+
+    Raises
+    ------
+    InputError
+        The target cannot be written.
+    """
     with atomic_write(path, "w", newline="") as handle:
         handle.write(text)
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically."""
+    """Write ``data`` to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Destination; ``"-"`` or a FIFO receive the bytes as a stream.
+    data : bytes
+        The content.
+
+    Raises
+    ------
+    InputError
+        The target cannot be written.
+    """
     with atomic_write(path, "wb") as handle:
         handle.write(data)

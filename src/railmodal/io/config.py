@@ -20,6 +20,16 @@ ModelT = TypeVar("ModelT", bound=BaseModel)
 def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Parse a ``.yaml``/``.yml`` or ``.toml`` file into a dictionary.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The configuration file; its suffix selects the parser.
+
+    Returns
+    -------
+    dict
+        The settings (units in the key names, as the schemas define them).
+
     Raises
     ------
     InputError
@@ -88,6 +98,18 @@ _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
 def load_yaml_text(text: str, source: str | os.PathLike[str] | None = None) -> Any:
     """Parse YAML like :func:`yaml.safe_load`, but refuse duplicate keys (with their lines).
 
+    Parameters
+    ----------
+    text : str
+        The YAML text.
+    source : str or os.PathLike, optional
+        The file it came from, named in errors.
+
+    Returns
+    -------
+    object
+        The parsed document (mapping, list, scalar or None for an empty text).
+
     Raises
     ------
     InputError
@@ -134,6 +156,25 @@ def validate_model(
 
     The message names the first offending field as a dotted path and says what was
     expected, e.g. ``vehicle.yaml: field 'carbody.mass_kg': Input should be greater than 0``.
+
+    Parameters
+    ----------
+    model : type of pydantic.BaseModel
+        The schema.
+    data : object
+        The parsed configuration.
+    source : str or os.PathLike, optional
+        The file it came from, named in errors.
+
+    Returns
+    -------
+    pydantic.BaseModel
+        The validated ``model`` instance.
+
+    Raises
+    ------
+    InputError
+        ``data`` does not follow ``model`` (the count of further problems is appended).
     """
     try:
         return model.model_validate(data)

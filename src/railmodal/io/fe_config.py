@@ -23,12 +23,24 @@ BUILTIN_FRAME_SOURCE = "built-in frame.yaml"
 
 
 def builtin_frame_text() -> str:
-    """The commented YAML of the built-in frame configuration (``railmodal fem template``)."""
+    """Return the commented YAML of the built-in frame configuration (``railmodal fem template``).
+
+    Returns
+    -------
+    str
+        The YAML text (units in the key names: m, kg, Pa, N/m).
+    """
     return resources.files("railmodal.data").joinpath("fem/frame.yaml").read_text("utf-8")
 
 
 def builtin_frame_data() -> dict[str, Any]:
-    """The built-in frame configuration as a plain dictionary, to edit before validation."""
+    """Return the built-in frame configuration as a plain dictionary, to edit before validation.
+
+    Returns
+    -------
+    dict
+        The parsed YAML of :func:`builtin_frame_text`.
+    """
     import yaml
 
     data = yaml.safe_load(builtin_frame_text())
@@ -49,7 +61,25 @@ def builtin_frame_config() -> FEConfig:
 
 
 def fe_config_from_data(data: Any, source: str | os.PathLike[str] | None = None) -> FEConfig:
-    """Validate a parsed configuration mapping; errors name ``source`` and the field."""
+    """Validate a parsed configuration mapping; errors name ``source`` and the field.
+
+    Parameters
+    ----------
+    data : object
+        The parsed configuration (a mapping of settings, units in the key names).
+    source : str or os.PathLike, optional
+        The file it came from, named in errors.
+
+    Returns
+    -------
+    FEConfig
+        The validated configuration.
+
+    Raises
+    ------
+    InputError
+        A field outside the schema, named by its dotted path.
+    """
     from railmodal.fem.config import FEConfig
     from railmodal.io.config import validate_model
 
@@ -65,6 +95,11 @@ def load_fe_config(path: str | os.PathLike[str]) -> FEConfig:
         The file. A ``mesh:`` path inside it is relative to the file's folder (resolved
         when the model is built).
 
+    Returns
+    -------
+    FEConfig
+        The validated configuration.
+
     Raises
     ------
     InputError
@@ -76,7 +111,7 @@ def load_fe_config(path: str | os.PathLike[str]) -> FEConfig:
 
 
 def read_config_mesh(config: FEConfig, base_dir: str | os.PathLike[str] = ".") -> SolidMesh | None:
-    """The mesh file named by ``config.mesh``, read (None for the built-in frame).
+    """Return the mesh file named by ``config.mesh``, read (None for the built-in frame).
 
     Parameters
     ----------
@@ -84,6 +119,11 @@ def read_config_mesh(config: FEConfig, base_dir: str | os.PathLike[str] = ".") -
         The configuration.
     base_dir : str or path-like
         Folder against which a relative ``mesh`` path is resolved (the config file's).
+
+    Returns
+    -------
+    SolidMesh or None
+        The mesh (coordinates in m), or None when ``config`` names no mesh file.
 
     Raises
     ------
@@ -110,6 +150,27 @@ def build_fe_model(
 
     See :func:`read_config_mesh` and :func:`railmodal.fem.analysis.build_model`; ``source``
     (the config file's name) prefixes error messages.
+
+    Parameters
+    ----------
+    config : FEConfig
+        The validated configuration.
+    base_dir : str or os.PathLike, optional
+        Folder against which a relative ``mesh`` path is resolved (the config file's).
+    source : str, optional
+        Name of the configuration file, prefixed to error messages.
+    progress : callable, optional
+        Progress callback (see :mod:`railmodal.progress`).
+
+    Returns
+    -------
+    FEModel
+        The assembled model (SI units: m, kg, N).
+
+    Raises
+    ------
+    InputError
+        Missing or unreadable mesh file, or a configuration the model cannot be built from.
     """
     from railmodal.fem.analysis import build_model
 

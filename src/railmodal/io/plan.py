@@ -64,6 +64,8 @@ def load_plan_file(path: str | os.PathLike[str]) -> FrequencyPlan:
     Returns
     -------
     FrequencyPlan
+        The plan with its mode sets read: speeds in km/h, diameters in m, frequencies in
+        Hz.
 
     Raises
     ------
@@ -80,7 +82,13 @@ def load_plan_file(path: str | os.PathLike[str]) -> FrequencyPlan:
 
 
 def template_text() -> str:
-    """The commented example plan printed by ``railmodal plan template``."""
+    """Return the commented example plan printed by ``railmodal plan template``.
+
+    Returns
+    -------
+    str
+        The YAML text shipped as ``railmodal/data/plans/template.yaml``.
+    """
     return (resources.files("railmodal") / "data" / "plans" / "template.yaml").read_text(
         encoding="utf-8"
     )

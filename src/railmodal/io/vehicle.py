@@ -27,6 +27,16 @@ def load_vehicle_file(path: str | os.PathLike[str]) -> VehicleParameters:
     A top-level ``extends: <preset>`` key takes every value not given in the file from a
     shipped preset (deep merge).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.yaml``/``.yml``/``.toml`` file (SI units in the key names).
+
+    Returns
+    -------
+    VehicleParameters
+        The validated parameters.
+
     Raises
     ------
     InputError
@@ -46,7 +56,25 @@ def load_vehicle_file(path: str | os.PathLike[str]) -> VehicleParameters:
 def resolve_vehicle(
     preset: str | None, vehicle_file: str | os.PathLike[str] | None
 ) -> VehicleParameters:
-    """Parameters from a file if given, else from a preset (default preset if neither)."""
+    """Return the parameters from a file if given, else from a preset (default preset if neither).
+
+    Parameters
+    ----------
+    preset : str, optional
+        Name of a shipped parameter set (see ``railmodal vehicle presets``).
+    vehicle_file : str or os.PathLike, optional
+        A vehicle parameter file (see :func:`load_vehicle_file`); it takes precedence.
+
+    Returns
+    -------
+    VehicleParameters
+        The validated parameters.
+
+    Raises
+    ------
+    InputError
+        Unknown preset or a bad file.
+    """
     from railmodal.vehicle.presets import DEFAULT_PRESET, load_preset
 
     if preset and vehicle_file:

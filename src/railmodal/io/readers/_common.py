@@ -26,6 +26,23 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
     ``InputError`` passes through unchanged and ``KeyboardInterrupt`` is not caught. A
     ``MemoryError`` (typically a corrupt size field) becomes an ``InputError`` saying so;
     everything else becomes ``"<path>: not a readable <what> file (<reason>)"``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file being read, named in the message.
+    what : str
+        The format, for the message (e.g. ``"UFF"``).
+
+    Yields
+    ------
+    None
+        Control, with the exceptions of the block translated.
+
+    Raises
+    ------
+    InputError
+        For any exception of the block except :class:`KeyboardInterrupt`.
     """
     try:
         yield
@@ -47,7 +64,20 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
 
 
 def one_line(text: str | None, limit: int = 300) -> str | None:
-    """``text`` with control characters escaped and cut to ``limit`` characters."""
+    """Return ``text`` with control characters escaped and cut to ``limit`` characters.
+
+    Parameters
+    ----------
+    text : str or None
+        The text, e.g. a header field of a file.
+    limit : int, optional
+        Most characters kept (default 300); a longer text ends in ``"..."``.
+
+    Returns
+    -------
+    str or None
+        The printable text, or None for None.
+    """
     if text is None:
         return None
     cleaned = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in str(text))
@@ -55,9 +85,21 @@ def one_line(text: str | None, limit: int = 300) -> str | None:
 
 
 def normalise_direction(text: Any) -> str | None:
-    """Direction ``"+x".."-z"`` from ``"x"``, ``"+X"``, ``"X-"``, ``"-y"``; ``""`` if blank.
+    """Return the direction ``"+x".."-z"`` from ``"x"``, ``"+X"``, ``"X-"``, ``"-y"``.
 
-    Returns ``None`` for a text that is not a translational direction (e.g. ``"RX"``).
+    ``""`` for a blank; ``None`` for a text that is not a translational direction (e.g.
+    ``"RX"``).
+
+    Parameters
+    ----------
+    text : object
+        The direction as stored (str, bytes or None).
+
+    Returns
+    -------
+    str or None
+        One of ``+x -x +y -y +z -z``, ``""`` for a blank or scalar direction, None when not
+        understood.
     """
     if text is None:
         return ""
@@ -73,7 +115,18 @@ def normalise_direction(text: Any) -> str | None:
 
 
 def unique_names(names: Sequence[str]) -> list[str]:
-    """Make names unique by appending ``" (2)"``, ``" (3)"`` ... to repeats; blank → ``chN``."""
+    """Return the names made unique by appending ``" (2)"``, ``" (3)"`` ... to repeats.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Channel names as stored.
+
+    Returns
+    -------
+    list of str
+        The names stripped, blanks replaced by ``ch1``, ``ch2`` ..., repeats numbered.
+    """
     seen: dict[str, int] = {}
     out = []
     for index, raw in enumerate(names):
@@ -91,7 +144,18 @@ def unique_names(names: Sequence[str]) -> list[str]:
 
 
 def optional_float(value: Any) -> float | None:
-    """``float(value)`` or ``None`` for blanks, NaN and unparsable text."""
+    """Return ``float(value)``, or ``None`` for blanks, NaN and unparsable text.
+
+    Parameters
+    ----------
+    value : object
+        A number, numeric text or bytes, or a blank.
+
+    Returns
+    -------
+    float or None
+        The finite number, or None.
+    """
     if value is None:
         return None
     if isinstance(value, bytes):
@@ -106,7 +170,18 @@ def optional_float(value: Any) -> float | None:
 
 
 def as_text(value: Any) -> str:
-    """Decode bytes / numpy strings to ``str`` (UTF-8, then Latin-1)."""
+    """Return bytes / numpy strings decoded to ``str`` (UTF-8, then Latin-1).
+
+    Parameters
+    ----------
+    value : object
+        Bytes, a numpy string, any object or None.
+
+    Returns
+    -------
+    str
+        The text; ``""`` for None.
+    """
     if isinstance(value, bytes):
         try:
             return value.decode("utf-8")
@@ -124,7 +199,27 @@ def build_channels(
     sensitivities: Sequence[Any] | None = None,
     source: str | Path | None = None,
 ) -> tuple[Channel, ...]:
-    """Channel table from parallel lists (any may be ``None``), validated.
+    """Return the channel table from parallel lists (any may be ``None``), validated.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Channel names (made unique by :func:`unique_names`).
+    nodes : sequence, optional
+        Node (measurement point) per channel.
+    directions : sequence, optional
+        Direction per channel (see :func:`normalise_direction`).
+    units : sequence, optional
+        Unit per channel, e.g. ``"m/s^2"`` (made canonical).
+    sensitivities : sequence, optional
+        Sensitivity per channel, in the channel's unit per V (blank: unknown).
+    source : str or Path, optional
+        The file, named in errors.
+
+    Returns
+    -------
+    tuple of Channel
+        One channel per name.
 
     Raises
     ------
@@ -170,6 +265,11 @@ SIDECAR_SUFFIX = ".channels.csv"
 
 def read_channel_table(path: str | Path) -> list[dict[str, str]]:
     """Read a channel table CSV (columns ``name, node, direction, unit, sensitivity``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8, a byte-order mark is allowed).
 
     Returns
     -------
@@ -264,6 +364,11 @@ def recording_from_variables(
         Rate to use when the file stores none (an error if it stores a different one).
     source_format : str
         Format name stored in ``metadata["source_format"]``.
+
+    Returns
+    -------
+    Recording
+        The recording, with the channel fields, start time and metadata the file stores.
     """
     import json
 
@@ -420,7 +525,7 @@ def printed_resolution(texts: Any) -> Any:
 
 def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "time",
                    resolution_s: Any = None) -> float:
-    """Sampling rate in Hz from a time vector in s; it must be evenly spaced.
+    """Return the sampling rate in Hz from a time vector in s; it must be evenly spaced.
 
     Parameters
     ----------
@@ -435,6 +540,11 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "ti
         the uniform grid within it is the printing, not the sampling. The rate is then
         estimated by a least-squares fit of the times (see :func:`time_rate`).
 
+    Returns
+    -------
+    float
+        Sampling rate in Hz.
+
     Raises
     ------
     InputError
@@ -446,7 +556,18 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "ti
 
 def time_rate(time_s: Any, source: str | Path | None, key: str | None = "time",
               resolution_s: Any = None) -> tuple[float, bool]:
-    """Like :func:`rate_from_time`, also saying whether the rate had to be estimated.
+    """Return the sampling rate like :func:`rate_from_time`, and whether it was estimated.
+
+    Parameters
+    ----------
+    time_s : array_like
+        Times in s.
+    source : str or Path or None
+        File named in errors.
+    key : str or None
+        Field named in errors.
+    resolution_s : array_like, optional
+        Rounding of each time as printed, in s (see :func:`rate_from_time`).
 
     Returns
     -------
@@ -502,6 +623,13 @@ class LogCollector(logging.Handler):
         self.messages: list[str] = []
 
     def emit(self, record: logging.LogRecord) -> None:
+        """Keep the message of one log record.
+
+        Parameters
+        ----------
+        record : logging.LogRecord
+            The record logged by the library.
+        """
         self.messages.append(record.getMessage())
 
 
@@ -512,6 +640,16 @@ def library_logs(prefix: str) -> Iterator[LogCollector]:
     Some readers (npTDMS, asammdf) attach stderr handlers to their loggers. For the duration
     of the block every existing logger named ``prefix`` or ``prefix.*`` sends its records to
     one :class:`LogCollector` only; handlers and propagation are restored afterwards.
+
+    Parameters
+    ----------
+    prefix : str
+        Logger name of the library, e.g. ``"nptdms"``.
+
+    Yields
+    ------
+    LogCollector
+        The handler that holds the messages of the block.
     """
     names = [prefix] + [
         name for name in logging.root.manager.loggerDict if name.startswith(prefix + ".")

@@ -117,6 +117,7 @@ def read_csv(
     Returns
     -------
     Recording
+        The recording (samples in the channels' units, times in s).
 
     Raises
     ------

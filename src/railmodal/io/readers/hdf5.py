@@ -106,6 +106,7 @@ def read_hdf5(
     Returns
     -------
     Recording
+        The recording (samples in the channels' units, times in s).
     """
     import h5py
 

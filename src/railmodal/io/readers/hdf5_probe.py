@@ -110,7 +110,21 @@ def probe_hdf5(path: str | Path, *, timeout_s: float | None = None) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the child process."""
+    """Run the child process that probes one HDF5 file (its entry point).
+
+    Walk the HDF5 file named by the one argument; a crash of the HDF5 library kills only
+    this process.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): one file name.
+
+    Returns
+    -------
+    int
+        Exit code: 0 readable, 2 usage error, 3 an error (printed as one line on stderr).
+    """
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
         print("usage: python -m railmodal.io.readers.hdf5_probe FILE", file=sys.stderr)

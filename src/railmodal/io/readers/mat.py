@@ -28,7 +28,18 @@ MAT73_SIGNATURE = b"MATLAB 7.3 MAT-file"
 
 
 def is_mat73(head: bytes) -> bool:
-    """True if ``head`` (the first ≥ 128 bytes of a file) is a MATLAB v7.3 (HDF5) header."""
+    """Return True if ``head`` is a MATLAB v7.3 (HDF5) header.
+
+    Parameters
+    ----------
+    head : bytes
+        The first ≥ 128 bytes of a file.
+
+    Returns
+    -------
+    bool
+        True if it is a MATLAB v7.3 (HDF5-based) header.
+    """
     return head.startswith(MAT73_SIGNATURE) or (
         head.startswith(b"MATLAB")
         and len(head) >= 128

@@ -152,6 +152,7 @@ def read_mdf(
     Returns
     -------
     Recording
+        The recording (samples in the channels' units, times in s).
 
     Raises
     ------

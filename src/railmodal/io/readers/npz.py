@@ -40,6 +40,7 @@ def read_npz(
     Returns
     -------
     Recording
+        The recording (samples in the channels' units, times in s).
 
     Raises
     ------
@@ -118,7 +119,7 @@ def _npz_data_shape(source: Path) -> tuple[int, ...]:
 
 
 def npz_scalars(path: str | Path, keys: Sequence[str]) -> dict[str, Any]:
-    """The members of an NPZ file named in ``keys`` that it holds, as Python scalars or lists.
+    """Return the members of an NPZ file named in ``keys`` that it holds, as Python values.
 
     Parameters
     ----------
@@ -126,6 +127,11 @@ def npz_scalars(path: str | Path, keys: Sequence[str]) -> dict[str, Any]:
         The ``.npz`` file.
     keys : sequence of str
         Member names to return where present (others are ignored).
+
+    Returns
+    -------
+    dict
+        Member name → Python scalar or list, for the keys present.
 
     Raises
     ------
@@ -139,8 +145,9 @@ def npz_scalars(path: str | Path, keys: Sequence[str]) -> dict[str, Any]:
 def probe_npz(
     path: str | Path, metadata_keys: Sequence[str] = ()
 ) -> tuple[float, int, tuple[str, ...], dict[str, Any]]:
-    """Sample rate (Hz), samples per channel, channel names and metadata of an NPZ recording,
-    read from the array headers (no samples loaded).
+    """Return the rate, length, channel names and metadata of an NPZ recording.
+
+    They are read from the array headers (no samples loaded).
 
     Parameters
     ----------
@@ -149,6 +156,17 @@ def probe_npz(
         optional ``channels``); names default to ``ch1``, ``ch2``, ...
     metadata_keys : sequence of str
         Scalar members to return as metadata (see :func:`npz_scalars`).
+
+    Returns
+    -------
+    sample_rate_hz : float
+        Sampling rate in Hz.
+    n_samples : int
+        Samples per channel.
+    channels : tuple of str
+        Channel names.
+    metadata : dict
+        The members named in ``metadata_keys`` that the file holds.
 
     Raises
     ------

@@ -74,6 +74,7 @@ def read_tdms(
     Returns
     -------
     Recording
+        The recording (samples in the channels' units, times in s).
     """
     from nptdms import TdmsFile
 

@@ -127,6 +127,11 @@ def iter_blocks(buf: bytes, source: str | Path) -> Iterator[UffBlock]:
     source : str or Path
         File name used in the messages.
 
+    Yields
+    ------
+    UffBlock
+        One data set of the file, in file order.
+
     Raises
     ------
     InputError
@@ -259,7 +264,7 @@ def parse_numbers(
     Returns
     -------
     values : numpy.ndarray
-        float64 values in file order.
+        The values (float64) in file order.
     tokens : list of bytes
         The tokens as written (to count printed digits).
 
@@ -312,12 +317,19 @@ class Uff58Record:
         The five ID lines (record 1–5).
     function_type : int
         Record 6 function type (1: time response, 4: FRF, ... see :data:`FUNCTION_TYPES`).
-    response_entity, reference_entity : str
-        Entity names (10 characters in the standard).
-    response_node, reference_node : int
-        Node numbers.
-    response_direction, reference_direction : int
-        Direction codes (1..3 = +x..+z, negative reversed, 4..6 rotations, 0 scalar).
+    response_entity : str
+        Response entity name (10 characters in the standard).
+    response_node : int
+        Response node number.
+    response_direction : int
+        Response direction code (1..3 = +x..+z, negative reversed, 4..6 rotations, 0
+        scalar).
+    reference_entity : str
+        Reference entity name.
+    reference_node : int
+        Reference node number.
+    reference_direction : int
+        Reference direction code (as ``response_direction``).
     ordinate_type : int
         2/4 real single/double, 5/6 complex single/double.
     n_points : int
@@ -328,10 +340,16 @@ class Uff58Record:
         First abscissa value and spacing (s for time data).
     abscissa_increment_digits : int
         Significant digits the increment was printed with (for snapping the rate).
-    abscissa_spec_type, ordinate_spec_type : int
-        Specific data types (17: time, 18: frequency; 12: acceleration ...).
-    abscissa_unit, ordinate_label, ordinate_unit : str
-        Axis unit labels and ordinate label.
+    abscissa_spec_type : int
+        Specific data type of the abscissa (17: time, 18: frequency).
+    abscissa_unit : str
+        Abscissa unit label (``"s"`` for time data).
+    ordinate_spec_type : int
+        Specific data type of the ordinate (12: acceleration ...).
+    ordinate_label : str
+        Ordinate label.
+    ordinate_unit : str
+        Ordinate unit label.
     values : numpy.ndarray
         Ordinate values (float or complex), ``(n_points,)``; for 58b real data a read-only
         view into the file's bytes.
@@ -428,6 +446,11 @@ def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
         A data set 58 split by :func:`iter_blocks`.
     source : str or Path
         File name used in the messages.
+
+    Returns
+    -------
+    Uff58Record
+        The header fields and the values (ordinate in its unit, abscissa in s or Hz).
 
     Raises
     ------
@@ -569,7 +592,23 @@ def decode_record58(block: UffBlock, source: str | Path) -> Uff58Record:
 
 
 def read_uff_bytes(path: str | Path) -> bytes:
-    """The bytes of the file at ``path`` (one read); file-system errors as :class:`InputError`."""
+    """Return the bytes of the file at ``path`` (one read).
+
+    Parameters
+    ----------
+    path : str or Path
+        The UFF file.
+
+    Returns
+    -------
+    bytes
+        Its content.
+
+    Raises
+    ------
+    InputError
+        Missing, a folder, or unreadable.
+    """
     with reading(path, "UFF"):
         return Path(path).read_bytes()
 

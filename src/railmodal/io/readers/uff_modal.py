@@ -65,6 +65,8 @@ def read_uff_model(path: str | Path) -> UffModel:
     Returns
     -------
     UffModel
+        Its modes (data sets 55), nodes (coordinates in the file's length unit), trace
+        lines and data-set counts.
 
     Raises
     ------

@@ -36,7 +36,19 @@ _SUFFIXES = {
 
 
 def output_format(path: str | Path, format: str | None = None) -> str:
-    """The recording format for ``path``: ``format`` if given, else from the suffix.
+    """Return the recording format for ``path``: ``format`` if given, else from the suffix.
+
+    Parameters
+    ----------
+    path : str or Path
+        The destination file.
+    format : str, optional
+        One of :data:`WRITE_FORMATS` (default: from the suffix of ``path``).
+
+    Returns
+    -------
+    str
+        The format name, a key of :data:`WRITE_FORMATS`.
 
     Raises
     ------

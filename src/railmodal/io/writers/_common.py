@@ -10,7 +10,18 @@ from railmodal.recording import Recording
 
 
 def metadata_json(recording: Recording) -> str:
-    """The JSON-serialisable part of the metadata, as a JSON text (others dropped)."""
+    """Return the JSON-serialisable part of the metadata, as a JSON text (others dropped).
+
+    Parameters
+    ----------
+    recording : Recording
+        The recording.
+
+    Returns
+    -------
+    str
+        JSON object text of the metadata entries JSON can hold.
+    """
     out: dict[str, Any] = {}
     for key, value in recording.metadata.items():
         try:
@@ -22,5 +33,16 @@ def metadata_json(recording: Recording) -> str:
 
 
 def sensitivities(recording: Recording) -> list[float]:
-    """Per-channel sensitivity, NaN where unknown (never 0)."""
+    """Return the per-channel sensitivity, NaN where unknown (never 0).
+
+    Parameters
+    ----------
+    recording : Recording
+        The recording.
+
+    Returns
+    -------
+    list of float
+        One sensitivity per channel, in the channel's unit per V; NaN where unknown.
+    """
     return [math.nan if c.sensitivity is None else float(c.sensitivity) for c in recording.channels]

@@ -27,7 +27,7 @@ def write_hdf5(recording: Recording, path: str | Path, *, compression: str | Non
     path : str or Path
         Destination.
     compression : str, optional
-        h5py compression filter (``"gzip"``, ``"lzf"``), default none.
+        The h5py compression filter (``"gzip"``, ``"lzf"``), default none.
 
     Returns
     -------

@@ -163,14 +163,20 @@ _COORD = re.compile(r"^\s*(?:node\s*)?(?P<node>\d+)\s*[:._ ]?\s*(?P<dir>[+-]?[xy
 
 
 def coordinate_dofs(coordinates: Sequence[str]) -> list[tuple[int, int]]:
-    """``(node number, direction code)`` of ModeSet coordinate names like ``"12+z"``.
+    """Return ``(node number, direction code)`` of ModeSet coordinate names like ``"12+z"``.
+
+    Accepted spellings: ``"12+z"``, ``"12:+Z"``, ``"12_z"``, ``"node12-y"``, ``"12 x"``.
 
     Parameters
     ----------
     coordinates : sequence of str
         Coordinate names of a :class:`~railmodal.modal.ModeSet`.
 
-    Accepted spellings: ``"12+z"``, ``"12:+Z"``, ``"12_z"``, ``"node12-y"``, ``"12 x"``.
+    Returns
+    -------
+    list of (int, int)
+        Per coordinate: the node number and the UFF direction code (1..3 = +x..+z,
+        negative for the reversed direction).
 
     Raises
     ------
