@@ -24,7 +24,7 @@ __all__ = [
 
 
 def json_text(document: Any) -> str:
-    """Return the JSON text of ``document`` as railmodal writes it (numpy values converted, NaN as null).
+    """Return the JSON text of ``document`` as railmodal writes it (NaN as null).
 
     Parameters
     ----------
