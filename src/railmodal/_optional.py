@@ -10,7 +10,17 @@ from railmodal.errors import InputError
 
 
 class MissingDependencyError(InputError, ImportError):
-    """An optional dependency is not installed (the message names the pip extra)."""
+    """An optional dependency is not installed (the message names the pip extra).
+
+    Parameters
+    ----------
+    message : str
+        What needs the package and the ``pip install`` line that provides it.
+    source : str or Path, optional
+        The file being processed, prefixed to the message.
+    field : str, optional
+        The option or key that asked for the feature, prefixed to the message.
+    """
 
 
 def require(

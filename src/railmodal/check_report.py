@@ -80,11 +80,28 @@ class CheckReport:
         return not self.issues
 
     def kinds(self) -> set[str]:
-        """Set of issue kinds found."""
+        """Return the set of issue kinds found.
+
+        Returns
+        -------
+        set of str
+            The distinct ``kind`` values of the issues (e.g. ``"dropout"``, ``"clipping"``).
+        """
         return {i.kind for i in self.issues}
 
     def for_channel(self, name: str) -> tuple[CheckIssue, ...]:
-        """Issues of the channel called ``name`` (``""``: issues of the whole file)."""
+        """Return the issues of the channel called ``name`` (``""``: issues of the whole file).
+
+        Parameters
+        ----------
+        name : str
+            Channel name; ``""`` selects the issues of the whole file.
+
+        Returns
+        -------
+        tuple of CheckIssue
+            Those issues, in report order.
+        """
         return tuple(i for i in self.issues if i.channel == name)
 
     def raise_if_fatal(self) -> None:
@@ -101,5 +118,11 @@ class CheckReport:
         )
 
     def table_rows(self) -> list[tuple[str, str, str, str]]:
-        """Rows ``(severity, kind, channel, message)`` for a printed table."""
+        """Return rows ``(severity, kind, channel, message)`` for a printed table.
+
+        Returns
+        -------
+        list of (str, str, str, str)
+            Per issue: severity, kind, channel (``""`` for the file) and message.
+        """
         return [(i.severity, i.kind, i.channel, i.message) for i in self.issues]

@@ -110,6 +110,7 @@ def check_channel(
     Returns
     -------
     list of CheckIssue
+        The findings for this channel, in the order of the module table (empty if none).
     """
     issues: list[CheckIssue] = []
     x = np.asarray(values)
@@ -197,8 +198,13 @@ def check_recording(
         The samples to check.
     source : str or Path, optional
         File the recording came from (named in the messages and errors).
-    dropout_min_s, dropout_min_samples, clip_min_run
-        See :func:`check_channel`.
+    dropout_min_s : float
+        Shortest run of identical values reported as a dropout, in s (see
+        :func:`check_channel`).
+    dropout_min_samples : int
+        The same in samples (the larger of the two applies).
+    clip_min_run : int
+        Shortest run, in samples, at the channel maximum or minimum reported as clipping.
 
     Returns
     -------

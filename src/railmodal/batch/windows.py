@@ -111,9 +111,19 @@ def plan_windows(n_samples: int, sample_rate_hz: float, config: WindowConfig) ->
 
 
 def probe_recording(path: str | Path) -> RecordingInfo:
-    """Sample rate, length, channel names and metadata of a recording.
+    """Return the sample rate, length, channel names and metadata of a recording.
 
     NPZ files are probed from their headers; other formats are read in full.
+
+    Parameters
+    ----------
+    path : str or Path
+        The recording file.
+
+    Returns
+    -------
+    RecordingInfo
+        Sample rate in Hz, samples per channel, channel names and metadata.
 
     Raises
     ------
@@ -137,6 +147,11 @@ def load_recording(path: str | Path, channels: Sequence[str] | None = None) -> R
         The file.
     channels : sequence of str, optional
         Channels to keep, by name, in this order.
+
+    Returns
+    -------
+    Recording
+        The recording (samples in the channels' units, times in s).
 
     Raises
     ------

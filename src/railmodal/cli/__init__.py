@@ -32,18 +32,76 @@ COMMANDS: dict[str, str] = {
 
 
 class LazyGroup(click.Group):
-    """A click group whose sub-commands are imported on first use."""
+    """A click group whose sub-commands are imported on first use.
+
+    Parameters
+    ----------
+    name : str, optional
+        The group's name.
+    commands : dict or sequence of click.Command, optional
+        Sub-commands registered at once (the lazy ones are in ``COMMANDS``).
+    invoke_without_command : bool, optional
+        Run the group callback when no sub-command is given.
+    no_args_is_help : bool, optional
+        Print the help when no argument is given.
+    subcommand_metavar : str, optional
+        How the sub-command appears in the usage line.
+    chain : bool, optional
+        Allow several sub-commands in one call.
+    result_callback : callable, optional
+        Called with the sub-commands' return values.
+    **kwargs : object
+        Further :class:`click.Command` arguments.
+    """
 
     def invoke(self, ctx: click.Context) -> object:
+        """Refuse empty output names, note a document bound for stdout, then run.
+
+        Parameters
+        ----------
+        ctx : click.Context
+            The group's context.
+
+        Returns
+        -------
+        object
+            What the sub-command returns.
+        """
         rest = [*getattr(ctx, "_protected_args", []), *ctx.args]
         _refuse_empty_outputs(rest)
         ctx.meta["railmodal.document_to_stdout"] = _writes_to_stdout(rest)
         return super().invoke(ctx)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
+        """Return the names of all sub-commands, the lazy ones included.
+
+        Parameters
+        ----------
+        ctx : click.Context
+            The group's context.
+
+        Returns
+        -------
+        list of str
+            Sorted command names.
+        """
         return sorted(set(super().list_commands(ctx)) | set(COMMANDS))
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        """Return a sub-command, importing its module on first use.
+
+        Parameters
+        ----------
+        ctx : click.Context
+            The group's context.
+        cmd_name : str
+            The command name.
+
+        Returns
+        -------
+        click.Command or None
+            The command, or None for an unknown name.
+        """
         # A command whose module is missing or broken fails loudly (ImportError), never hides.
         if cmd_name in COMMANDS:
             module_name, attribute = COMMANDS[cmd_name].split(":")
@@ -123,7 +181,18 @@ def _writes_to_stdout(args: list[str]) -> bool:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point of the console script; maps input errors to exit code 2."""
+    """Run the console script; input errors become exit code 2.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Raises
+    ------
+    SystemExit
+        Always, with the command's exit code (2 for bad input, one line on stderr).
+    """
     try:
         cli.main(args=argv, prog_name="railmodal", standalone_mode=False)
     except click.exceptions.Abort:

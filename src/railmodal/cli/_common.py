@@ -21,12 +21,21 @@ class CliState:
     ``messages_to_stderr`` sends summaries and tables to standard error (a document is being
     written to standard output). The rich console is created on first use, so that a command
     that prints no table does not import rich.
+
+    Attributes
+    ----------
+    quiet : bool
+        ``--quiet``: no progress bars, summaries or tables.
+    verbose : int
+        Count of ``-v`` (1: INFO log records, 2: DEBUG).
+    messages_to_stderr : bool
+        Send summaries and tables to standard error.
     """
 
     quiet: bool = False
     verbose: int = 0
     messages_to_stderr: bool = False
-    _console: Console | None = field(default=None, repr=False)
+    _console: Console | None = field(default=None, init=False, repr=False)
 
     @property
     def console(self) -> Console:
@@ -49,7 +58,13 @@ class CliState:
 
 
 def state() -> CliState:
-    """The :class:`CliState` of the running command (a default one outside a context)."""
+    """Return the :class:`CliState` of the running command (a default one outside a context).
+
+    Returns
+    -------
+    CliState
+        The options of the running command.
+    """
     ctx = click.get_current_context(silent=True)
     if ctx is not None:
         root = ctx.find_root()
@@ -59,14 +74,30 @@ def state() -> CliState:
 
 
 def echo(message: str = "") -> None:
-    """Print a summary line unless ``--quiet``."""
+    """Print a summary line unless ``--quiet``.
+
+    Parameters
+    ----------
+    message : str, optional
+        The line (default: an empty line).
+    """
     st = state()
     if not st.quiet:
         click.echo(message, err=st.messages_to_stderr)
 
 
 def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
-    """Print a table with rich (plain text when piped) unless ``--quiet``."""
+    """Print a table with rich (plain text when piped) unless ``--quiet``.
+
+    Parameters
+    ----------
+    title : str
+        Title above the table.
+    columns : sequence of str
+        Column headers (with units, e.g. ``"f (Hz)"``).
+    rows : sequence of sequence
+        The cells, one sequence per row, printed with ``str``.
+    """
     st = state()
     if st.quiet:
         return
@@ -93,6 +124,11 @@ def progress_bar() -> Iterator[Any]:
     """Yield a :class:`railmodal.progress.ProgressCallback` that drives a rich bar.
 
     On a non-terminal or with ``--quiet`` the callback does nothing.
+
+    Yields
+    ------
+    ProgressCallback
+        The callback to pass to the long-running function.
     """
     st = state()
     if not st.interactive:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import sys
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 import click
@@ -30,8 +31,19 @@ def _open_store(location: str, create: bool, shapes_dir: Path | None = None):
         return ResultStore(location, shapes_dir=shapes_dir, create=create)
 
 
-def store_errors(location: str):
-    """Database errors as one line naming the store (see batch.store.store_errors)."""
+def store_errors(location: str) -> AbstractContextManager[None]:
+    """Return a context that turns database errors into one line naming the store.
+
+    Parameters
+    ----------
+    location : str
+        The store (file or database URL), named in the message.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        :func:`railmodal.batch.store.store_errors` for ``location``.
+    """
     from railmodal.batch.store import store_errors as errors
 
     return errors(location)

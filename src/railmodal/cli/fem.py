@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.io.fe_config import BUILTIN_FRAME_SOURCE
+
+if TYPE_CHECKING:
+    from railmodal.fem.analysis import StateComparison
 
 _DIRS = ["x (kg)", "y (kg)", "z (kg)"]
 
@@ -131,8 +135,19 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
                 results=shown)
 
 
-def frame_table_lines(cmp) -> list[str]:
-    """The frame table of a :class:`~railmodal.fem.analysis.StateComparison` as text."""
+def frame_table_lines(cmp: StateComparison) -> list[str]:
+    """Return the frame table of a :class:`~railmodal.fem.analysis.StateComparison` as text.
+
+    Parameters
+    ----------
+    cmp : StateComparison
+        Free and constrained modes of the frame per load (frequencies in Hz).
+
+    Returns
+    -------
+    list of str
+        The table lines, header first.
+    """
     from railmodal.fem.describe import short_label
 
     loads = cmp.loads

@@ -131,6 +131,16 @@ def load_recording(path: Path) -> Recording:
 
     The quality gate runs later, so that NaN channels are left out rather than refusing the
     whole file; the reader's notes are printed as warnings.
+
+    Parameters
+    ----------
+    path : Path
+        The recording file.
+
+    Returns
+    -------
+    Recording
+        The recording as read (samples in the channels' units, times in s).
     """
     from railmodal.io.readers import read_recording
 

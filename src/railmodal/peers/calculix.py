@@ -31,7 +31,13 @@ _CCX_TYPES = {"tetra": "C3D4", "tetra10": "C3D10", "hexahedron": "C3D8", "hexahe
 
 
 def ccx_executable() -> str | None:
-    """Path of ``ccx`` (Debian package ``calculix-ccx``), or None."""
+    """Return the path of ``ccx`` (Debian package ``calculix-ccx``), or None.
+
+    Returns
+    -------
+    str or None
+        Path of the executable (``ccx`` or ``ccx_2.20``), None when not on ``PATH``.
+    """
     return shutil.which("ccx") or shutil.which("ccx_2.20")
 
 
@@ -50,6 +56,21 @@ def write_deck(
 
     ``fixed`` are global DOF indices (``3 * node + direction``) held at zero. With
     ``shift_hz`` the eigenvalues are sought near that frequency (CalculiX's lower bound).
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (coordinates in m).
+    material : Material
+        Isotropic material (Young's modulus in Pa, density in kg/m³).
+    n_modes : int
+        Number of modes to compute.
+    path : str or os.PathLike
+        The ``.inp`` file to write.
+    fixed : numpy.ndarray, optional
+        Global DOF indices ``3 * node + direction`` (direction 0, 1, 2 = x, y, z) held at zero.
+    shift_hz : float, optional
+        Frequency in Hz near which the eigenvalues are sought (CalculiX's lower bound).
     """
     lines = ["*HEADING", "railmodal cross-check", "*NODE"]
     ids = np.arange(1, mesh.n_nodes + 1)
@@ -87,7 +108,23 @@ def write_deck(
 
 
 def read_frequencies(dat_path: str | os.PathLike[str]) -> np.ndarray:
-    """Frequencies (Hz) of the ``E I G E N V A L U E   O U T P U T`` table of a ``.dat``."""
+    """Return the frequencies (Hz) of the ``E I G E N V A L U E   O U T P U T`` table of a ``.dat``.
+
+    Parameters
+    ----------
+    dat_path : str or os.PathLike
+        The ``.dat`` file CalculiX wrote.
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies in Hz, in table order.
+
+    Raises
+    ------
+    RuntimeError
+        The file holds no eigenvalue table.
+    """
     text = Path(dat_path).read_text(encoding="latin-1")
     start = text.find("E I G E N V A L U E   O U T P U T")
     if start < 0:
@@ -144,6 +181,28 @@ def run_frequency(
     shift_hz: float | None = None,
 ) -> CalculixRun:
     """Write the deck, run ``ccx`` in ``workdir`` and read its frequencies.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (coordinates in m).
+    material : Material
+        Isotropic material (Young's modulus in Pa, density in kg/m³).
+    n_modes : int
+        Number of modes to compute.
+    workdir : str or os.PathLike
+        Folder for the deck and CalculiX's output files.
+    fixed : numpy.ndarray, optional
+        Global DOF indices held at zero (see :func:`write_deck`).
+    threads : int, optional
+        ``OMP_NUM_THREADS`` and ``CCX_NPROC_EQUATION_SOLVER`` of the run (default: unset).
+    shift_hz : float, optional
+        Frequency in Hz near which the eigenvalues are sought.
+
+    Returns
+    -------
+    CalculixRun
+        The frequencies in Hz, wall time in s and peak memory in bytes.
 
     Raises
     ------
