@@ -191,8 +191,8 @@ def frame_table_lines(cmp: StateComparison) -> list[str]:
         f"along that branch. 'moved most by': relative sensitivity (∂f/f)/(∂p/p) at "
         f"{last}. 'veers with': modes the branch exchanged shape with in the masses stage.")
     first_mode = {load: cmp.first_frame_mode(load) for load in loads}
-    if all(b is not None for b in first_mode.values()):
-        b0 = first_mode[first]
+    b0 = first_mode[first]
+    if b0 is not None and all(b is not None for b in first_mode.values()):
         f0 = cmp.frequencies_hz[f"constrained {first}"][b0]
         f1 = cmp.frequencies_hz[f"constrained {last}"][b0]
         out.append(f"first frame mode ({short_label(cmp.end_labels[f'constrained {first}'][b0])}"
