@@ -10,6 +10,7 @@ from pathlib import Path
 
 import click
 
+from railmodal._optional import require
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.errors import InputError
 
@@ -24,7 +25,13 @@ def _store_option(func):
                         help=_STORE_HELP)(func)
 
 
+def _require_store() -> None:
+    """Fail with the pip hint before importing the store (it needs SQLAlchemy)."""
+    require("sqlalchemy", "batch", "the batch result store")
+
+
 def _open_store(location: str, create: bool, shapes_dir: Path | None = None):
+    _require_store()
     from railmodal.batch.store import ResultStore
 
     with store_errors(location):
@@ -44,6 +51,7 @@ def store_errors(location: str) -> AbstractContextManager[None]:
     contextlib.AbstractContextManager
         :func:`railmodal.batch.store.store_errors` for ``location``.
     """
+    _require_store()
     from railmodal.batch.store import store_errors as errors
 
     return errors(location)
@@ -89,6 +97,8 @@ def run_command(source: str, config_path: Path | None, store_location: str, shap
     """
     from railmodal.batch.config import BatchConfig, load_batch_config
     from railmodal.batch.manifest import resolve_recordings
+
+    _require_store()
     from railmodal.batch.runner import run_batch
 
     config = load_batch_config(config_path) if config_path else BatchConfig()
