@@ -17,7 +17,7 @@ from tests._helpers import run_cli
 
 def test_batch_status_without_sqlalchemy_names_the_batch_extra(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "sqlalchemy", None)
-    code, out, err = run_cli(["batch", "status", "--store", tmp_path / "fleet.db"])
+    code, _out, err = run_cli(["batch", "status", "--store", tmp_path / "fleet.db"])
     assert code == 2, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert "sqlalchemy" in err and "pip install 'railmodal[batch]'" in err
@@ -37,5 +37,6 @@ def test_dask_scheduler_without_distributed_names_the_batch_extra(monkeypatch):
     from railmodal.batch.runner import _DaskEngine
 
     monkeypatch.setitem(sys.modules, "distributed", None)
-    with pytest.raises(MissingDependencyError, match=r"distributed: pip install 'railmodal\[batch\]'"):
+    expected = r"distributed: pip install 'railmodal\[batch\]'"
+    with pytest.raises(MissingDependencyError, match=expected):
         _DaskEngine("local", 1)
