@@ -125,3 +125,26 @@ def test_restrict_and_mac_between_sets():
     other = modes.restrict(["y", "x"])
     np.testing.assert_allclose(np.diag(modes.mac(other)), 1.0)
     assert modes.sorted().labels == ["a", "b"]
+
+
+@pytest.mark.parametrize("given_hz", [None, float("nan")])
+def test_damped_frequency_omitted_is_computed_as_a_float(given_hz):
+    # f_d = f_n·sqrt(1 - ζ²): 10 Hz at ζ = 0.6 gives exactly 8 Hz (a 3-4-5 triangle).
+    mode = Mode(frequency_hz=10.0, damping_ratio=0.6, shape=np.ones(1),
+                damped_frequency_hz=given_hz)
+    assert isinstance(mode.damped_frequency_hz, float)
+    assert mode.damped_frequency_hz == pytest.approx(8.0, rel=1e-15)
+    assert Mode(frequency_hz=10.0, damping_ratio=0.6, shape=np.ones(1)).damped_frequency_hz \
+        == pytest.approx(8.0, rel=1e-15)
+    overdamped = Mode(frequency_hz=10.0, damping_ratio=1.5, shape=np.ones(1), overdamped=True)
+    assert overdamped.damped_frequency_hz == 0.0
+
+
+def test_damped_frequency_null_in_json_is_computed():
+    document = {
+        "schema_version": SCHEMA_VERSION,
+        "coordinates": ["x"],
+        "modes": [{"frequency_hz": 10.0, "damping_ratio": 0.6, "damped_frequency_hz": None,
+                   "shape": {"x": [1.0, 0.0]}}],
+    }
+    assert ModeSet.from_dict(document)[0].damped_frequency_hz == pytest.approx(8.0, rel=1e-15)
