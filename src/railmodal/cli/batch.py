@@ -5,10 +5,12 @@ from __future__ import annotations
 import csv
 import io
 import sys
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 import click
 
+from railmodal._optional import require
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.errors import InputError
 
@@ -23,15 +25,33 @@ def _store_option(func):
                         help=_STORE_HELP)(func)
 
 
+def _require_store() -> None:
+    """Fail with the pip hint before importing the store (it needs SQLAlchemy)."""
+    require("sqlalchemy", "batch", "the batch result store")
+
+
 def _open_store(location: str, create: bool, shapes_dir: Path | None = None):
+    _require_store()
     from railmodal.batch.store import ResultStore
 
     with store_errors(location):
         return ResultStore(location, shapes_dir=shapes_dir, create=create)
 
 
-def store_errors(location: str):
-    """Database errors as one line naming the store (see batch.store.store_errors)."""
+def store_errors(location: str) -> AbstractContextManager[None]:
+    """Return a context that turns database errors into one line naming the store.
+
+    Parameters
+    ----------
+    location : str
+        The store (file or database URL), named in the message.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        :func:`railmodal.batch.store.store_errors` for ``location``.
+    """
+    _require_store()
     from railmodal.batch.store import store_errors as errors
 
     return errors(location)
@@ -77,6 +97,8 @@ def run_command(source: str, config_path: Path | None, store_location: str, shap
     """
     from railmodal.batch.config import BatchConfig, load_batch_config
     from railmodal.batch.manifest import resolve_recordings
+
+    _require_store()
     from railmodal.batch.runner import run_batch
 
     config = load_batch_config(config_path) if config_path else BatchConfig()

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 import numpy as np
 
 from railmodal.cli._common import echo, print_table, progress_bar
 from railmodal.io.fe_config import BUILTIN_FRAME_SOURCE
+
+if TYPE_CHECKING:
+    from railmodal.fem.analysis import StateComparison
 
 _DIRS = ["x (kg)", "y (kg)", "z (kg)"]
 
@@ -73,7 +77,7 @@ def modes(config: str, state: str, load: str | None, n_modes: int | None,
         echo(f"wrote {json_out}")
     if vtu_out:
         write_mesh(model.mesh, vtu_out,
-                   point_data=vtu_point_data(result.vectors, result.frequencies_hz))
+                   point_data=vtu_point_data(result.vectors, result.frequencies_hz.tolist()))
         echo(f"wrote {vtu_out}")
     if report_out:
         _report(report_out, "railmodal fem modes", cfg, source, model, results=[result])
@@ -131,8 +135,19 @@ def frame(out: str | None, config: str | None, n_modes: int | None, mesh_only: b
                 results=shown)
 
 
-def frame_table_lines(cmp) -> list[str]:
-    """The frame table of a :class:`~railmodal.fem.analysis.StateComparison` as text."""
+def frame_table_lines(cmp: StateComparison) -> list[str]:
+    """Return the frame table of a :class:`~railmodal.fem.analysis.StateComparison` as text.
+
+    Parameters
+    ----------
+    cmp : StateComparison
+        Free and constrained modes of the frame per load (frequencies in Hz).
+
+    Returns
+    -------
+    list of str
+        The table lines, header first.
+    """
     from railmodal.fem.describe import short_label
 
     loads = cmp.loads
@@ -176,8 +191,8 @@ def frame_table_lines(cmp) -> list[str]:
         f"along that branch. 'moved most by': relative sensitivity (∂f/f)/(∂p/p) at "
         f"{last}. 'veers with': modes the branch exchanged shape with in the masses stage.")
     first_mode = {load: cmp.first_frame_mode(load) for load in loads}
-    if all(b is not None for b in first_mode.values()):
-        b0 = first_mode[first]
+    b0 = first_mode[first]
+    if b0 is not None and all(b is not None for b in first_mode.values()):
         f0 = cmp.frequencies_hz[f"constrained {first}"][b0]
         f1 = cmp.frequencies_hz[f"constrained {last}"][b0]
         out.append(f"first frame mode ({short_label(cmp.end_labels[f'constrained {first}'][b0])}"

@@ -12,12 +12,23 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from railmodal.errors import InputError
+from railmodal.io._oserror import read_text_file
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
 
 def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Parse a ``.yaml``/``.yml`` or ``.toml`` file into a dictionary.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The configuration file; its suffix selects the parser.
+
+    Returns
+    -------
+    dict
+        The settings (units in the key names, as the schemas define them).
 
     Raises
     ------
@@ -31,16 +42,7 @@ def load_config_file(path: str | os.PathLike[str]) -> dict[str, Any]:
             f"unknown configuration format '{suffix}' (expected .yaml, .yml or .toml)",
             source=source,
         )
-    try:
-        text = source.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=source) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, expected a file", source=source) from None
-    except UnicodeDecodeError:
-        raise InputError("not a UTF-8 text file", source=source) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", source=source) from None
+    text = read_text_file(source)
     try:
         data = tomllib.loads(text) if suffix == ".toml" else load_yaml_text(text, source)
     except tomllib.TOMLDecodeError as exc:
@@ -96,6 +98,18 @@ _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
 def load_yaml_text(text: str, source: str | os.PathLike[str] | None = None) -> Any:
     """Parse YAML like :func:`yaml.safe_load`, but refuse duplicate keys (with their lines).
 
+    Parameters
+    ----------
+    text : str
+        The YAML text.
+    source : str or os.PathLike, optional
+        The file it came from, named in errors.
+
+    Returns
+    -------
+    object
+        The parsed document (mapping, list, scalar or None for an empty text).
+
     Raises
     ------
     InputError
@@ -104,7 +118,8 @@ def load_yaml_text(text: str, source: str | os.PathLike[str] | None = None) -> A
     try:
         return yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
     except _DuplicateKey as exc:
-        raise InputError(f"not valid YAML: {exc.problem}", source=source) from None
+        where = None if source is None else os.fspath(source)
+        raise InputError(f"not valid YAML: {exc.problem}", source=where) from None
 
 
 def _field_path(loc: tuple[Any, ...], data: Any, error_type: str) -> tuple[str, str]:
@@ -141,6 +156,25 @@ def validate_model(
 
     The message names the first offending field as a dotted path and says what was
     expected, e.g. ``vehicle.yaml: field 'carbody.mass_kg': Input should be greater than 0``.
+
+    Parameters
+    ----------
+    model : type of pydantic.BaseModel
+        The schema.
+    data : object
+        The parsed configuration.
+    source : str or os.PathLike, optional
+        The file it came from, named in errors.
+
+    Returns
+    -------
+    pydantic.BaseModel
+        The validated ``model`` instance.
+
+    Raises
+    ------
+    InputError
+        ``data`` does not follow ``model`` (the count of further problems is appended).
     """
     try:
         return model.model_validate(data)
@@ -163,4 +197,5 @@ def validate_model(
         message += item
         count = len(exc.errors())
         more = f" (and {count - 1} more problem{'s' if count > 2 else ''})" if count > 1 else ""
-        raise InputError(message + more, source=source, field=location) from None
+        where = None if source is None else os.fspath(source)
+        raise InputError(message + more, source=where, field=location) from None

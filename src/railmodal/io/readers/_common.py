@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from railmodal.errors import InputError
+from railmodal.io._oserror import file_access_message
 from railmodal.recording import DIRECTIONS, Channel
 from railmodal.units import canonical_unit
 
@@ -25,6 +26,23 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
     ``InputError`` passes through unchanged and ``KeyboardInterrupt`` is not caught. A
     ``MemoryError`` (typically a corrupt size field) becomes an ``InputError`` saying so;
     everything else becomes ``"<path>: not a readable <what> file (<reason>)"``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file being read, named in the message.
+    what : str
+        The format, for the message (e.g. ``"UFF"``).
+
+    Yields
+    ------
+    None
+        Control, with the exceptions of the block translated.
+
+    Raises
+    ------
+    InputError
+        For any exception of the block except :class:`KeyboardInterrupt`.
     """
     try:
         yield
@@ -36,12 +54,8 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
             "(corrupt header, or too large a file)",
             source=path,
         ) from None
-    except FileNotFoundError:
-        raise InputError("file does not exist", source=path) from None
-    except IsADirectoryError:
-        raise InputError("is a folder, expected a file", source=path) from None
-    except PermissionError:
-        raise InputError("permission denied", source=path) from None
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        raise InputError(file_access_message(exc), source=path) from None
     except Exception as exc:
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if len(reason) > 160:
@@ -50,7 +64,20 @@ def reading(path: str | Path, what: str) -> Iterator[None]:
 
 
 def one_line(text: str | None, limit: int = 300) -> str | None:
-    """``text`` with control characters escaped and cut to ``limit`` characters."""
+    """Return ``text`` with control characters escaped and cut to ``limit`` characters.
+
+    Parameters
+    ----------
+    text : str or None
+        The text, e.g. a header field of a file.
+    limit : int, optional
+        Most characters kept (default 300); a longer text ends in ``"..."``.
+
+    Returns
+    -------
+    str or None
+        The printable text, or None for None.
+    """
     if text is None:
         return None
     cleaned = "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in str(text))
@@ -58,9 +85,21 @@ def one_line(text: str | None, limit: int = 300) -> str | None:
 
 
 def normalise_direction(text: Any) -> str | None:
-    """Direction ``"+x".."-z"`` from ``"x"``, ``"+X"``, ``"X-"``, ``"-y"``; ``""`` if blank.
+    """Return the direction ``"+x".."-z"`` from ``"x"``, ``"+X"``, ``"X-"``, ``"-y"``.
 
-    Returns ``None`` for a text that is not a translational direction (e.g. ``"RX"``).
+    ``""`` for a blank; ``None`` for a text that is not a translational direction (e.g.
+    ``"RX"``).
+
+    Parameters
+    ----------
+    text : object
+        The direction as stored (str, bytes or None).
+
+    Returns
+    -------
+    str or None
+        One of ``+x -x +y -y +z -z``, ``""`` for a blank or scalar direction, None when not
+        understood.
     """
     if text is None:
         return ""
@@ -76,7 +115,18 @@ def normalise_direction(text: Any) -> str | None:
 
 
 def unique_names(names: Sequence[str]) -> list[str]:
-    """Make names unique by appending ``" (2)"``, ``" (3)"`` ... to repeats; blank → ``chN``."""
+    """Return the names made unique by appending ``" (2)"``, ``" (3)"`` ... to repeats.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Channel names as stored.
+
+    Returns
+    -------
+    list of str
+        The names stripped, blanks replaced by ``ch1``, ``ch2`` ..., repeats numbered.
+    """
     seen: dict[str, int] = {}
     out = []
     for index, raw in enumerate(names):
@@ -94,7 +144,18 @@ def unique_names(names: Sequence[str]) -> list[str]:
 
 
 def optional_float(value: Any) -> float | None:
-    """``float(value)`` or ``None`` for blanks, NaN and unparsable text."""
+    """Return ``float(value)``, or ``None`` for blanks, NaN and unparsable text.
+
+    Parameters
+    ----------
+    value : object
+        A number, numeric text or bytes, or a blank.
+
+    Returns
+    -------
+    float or None
+        The finite number, or None.
+    """
     if value is None:
         return None
     if isinstance(value, bytes):
@@ -109,7 +170,18 @@ def optional_float(value: Any) -> float | None:
 
 
 def as_text(value: Any) -> str:
-    """Decode bytes / numpy strings to ``str`` (UTF-8, then Latin-1)."""
+    """Return bytes / numpy strings decoded to ``str`` (UTF-8, then Latin-1).
+
+    Parameters
+    ----------
+    value : object
+        Bytes, a numpy string, any object or None.
+
+    Returns
+    -------
+    str
+        The text; ``""`` for None.
+    """
     if isinstance(value, bytes):
         try:
             return value.decode("utf-8")
@@ -127,7 +199,27 @@ def build_channels(
     sensitivities: Sequence[Any] | None = None,
     source: str | Path | None = None,
 ) -> tuple[Channel, ...]:
-    """Channel table from parallel lists (any may be ``None``), validated.
+    """Return the channel table from parallel lists (any may be ``None``), validated.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Channel names (made unique by :func:`unique_names`).
+    nodes : sequence, optional
+        Node (measurement point) per channel.
+    directions : sequence, optional
+        Direction per channel (see :func:`normalise_direction`).
+    units : sequence, optional
+        Unit per channel, e.g. ``"m/s^2"`` (made canonical).
+    sensitivities : sequence, optional
+        Sensitivity per channel, in the channel's unit per V (blank: unknown).
+    source : str or Path, optional
+        The file, named in errors.
+
+    Returns
+    -------
+    tuple of Channel
+        One channel per name.
 
     Raises
     ------
@@ -173,6 +265,11 @@ SIDECAR_SUFFIX = ".channels.csv"
 
 def read_channel_table(path: str | Path) -> list[dict[str, str]]:
     """Read a channel table CSV (columns ``name, node, direction, unit, sensitivity``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8, a byte-order mark is allowed).
 
     Returns
     -------
@@ -229,7 +326,7 @@ def _text_list(value: Any, n: int | None = None) -> list[str] | None:
     return out
 
 
-def _scalar(value: Any, key: str, source: str | Path | None) -> float:
+def _scalar(value: Any, key: str | None, source: str | Path | None) -> float:
     import numpy as np
 
     array = np.asarray(value)
@@ -267,6 +364,11 @@ def recording_from_variables(
         Rate to use when the file stores none (an error if it stores a different one).
     source_format : str
         Format name stored in ``metadata["source_format"]``.
+
+    Returns
+    -------
+    Recording
+        The recording, with the channel fields, start time and metadata the file stores.
     """
     import json
 
@@ -421,9 +523,9 @@ def printed_resolution(texts: Any) -> Any:
     return out
 
 
-def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
+def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "time",
                    resolution_s: Any = None) -> float:
-    """Sampling rate in Hz from a time vector in s; it must be evenly spaced.
+    """Return the sampling rate in Hz from a time vector in s; it must be evenly spaced.
 
     Parameters
     ----------
@@ -438,6 +540,11 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
         the uniform grid within it is the printing, not the sampling. The rate is then
         estimated by a least-squares fit of the times (see :func:`time_rate`).
 
+    Returns
+    -------
+    float
+        Sampling rate in Hz.
+
     Raises
     ------
     InputError
@@ -447,9 +554,20 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str = "time",
     return time_rate(time_s, source, key, resolution_s)[0]
 
 
-def time_rate(time_s: Any, source: str | Path | None, key: str = "time",
+def time_rate(time_s: Any, source: str | Path | None, key: str | None = "time",
               resolution_s: Any = None) -> tuple[float, bool]:
-    """Like :func:`rate_from_time`, also saying whether the rate had to be estimated.
+    """Return the sampling rate like :func:`rate_from_time`, and whether it was estimated.
+
+    Parameters
+    ----------
+    time_s : array_like
+        Times in s.
+    source : str or Path or None
+        File named in errors.
+    key : str or None
+        Field named in errors.
+    resolution_s : array_like, optional
+        Rounding of each time as printed, in s (see :func:`rate_from_time`).
 
     Returns
     -------
@@ -505,6 +623,13 @@ class LogCollector(logging.Handler):
         self.messages: list[str] = []
 
     def emit(self, record: logging.LogRecord) -> None:
+        """Keep the message of one log record.
+
+        Parameters
+        ----------
+        record : logging.LogRecord
+            The record logged by the library.
+        """
         self.messages.append(record.getMessage())
 
 
@@ -515,6 +640,16 @@ def library_logs(prefix: str) -> Iterator[LogCollector]:
     Some readers (npTDMS, asammdf) attach stderr handlers to their loggers. For the duration
     of the block every existing logger named ``prefix`` or ``prefix.*`` sends its records to
     one :class:`LogCollector` only; handlers and propagation are restored afterwards.
+
+    Parameters
+    ----------
+    prefix : str
+        Logger name of the library, e.g. ``"nptdms"``.
+
+    Yields
+    ------
+    LogCollector
+        The handler that holds the messages of the block.
     """
     names = [prefix] + [
         name for name in logging.root.manager.loggerDict if name.startswith(prefix + ".")

@@ -7,6 +7,7 @@ CSV of mode sets are in :mod:`railmodal.io.results`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +19,9 @@ from railmodal.io.writers.npz import write_npz
 from railmodal.io.writers.uff import write_modeset_uff, write_uff58
 from railmodal.recording import Recording
 
-WRITE_FORMATS = {"npz": write_npz, "hdf5": write_hdf5, "uff": write_uff58, "csv": write_csv}
+WRITE_FORMATS: dict[str, Callable[..., Path]] = {
+    "npz": write_npz, "hdf5": write_hdf5, "uff": write_uff58, "csv": write_csv
+}
 """Recording formats that can be written."""
 
 _SUFFIXES = {
@@ -33,7 +36,19 @@ _SUFFIXES = {
 
 
 def output_format(path: str | Path, format: str | None = None) -> str:
-    """The recording format for ``path``: ``format`` if given, else from the suffix.
+    """Return the recording format for ``path``: ``format`` if given, else from the suffix.
+
+    Parameters
+    ----------
+    path : str or Path
+        The destination file.
+    format : str, optional
+        One of :data:`WRITE_FORMATS` (default: from the suffix of ``path``).
+
+    Returns
+    -------
+    str
+        The format name, a key of :data:`WRITE_FORMATS`.
 
     Raises
     ------
