@@ -14,7 +14,8 @@ Conventions (used by every OMA method of railmodal):
   turns every pole ``s`` into ``s − α``; OMA methods add ``α`` back (``s_true = s_est + α``).
 
 All estimators stream over blocks of the record, so the cost is linear in the record length
-and the memory does not depend on it.
+and the memory does not depend on it. The FFTs are numpy's (pocketfft, the same library
+``scipy.fft`` wraps): importing ``scipy.fft`` costs about 0.2 s of command-line start-up.
 """
 
 from __future__ import annotations
@@ -24,13 +25,50 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft as sp_fft
 
 from railmodal.errors import InputError
 from railmodal.progress import ProgressCallback, report
 
 _CHUNK_ELEMENTS = 1 << 21
 """Complex elements per streamed chunk of FFT blocks (≈ 32 MB)."""
+
+
+def _next_fast_length(target: int) -> int:
+    """Return the smallest 5-smooth integer (``2^a 3^b 5^c``) not below ``target``.
+
+    The FFT lengths that pocketfft transforms fastest for real input; the same number as
+    ``scipy.fft.next_fast_len(target, real=True)``.
+
+    Parameters
+    ----------
+    target : int
+        Minimum length (≥ 1), in samples.
+
+    Returns
+    -------
+    int
+        The length, in samples.
+    """
+    target = int(target)
+    if target < 1:
+        raise InputError(f"must be ≥ 1, got {target}", field="target")
+    if target <= 6:
+        return target
+    best = 1 << (target - 1).bit_length()  # the next power of two is always a candidate
+    power5 = 1
+    while power5 < best:
+        power35 = power5
+        while power35 < best:
+            # the smallest 2^a · power35 ≥ target
+            quotient = -(-target // power35)
+            candidate = power35 << (quotient - 1).bit_length()
+            if candidate < best:
+                best = candidate
+                if best == target:
+                    return best
+            power35 *= 3
+        power5 *= 5
+    return best
 
 
 @dataclass(frozen=True)
@@ -221,7 +259,7 @@ def correlation_functions(
         )
     refs = _reference_rows(references, n_channels)
     block = 3 * n_lags
-    n_fft = sp_fft.next_fast_len(block + n_lags - 1, real=True)
+    n_fft = _next_fast_length(block + n_lags - 1)
     n_blocks = math.ceil(n_samples / block)
     per_chunk = max(1, _CHUNK_ELEMENTS // (n_channels * (n_fft // 2 + 1)))
     ref_rows = np.asarray(refs)
@@ -234,13 +272,14 @@ def correlation_functions(
             start = (first + b) * block
             stop = min(n_samples, start + block + n_lags - 1)
             padded[:, b, : stop - start] = y[:, start:stop]
-        spectra_out = sp_fft.rfft(padded[:, :count], axis=-1)  # ch × blocks × lines
-        spectra_ref = sp_fft.rfft(padded[ref_rows, :count, :block], n=n_fft, axis=-1)
+        spectra_out = np.fft.rfft(padded[:, :count], axis=-1)  # ch × blocks × lines
+        spectra_ref = np.fft.rfft(padded[ref_rows, :count, :block], n=n_fft, axis=-1)
         # Σ_blocks X_i(f) conj(X_j(f)) → lines × channels × references
-        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(spectra_ref, 2, 0).conj(
-        ).transpose(0, 2, 1)
+        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(
+            spectra_ref, 2, 0
+        ).conj().transpose(0, 2, 1)
         report(progress, "correlations", min(first + count, n_blocks), n_blocks)
-    sums = sp_fft.irfft(accumulated, n=n_fft, axis=0)[:n_lags]
+    sums = np.fft.irfft(accumulated, n=n_fft, axis=0)[:n_lags]
     counts = (n_samples - np.arange(n_lags)).astype(float)
     values = sums / counts[:, None, None]
     return Correlations(values, float(sample_rate_hz), refs, n_samples)
@@ -303,7 +342,7 @@ def positive_power_spectra(
     n_fft = 2 * n_lags if n_fft is None else int(n_fft)
     if n_fft < n_lags:
         raise InputError(f"n_fft must be ≥ n_lags = {n_lags}", field="n_fft")
-    values = sp_fft.rfft(correlations.values * window[:, None, None], n=n_fft, axis=0) / fs
+    values = np.fft.rfft(correlations.values * window[:, None, None], n=n_fft, axis=0) / fs
     frequencies = np.arange(values.shape[0]) * fs / n_fft
     return CrossSpectra(
         frequencies,
@@ -374,9 +413,7 @@ def welch_cross_spectra(
         window = np.ones(1)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
     n_keep = (
-        frequencies.size
-        if fmax_hz is None
-        else int(np.searchsorted(frequencies, fmax_hz, "right"))
+        frequencies.size if fmax_hz is None else int(np.searchsorted(frequencies, fmax_hz, "right"))
     )
     n_first = int(np.searchsorted(frequencies, fmin_hz, "left"))
     frequencies = frequencies[n_first:n_keep]
@@ -387,13 +424,14 @@ def welch_cross_spectra(
         chunk = starts[first : first + per_chunk]
         index = chunk[:, None] + np.arange(segment_length)[None, :]
         segments = y[:, index] * window
-        spectra = sp_fft.rfft(segments, axis=-1)[..., n_first:n_keep]  # ch × seg × lines
+        spectra = np.fft.rfft(segments, axis=-1)[..., n_first:n_keep]  # ch × seg × lines
         spectra_t = np.ascontiguousarray(spectra.transpose(2, 0, 1))  # lines × ch × seg
         total += spectra_t @ spectra_t[:, ref_rows].conj().transpose(0, 2, 1)
         report(progress, "spectra", min(first + per_chunk, starts.size), starts.size)
     scale = 1.0 / (sample_rate_hz * np.sum(window**2) * starts.size)
-    return CrossSpectra(frequencies, total * scale, refs, float(sample_rate_hz), "welch",
-                        0.0, int(starts.size))
+    return CrossSpectra(
+        frequencies, total * scale, refs, float(sample_rate_hz), "welch", 0.0, int(starts.size)
+    )
 
 
 def choose_references(
@@ -465,8 +503,7 @@ def choose_references(
     for _ in range(n_references):
         candidates = [c for c in range(spectra.n_channels) if c not in chosen]
         scores = [
-            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :])))
-            for c in candidates
+            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :]))) for c in candidates
         ]
         best = candidates[int(np.argmax(scores))]
         chosen.append(best)
