@@ -31,11 +31,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.cluster import hierarchy
-from scipy.spatial.distance import squareform
 
 from railmodal.errors import InputError
 from railmodal.modal import mac_matrix
+from railmodal.oma._linkage import average_linkage, flat_clusters
 from railmodal.oma.stabilization import STABLE, StabilizationDiagram
 
 
@@ -246,8 +245,8 @@ def select_modes(
         dist += 1.0 - mac_matrix(poles.shapes[candidates].T)
         np.fill_diagonal(dist, 0.0)
         dist = 0.5 * (dist + dist.T)
-        tree = hierarchy.linkage(squareform(dist, checks=False), method="average")
-        labels = hierarchy.fcluster(tree, settings.distance_threshold, criterion="distance")
+        tree = average_linkage(dist)
+        labels = flat_clusters(tree, settings.distance_threshold)
     groups = []
     for label in np.unique(labels):
         groups += _split_by_order(
