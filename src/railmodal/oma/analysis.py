@@ -29,10 +29,8 @@ import numpy as np
 from railmodal.errors import InputError
 from railmodal.modal import Mode, ModeSet, mac_matrix
 from railmodal.oma.defaults import RECORD_PER_LAG_SPAN, plan_record
-from railmodal.oma.fdd import efdd_modes
 from railmodal.oma.polymax import polymax_poles
 from railmodal.oma.references import independent_references
-from railmodal.oma.refine import refine_selected
 from railmodal.oma.selection import Selection, SelectionSettings, select_modes, select_near
 from railmodal.oma.shapes import lsfd_shapes, normalize_shape, shape_indicators
 from railmodal.oma.significance import (
@@ -42,7 +40,6 @@ from railmodal.oma.significance import (
     mode_significance,
     noise_edge_db,
 )
-from railmodal.oma.ssi import ssi_cov_poles
 from railmodal.oma.stabilization import (
     StabilizationCriteria,
     StabilizationDiagram,
@@ -375,6 +372,8 @@ def operational_modal_analysis(
         scale = 1.0 / np.sqrt(floor) if span_db > FDD_FLOOR_SPAN_DB else np.ones(n_live)
         scaled = replace(welch, values=welch.values * scale[None, :, None]
                          * scale[None, None, :])
+        from railmodal.oma.fdd import efdd_modes  # lazy: only the FDD method needs it
+
         found = [
             Mode(m.frequency_hz, m.damping_ratio, normalize_shape(m.shape / scale),
                  extra=m.extra)
@@ -419,6 +418,8 @@ def operational_modal_analysis(
         poles = polymax_poles(spectra, max_order, fit_lo, fit_hi, progress=progress)
     elif settings.method == "ssi":
         max_states = min(settings.ssi_max_states, len(refs) * block_rows)
+        from railmodal.oma.ssi import ssi_cov_poles  # lazy: imports scipy.linalg
+
         poles = ssi_cov_poles(correlations, block_rows, max_states, fit_lo, fit_hi,
                               progress=progress)
     else:
@@ -470,6 +471,8 @@ def operational_modal_analysis(
     values = [(m.frequency_hz, m.damping_ratio) for m in selection.modes]
     refined_extra: list[dict[str, Any]] = [{} for _ in selection.modes]
     if settings.refine and selection.modes:
+        from railmodal.oma.refine import refine_selected
+
         refined, refined_extra = refine_selected(
             spectra, [m.pole for m in selection.modes], [h.pole for h in selection.harmonics],
             (fit_lo, fit_hi), n_lags, sig_welch)
@@ -537,6 +540,8 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
             poles = polymax_poles(spectra, order, fit_lo, fit_hi, min_order=order)
         else:
             states = min(order, len(refs) * block_rows)
+            from railmodal.oma.ssi import ssi_cov_poles
+
             poles = ssi_cov_poles(corr, block_rows, states, fit_lo, fit_hi, min_states=states)
         if poles.poles.size == 0:
             continue

@@ -38,7 +38,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
 
 from railmodal.errors import InputError, NumericalError
 from railmodal.oma.poles import PoleSet, unit_rows
@@ -167,18 +166,51 @@ def normal_equations(
     # T[r·m + a, s·m + b] = Re F_t[a, b, s − r]
     t_mat = f_t.real[:, :, diff].transpose(2, 0, 3, 1).reshape((n + 1) * m, (n + 1) * m)
     try:
-        chol = linalg.cholesky(r_mat, lower=True)
-    except linalg.LinAlgError:
+        chol = np.linalg.cholesky(r_mat)  # lower triangular
+    except np.linalg.LinAlgError:
         raise NumericalError(
             "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
             "the band"
         ) from None
-    chol_inv, info = linalg.lapack.dtrtri(chol, lower=1)
-    if info != 0:
-        raise NumericalError("singular Cholesky factor of the basis Toeplitz matrix")
-    chol_inv = np.tril(chol_inv)
+    chol_inv = _lower_triangular_inverse(chol)
     g = (chol_inv @ s_mat.transpose(1, 0, 2).reshape(n + 1, -1)).reshape(n + 1, n_out, -1)
     return NormalEquations(r_mat, s_mat, t_mat, chol, chol_inv, g, weights, dt_basis, n)
+
+
+def _lower_triangular_inverse(lower: np.ndarray) -> np.ndarray:
+    """Inverse of a lower-triangular matrix by forward substitution, row by row.
+
+    Row ``i`` of ``X = L⁻¹`` is ``(e_i − L[i, :i] X[:i]) / L[i, i]``; ``X`` is lower
+    triangular and its leading ``k × k`` block is the inverse of that of ``L``. (numpy has
+    no triangular solver; ``scipy.linalg`` costs about 0.2 s of command-line start-up.)
+
+    Parameters
+    ----------
+    lower : numpy.ndarray
+        ``(k, k)`` lower-triangular matrix with a nonzero diagonal (a Cholesky factor).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k, k)`` lower-triangular inverse.
+
+    Raises
+    ------
+    NumericalError
+        If a diagonal entry is zero or the inverse overflows.
+    """
+    size = lower.shape[0]
+    diagonal = np.diagonal(lower)
+    if not np.all(diagonal != 0):
+        raise NumericalError("singular Cholesky factor of the basis Toeplitz matrix")
+    inverse = np.zeros_like(lower)
+    for i in range(size):
+        inverse[i, : i + 1] = -(lower[i, :i] @ inverse[:i, : i + 1])
+        inverse[i, i] += 1.0
+        inverse[i, : i + 1] /= diagonal[i]
+    if not np.all(np.isfinite(inverse)):
+        raise NumericalError("singular Cholesky factor of the basis Toeplitz matrix")
+    return inverse
 
 
 def reduced_matrices(
