@@ -58,12 +58,14 @@ def average_linkage(distances: np.ndarray) -> np.ndarray:
     work = upper + upper.T
     np.fill_diagonal(work, np.inf)
     size = [1.0] * n
-    active = np.ones(n, dtype=bool)
-    merges = np.empty((n - 1, 4))
+    first_active = 0
+    merges: list[tuple[int, int, float, float]] = []
     chain: list[int] = []
-    for k in range(n - 1):
+    for _ in range(n - 1):
         if not chain:
-            chain.append(int(np.argmax(active)))
+            while size[first_active] == 0.0:
+                first_active += 1
+            chain.append(first_active)
         while True:
             x = chain[-1]
             row = work[x]
@@ -78,19 +80,18 @@ def average_linkage(distances: np.ndarray) -> np.ndarray:
         del chain[-2:]
         x, y = min(x, y), max(x, y)
         n_x, n_y = size[x], size[y]
-        merges[k] = (x, y, nearest, n_x + n_y)
-        # cluster y becomes x ∪ y, x is dropped; entries of dropped clusters and the
-        # diagonal stay inf (inf · size + finite = inf)
-        active[x] = False
+        merges.append((x, y, nearest, n_x + n_y))
+        # cluster y becomes x ∪ y and x is dropped: its column turns inf (its row is never
+        # read again); the diagonal stays inf (inf · size + finite = inf)
         size[x] = 0.0
         size[y] = n_x + n_y
         updated = (n_x * work[x] + n_y * work[y]) / (n_x + n_y)
         work[y] = updated
         work[:, y] = updated
-        work[x] = np.inf
         work[:, x] = np.inf
-    merges = merges[np.argsort(merges[:, 2], kind="stable")]
-    return _relabel(merges, n)
+    table = np.array(merges)
+    table = table[np.argsort(table[:, 2], kind="stable")]
+    return _relabel(table, n)
 
 
 def _relabel(merges: np.ndarray, n: int) -> np.ndarray:
