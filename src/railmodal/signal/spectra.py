@@ -275,9 +275,8 @@ def correlation_functions(
         spectra_out = np.fft.rfft(padded[:, :count], axis=-1)  # ch × blocks × lines
         spectra_ref = np.fft.rfft(padded[ref_rows, :count, :block], n=n_fft, axis=-1)
         # Σ_blocks X_i(f) conj(X_j(f)) → lines × channels × references
-        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(
-            spectra_ref, 2, 0
-        ).conj().transpose(0, 2, 1)
+        accumulated += np.moveaxis(spectra_out, 2, 0) @ np.moveaxis(spectra_ref, 2, 0).conj(
+        ).transpose(0, 2, 1)
         report(progress, "correlations", min(first + count, n_blocks), n_blocks)
     sums = np.fft.irfft(accumulated, n=n_fft, axis=0)[:n_lags]
     counts = (n_samples - np.arange(n_lags)).astype(float)
@@ -413,7 +412,9 @@ def welch_cross_spectra(
         window = np.ones(1)
     frequencies = np.fft.rfftfreq(segment_length, 1.0 / sample_rate_hz)
     n_keep = (
-        frequencies.size if fmax_hz is None else int(np.searchsorted(frequencies, fmax_hz, "right"))
+        frequencies.size
+        if fmax_hz is None
+        else int(np.searchsorted(frequencies, fmax_hz, "right"))
     )
     n_first = int(np.searchsorted(frequencies, fmin_hz, "left"))
     frequencies = frequencies[n_first:n_keep]
@@ -429,9 +430,8 @@ def welch_cross_spectra(
         total += spectra_t @ spectra_t[:, ref_rows].conj().transpose(0, 2, 1)
         report(progress, "spectra", min(first + per_chunk, starts.size), starts.size)
     scale = 1.0 / (sample_rate_hz * np.sum(window**2) * starts.size)
-    return CrossSpectra(
-        frequencies, total * scale, refs, float(sample_rate_hz), "welch", 0.0, int(starts.size)
-    )
+    return CrossSpectra(frequencies, total * scale, refs, float(sample_rate_hz), "welch",
+                        0.0, int(starts.size))
 
 
 def choose_references(
@@ -503,7 +503,8 @@ def choose_references(
     for _ in range(n_references):
         candidates = [c for c in range(spectra.n_channels) if c not in chosen]
         scores = [
-            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :]))) for c in candidates
+            float(np.sum(weights * np.log(1e-3 + covered + energy[:, c, :])))
+            for c in candidates
         ]
         best = candidates[int(np.argmax(scores))]
         chosen.append(best)
