@@ -356,7 +356,24 @@ def generate_mesh(order: int = 2, high_order_optimize: int = 2) -> None:
 FRAME_MESH_TIME_LIMIT_S = 600.0
 
 _CHILD = """
-import json, sys
+import json, os, sys
+if sys.platform.startswith("linux") and os.environ.get("RAILMODAL_GMSH_ASLR") != "1":
+    # gmsh's high-order optimisation visits elements in an order that depends on memory
+    # addresses, so the curved nodes differ (up to 0.25 mm) from run to run under address
+    # space layout randomisation: re-run this child once without it (what
+    # 'setarch -R' does) so that the same sizes always give the same mesh
+    import ctypes
+    ADDR_NO_RANDOMIZE = 0x0040000
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        current = libc.personality(0xFFFFFFFF)
+        if current != -1 and not current & ADDR_NO_RANDOMIZE:
+            if libc.personality(current | ADDR_NO_RANDOMIZE) != -1:
+                from railmodal.fem.mesh import _CHILD
+                os.environ["RAILMODAL_GMSH_ASLR"] = "1"
+                os.execv(sys.executable, [sys.executable, "-c", _CHILD, *sys.argv[1:]])
+    except (OSError, AttributeError):
+        pass
 import gmsh
 from railmodal.fem.geometry import FrameParameters, build_frame
 from railmodal.fem.mesh import generate_mesh

@@ -253,9 +253,12 @@ def solve_modes(
                 freqs, vecs = _eigs(k, m, n_want, 0.05 * float(el[0]), band_hz, method, tol,
                                     timings, progress)
     report(progress, "eigensolve", 3, 3)
-    # mass-normalise (ARPACK returns M-orthonormal vectors already; enforce)
+    # mass-normalise (ARPACK returns M-orthonormal vectors already; enforce), and fix the
+    # sign: the largest-magnitude component of every vector is positive
     norms = np.sqrt(np.einsum("ij,ij->j", vecs, m @ vecs))
     vecs = vecs / norms
+    peak = vecs[np.argmax(np.abs(vecs), axis=0), np.arange(vecs.shape[1])]
+    vecs = vecs * np.where(peak < 0.0, -1.0, 1.0)
     full = np.zeros((n_full, vecs.shape[1]))
     full[idx] = vecs
     rigid = freqs < threshold
@@ -290,8 +293,12 @@ def _eigs(k: sp.csc_matrix, m: sp.csc_matrix, n_want: int, shift_hz: float,
         n_ask = min(n_want, k.shape[0] - 2)
         ncv = min(k.shape[0] - 1, max(2 * n_ask + 1, n_ask + 20))
         try:
+            # a fixed pseudo-random start vector makes the solution reproducible run to
+            # run (ARPACK's own is random; a constant vector would miss the modes that are
+            # antisymmetric on a symmetric frame)
+            v0 = np.random.default_rng(20261221).standard_normal(k.shape[0])
             vals, vecs = spla.eigsh(k, k=n_ask, M=m, sigma=sigma, which="LM", OPinv=op,
-                                    ncv=ncv, tol=tol, maxiter=max(1000, 30 * n_ask))
+                                    ncv=ncv, tol=tol, maxiter=max(1000, 30 * n_ask), v0=v0)
         except spla.ArpackNoConvergence as exc:
             raise NumericalError(f"ARPACK did not converge: {exc}") from None
         except spla.ArpackError as exc:
