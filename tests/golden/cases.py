@@ -220,21 +220,16 @@ def _relative_paths(value: object, folder: str) -> object:
     return value
 
 
-#: The demo's documents compared field by field. The others (FE, OMA, correlation, plan)
-#: are compared by name only: two runs of the same code (b6ce0d0) give FE frequencies that
-#: differ by ~1e-7 relative and mode shapes of flipped sign (the shift-invert Lanczos
-#: solve is not bit-reproducible from run to run), and the synthetic OMA records built from
-#: those modes then pick other reference channels and a different number of modes, which
-#: changes the plan. Measured 2026-12-21: 2,633 differing fields between two runs.
-DEMO_COMPARED = ("vehicle/droptest.json", "vehicle/modes.json")
+#: The demo's documents are all compared field by field (the demo is reproducible run to
+#: run since the FE mesh and eigen solution are: see :func:`railmodal.fem.mesh.frame_mesh`).
 
 
 def demo_documents(folder: Path) -> dict[str, object]:
-    """The demo's JSON files: the names of all, the content of those in ``DEMO_COMPARED``."""
+    """The demo's JSON files: their names and their content, by name."""
     import json
 
     names = sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*.json"))
     documents: dict[str, object] = {"files": names}
-    for name in DEMO_COMPARED:
+    for name in names:
         documents[name] = json.loads((folder / name).read_text())
     return documents
