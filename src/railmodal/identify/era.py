@@ -661,35 +661,19 @@ def _identify_band(
     tail = np.cumsum(np.sum(scaled[:, ::-1] ** 2, axis=0))[::-1]
     n_fit = max(int(np.sum(tail > 1e-10 * tail[0])), min(n_samples, 4 * rows + 16))
     fit_signal, fit_time = scaled[:, :n_fit], time[:n_fit]
+    def refine_poles(poles: np.ndarray, reportable: np.ndarray):
+        return _refine(fit_signal, fit_time, poles, decays, fixed, reportable, tol_f,
+                       tol_zeta, max_damping_ratio)
+
     if refine and reportable.any():
-        poles, decays, refined, std_fd, std_zeta = _refine(
-            fit_signal,
-            fit_time,
-            poles,
-            decays,
-            fixed,
-            reportable,
-            tol_f,
-            tol_zeta,
-            max_damping_ratio,
-        )
+        poles, decays, refined, std_fd, std_zeta = refine_poles(poles, reportable)
         heavy = np.array([-p.real / abs(p) >= max_damping_ratio for p in poles], dtype=bool)
         if not refined.any() and heavy.any():
             # spurious, very heavily damped noise poles can derail the fit: retry without
             keep = ~heavy
             clusters = [c for c, k in zip(clusters, keep, strict=True) if k]
             poles, reportable = poles[keep], reportable[keep]
-            poles, decays, refined, std_fd, std_zeta = _refine(
-                fit_signal,
-                fit_time,
-                poles,
-                decays,
-                fixed,
-                reportable,
-                tol_f,
-                tol_zeta,
-                max_damping_ratio,
-            )
+            poles, decays, refined, std_fd, std_zeta = refine_poles(poles, reportable)
     residues_scaled, fixed_scaled, decay_scaled, residual = _fit_residues(
         scaled, time, poles, fixed, decays
     )

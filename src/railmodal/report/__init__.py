@@ -6,45 +6,8 @@ in :mod:`railmodal.report.figures` turn arrays and :class:`railmodal.modal.ModeS
 into plotly figure dicts; they do no file I/O.
 """
 
+from railmodal.report import figures as _figures
 from railmodal.report.document import Report, Section, plotly_js, software_versions
-from railmodal.report.figures import (
-    POLE_STATUSES,
-    Table,
-    Wireframe,
-    automac_heatmap,
-    campbell_chart,
-    energy_share_curves,
-    mac_heatmap,
-    mode_shape_animation,
-    mode_shape_animations,
-    mode_table,
-    node_displacements,
-    spectra_with_peaks,
-    stabilization_diagram,
-    surface_mode_animation,
-    table,
-    verdict_table,
-)
+from railmodal.report.figures import *  # noqa: F403  (the figure builders, listed once there)
 
-__all__ = [
-    "POLE_STATUSES",
-    "Report",
-    "Section",
-    "Table",
-    "Wireframe",
-    "automac_heatmap",
-    "campbell_chart",
-    "energy_share_curves",
-    "mac_heatmap",
-    "mode_shape_animation",
-    "mode_shape_animations",
-    "mode_table",
-    "node_displacements",
-    "plotly_js",
-    "software_versions",
-    "spectra_with_peaks",
-    "stabilization_diagram",
-    "surface_mode_animation",
-    "table",
-    "verdict_table",
-]
+__all__ = ["Report", "Section", "plotly_js", "software_versions", *_figures.__all__]
