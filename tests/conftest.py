@@ -29,6 +29,19 @@ settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile("ci")
 
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "unit/test_numpydoc.py": (
+        "test_numpydoc_clean_outside_the_pending_list",  # 2.7-7.8 s (imports every module)
+    ),
+    "unit/test_oma_refine.py": (
+        "test_pipeline_with_refinement_reports_refined_and_unrefined_values",  # 3.1-4.4 s
+        "test_refined_poles_reach_the_exact_truth_where_polymax_is_biased",  # 2.3 s
+        "test_refinement_from_a_rough_start_and_with_ml_weights",  # 5.7 s
+    ),
+    "unit/test_oma_startup_imports.py": ("*",),  # 6.3 s (fresh interpreters)
+    "unit/test_api_surface.py": (
+        "test_oma_cli_path_does_not_import_scipy_signal",  # 1.2 s (a fresh interpreter)
+        "test_oma_result_plot_stabilization_writes_a_png",  # 1.2 s (matplotlib)
+    ),
     "unit/test_fem_assembly.py": (
         "test_native_assembly_equals_scikit_fem",  # 4.4 s (2 cases)
     ),
@@ -57,6 +70,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_random_mode_sets_are_recovered_within_the_issue_bar",  # 3.9 s
         "test_vehicle_like_modes_with_heavy_damping_are_identified",  # 3.3 s (3 cases)
         "test_weak_low_frequency_modes_next_to_strong_bogie_modes",  # 4.5 s
+        "test_era_stabilization_is_the_common_diagram",  # 2.1 s
     ),
     "unit/test_identify_vehicle_drop.py": ("*",),  # 2.3 s
     "unit/test_oma_accuracy.py": ("*",),  # 35.0 s
