@@ -386,12 +386,11 @@ def operational_modal_analysis(
         noise_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
                      if v["verdict"] == "noise"]
         keep = [settings.frequencies_hz is not None or v["verdict"] == "mode" for v in screen]
-        found = [m for m, k, v in zip(found, keep, screen, strict=True) if k
-                 and not m.extra.update(v)]
+        kept_fdd = [(m, v) for m, k, v in zip(found, keep, screen, strict=True) if k]
         modes = [
             Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),
-                 extra={"frequency_std_hz": None, "damping_std": None, **m.extra})
-            for m in found
+                 extra={"frequency_std_hz": None, "damping_std": None, **m.extra, **v})
+            for m, v in kept_fdd
         ]  # EFDD gives no spread over model orders: the keys are kept, as null
         base_meta.update({"fdd_segment_s": segment / fs, "harmonics_hz": harmonics_fdd,
                           "below_noise_floor_hz": noise_fdd,
@@ -518,8 +517,8 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
     deviations of those estimates (the full record's standard error is about this divided
     by ``√n_subrecords``).
     """
-    empty = {"frequency_std_subrecords_hz": None, "damping_std_subrecords": None,
-             "n_subrecords": 0}
+    empty: dict[str, float | int | None] = {"frequency_std_subrecords_hz": None,
+                                           "damping_std_subrecords": None, "n_subrecords": 0}
     if not selection.modes:
         return []
     n_sub = min(int(settings.n_subrecords),

@@ -330,7 +330,15 @@ def fdd_peaks(
     ]
 
 
-def _peaks_and_bells(spectra, fmin_hz, fmax_hz, min_prominence_db, second_mac_max, bell_mac):
+def _peaks_and_bells(
+    spectra: CrossSpectra,
+    fmin_hz: float,
+    fmax_hz: float,
+    min_prominence_db: float,
+    second_mac_max: float,
+    bell_mac: float,
+) -> list[Bell]:
+    """Return the SDOF bells of the ``s₁`` peaks, weak close ``s₁`` peaks and ``s₂`` peaks."""
     from scipy.signal import find_peaks  # lazy: keeps the import of this module light
 
     s, u = singular_value_spectra(spectra)

@@ -47,7 +47,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Literal, overload
 
 import numpy as np
 
@@ -198,6 +198,39 @@ def _unpack_parameters(
 
 Layout = tuple[int, np.ndarray, np.ndarray]
 """``(n_modes, base participation (n, m), free participation entries (n, m) bool)``."""
+# The fixed arguments of :func:`_solve` after ``layout``: ``z`` (lines,), decay α (1/s),
+# Δt (s), the number of lags, the residual columns, the target and the weights.
+SolveArgs = tuple[np.ndarray, float, float, int, np.ndarray, np.ndarray, np.ndarray]
+
+
+@overload
+def _solve(
+    theta: np.ndarray,
+    layout: Layout,
+    z: np.ndarray,
+    decay: float,
+    dt: float,
+    n_lags: int,
+    residual_cols: np.ndarray,
+    target: np.ndarray,
+    weights: np.ndarray,
+    want_jacobian: Literal[True],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@overload
+def _solve(
+    theta: np.ndarray,
+    layout: Layout,
+    z: np.ndarray,
+    decay: float,
+    dt: float,
+    n_lags: int,
+    residual_cols: np.ndarray,
+    target: np.ndarray,
+    weights: np.ndarray,
+    want_jacobian: Literal[False],
+) -> tuple[np.ndarray, np.ndarray, None]: ...
 
 
 def _solve(
@@ -279,7 +312,7 @@ def _correlated_error_inflation(residual: np.ndarray, shape: tuple[int, ...]) ->
 
 
 def _levenberg_marquardt(
-    theta: np.ndarray, layout: Layout, args: tuple[Any, ...], max_iterations: int
+    theta: np.ndarray, layout: Layout, args: SolveArgs, max_iterations: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, int]:
     """Minimise the projected cost over the nonlinear parameters; returns the final state."""
     n_modes = layout[0]
@@ -550,8 +583,8 @@ def refine_selected(
         ``frequency_unrefined_hz``, ``damping_unrefined``, ``frequency_std_jacobian_hz`` and
         ``damping_std_jacobian`` (None when the refinement was rejected).
     """
-    poles = np.asarray(poles, dtype=complex)
-    freqs = np.abs(poles) / (2 * np.pi)
+    pole_array = np.asarray(poles, dtype=complex)
+    freqs = np.abs(pole_array) / (2 * np.pi)
     low = max(fit_band_hz[0], 0.8 * float(freqs.min()))
     high = min(fit_band_hz[1], 1.2 * float(freqs.max()))
     nuisance = [p for p in nuisance_poles if low <= abs(p) / (2 * np.pi) <= high]
@@ -566,8 +599,8 @@ def refine_selected(
         auto_frequencies_hz=welch.frequencies_hz,
         nuisance_poles=nuisance,
     )
-    extras = []
-    for i, pole in enumerate(poles):
+    extras: list[dict[str, object]] = []
+    for i, pole in enumerate(pole_array):
         ok = bool(result.accepted[i])
         extras.append(
             {

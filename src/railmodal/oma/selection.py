@@ -217,6 +217,12 @@ def select_modes(
     -------
     Selection
         Modes sorted by frequency, and flagged harmonics.
+
+    Raises
+    ------
+    ValueError
+        If a cluster is to be checked against the damping range and ``diagram.criteria`` is
+        None (an ERA diagram, which has no hard criteria).
     """
     settings = settings or SelectionSettings()
     poles = diagram.poles
@@ -271,6 +277,9 @@ def select_modes(
         if harmonic_like:
             harmonics.append(summary)
             continue
+        if diagram.criteria is None:
+            raise ValueError("select_modes needs a diagram with stabilization criteria "
+                             "(an ERA diagram has none)")
         low, high = diagram.criteria.damping_range
         if low <= summary.damping_ratio <= high:
             modes.append(summary)
