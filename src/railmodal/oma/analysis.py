@@ -148,7 +148,14 @@ class OmaSettings:
     refine: bool = False
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready settings."""
+        """Return the settings as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            One entry per field, in the units of the field (Hz, s, dimensionless);
+            ``references`` as a list (or None when chosen automatically).
+        """
         out = asdict(self)
         out["references"] = None if self.references is None else list(self.references)
         return out
@@ -183,7 +190,16 @@ class OmaResult:
     settings: OmaSettings
 
     def to_dict(self) -> dict[str, Any]:
-        """``ModeSet.to_dict(shape_layout="list")`` plus ``channels``, settings, harmonics."""
+        """Return the result as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``ModeSet.to_dict(shape_layout="list")`` (frequencies in Hz, damping ratios
+            dimensionless) plus ``channels``, ``method``, ``settings`` (see
+            :meth:`OmaSettings.to_dict`), ``reference_channels`` (names) and
+            ``harmonics_hz`` (frequencies in Hz of the flagged harmonics).
+        """
         document = self.modes.to_dict(shape_layout="list")
         document["channels"] = list(self.modes.coordinates)
         document["method"] = self.settings.method
@@ -195,7 +211,18 @@ class OmaResult:
         return document
 
     def to_json(self, path: str | os.PathLike[str] | None = None) -> str:
-        """The :meth:`to_dict` document as JSON text, written atomically to ``path`` if given."""
+        """Return the :meth:`to_dict` document as JSON text, and write it to a file if asked.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write the JSON text to (atomically: a temporary file renamed over it).
+
+        Returns
+        -------
+        str
+            The JSON text.
+        """
         from railmodal.io.results import json_text, write_json
 
         if path is not None:
@@ -203,7 +230,14 @@ class OmaResult:
         return json_text(self.to_dict())
 
     def to_dataframe(self) -> Any:
-        """The modes as a :class:`pandas.DataFrame` (see :meth:`ModeSet.to_dataframe`)."""
+        """Return the modes as a :class:`pandas.DataFrame`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per mode, as :meth:`railmodal.modal.ModeSet.to_dataframe` gives it
+            (frequencies in Hz, damping ratios dimensionless).
+        """
         return self.modes.to_dataframe()
 
     def plot_stabilization(
@@ -213,6 +247,13 @@ class OmaResult:
 
         The frequency axis spans the analysed band (``settings.fmin_hz``–``fmax_hz``, Hz).
         Delegates to :func:`railmodal.plots.stabilization.plot_stabilization`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            PNG file to write.
+        title : str
+            Title of the figure.
 
         Raises
         ------
@@ -285,6 +326,46 @@ def operational_modal_analysis(
     Returns
     -------
     OmaResult
+        The identified modes (undamped natural frequencies in Hz, ascending; damping
+        ratios dimensionless; complex shapes over all channels, largest entry 1), the
+        stabilization diagram and selection (None for FDD), the reference rows, the fitted
+        spectra and the settings with the resolved band and references.
+
+    Examples
+    --------
+    Two unit masses (kg) with stiffness ``K`` (N/m) and stiffness-proportional damping
+    ``C = 8·10⁻⁴ s · K``, so that ``|s| / 2π`` of each mode is exactly the undamped natural
+    frequency ``sqrt(eig K) / 2π`` (6.036 and 11.869 Hz; damping ratios 1.5 % and 3.0 %).
+    Independent white forces (N) on both masses, held over each sample, are passed through
+    the exact discrete-time solution ``x[k+1] = e^{A Δt} x[k] + A⁻¹(e^{A Δt} − I) B f[k]``
+    at 64 Hz; the first 20 s are dropped (transients decay to about 10⁻⁵) and the last 60 s of
+    accelerations (m/s²) are analysed. PolyMAX finds both frequencies within 1 % (this
+    realisation: 0.2 % and 0.5 %; the random error of a 60 s record is a few tenths of a
+    percent):
+
+    >>> import numpy as np
+    >>> from railmodal.oma import OmaSettings, operational_modal_analysis
+    >>> stiffness = np.array([[4000.0, -2000.0], [-2000.0, 3000.0]])
+    >>> truth_hz = np.sqrt(np.linalg.eigvalsh(stiffness)) / (2 * np.pi)
+    >>> fs = 64.0
+    >>> a_c = np.block([[np.zeros((2, 2)), np.eye(2)], [-stiffness, -8e-4 * stiffness]])
+    >>> values, vectors = np.linalg.eig(a_c)
+    >>> a_d = ((vectors * np.exp(values / fs)) @ np.linalg.inv(vectors)).real
+    >>> b_d = np.linalg.solve(a_c, (a_d - np.eye(4)) @ np.vstack([np.zeros((2, 2)), np.eye(2)]))
+    >>> state, accelerations = np.zeros(4), []
+    >>> for force in np.random.default_rng(1).standard_normal((round(80 * fs), 2)):
+    ...     accelerations.append(a_c[2:] @ state + force)
+    ...     state = a_d @ state + b_d @ force
+    >>> record = np.array(accelerations[round(20 * fs) :]).T
+    >>> settings = OmaSettings(method="polymax", fmin_hz=2.0, fmax_hz=20.0, n_references=2)
+    >>> result = operational_modal_analysis(record, fs, settings)
+    >>> found_hz = np.array([mode.frequency_hz for mode in result.modes])
+    >>> np.round(truth_hz, 3).tolist()
+    [6.036, 11.869]
+    >>> len(found_hz)
+    2
+    >>> bool(np.all(np.abs(found_hz - truth_hz) <= 0.01 * truth_hz))
+    True
     """
     settings = settings or OmaSettings()
     data, fs_record, names = _unpack(record, sample_rate_hz, channel_names)

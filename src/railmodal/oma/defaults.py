@@ -124,6 +124,8 @@ def plan_record(
     Returns
     -------
     RecordPlan
+        The decimation factor, the lags (at the decimated rate), the SSI block rows and the
+        FDD segment length chosen for the record and band.
 
     Raises
     ------

@@ -76,7 +76,28 @@ class Bell:
 
 
 def singular_value_spectra(spectra: CrossSpectra) -> tuple[np.ndarray, np.ndarray]:
-    """Singular values ``(n_lines, n_ch)`` (units²·s) and vectors ``(n_lines, n_ch, n_ch)``."""
+    """Return the singular values and vectors of the spectral matrix at every line.
+
+    Parameters
+    ----------
+    spectra : CrossSpectra
+        Full spectral matrix (every channel a reference), ``(n_lines, n_ch, n_ch)`` in
+        units²/Hz (e.g. (m/s²)²/Hz).
+
+    Returns
+    -------
+    s : numpy.ndarray
+        Singular values ``(n_lines, n_ch)`` in the units of ``spectra``, descending at each
+        line.
+    u : numpy.ndarray
+        Singular vectors (unit norm, complex) ``(n_lines, n_ch, n_ch)``; ``u[f, :, k]``
+        belongs to ``s[f, k]``.
+
+    Raises
+    ------
+    InputError
+        If ``spectra`` is not the full spectral matrix.
+    """
     if spectra.n_references != spectra.n_channels:
         raise InputError(
             "FDD needs the full spectral matrix (all channels as references)", field="spectra"
@@ -96,6 +117,12 @@ def sdof_bell(s: np.ndarray, u: np.ndarray, line: int, k: int, bell_mac: float =
         Peak line and singular value index (0 or 1).
     bell_mac : float
         MAC threshold (dimensionless) of the bell.
+
+    Returns
+    -------
+    Bell
+        The lines around ``line`` whose singular vector has MAC ≥ ``bell_mac`` with the
+        peak's, and the singular values there.
     """
     n_lines = s.shape[0]
     ref = u[line, :, k]
@@ -122,12 +149,21 @@ def sdof_bell(s: np.ndarray, u: np.ndarray, line: int, k: int, bell_mac: float =
 
 
 def hann_lag_window(x: np.ndarray) -> np.ndarray:
-    """Normalised autocorrelation ``r_w`` of a periodic Hann window at lag fractions ``x``.
+    """Return the normalised autocorrelation ``r_w`` of a periodic Hann window.
 
-    ``x = τ / N`` (lag over segment length, 0 ≤ x ≤ 1); closed form
-    ``r_w = (1 − x)(2 + cos 2πx) / 3 + sin(2πx) / (2π)``, ``r_w(0) = 1``. The inverse
-    transform of a Welch spectrum (Hann segments of ``N`` samples) is the true correlation
-    multiplied by ``r_w``.
+    Closed form ``r_w = (1 − x)(2 + cos 2πx) / 3 + sin(2πx) / (2π)``, ``r_w(0) = 1``. The
+    inverse transform of a Welch spectrum (Hann segments of ``N`` samples) is the true
+    correlation multiplied by ``r_w``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Lag fractions ``x = τ / N`` (lag over segment length, dimensionless, 0 ≤ x ≤ 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``r_w(x)`` (dimensionless), the shape of ``x``.
     """
     x = np.asarray(x, dtype=float)
     return (1 - x) * (2 + np.cos(2 * np.pi * x)) / 3 + np.sin(2 * np.pi * x) / (2 * np.pi)
@@ -387,7 +423,7 @@ def efdd_modes(
     bell_mac: float = BELL_MAC,
     segment_length: int | None = None,
 ) -> list[Mode]:
-    """Modes by EFDD at automatically picked (or given) peaks.
+    """Identify modes by EFDD at automatically picked (or given) peaks.
 
     Parameters
     ----------

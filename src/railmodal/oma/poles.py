@@ -66,7 +66,19 @@ class PoleSet(ContinuousPoles):
         return int(self.orders.max()) if self.orders.size else 0
 
     def subset(self, keep: np.ndarray) -> PoleSet:
-        """Poles selected by a boolean mask or index array."""
+        """Return the poles selected by a boolean mask or an index array.
+
+        Parameters
+        ----------
+        keep : numpy.ndarray
+            Boolean mask ``(n_poles,)`` or integer indices of the poles to keep.
+
+        Returns
+        -------
+        PoleSet
+            The selected poles with their orders, participation and shapes, same method
+            and a copy of the metadata.
+        """
         return PoleSet(
             self.orders[keep],
             self.poles[keep],
@@ -78,13 +90,37 @@ class PoleSet(ContinuousPoles):
 
 
 def unit_rows(vectors: np.ndarray) -> np.ndarray:
-    """Rows scaled to unit Euclidean norm (zero rows left as they are)."""
+    """Return the rows scaled to unit Euclidean norm (zero rows left as they are).
+
+    Parameters
+    ----------
+    vectors : numpy.ndarray
+        Real or complex vectors along the last axis, ``(..., k)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The vectors divided by their norms, the shape of ``vectors``.
+    """
     norms = np.linalg.norm(vectors, axis=-1, keepdims=True)
     return vectors / np.where(norms > 0, norms, 1.0)
 
 
 def rowwise_mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """MAC between corresponding rows of two complex arrays ``(n, k)``."""
+    """Return the MAC between corresponding rows of two complex arrays.
+
+    ``MAC = |aᴴ b|² / (‖a‖² ‖b‖²)`` row by row, 0 where a row is zero.
+
+    Parameters
+    ----------
+    a, b : numpy.ndarray
+        Complex vectors as rows, ``(n, k)`` each (or broadcastable).
+
+    Returns
+    -------
+    numpy.ndarray
+        MAC of each row pair, ``(n,)``, dimensionless in 0–1.
+    """
     num = np.abs(np.sum(a.conj() * b, axis=-1)) ** 2
     den = np.sum(np.abs(a) ** 2, axis=-1) * np.sum(np.abs(b) ** 2, axis=-1)
     return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)

@@ -130,6 +130,9 @@ def normal_equations(
     Returns
     -------
     NormalEquations
+        The blocks ``R``, ``S_o``, ``T`` of order ``max_order`` with their Cholesky factors,
+        output weights and basis time step ``Δt′`` (s); every lower order's blocks are their
+        leading sub-blocks.
     """
     freqs = spectra.frequencies_hz
     band = spectra.band(fmin_hz, fmax_hz)
@@ -216,10 +219,17 @@ def _lower_triangular_inverse(lower: np.ndarray) -> np.ndarray:
 def reduced_matrices(
     equations: NormalEquations, min_order: int = 1
 ) -> Iterator[tuple[int, np.ndarray]]:
-    """Reduced normal matrices ``M_n′ = T_n′ − Σ_o S_o,n′ᵀ R_n′⁻¹ S_o,n′`` of every order.
+    """Yield the reduced normal matrices ``M_n′ = T_n′ − Σ_o S_o,n′ᵀ R_n′⁻¹ S_o,n′``.
 
     Uses ``S_oᵀ R⁻¹ S_o = G_oᵀ G_o`` restricted to the leading blocks, accumulated as a
     running sum of the rows ``D_i`` of all ``G_o``: one ``n_out × (n+1)m`` product per order.
+
+    Parameters
+    ----------
+    equations : NormalEquations
+        Blocks of the highest order (from :func:`normal_equations`).
+    min_order : int
+        Lowest order ``n′`` yielded (≥ 1).
 
     Yields
     ------
@@ -312,7 +322,7 @@ def _aberth_ehrlich(coefficients: np.ndarray, initial: np.ndarray, tol: float = 
 def matrix_polynomial_roots(
     coefficients: np.ndarray, previous: np.ndarray | None = None
 ) -> np.ndarray:
-    """Roots of ``det P(z)`` for the monic ``P(z) = Σ_r z^r C_r`` (eigenvalues of Eq. 5).
+    """Return the roots of ``det P(z)`` for the monic ``P(z) = Σ_r z^r C_r`` (Eq. 5).
 
     Equal to the eigenvalues of :func:`companion_matrix` (to ~1e-12 relative). For state
     dimensions ≥ 24 the roots are found by Aberth–Ehrlich iteration warm-started from the

@@ -404,6 +404,10 @@ def refine_poles(
     Returns
     -------
     RefinedPoles
+        The refined poles ``s`` (rad/s, ``Re s < 0``, ``Im s > 0``) of the start poles in
+        their order, with Jacobian standard deviations (Hz, dimensionless), residues,
+        shapes, participation, the acceptance flag of each pole and the cost before and
+        after.
     """
     start = np.asarray(poles, dtype=complex).reshape(-1)
     extra = np.asarray(nuisance_poles, dtype=complex).reshape(-1)

@@ -52,13 +52,40 @@ class ShapeFit:
 
 
 def normalize_shape(shape: np.ndarray) -> np.ndarray:
-    """Scale a complex shape so that its largest-magnitude entry is real and equal to 1."""
+    """Scale a complex shape so that its largest-magnitude entry is real and equal to 1.
+
+    Parameters
+    ----------
+    shape : numpy.ndarray
+        Complex mode shape, one entry per channel, ``(n_channels,)`` (any unit).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``shape`` divided by its largest-magnitude entry (dimensionless); unchanged if all
+        entries are zero.
+    """
     peak = shape[np.argmax(np.abs(shape))]
     return shape / peak if peak != 0 else shape
 
 
 def shape_complexity(shape: np.ndarray) -> float:
-    """Fraction of the shape's energy off its best real line (0 real … 0.5 circular)."""
+    """Return the fraction of the shape's energy off its best real line.
+
+    The smaller eigenvalue over the sum of both eigenvalues of the 2 × 2 matrix of the real
+    and imaginary parts' inner products.
+
+    Parameters
+    ----------
+    shape : numpy.ndarray
+        Complex mode shape, ``(n_channels,)`` (any unit).
+
+    Returns
+    -------
+    float
+        Complexity, dimensionless: 0 for a real (normal) mode … 0.5 for a circular one; 0
+        for a zero shape.
+    """
     phi = np.asarray(shape, dtype=complex).reshape(-1)
     re, im = phi.real, phi.imag
     lam = np.linalg.eigvalsh(np.array([[re @ re, re @ im], [re @ im, im @ im]]))
@@ -67,7 +94,20 @@ def shape_complexity(shape: np.ndarray) -> float:
 
 
 def shape_indicators(shape: np.ndarray) -> dict[str, float]:
-    """MPC (0–1), MPD (degrees) and complexity (0–0.5) of one shape."""
+    """Return the MPC, MPD and complexity of one shape.
+
+    Parameters
+    ----------
+    shape : numpy.ndarray
+        Complex mode shape, ``(n_channels,)`` (any unit).
+
+    Returns
+    -------
+    dict of str to float
+        ``mpc`` (modal phase collinearity, dimensionless 0–1, 1 for a real mode), ``mpd``
+        (mean phase deviation in degrees, 0 for a real mode) and ``complexity`` (see
+        :func:`shape_complexity`, 0–0.5).
+    """
     return {
         "mpc": modal_phase_collinearity(shape),
         "mpd": mean_phase_deviation(shape),
@@ -101,6 +141,8 @@ def lsfd_shapes(
     Returns
     -------
     ShapeFit
+        The fitted shapes ``(n_channels, n_modes)`` (largest entry 1 each), the lower and
+        upper residual terms and the relative residual of the fit.
     """
     s = np.asarray(poles, dtype=complex).reshape(-1)
     l_mat = np.asarray(participation, dtype=complex)

@@ -73,11 +73,24 @@ class SignificanceSettings:
 
 
 def noise_edge_db(n_channels: int, n_averages: float) -> float:
-    """Largest-to-smallest eigenvalue ratio (dB) of a pure-noise spectral matrix.
+    """Return the largest-to-smallest eigenvalue ratio of a pure-noise spectral matrix.
 
     Marchenko–Pastur edge ratio ``((1 + √c) / (1 − √c))²`` with ``c = n / K``; for
     ``c ≥ 1`` (fewer averages than channels) the smallest eigenvalue is 0 and the ratio is
     unbounded (returned as ``inf``).
+
+    Parameters
+    ----------
+    n_channels : int
+        Channels ``n`` of the spectral matrix.
+    n_averages : float
+        Effective number of independent averages ``K`` of the Welch estimate.
+
+    Returns
+    -------
+    float
+        The edge ratio in dB (``10 log10``); 0 for a single channel, ``inf`` when
+        ``c ≥ 1``.
     """
     c = n_channels / max(n_averages, 1e-12)
     if n_channels <= 1:
@@ -224,7 +237,7 @@ def harmonic_kurtosis(
     frequency_hz: float,
     damping_ratio: float,
 ) -> float:
-    """Kurtosis (Pearson, Gaussian = 3, sine = 1.5) of the band-passed modal response.
+    """Return the kurtosis (Pearson: Gaussian 3, sine 1.5) of the band-passed modal response.
 
     Parameters
     ----------

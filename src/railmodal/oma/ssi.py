@@ -70,7 +70,7 @@ def ssi_cov_poles(
     min_states: int = 2,
     progress: ProgressCallback | None = None,
 ) -> PoleSet:
-    """Poles and shapes of SSI-cov for state dimensions ``min_states, min_states + 2, …``.
+    """Identify SSI-cov poles and shapes at state dimensions ``min_states, min_states + 2, …``.
 
     Parameters
     ----------

@@ -43,6 +43,14 @@ class PoleStatus(IntEnum):
     not ordered against each other (both are frequency plus one more criterion).
     :attr:`key` is the lower-case name used in JSON and report data, :attr:`label` the
     text a legend shows and :attr:`meaning` the definition (see the module's table).
+
+    Parameters
+    ----------
+    value : int
+        Status code to look up, 0–4 (``PoleStatus(4)`` is ``STABLE``).
+    names, module, qualname, type, start, boundary : optional
+        Arguments of the functional API of :class:`enum.Enum` (creating a new enumeration);
+        not used by railmodal.
     """
 
     NEW = 0
@@ -53,8 +61,10 @@ class PoleStatus(IntEnum):
 
     @property
     def key(self) -> str:
-        """Lower-case name (``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``,
-        ``"stable"``), as in :data:`STATUS_NAMES`."""
+        """Lower-case name, as in :data:`STATUS_NAMES`.
+
+        One of ``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``, ``"stable"``.
+        """
         return self.name.lower()
 
     @property
@@ -187,22 +197,45 @@ class StabilizationDiagram:
 
     @property
     def damped_frequencies_hz(self) -> np.ndarray:
-        """Damped natural frequency ``Im s / 2π`` of each pole in Hz (the pseudo-frequency
-        ``−s/2π`` for a real decay)."""
+        """Damped natural frequency ``Im s / 2π`` of each pole in Hz.
+
+        For a real decay (ERA) the pseudo-frequency ``−s/2π`` in Hz; ``(n_poles,)``.
+        """
         s = self.poles.poles
         return np.where(self.real, -s.real, s.imag) / (2 * np.pi)
 
     def counts(self) -> dict[str, int]:
-        """Number of poles of each status."""
+        """Return the number of poles of each status.
+
+        Returns
+        -------
+        dict of str to int
+            :attr:`PoleStatus.key` → number of poles with that status, every status listed
+            (0 when none), in the order of the codes.
+        """
         return {s.key: int(np.sum(self.status == s)) for s in PoleStatus}
 
 
 def shape_quality(shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """MPC (0–1) and MPD (degrees) of each row of ``shapes`` ``(n, n_channels)``.
+    """Return the MPC and MPD of each row of ``shapes``.
 
     Vectorised forms of :func:`railmodal.modal.modal_phase_collinearity` and
     :func:`railmodal.modal.mean_phase_deviation` (same definitions; the tests check that
     they agree).
+
+    Parameters
+    ----------
+    shapes : numpy.ndarray
+        Complex shapes as rows, ``(n, n_channels)`` (any unit).
+
+    Returns
+    -------
+    mpc : numpy.ndarray
+        Modal phase collinearity of each row, ``(n,)``, dimensionless 0–1 (1 for a real
+        shape; 0 for a zero row).
+    mpd : numpy.ndarray
+        Mean phase deviation of each row from its principal direction, ``(n,)``, in
+        degrees.
     """
     shapes = np.asarray(shapes, dtype=complex)
     if shapes.shape[0] == 0:
@@ -252,6 +285,8 @@ def stabilization_diagram(
     Returns
     -------
     StabilizationDiagram
+        Every pole with its :class:`PoleStatus` code, hard-criteria flag, MPC and MPD
+        (degrees), the criteria used and the spectrum (Hz, units²·s) to draw under it.
     """
     criteria = criteria or StabilizationCriteria()
     n = poles.poles.size

@@ -124,7 +124,20 @@ class CorpusCase:
 
 @dataclass(frozen=True)
 class Structure:
-    """Mass, stiffness and damping matrices of a case (SI: kg, N/m, N·s/m)."""
+    """Mass, stiffness and damping matrices of a case.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray
+        Mass matrix ``M`` in kg, ``(n_dof, n_dof)`` (diagonal).
+    stiffness : numpy.ndarray
+        Stiffness matrix ``K`` in N/m, ``(n_dof, n_dof)``.
+    damping : numpy.ndarray
+        Viscous damping matrix ``C`` in N·s/m, ``(n_dof, n_dof)`` (non-proportional).
+    dof_names : tuple of str
+        Name of each DOF in the matrices' order, a prefix of :data:`DOF_NAMES`
+        (displacements in m, all positive in the same direction).
+    """
 
     mass: np.ndarray
     stiffness: np.ndarray
@@ -152,7 +165,19 @@ class TrueModes:
 
 
 def build_structure(case: CorpusCase) -> Structure:
-    """Matrices of the two coupled chains (and the local resonator) of ``case``."""
+    """Build the matrices of the two coupled chains (and the local resonator) of a case.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case (first frequency in Hz, mistuning, coupling, damping, local resonator).
+
+    Returns
+    -------
+    Structure
+        ``M`` (kg), ``K`` (N/m), ``C`` (N·s/m) in the DOF order
+        ``[a1, a2, a3, b1, b2, b3, (local)]``.
+    """
     masses = [1.0, 0.9, 0.8, 1.0, 0.9, 0.8]
     names = list(DOF_NAMES[:6])
     if case.local_frequency_hz is not None:
@@ -211,7 +236,19 @@ def _state_matrix(structure: Structure) -> tuple[np.ndarray, np.ndarray]:
 
 
 def true_modes(case: CorpusCase) -> TrueModes:
-    """Exact poles and complex sensor shapes of ``case``'s structure."""
+    """Return the exact poles and complex sensor shapes of a case's structure.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case; its ``sensors`` select the shape rows.
+
+    Returns
+    -------
+    TrueModes
+        Frequencies ``|s| / 2π`` in Hz (ascending), damping ratios ``−Re s / |s|``
+        (dimensionless) and unit-norm complex displacement shapes at the sensors.
+    """
     structure = build_structure(case)
     a_c, _ = _state_matrix(structure)
     values, vectors = linalg.eig(a_c)
@@ -265,7 +302,25 @@ def simulate_accelerations(
 
 
 def generate(case: CorpusCase) -> Recording:
-    """The record of ``case`` (accelerations in m/s², channels named after the DOFs)."""
+    """Generate the ambient record of a case, exact in discrete time.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case: structure, sample rate (Hz), duration (s), seed and disturbances.
+
+    Returns
+    -------
+    Recording
+        Accelerations in m/s² at ``case.sensors`` (channels named after the DOFs), with
+        sensor noise, drifting force line, hum, dead and clipped channel as the case asks;
+        ``metadata["corpus_case"]`` is the case's name.
+
+    Raises
+    ------
+    InputError
+        If a sensor names no DOF of the structure.
+    """
     structure = build_structure(case)
     for sensor in case.sensors:
         if sensor not in structure.dof_names:

@@ -162,9 +162,11 @@ def modal_acceleration_filter(
 
     Returns
     -------
-    b, a : numpy.ndarray
-        Numerator and denominator of the discrete transfer function (``scipy.signal.lfilter``
-        convention); ``a`` has roots ``exp(s Δt)`` exactly.
+    b : numpy.ndarray
+        Numerator of the discrete transfer function (``scipy.signal.lfilter`` convention),
+        modal acceleration (m/s²) per unit modal force.
+    a : numpy.ndarray
+        Denominator, ``(3,)``, monic; its roots are ``exp(s Δt)`` exactly.
     """
     wn = 2 * math.pi * frequency_hz
     dt = 1.0 / sample_rate_hz
