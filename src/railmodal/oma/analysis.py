@@ -261,16 +261,24 @@ class OmaResult:
             The method has no diagram (FDD).
         """
         if self.diagram is None:
-            raise InputError("FDD has no stabilization diagram; use polymax or ssi",
-                             field="method")
+            raise InputError("FDD has no stabilization diagram; use polymax or ssi", field="method")
         from railmodal.plots.stabilization import plot_stabilization
 
-        plot_stabilization(self.diagram, path, self.selection, title=title,
-                           fmin_hz=self.settings.fmin_hz, fmax_hz=self.settings.fmax_hz)
+        plot_stabilization(
+            self.diagram,
+            path,
+            self.selection,
+            title=title,
+            fmin_hz=self.settings.fmin_hz,
+            fmax_hz=self.settings.fmax_hz,
+        )
 
 
-def _unpack(record: Recording | np.ndarray, sample_rate_hz: float | None,
-            channel_names: Sequence[str] | None) -> tuple[np.ndarray, float, list[str]]:
+def _unpack(
+    record: Recording | np.ndarray,
+    sample_rate_hz: float | None,
+    channel_names: Sequence[str] | None,
+) -> tuple[np.ndarray, float, list[str]]:
     if isinstance(record, Recording):
         return record.data, record.sample_rate_hz, record.channel_names
     if sample_rate_hz is None:
@@ -289,8 +297,9 @@ def _resolve_references(refs: Sequence[int | str] | None, names: list[str]) -> t
     for item in refs or ():
         if isinstance(item, int | np.integer):
             if not 0 <= int(item) < len(names):
-                raise InputError(f"reference index {item} outside 0..{len(names) - 1}",
-                                 field="references")
+                raise InputError(
+                    f"reference index {item} outside 0..{len(names) - 1}", field="references"
+                )
             rows.append(int(item))
         elif item in names:
             rows.append(names.index(item))
@@ -375,22 +384,31 @@ def operational_modal_analysis(
     deviation = data.std(axis=1)
     live = deviation > 1e-9 * max(float(deviation.max()), np.finfo(float).tiny)
     if not np.any(deviation > 0):
-        raise InputError("every channel is constant: there is no vibration to analyse",
-                         field="data")
+        raise InputError(
+            "every channel is constant: there is no vibration to analyse", field="data"
+        )
     live_rows = np.flatnonzero(live)
     n_live = live_rows.size
     if settings.references is None and not 1 <= settings.n_references <= n_live:
         raise InputError(
             f"{settings.n_references} references asked for, the record has "
-            f"{len(names)} channels ({n_live} not constant)", field="n_references")
-    plan = plan_record(data.shape[1], fs_record, fmin, fmax, settings.band_extension,
-                       settings.n_lags, settings.decimate)
+            f"{len(names)} channels ({n_live} not constant)",
+            field="n_references",
+        )
+    plan = plan_record(
+        data.shape[1],
+        fs_record,
+        fmin,
+        fmax,
+        settings.band_extension,
+        settings.n_lags,
+        settings.decimate,
+    )
     data = data[live_rows]
     if plan.decimation > 1:
         from scipy import signal as sp_signal  # lazy: scipy.signal costs ~1 s to import
 
-        data = sp_signal.decimate(data, plan.decimation, ftype="fir", axis=1,
-                                  zero_phase=True)
+        data = sp_signal.decimate(data, plan.decimation, ftype="fir", axis=1, zero_phase=True)
     data = data - data.mean(axis=1, keepdims=True)
     fs = plan.sample_rate_hz
     nyquist = fs / 2
@@ -399,8 +417,7 @@ def operational_modal_analysis(
     if settings.fit_band_hz is not None:
         fit_lo, fit_hi = (float(v) for v in settings.fit_band_hz)
         if not 0 <= fit_lo < fit_hi <= nyquist:
-            raise InputError(f"must satisfy 0 ≤ low < high ≤ {nyquist:g} Hz",
-                             field="fit_band_hz")
+            raise InputError(f"must satisfy 0 ≤ low < high ≤ {nyquist:g} Hz", field="fit_band_hz")
     refs_full = _resolve_references(settings.references, names)
     for row in refs_full:
         if not live[row]:
@@ -410,23 +427,27 @@ def operational_modal_analysis(
     segment_s = settings.fdd_segment_s or plan.fdd_segment_s
     segment = min(data.shape[1], max(64, round(segment_s * fs)))
     # the noise-floor test needs ≥ 4 effective averages per channel (see significance)
-    sig_segment = min(segment, max(64, int(data.shape[1] * 2 * OVERLAP_EFFICIENCY
-                                           / (4 * n_live))))
+    sig_segment = min(segment, max(64, int(data.shape[1] * 2 * OVERLAP_EFFICIENCY / (4 * n_live))))
     welch = None
     if settings.method == "fdd" or sig_segment == segment:
         welch = welch_cross_spectra(data, fs, segment, fmax_hz=fit_hi, progress=progress)
-    sig_welch = welch if sig_segment == segment and welch is not None else \
-        welch_cross_spectra(data, fs, sig_segment, fmax_hz=fit_hi)
+    sig_welch = (
+        welch
+        if sig_segment == segment and welch is not None
+        else welch_cross_spectra(data, fs, sig_segment, fmax_hz=fit_hi)
+    )
     n_averages = OVERLAP_EFFICIENCY * sig_welch.n_averages
     if settings.method != "fdd" and not refs:
         # a coarse spectrum suffices to see which channels carry which peaks
         ref_segment = min(data.shape[1], max(64, round(plan.reference_segment_s * fs)))
-        coarse = welch_cross_spectra(data, fs, ref_segment, fmax_hz=fmax, fmin_hz=fmin,
-                                     progress=progress)
+        coarse = welch_cross_spectra(
+            data, fs, ref_segment, fmax_hz=fmax, fmin_hz=fmin, progress=progress
+        )
         refs = independent_references(coarse, min(settings.n_references, n_live), fmin, fmax)
     refs_full = tuple(int(live_rows[r]) for r in refs)
-    resolved = OmaSettings(**{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax,
-                              "references": list(refs_full)})
+    resolved = OmaSettings(
+        **{**settings.__dict__, "fmin_hz": fmin, "fmax_hz": fmax, "references": list(refs_full)}
+    )
     base_meta: dict[str, Any] = {
         "method": settings.method,
         "decimation": plan.decimation,
@@ -442,7 +463,8 @@ def operational_modal_analysis(
                 f"record of {data.shape[1] / fs:.3g} s is too short for FDD from "
                 f"{plan.design_frequency_hz:.3g} Hz: needs ≥ {needed:.3g} s (12 segments of "
                 "8 periods); raise --fmin, give a longer record or use polymax/ssi",
-                field="record")
+                field="record",
+            )
         # when the channels' noise floors span more than FDD_FLOOR_SPAN_DB, one loud
         # channel (a light local mass, another unit) would own the first singular value at
         # every line: the channels are then scaled to a unit noise floor (shapes scaled
@@ -451,33 +473,49 @@ def operational_modal_analysis(
         floor = np.where(floor > 0, floor, max(float(floor.max()), 1e-300))
         span_db = 10 * np.log10(floor.max() / floor.min())
         scale = 1.0 / np.sqrt(floor) if span_db > FDD_FLOOR_SPAN_DB else np.ones(n_live)
-        scaled = replace(welch, values=welch.values * scale[None, :, None]
-                         * scale[None, None, :])
+        scaled = replace(welch, values=welch.values * scale[None, :, None] * scale[None, None, :])
         from railmodal.oma.fdd import efdd_modes  # lazy: only the FDD method needs it
 
         found = [
-            Mode(m.frequency_hz, m.damping_ratio, normalize_shape(m.shape / scale),
-                 extra=m.extra)
+            Mode(m.frequency_hz, m.damping_ratio, normalize_shape(m.shape / scale), extra=m.extra)
             for m in efdd_modes(scaled, fmin, fmax, frequencies_hz=settings.frequencies_hz)
         ]
-        screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in found], data,
-                         fs, sig_welch, n_averages, settings)
-        harmonics_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
-                         if v["verdict"] == "harmonic"]
-        noise_fdd = [m.frequency_hz for m, v in zip(found, screen, strict=True)
-                     if v["verdict"] == "noise"]
+        screen = _screen(
+            [(m.frequency_hz, m.damping_ratio, m.shape) for m in found],
+            data,
+            fs,
+            sig_welch,
+            n_averages,
+            settings,
+        )
+        harmonics_fdd = [
+            m.frequency_hz for m, v in zip(found, screen, strict=True) if v["verdict"] == "harmonic"
+        ]
+        noise_fdd = [
+            m.frequency_hz for m, v in zip(found, screen, strict=True) if v["verdict"] == "noise"
+        ]
         keep = [settings.frequencies_hz is not None or v["verdict"] == "mode" for v in screen]
         kept_fdd = [(m, v) for m, k, v in zip(found, keep, screen, strict=True) if k]
         modes = [
-            Mode(m.frequency_hz, m.damping_ratio, _expand(m.shape, live_rows, len(names)),
-                 extra={"frequency_std_hz": None, "damping_std": None, **m.extra, **v})
+            Mode(
+                m.frequency_hz,
+                m.damping_ratio,
+                _expand(m.shape, live_rows, len(names)),
+                extra={"frequency_std_hz": None, "damping_std": None, **m.extra, **v},
+            )
             for m, v in kept_fdd
         ]  # EFDD gives no spread over model orders: the keys are kept, as null
-        base_meta.update({"fdd_segment_s": segment / fs, "harmonics_hz": harmonics_fdd,
-                          "below_noise_floor_hz": noise_fdd,
-                          "noise_edge_db": noise_edge_db(n_live, n_averages)})
-        modeset = ModeSet(tuple(modes), tuple(names), source="fdd",
-                          metadata={**base_meta, "method": "efdd"})
+        base_meta.update(
+            {
+                "fdd_segment_s": segment / fs,
+                "harmonics_hz": harmonics_fdd,
+                "below_noise_floor_hz": noise_fdd,
+                "noise_edge_db": noise_edge_db(n_live, n_averages),
+            }
+        )
+        modeset = ModeSet(
+            tuple(modes), tuple(names), source="fdd", metadata={**base_meta, "method": "efdd"}
+        )
         return OmaResult(modeset, None, None, refs_full, welch, resolved)
 
     n_lags = plan.n_lags
@@ -485,26 +523,29 @@ def operational_modal_analysis(
     if settings.method == "ssi":
         n_lags = max(n_lags, 2 * block_rows + 1)
         if 2 * n_lags > data.shape[1]:
-            raise InputError(f"{block_rows} block rows need {2 * block_rows + 1} lags, more "
-                             f"than the record of {data.shape[1]} samples allows",
-                             field="ssi_block_rows")
+            raise InputError(
+                f"{block_rows} block rows need {2 * block_rows + 1} lags, more "
+                f"than the record of {data.shape[1]} samples allows",
+                field="ssi_block_rows",
+            )
     correlations = correlation_functions(data, fs, n_lags, refs, progress=progress)
     spectra = positive_power_spectra(correlations, settings.window_end)
     if settings.method == "polymax":
         # the order cannot exceed what the lines of the fitting band determine
-        n_lines = int(np.sum((spectra.frequencies_hz >= fit_lo)
-                             & (spectra.frequencies_hz <= fit_hi)))
+        n_lines = int(
+            np.sum((spectra.frequencies_hz >= fit_lo) & (spectra.frequencies_hz <= fit_hi))
+        )
         max_order = min(settings.max_order, max(1, n_lines // (2 * len(refs))))
         poles = polymax_poles(spectra, max_order, fit_lo, fit_hi, progress=progress)
     elif settings.method == "ssi":
         max_states = min(settings.ssi_max_states, len(refs) * block_rows)
         from railmodal.oma.ssi import ssi_cov_poles  # lazy: imports scipy.linalg
 
-        poles = ssi_cov_poles(correlations, block_rows, max_states, fit_lo, fit_hi,
-                              progress=progress)
+        poles = ssi_cov_poles(
+            correlations, block_rows, max_states, fit_lo, fit_hi, progress=progress
+        )
     else:
-        raise InputError(f"unknown method {settings.method!r} (polymax, ssi, fdd)",
-                         field="method")
+        raise InputError(f"unknown method {settings.method!r} (polymax, ssi, fdd)", field="method")
     spectrum_f = spectra.band(fit_lo, fit_hi).frequencies_hz
     spectrum = spectra.band(fit_lo, fit_hi).spectrum_sum()
     diagram = stabilization_diagram(poles, settings.criteria, spectrum_f, spectrum)
@@ -512,23 +553,37 @@ def operational_modal_analysis(
     if settings.frequencies_hz:
         selection = select_near(diagram, settings.frequencies_hz)
     else:
-        sel_settings = SelectionSettings(**{**settings.selection.__dict__,
-                                            "max_order": settings.selection_max_order})
+        sel_settings = SelectionSettings(
+            **{**settings.selection.__dict__, "max_order": settings.selection_max_order}
+        )
         selection = select_modes(diagram, sel_settings, fmin, fmax)
     report(progress, "selection", 1, 1)
-    screen = _screen([(m.frequency_hz, m.damping_ratio, m.shape) for m in selection.modes],
-                     data, fs, sig_welch, n_averages, settings)
+    screen = _screen(
+        [(m.frequency_hz, m.damping_ratio, m.shape) for m in selection.modes],
+        data,
+        fs,
+        sig_welch,
+        n_averages,
+        settings,
+    )
     if not settings.frequencies_hz:  # a manual selection is the user's call: screened only
-        kept = tuple(m for m, v in zip(selection.modes, screen, strict=True)
-                     if v["verdict"] == "mode")
-        moved = tuple(m for m, v in zip(selection.modes, screen, strict=True)
-                      if v["verdict"] == "harmonic")
-        noise_hz = [m.frequency_hz for m, v in zip(selection.modes, screen, strict=True)
-                    if v["verdict"] == "noise"]
+        kept = tuple(
+            m for m, v in zip(selection.modes, screen, strict=True) if v["verdict"] == "mode"
+        )
+        moved = tuple(
+            m for m, v in zip(selection.modes, screen, strict=True) if v["verdict"] == "harmonic"
+        )
+        noise_hz = [
+            m.frequency_hz
+            for m, v in zip(selection.modes, screen, strict=True)
+            if v["verdict"] == "noise"
+        ]
         screen = [v for v in screen if v["verdict"] == "mode"]
-        selection = Selection(kept, tuple(sorted(selection.harmonics + moved,
-                                                 key=lambda m: m.frequency_hz)),
-                              selection.settings)
+        selection = Selection(
+            kept,
+            tuple(sorted(selection.harmonics + moved, key=lambda m: m.frequency_hz)),
+            selection.settings,
+        )
     else:
         noise_hz = []
     if settings.method == "polymax" and selection.modes:
@@ -546,21 +601,30 @@ def operational_modal_analysis(
     else:
         shapes = [normalize_shape(m.shape) for m in selection.modes]
         metadata = {}
-    spread = _subrecord_spread(data, fs, n_lags, refs, settings, selection, diagram,
-                               fit_lo, fit_hi, block_rows)
+    spread = _subrecord_spread(
+        data, fs, n_lags, refs, settings, selection, diagram, fit_lo, fit_hi, block_rows
+    )
     values = [(m.frequency_hz, m.damping_ratio) for m in selection.modes]
     refined_extra: list[dict[str, Any]] = [{} for _ in selection.modes]
     if settings.refine and selection.modes:
         from railmodal.oma.refine import refine_selected
 
         refined, refined_extra = refine_selected(
-            spectra, [m.pole for m in selection.modes], [h.pole for h in selection.harmonics],
-            (fit_lo, fit_hi), n_lags, sig_welch)
-        values = [(float(f), float(z)) for f, z in zip(refined.frequencies_hz,
-                                                       refined.damping_ratios, strict=True)]
+            spectra,
+            [m.pole for m in selection.modes],
+            [h.pole for h in selection.harmonics],
+            (fit_lo, fit_hi),
+            n_lags,
+            sig_welch,
+        )
+        values = [
+            (float(f), float(z))
+            for f, z in zip(refined.frequencies_hz, refined.damping_ratios, strict=True)
+        ]
     modes = []
     for selected, shape, verdict, sub, (f_hz, zeta), ref in zip(
-            selection.modes, shapes, screen, spread, values, refined_extra, strict=True):
+        selection.modes, shapes, screen, spread, values, refined_extra, strict=True
+    ):
         extra = {
             "frequency_std_hz": selected.frequency_std_hz,
             "damping_std": selected.damping_std,
@@ -571,25 +635,35 @@ def operational_modal_analysis(
             **ref,
         }
         modes.append(Mode(f_hz, zeta, _expand(shape, live_rows, len(names)), extra=extra))
-    metadata.update({
-        **base_meta,
-        "fit_band_hz": [fit_lo, fit_hi],
-        "window_decay_per_s": spectra.window_decay_per_s,
-        "n_lags": n_lags,
-        "lag_span_s": n_lags / fs,
-        "below_noise_floor_hz": noise_hz,
-        "noise_edge_db": noise_edge_db(n_live, n_averages),
-    })
+    metadata.update(
+        {
+            **base_meta,
+            "fit_band_hz": [fit_lo, fit_hi],
+            "window_decay_per_s": spectra.window_decay_per_s,
+            "n_lags": n_lags,
+            "lag_span_s": n_lags / fs,
+            "below_noise_floor_hz": noise_hz,
+            "noise_edge_db": noise_edge_db(n_live, n_averages),
+        }
+    )
     if settings.method == "ssi":
         metadata["ssi_block_rows"] = block_rows
     modeset = ModeSet(tuple(modes), tuple(names), source=settings.method, metadata=metadata)
     return OmaResult(modeset, diagram, selection, refs_full, spectra, resolved)
 
 
-def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
-                      refs: tuple[int, ...], settings: OmaSettings, selection: Selection,
-                      diagram: StabilizationDiagram, fit_lo: float, fit_hi: float,
-                      block_rows: int) -> list[dict[str, Any]]:
+def _subrecord_spread(
+    data: np.ndarray,
+    sample_rate_hz: float,
+    n_lags: int,
+    refs: tuple[int, ...],
+    settings: OmaSettings,
+    selection: Selection,
+    diagram: StabilizationDiagram,
+    fit_lo: float,
+    fit_hi: float,
+    block_rows: int,
+) -> list[dict[str, Any]]:
     """Spread of each selected mode over sub-records, each analysed at one model order.
 
     The order is the median order of the selected clusters' poles. In each sub-record the
@@ -598,12 +672,14 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
     deviations of those estimates (the full record's standard error is about this divided
     by ``√n_subrecords``).
     """
-    empty: dict[str, float | int | None] = {"frequency_std_subrecords_hz": None,
-                                           "damping_std_subrecords": None, "n_subrecords": 0}
+    empty: dict[str, float | int | None] = {
+        "frequency_std_subrecords_hz": None,
+        "damping_std_subrecords": None,
+        "n_subrecords": 0,
+    }
     if not selection.modes:
         return []
-    n_sub = min(int(settings.n_subrecords),
-                int(data.shape[1] // (RECORD_PER_LAG_SPAN * n_lags)))
+    n_sub = min(int(settings.n_subrecords), int(data.shape[1] // (RECORD_PER_LAG_SPAN * n_lags)))
     if n_sub < 2:
         return [dict(empty) for _ in selection.modes]
     members = np.concatenate([m.members for m in selection.modes])
@@ -613,7 +689,7 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
     length = data.shape[1] // n_sub
     estimates: list[list[tuple[float, float]]] = [[] for _ in selection.modes]
     for k in range(n_sub):
-        part = data[:, k * length:(k + 1) * length]
+        part = data[:, k * length : (k + 1) * length]
         corr = correlation_functions(part, sample_rate_hz, n_lags, refs)
         if settings.method == "polymax":
             spectra = positive_power_spectra(corr, settings.window_end)
@@ -627,8 +703,10 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
             continue
         freqs, damps = poles.frequencies_hz, poles.damping_ratios
         for i, mode in enumerate(selection.modes):
-            near = np.flatnonzero(np.abs(freqs - mode.frequency_hz)
-                                  <= max(2 * mode.damping_ratio, 0.01) * mode.frequency_hz)
+            near = np.flatnonzero(
+                np.abs(freqs - mode.frequency_hz)
+                <= max(2 * mode.damping_ratio, 0.01) * mode.frequency_hz
+            )
             if near.size == 0:
                 continue
             macs = mac_matrix(poles.shapes[near].T, mode.shape)[:, 0]
@@ -643,15 +721,24 @@ def _subrecord_spread(data: np.ndarray, sample_rate_hz: float, n_lags: int,
             out.append(dict(empty))
             continue
         arr = np.array(values)
-        out.append({"frequency_std_subrecords_hz": float(np.std(arr[:, 0], ddof=1)),
-                    "damping_std_subrecords": float(np.std(arr[:, 1], ddof=1)),
-                    "n_subrecords": len(values)})
+        out.append(
+            {
+                "frequency_std_subrecords_hz": float(np.std(arr[:, 0], ddof=1)),
+                "damping_std_subrecords": float(np.std(arr[:, 1], ddof=1)),
+                "n_subrecords": len(values),
+            }
+        )
     return out
 
 
-def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
-            sample_rate_hz: float, welch: CrossSpectra, n_averages: float,
-            settings: OmaSettings) -> list[dict[str, Any]]:
+def _screen(
+    candidates: list[tuple[float, float, np.ndarray]],
+    data: np.ndarray,
+    sample_rate_hz: float,
+    welch: CrossSpectra,
+    n_averages: float,
+    settings: OmaSettings,
+) -> list[dict[str, Any]]:
     """Significance (dB) and harmonic kurtosis of each candidate, and the verdict.
 
     ``verdict`` is ``"mode"``, ``"noise"`` (not above the noise floor, see
@@ -666,21 +753,30 @@ def _screen(candidates: list[tuple[float, float, np.ndarray]], data: np.ndarray,
     out = []
     for (f, z, shape), sig in zip(candidates, significance, strict=True):
         kurt = harmonic_kurtosis(data, sample_rate_hz, shape, f, z)
-        drift, corr, half = frequency_drift(data, sample_rate_hz, shape, f, z,
-                                            settings.significance.n_windows)
-        drifting = (math.isfinite(corr)
-                    and abs(corr) >= settings.significance.drift_min_correlation
-                    and abs(drift) > 0.5 * half)
+        drift, corr, half = frequency_drift(
+            data, sample_rate_hz, shape, f, z, settings.significance.n_windows
+        )
+        drifting = (
+            math.isfinite(corr)
+            and abs(corr) >= settings.significance.drift_min_correlation
+            and abs(drift) > 0.5 * half
+        )
         if not sig >= needed:
             verdict = "noise"
-        elif (math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis) \
-                or drifting:
+        elif (
+            math.isfinite(kurt) and kurt < settings.significance.harmonic_max_kurtosis
+        ) or drifting:
             verdict = "harmonic"
         else:
             verdict = "mode"
-        out.append({"significance_db": float(sig) if math.isfinite(sig) else None,
-                    "kurtosis": kurt if math.isfinite(kurt) else None,
-                    "drift_hz": drift, "verdict": verdict})
+        out.append(
+            {
+                "significance_db": float(sig) if math.isfinite(sig) else None,
+                "kurtosis": kurt if math.isfinite(kurt) else None,
+                "drift_hz": drift,
+                "verdict": verdict,
+            }
+        )
     return out
 
 
@@ -699,8 +795,9 @@ def _check_band(settings: OmaSettings, sample_rate_hz: float) -> tuple[float, fl
     if not (math.isfinite(fmin) and fmin >= 0):
         raise InputError(f"must be ≥ 0 Hz, got {fmin:g} Hz", field="fmin_hz")
     if not (math.isfinite(fmax) and 0 < fmax <= nyquist):
-        raise InputError(f"must be within 0 … {nyquist:g} Hz (Nyquist), got {fmax:g} Hz",
-                         field="fmax_hz")
+        raise InputError(
+            f"must be within 0 … {nyquist:g} Hz (Nyquist), got {fmax:g} Hz", field="fmax_hz"
+        )
     if fmin >= fmax:
         raise InputError(f"must be below fmax = {fmax:g} Hz, got {fmin:g} Hz", field="fmin_hz")
     return fmin, fmax

@@ -86,13 +86,21 @@ def pair_modes(
         if not allowed[i, j]:
             continue
         a, b = baseline[int(i)], other[int(j)]
-        pairs.append(ModePair(
-            int(i), int(j), a.frequency_hz, b.frequency_hz, a.damping_ratio, b.damping_ratio,
-            float(mac[i, j]),
-            100 * (b.frequency_hz - a.frequency_hz) / a.frequency_hz,
-            100 * (b.damping_ratio - a.damping_ratio) / a.damping_ratio
-            if a.damping_ratio else float("nan"),
-        ))
+        pairs.append(
+            ModePair(
+                int(i),
+                int(j),
+                a.frequency_hz,
+                b.frequency_hz,
+                a.damping_ratio,
+                b.damping_ratio,
+                float(mac[i, j]),
+                100 * (b.frequency_hz - a.frequency_hz) / a.frequency_hz,
+                100 * (b.damping_ratio - a.damping_ratio) / a.damping_ratio
+                if a.damping_ratio
+                else float("nan"),
+            )
+        )
     pairs.sort(key=lambda p: p.frequency_a_hz)
     return pairs
 
@@ -131,9 +139,9 @@ def comparison_table(
         for lookup in lookups:
             pair = lookup.get(index)
             row += (
-                [pair.frequency_b_hz, pair.frequency_change_percent, 100 * pair.damping_b,
-                 pair.mac]
-                if pair else [None, None, None, None]
+                [pair.frequency_b_hz, pair.frequency_change_percent, 100 * pair.damping_b, pair.mac]
+                if pair
+                else [None, None, None, None]
             )
         rows.append(row)
     return columns, rows

@@ -52,8 +52,9 @@ UNDAMPED_MARGIN = 0.01
 harmonic scatters around ζ = 0); the hard damping range removes them from the modes."""
 
 
-def _band_sums(coefficients: np.ndarray, line_index: np.ndarray, n_grid: int,
-               max_lag: int) -> np.ndarray:
+def _band_sums(
+    coefficients: np.ndarray, line_index: np.ndarray, n_grid: int, max_lag: int
+) -> np.ndarray:
     """``F[..., k] = Σ_f c[..., f] exp(−j2π k q_f / N)`` for ``k = −max_lag … max_lag``.
 
     Returns an array whose last axis is indexed by ``k + max_lag``.
@@ -172,8 +173,7 @@ def normal_equations(
         chol = np.linalg.cholesky(r_mat)  # lower triangular
     except np.linalg.LinAlgError:
         raise NumericalError(
-            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
-            "the band"
+            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen the band"
         ) from None
     chol_inv = _lower_triangular_inverse(chol)
     g = (chol_inv @ s_mat.transpose(1, 0, 2).reshape(n + 1, -1)).reshape(n + 1, n_out, -1)
@@ -248,8 +248,9 @@ def reduced_matrices(
         if order < min_order:
             continue
         size = m * (order + 1)
-        np.subtract(equations.t_matrix[:size, :size], running[:size, :size],
-                    out=reduced[:size, :size])
+        np.subtract(
+            equations.t_matrix[:size, :size], running[:size, :size], out=reduced[:size, :size]
+        )
         yield order, reduced[:size, :size]
 
 
@@ -281,8 +282,9 @@ _ABERTH_MIN_STATES = 24
 """Below this state dimension the companion eigenvalue problem is solved directly."""
 
 
-def _aberth_ehrlich(coefficients: np.ndarray, initial: np.ndarray, tol: float = 1e-12,
-                    max_sweeps: int = 60) -> np.ndarray | None:
+def _aberth_ehrlich(
+    coefficients: np.ndarray, initial: np.ndarray, tol: float = 1e-12, max_sweeps: int = 60
+) -> np.ndarray | None:
     """Simultaneous Aberth–Ehrlich iteration on ``det P(z)``; None if it does not converge.
 
     The Newton correction of ``det P`` is ``1 / tr(P(z)⁻¹ P′(z))`` (Jacobi's formula), so the
@@ -455,8 +457,14 @@ def polymax_poles(
 
     if not poles_out:
         empty = np.zeros(0)
-        return PoleSet(empty.astype(int), empty.astype(complex), np.zeros((0, m), complex),
-                       np.zeros((0, n_out), complex), "polymax", {})
+        return PoleSet(
+            empty.astype(int),
+            empty.astype(complex),
+            np.zeros((0, m), complex),
+            np.zeros((0, n_out), complex),
+            "polymax",
+            {},
+        )
     return PoleSet(
         np.concatenate(orders_out),
         np.concatenate(poles_out),

@@ -165,9 +165,15 @@ def _summarise(diagram: StabilizationDiagram, members: np.ndarray) -> SelectedMo
     f_std = float(np.std(freq, ddof=1)) if freq.size > 1 else 0.0
     d_std = float(np.std(damp, ddof=1)) if damp.size > 1 else 0.0
     return SelectedMode(
-        f_mean, d_mean, f_std, d_std, _pole_from(f_mean, d_mean),
+        f_mean,
+        d_mean,
+        f_std,
+        d_std,
+        _pole_from(f_mean, d_mean),
         _principal_vector(poles.participation[members]),
-        _principal_vector(poles.shapes[members]), members, int(freq.size),
+        _principal_vector(poles.shapes[members]),
+        members,
+        int(freq.size),
     )
 
 
@@ -245,8 +251,10 @@ def select_modes(
         damp = np.abs(poles.damping_ratios[candidates])
         mean_f = 0.5 * (freq[:, None] + freq[None, :])
         dist = np.abs(freq[:, None] - freq[None, :]) / (mean_f * settings.frequency_scale)
-        dist += settings.damping_weight * np.abs(damp[:, None] - damp[None, :]) / np.maximum(
-            np.maximum(damp[:, None], damp[None, :]), 1e-12
+        dist += (
+            settings.damping_weight
+            * np.abs(damp[:, None] - damp[None, :])
+            / np.maximum(np.maximum(damp[:, None], damp[None, :]), 1e-12)
         )
         dist += 1.0 - mac_matrix(poles.shapes[candidates].T)
         np.fill_diagonal(dist, 0.0)
@@ -267,8 +275,7 @@ def select_modes(
         if summary.n_orders < 2:
             continue
         harmonic_like = (
-            abs(float(np.median(poles.damping_ratios[members])))
-            < settings.harmonic_max_damping
+            abs(float(np.median(poles.damping_ratios[members]))) < settings.harmonic_max_damping
             and present >= settings.harmonic_min_fraction
         )
         if harmonic_like and diagram.spectrum.size:
@@ -278,8 +285,9 @@ def select_modes(
             harmonics.append(summary)
             continue
         if diagram.criteria is None:
-            raise ValueError("select_modes needs a diagram with stabilization criteria "
-                             "(an ERA diagram has none)")
+            raise ValueError(
+                "select_modes needs a diagram with stabilization criteria (an ERA diagram has none)"
+            )
         low, high = diagram.criteria.damping_range
         if low <= summary.damping_ratio <= high:
             modes.append(summary)
@@ -356,7 +364,8 @@ def select_near(
     for target in frequencies_hz:
         near = np.flatnonzero(
             (np.abs(poles.frequencies_hz - target) <= tolerance * target)
-            & (diagram.status >= min_status) & diagram.hard_ok
+            & (diagram.status >= min_status)
+            & diagram.hard_ok
         )
         if near.size == 0:
             raise InputError(

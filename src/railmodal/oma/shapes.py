@@ -185,6 +185,9 @@ def lsfd_shapes(
         lower = (solution[k + 2 * m : k + 3 * m] + 1j * solution[k + 3 * m : k + 4 * m]).T
     else:
         upper = lower = np.zeros((n_ch, m), dtype=complex)
-    shapes = np.column_stack([normalize_shape(shapes[:, i]) for i in range(n_modes)]) \
-        if n_modes else np.zeros((n_ch, 0), dtype=complex)
+    shapes = (
+        np.column_stack([normalize_shape(shapes[:, i]) for i in range(n_modes)])
+        if n_modes
+        else np.zeros((n_ch, 0), dtype=complex)
+    )
     return ShapeFit(shapes, lower, upper, rel)

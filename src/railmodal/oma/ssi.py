@@ -119,8 +119,10 @@ def ssi_cov_poles(
         with np.errstate(divide="ignore", invalid="ignore"):
             s = np.log(mu) * fs
         keep = (
-            (s.imag > 0) & (s.real < UNDAMPED_MARGIN * np.abs(s))
-            & (np.abs(s) >= 2 * math.pi * fmin_hz) & (np.abs(s) <= 2 * math.pi * fmax_hz)
+            (s.imag > 0)
+            & (s.real < UNDAMPED_MARGIN * np.abs(s))
+            & (np.abs(s) >= 2 * math.pi * fmin_hz)
+            & (np.abs(s) <= 2 * math.pi * fmax_hz)
         )
         if np.any(keep):
             c_mat = u[:n_out, :n] * root[None, :]
@@ -130,8 +132,14 @@ def ssi_cov_poles(
             shapes_out.append(unit_rows(shapes))
         report(progress, "ssi orders", step + 1, len(states))
     if not poles_out:
-        return PoleSet(np.zeros(0, int), np.zeros(0, complex), np.zeros((0, 0), complex),
-                       np.zeros((0, n_out), complex), "ssi-cov", {})
+        return PoleSet(
+            np.zeros(0, int),
+            np.zeros(0, complex),
+            np.zeros((0, 0), complex),
+            np.zeros((0, n_out), complex),
+            "ssi-cov",
+            {},
+        )
     poles = np.concatenate(poles_out)
     return PoleSet(
         np.concatenate(orders_out),
@@ -139,6 +147,9 @@ def ssi_cov_poles(
         np.zeros((poles.size, 0), complex),
         np.concatenate(shapes_out),
         "ssi-cov",
-        {"block_rows": int(block_rows), "max_states": max_states,
-         "reference_indices": list(correlations.reference_indices)},
+        {
+            "block_rows": int(block_rows),
+            "max_states": max_states,
+            "reference_indices": list(correlations.reference_indices),
+        },
     )

@@ -91,8 +91,7 @@ _STATUS_MEANINGS = {
     "vector not",
     PoleStatus.DAMPING: "frequency and damping within tolerance of the next lower order",
     PoleStatus.VECTOR: "frequency and vector (MAC) within tolerance of the next lower order",
-    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower "
-    "order",
+    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower order",
 }
 
 STATUS_NAMES = tuple(status.key for status in PoleStatus)
@@ -136,8 +135,10 @@ class StabilizationCriteria:
             raise InputError("MAC and MPC limits must be within 0..1", field="stabilization")
         low, high = self.damping_range
         if not low < high:
-            raise InputError("damping_range must be (low, high) with low < high",
-                             field="stabilization.damping_range")
+            raise InputError(
+                "damping_range must be (low, high) with low < high",
+                field="stabilization.damping_range",
+            )
 
 
 @dataclass(frozen=True)
@@ -306,8 +307,11 @@ def stabilization_diagram(
         f_prev = freq[previous]
         sort = np.argsort(f_prev)
         f_sorted = f_prev[sort]
-        pos = np.clip(np.searchsorted(f_sorted, freq[current]), 1, f_sorted.size - 1) \
-            if f_sorted.size > 1 else np.zeros(current.size, dtype=int)
+        pos = (
+            np.clip(np.searchsorted(f_sorted, freq[current]), 1, f_sorted.size - 1)
+            if f_sorted.size > 1
+            else np.zeros(current.size, dtype=int)
+        )
         if f_sorted.size > 1:
             left = sort[pos - 1]
             right = sort[pos]
@@ -331,10 +335,7 @@ def stabilization_diagram(
     mpc, mpd = shape_quality(poles.shapes)
     low, high = criteria.damping_range
     hard_ok = (
-        (damp >= low)
-        & (damp <= high)
-        & (mpc >= criteria.min_mpc)
-        & (mpd <= criteria.max_mpd_deg)
+        (damp >= low) & (damp <= high) & (mpc >= criteria.min_mpc) & (mpd <= criteria.max_mpd_deg)
     )
     return StabilizationDiagram(
         poles,

@@ -217,9 +217,7 @@ def ambient_accelerations(
     forces = gamma @ rng.standard_normal((gamma.shape[1], n + n_burn))
     modal = np.empty((model.n_modes, n))
     for r in range(model.n_modes):
-        b, a = modal_acceleration_filter(
-            model.frequencies_hz[r], model.damping_ratios[r], fs
-        )
+        b, a = modal_acceleration_filter(model.frequencies_hz[r], model.damping_ratios[r], fs)
         modal[r] = signal.lfilter(b, a, forces[r])[n_burn:]
     clean = model.shapes @ modal
     rms = np.sqrt(np.mean(clean * clean, axis=1, keepdims=True))
@@ -227,9 +225,10 @@ def ambient_accelerations(
     t = np.arange(n) / fs
     for harmonic in settings.harmonics:
         amplitude = np.broadcast_to(np.asarray(harmonic.amplitudes, float), (model.n_channels,))
-        data += amplitude[:, None] * np.cos(
-            2 * np.pi * harmonic.frequency_hz * t + harmonic.phase_rad
-        )[None, :]
+        data += (
+            amplitude[:, None]
+            * np.cos(2 * np.pi * harmonic.frequency_hz * t + harmonic.phase_rad)[None, :]
+        )
     names = list(channel_names) if channel_names else [f"ch{i + 1}" for i in range(len(data))]
     return Recording(
         data=data,
