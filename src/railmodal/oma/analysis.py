@@ -87,10 +87,10 @@ class OmaSettings:
         :func:`railmodal.oma.defaults.plan_record`: 30 periods of the design frequency, at
         most 1/20 of the record).
     window_end : float
-        Exponential window value at the last lag (PolyMAX half spectra).
+        Exponential window value at the last lag (PolyMAX half spectra), dimensionless (0–1).
     band_extension : float
         Fitting band = ``[fmin / band_extension, fmax · band_extension]`` (capped at 0.9 ·
-        Nyquist).
+        Nyquist); a dimensionless factor ≥ 1.
     fit_band_hz : tuple of float, optional
         Explicit fitting band in Hz (overrides ``band_extension``).
     selection_max_order : int, optional

@@ -115,7 +115,7 @@ def plan_record(
     fmin_hz, fmax_hz : float
         Band of interest in Hz (``0 ≤ fmin < fmax``).
     band_extension : float
-        Factor by which the fitting band extends beyond ``fmax``.
+        Factor (dimensionless, ≥ 1) by which the fitting band extends beyond ``fmax``.
     n_lags : int, optional
         Lags imposed by the user (at the *decimated* rate); checked, not chosen.
     decimate : bool

@@ -201,8 +201,8 @@ def sdof_from_bell(
         Samples per Hann segment of the Welch estimate: its lag window
         (:func:`hann_lag_window`) is divided out. ``None`` for an exact spectrum.
     envelope_range : (float, float)
-        Normalised envelope levels (start, stop) between which extrema and zero crossings are
-        used; default 0.9 … 0.1.
+        Normalised envelope levels (start, stop; dimensionless, fractions of the lag-0 value)
+        between which extrema and zero crossings are used; default 0.9 … 0.1.
     correct_truncation : bool
         Remove the damping bias of cutting the bell out of the spectrum: the same estimate
         is made on the SDOF spectrum with the estimated ``f_n``, ``ζ`` on the same lines

@@ -126,7 +126,8 @@ def normal_equations(
     fmin_hz, fmax_hz : float
         Fitting band in Hz.
     basis_margin : float
-        ``Δt′ ≈ 1 / (2 · basis_margin · f_high)``.
+        Dimensionless factor ≥ 1 of the basis time step ``Δt′ ≈ 1 / (2 · basis_margin · f_high)``
+        (s, with ``f_high`` in Hz).
 
     Returns
     -------

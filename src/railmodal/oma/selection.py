@@ -51,9 +51,9 @@ class SelectionSettings:
     frequency_scale : float
         Relative frequency difference that counts as distance 1 (0.01 = 1 %).
     damping_weight : float
-        Weight of the relative damping difference in the distance.
+        Weight (dimensionless) of the relative damping difference in the distance.
     distance_threshold : float
-        Cut level of the cluster tree.
+        Cut level of the cluster tree (the distance is dimensionless).
     min_order_fraction : float
         Minimum fraction of the considered orders a cluster must appear in.
     min_status : int
@@ -345,7 +345,8 @@ def select_near(
     frequencies_hz : sequence of float
         Approximate mode frequencies in Hz.
     tolerance : float
-        Relative half-width of the search window around each frequency.
+        Relative half-width of the search window around each frequency (dimensionless,
+        a fraction of the frequency).
     min_status : int
         Lowest status code accepted.
 

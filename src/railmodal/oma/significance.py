@@ -58,12 +58,13 @@ class SignificanceSettings:
     margin_db : float
         Required excess (dB) of the significance over the pure-noise edge ratio.
     harmonic_max_kurtosis : float
-        Kurtosis (Pearson, Gaussian = 3) of the band-passed modal response below which a
-        candidate is a harmonic.
+        Kurtosis (Pearson, dimensionless, Gaussian = 3) of the band-passed modal response
+        below which a candidate is a harmonic.
     n_windows : int
         Consecutive windows of the drift test.
     drift_min_correlation : float
-        Correlation of peak frequency with time above which a candidate drifts.
+        Correlation coefficient (dimensionless, 0–1) of peak frequency with time above which
+        a candidate drifts.
     """
 
     margin_db: float = 6.0
@@ -251,7 +252,7 @@ def harmonic_kurtosis(
     frequency_hz : float
         Centre frequency in Hz.
     damping_ratio : float
-        Sets the band half-width ``max(3 ζ, 0.015) · f``.
+        Damping ratio ζ (dimensionless); sets the band half-width ``max(3 ζ, 0.015) · f``.
 
     Returns
     -------

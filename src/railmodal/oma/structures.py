@@ -68,9 +68,9 @@ class CorpusCase:
     first_frequency_hz : float
         Sets the chain stiffness so that a single chain's first mode is near this (Hz).
     mistuning : float
-        Relative extra stiffness of chain ``B``.
+        Relative extra stiffness of chain ``B`` (dimensionless, 0.01 = 1 %).
     coupling : float
-        Coupling spring ``a3``–``b3`` relative to the chain stiffness.
+        Coupling spring ``a3``–``b3`` relative to the chain stiffness (dimensionless).
     sensors : tuple of str
         DOF names measured (see :data:`DOF_NAMES`), one channel each.
     local_frequency_hz : float, optional
@@ -79,7 +79,8 @@ class CorpusCase:
         Start and end frequency (Hz) of a force line on ``a2`` and ``b2`` that drifts
         linearly over the record.
     drift_force : float
-        Amplitude of the drifting force relative to the RMS of one random force.
+        Amplitude of the drifting force relative to the RMS of one random force
+        (dimensionless).
     hum_hz : float, optional
         Mains hum frequency (Hz) added to ``hum_channels``.
     hum_channels : tuple of int
@@ -91,7 +92,7 @@ class CorpusCase:
     clipped_channel : int, optional
         Channel index clipped at ``clip_sigma`` standard deviations.
     clip_sigma : float
-        Clipping level in standard deviations.
+        Clipping level in standard deviations of the channel (dimensionless).
     noise_ratio : float
         Sensor noise RMS relative to each channel's clean RMS.
     seed : int
