@@ -115,7 +115,7 @@ def plan_record(
     fmin_hz, fmax_hz : float
         Band of interest in Hz (``0 ≤ fmin < fmax``).
     band_extension : float
-        Factor by which the fitting band extends beyond ``fmax``.
+        Factor (dimensionless, ≥ 1) by which the fitting band extends beyond ``fmax``.
     n_lags : int, optional
         Lags imposed by the user (at the *decimated* rate); checked, not chosen.
     decimate : bool
@@ -124,6 +124,8 @@ def plan_record(
     Returns
     -------
     RecordPlan
+        The decimation factor, the lags (at the decimated rate), the SSI block rows and the
+        FDD segment length chosen for the record and band.
 
     Raises
     ------

@@ -52,8 +52,9 @@ UNDAMPED_MARGIN = 0.01
 harmonic scatters around ζ = 0); the hard damping range removes them from the modes."""
 
 
-def _band_sums(coefficients: np.ndarray, line_index: np.ndarray, n_grid: int,
-               max_lag: int) -> np.ndarray:
+def _band_sums(
+    coefficients: np.ndarray, line_index: np.ndarray, n_grid: int, max_lag: int
+) -> np.ndarray:
     """``F[..., k] = Σ_f c[..., f] exp(−j2π k q_f / N)`` for ``k = −max_lag … max_lag``.
 
     Returns an array whose last axis is indexed by ``k + max_lag``.
@@ -125,11 +126,15 @@ def normal_equations(
     fmin_hz, fmax_hz : float
         Fitting band in Hz.
     basis_margin : float
-        ``Δt′ ≈ 1 / (2 · basis_margin · f_high)``.
+        Dimensionless factor ≥ 1 of the basis time step ``Δt′ ≈ 1 / (2 · basis_margin · f_high)``
+        (s, with ``f_high`` in Hz).
 
     Returns
     -------
     NormalEquations
+        The blocks ``R``, ``S_o``, ``T`` of order ``max_order`` with their Cholesky factors,
+        output weights and basis time step ``Δt′`` (s); every lower order's blocks are their
+        leading sub-blocks.
     """
     freqs = spectra.frequencies_hz
     band = spectra.band(fmin_hz, fmax_hz)
@@ -169,8 +174,7 @@ def normal_equations(
         chol = np.linalg.cholesky(r_mat)  # lower triangular
     except np.linalg.LinAlgError:
         raise NumericalError(
-            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen "
-            "the band"
+            "the basis Toeplitz matrix is not positive definite; reduce max_order or widen the band"
         ) from None
     chol_inv = _lower_triangular_inverse(chol)
     g = (chol_inv @ s_mat.transpose(1, 0, 2).reshape(n + 1, -1)).reshape(n + 1, n_out, -1)
@@ -216,10 +220,17 @@ def _lower_triangular_inverse(lower: np.ndarray) -> np.ndarray:
 def reduced_matrices(
     equations: NormalEquations, min_order: int = 1
 ) -> Iterator[tuple[int, np.ndarray]]:
-    """Reduced normal matrices ``M_n′ = T_n′ − Σ_o S_o,n′ᵀ R_n′⁻¹ S_o,n′`` of every order.
+    """Yield the reduced normal matrices ``M_n′ = T_n′ − Σ_o S_o,n′ᵀ R_n′⁻¹ S_o,n′``.
 
     Uses ``S_oᵀ R⁻¹ S_o = G_oᵀ G_o`` restricted to the leading blocks, accumulated as a
     running sum of the rows ``D_i`` of all ``G_o``: one ``n_out × (n+1)m`` product per order.
+
+    Parameters
+    ----------
+    equations : NormalEquations
+        Blocks of the highest order (from :func:`normal_equations`).
+    min_order : int
+        Lowest order ``n′`` yielded (≥ 1).
 
     Yields
     ------
@@ -238,8 +249,9 @@ def reduced_matrices(
         if order < min_order:
             continue
         size = m * (order + 1)
-        np.subtract(equations.t_matrix[:size, :size], running[:size, :size],
-                    out=reduced[:size, :size])
+        np.subtract(
+            equations.t_matrix[:size, :size], running[:size, :size], out=reduced[:size, :size]
+        )
         yield order, reduced[:size, :size]
 
 
@@ -271,8 +283,9 @@ _ABERTH_MIN_STATES = 24
 """Below this state dimension the companion eigenvalue problem is solved directly."""
 
 
-def _aberth_ehrlich(coefficients: np.ndarray, initial: np.ndarray, tol: float = 1e-12,
-                    max_sweeps: int = 60) -> np.ndarray | None:
+def _aberth_ehrlich(
+    coefficients: np.ndarray, initial: np.ndarray, tol: float = 1e-12, max_sweeps: int = 60
+) -> np.ndarray | None:
     """Simultaneous Aberth–Ehrlich iteration on ``det P(z)``; None if it does not converge.
 
     The Newton correction of ``det P`` is ``1 / tr(P(z)⁻¹ P′(z))`` (Jacobi's formula), so the
@@ -312,7 +325,7 @@ def _aberth_ehrlich(coefficients: np.ndarray, initial: np.ndarray, tol: float = 
 def matrix_polynomial_roots(
     coefficients: np.ndarray, previous: np.ndarray | None = None
 ) -> np.ndarray:
-    """Roots of ``det P(z)`` for the monic ``P(z) = Σ_r z^r C_r`` (eigenvalues of Eq. 5).
+    """Return the roots of ``det P(z)`` for the monic ``P(z) = Σ_r z^r C_r`` (Eq. 5).
 
     Equal to the eigenvalues of :func:`companion_matrix` (to ~1e-12 relative). For state
     dimensions ≥ 24 the roots are found by Aberth–Ehrlich iteration warm-started from the
@@ -445,8 +458,14 @@ def polymax_poles(
 
     if not poles_out:
         empty = np.zeros(0)
-        return PoleSet(empty.astype(int), empty.astype(complex), np.zeros((0, m), complex),
-                       np.zeros((0, n_out), complex), "polymax", {})
+        return PoleSet(
+            empty.astype(int),
+            empty.astype(complex),
+            np.zeros((0, m), complex),
+            np.zeros((0, n_out), complex),
+            "polymax",
+            {},
+        )
     return PoleSet(
         np.concatenate(orders_out),
         np.concatenate(poles_out),

@@ -51,9 +51,9 @@ class SelectionSettings:
     frequency_scale : float
         Relative frequency difference that counts as distance 1 (0.01 = 1 %).
     damping_weight : float
-        Weight of the relative damping difference in the distance.
+        Weight (dimensionless) of the relative damping difference in the distance.
     distance_threshold : float
-        Cut level of the cluster tree.
+        Cut level of the cluster tree (the distance is dimensionless).
     min_order_fraction : float
         Minimum fraction of the considered orders a cluster must appear in.
     min_status : int
@@ -165,9 +165,15 @@ def _summarise(diagram: StabilizationDiagram, members: np.ndarray) -> SelectedMo
     f_std = float(np.std(freq, ddof=1)) if freq.size > 1 else 0.0
     d_std = float(np.std(damp, ddof=1)) if damp.size > 1 else 0.0
     return SelectedMode(
-        f_mean, d_mean, f_std, d_std, _pole_from(f_mean, d_mean),
+        f_mean,
+        d_mean,
+        f_std,
+        d_std,
+        _pole_from(f_mean, d_mean),
         _principal_vector(poles.participation[members]),
-        _principal_vector(poles.shapes[members]), members, int(freq.size),
+        _principal_vector(poles.shapes[members]),
+        members,
+        int(freq.size),
     )
 
 
@@ -217,6 +223,12 @@ def select_modes(
     -------
     Selection
         Modes sorted by frequency, and flagged harmonics.
+
+    Raises
+    ------
+    ValueError
+        If a cluster is to be checked against the damping range and ``diagram.criteria`` is
+        None (an ERA diagram, which has no hard criteria).
     """
     settings = settings or SelectionSettings()
     poles = diagram.poles
@@ -239,8 +251,10 @@ def select_modes(
         damp = np.abs(poles.damping_ratios[candidates])
         mean_f = 0.5 * (freq[:, None] + freq[None, :])
         dist = np.abs(freq[:, None] - freq[None, :]) / (mean_f * settings.frequency_scale)
-        dist += settings.damping_weight * np.abs(damp[:, None] - damp[None, :]) / np.maximum(
-            np.maximum(damp[:, None], damp[None, :]), 1e-12
+        dist += (
+            settings.damping_weight
+            * np.abs(damp[:, None] - damp[None, :])
+            / np.maximum(np.maximum(damp[:, None], damp[None, :]), 1e-12)
         )
         dist += 1.0 - mac_matrix(poles.shapes[candidates].T)
         np.fill_diagonal(dist, 0.0)
@@ -261,8 +275,7 @@ def select_modes(
         if summary.n_orders < 2:
             continue
         harmonic_like = (
-            abs(float(np.median(poles.damping_ratios[members])))
-            < settings.harmonic_max_damping
+            abs(float(np.median(poles.damping_ratios[members]))) < settings.harmonic_max_damping
             and present >= settings.harmonic_min_fraction
         )
         if harmonic_like and diagram.spectrum.size:
@@ -271,6 +284,10 @@ def select_modes(
         if harmonic_like:
             harmonics.append(summary)
             continue
+        if diagram.criteria is None:
+            raise ValueError(
+                "select_modes needs a diagram with stabilization criteria (an ERA diagram has none)"
+            )
         low, high = diagram.criteria.damping_range
         if low <= summary.damping_ratio <= high:
             modes.append(summary)
@@ -328,7 +345,8 @@ def select_near(
     frequencies_hz : sequence of float
         Approximate mode frequencies in Hz.
     tolerance : float
-        Relative half-width of the search window around each frequency.
+        Relative half-width of the search window around each frequency (dimensionless,
+        a fraction of the frequency).
     min_status : int
         Lowest status code accepted.
 
@@ -347,7 +365,8 @@ def select_near(
     for target in frequencies_hz:
         near = np.flatnonzero(
             (np.abs(poles.frequencies_hz - target) <= tolerance * target)
-            & (diagram.status >= min_status) & diagram.hard_ok
+            & (diagram.status >= min_status)
+            & diagram.hard_ok
         )
         if near.size == 0:
             raise InputError(

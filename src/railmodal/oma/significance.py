@@ -58,12 +58,13 @@ class SignificanceSettings:
     margin_db : float
         Required excess (dB) of the significance over the pure-noise edge ratio.
     harmonic_max_kurtosis : float
-        Kurtosis (Pearson, Gaussian = 3) of the band-passed modal response below which a
-        candidate is a harmonic.
+        Kurtosis (Pearson, dimensionless, Gaussian = 3) of the band-passed modal response
+        below which a candidate is a harmonic.
     n_windows : int
         Consecutive windows of the drift test.
     drift_min_correlation : float
-        Correlation of peak frequency with time above which a candidate drifts.
+        Correlation coefficient (dimensionless, 0–1) of peak frequency with time above which
+        a candidate drifts.
     """
 
     margin_db: float = 6.0
@@ -73,11 +74,24 @@ class SignificanceSettings:
 
 
 def noise_edge_db(n_channels: int, n_averages: float) -> float:
-    """Largest-to-smallest eigenvalue ratio (dB) of a pure-noise spectral matrix.
+    """Return the largest-to-smallest eigenvalue ratio of a pure-noise spectral matrix.
 
     Marchenko–Pastur edge ratio ``((1 + √c) / (1 − √c))²`` with ``c = n / K``; for
     ``c ≥ 1`` (fewer averages than channels) the smallest eigenvalue is 0 and the ratio is
     unbounded (returned as ``inf``).
+
+    Parameters
+    ----------
+    n_channels : int
+        Channels ``n`` of the spectral matrix.
+    n_averages : float
+        Effective number of independent averages ``K`` of the Welch estimate.
+
+    Returns
+    -------
+    float
+        The edge ratio in dB (``10 log10``); 0 for a single channel, ``inf`` when
+        ``c ≥ 1``.
     """
     c = n_channels / max(n_averages, 1e-12)
     if n_channels <= 1:
@@ -224,7 +238,7 @@ def harmonic_kurtosis(
     frequency_hz: float,
     damping_ratio: float,
 ) -> float:
-    """Kurtosis (Pearson, Gaussian = 3, sine = 1.5) of the band-passed modal response.
+    """Return the kurtosis (Pearson: Gaussian 3, sine 1.5) of the band-passed modal response.
 
     Parameters
     ----------
@@ -238,7 +252,7 @@ def harmonic_kurtosis(
     frequency_hz : float
         Centre frequency in Hz.
     damping_ratio : float
-        Sets the band half-width ``max(3 ζ, 0.015) · f``.
+        Damping ratio ζ (dimensionless); sets the band half-width ``max(3 ζ, 0.015) · f``.
 
     Returns
     -------

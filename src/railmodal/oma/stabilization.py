@@ -43,6 +43,14 @@ class PoleStatus(IntEnum):
     not ordered against each other (both are frequency plus one more criterion).
     :attr:`key` is the lower-case name used in JSON and report data, :attr:`label` the
     text a legend shows and :attr:`meaning` the definition (see the module's table).
+
+    Parameters
+    ----------
+    value : int
+        Status code to look up, 0–4 (``PoleStatus(4)`` is ``STABLE``).
+    names, module, qualname, type, start, boundary : optional
+        Arguments of the functional API of :class:`enum.Enum` (creating a new enumeration);
+        not used by railmodal.
     """
 
     NEW = 0
@@ -53,8 +61,10 @@ class PoleStatus(IntEnum):
 
     @property
     def key(self) -> str:
-        """Lower-case name (``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``,
-        ``"stable"``), as in :data:`STATUS_NAMES`."""
+        """Lower-case name, as in :data:`STATUS_NAMES`.
+
+        One of ``"new"``, ``"frequency"``, ``"damping"``, ``"vector"``, ``"stable"``.
+        """
         return self.name.lower()
 
     @property
@@ -81,8 +91,7 @@ _STATUS_MEANINGS = {
     "vector not",
     PoleStatus.DAMPING: "frequency and damping within tolerance of the next lower order",
     PoleStatus.VECTOR: "frequency and vector (MAC) within tolerance of the next lower order",
-    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower "
-    "order",
+    PoleStatus.STABLE: "frequency, damping and vector within tolerance of the next lower order",
 }
 
 STATUS_NAMES = tuple(status.key for status in PoleStatus)
@@ -126,8 +135,10 @@ class StabilizationCriteria:
             raise InputError("MAC and MPC limits must be within 0..1", field="stabilization")
         low, high = self.damping_range
         if not low < high:
-            raise InputError("damping_range must be (low, high) with low < high",
-                             field="stabilization.damping_range")
+            raise InputError(
+                "damping_range must be (low, high) with low < high",
+                field="stabilization.damping_range",
+            )
 
 
 @dataclass(frozen=True)
@@ -187,22 +198,45 @@ class StabilizationDiagram:
 
     @property
     def damped_frequencies_hz(self) -> np.ndarray:
-        """Damped natural frequency ``Im s / 2π`` of each pole in Hz (the pseudo-frequency
-        ``−s/2π`` for a real decay)."""
+        """Damped natural frequency ``Im s / 2π`` of each pole in Hz.
+
+        For a real decay (ERA) the pseudo-frequency ``−s/2π`` in Hz; ``(n_poles,)``.
+        """
         s = self.poles.poles
         return np.where(self.real, -s.real, s.imag) / (2 * np.pi)
 
     def counts(self) -> dict[str, int]:
-        """Number of poles of each status."""
+        """Return the number of poles of each status.
+
+        Returns
+        -------
+        dict of str to int
+            :attr:`PoleStatus.key` → number of poles with that status, every status listed
+            (0 when none), in the order of the codes.
+        """
         return {s.key: int(np.sum(self.status == s)) for s in PoleStatus}
 
 
 def shape_quality(shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """MPC (0–1) and MPD (degrees) of each row of ``shapes`` ``(n, n_channels)``.
+    """Return the MPC and MPD of each row of ``shapes``.
 
     Vectorised forms of :func:`railmodal.modal.modal_phase_collinearity` and
     :func:`railmodal.modal.mean_phase_deviation` (same definitions; the tests check that
     they agree).
+
+    Parameters
+    ----------
+    shapes : numpy.ndarray
+        Complex shapes as rows, ``(n, n_channels)`` (any unit).
+
+    Returns
+    -------
+    mpc : numpy.ndarray
+        Modal phase collinearity of each row, ``(n,)``, dimensionless 0–1 (1 for a real
+        shape; 0 for a zero row).
+    mpd : numpy.ndarray
+        Mean phase deviation of each row from its principal direction, ``(n,)``, in
+        degrees.
     """
     shapes = np.asarray(shapes, dtype=complex)
     if shapes.shape[0] == 0:
@@ -252,6 +286,8 @@ def stabilization_diagram(
     Returns
     -------
     StabilizationDiagram
+        Every pole with its :class:`PoleStatus` code, hard-criteria flag, MPC and MPD
+        (degrees), the criteria used and the spectrum (Hz, units²·s) to draw under it.
     """
     criteria = criteria or StabilizationCriteria()
     n = poles.poles.size
@@ -271,8 +307,11 @@ def stabilization_diagram(
         f_prev = freq[previous]
         sort = np.argsort(f_prev)
         f_sorted = f_prev[sort]
-        pos = np.clip(np.searchsorted(f_sorted, freq[current]), 1, f_sorted.size - 1) \
-            if f_sorted.size > 1 else np.zeros(current.size, dtype=int)
+        pos = (
+            np.clip(np.searchsorted(f_sorted, freq[current]), 1, f_sorted.size - 1)
+            if f_sorted.size > 1
+            else np.zeros(current.size, dtype=int)
+        )
         if f_sorted.size > 1:
             left = sort[pos - 1]
             right = sort[pos]
@@ -296,10 +335,7 @@ def stabilization_diagram(
     mpc, mpd = shape_quality(poles.shapes)
     low, high = criteria.damping_range
     hard_ok = (
-        (damp >= low)
-        & (damp <= high)
-        & (mpc >= criteria.min_mpc)
-        & (mpd <= criteria.max_mpd_deg)
+        (damp >= low) & (damp <= high) & (mpc >= criteria.min_mpc) & (mpd <= criteria.max_mpd_deg)
     )
     return StabilizationDiagram(
         poles,

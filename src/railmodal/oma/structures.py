@@ -68,9 +68,9 @@ class CorpusCase:
     first_frequency_hz : float
         Sets the chain stiffness so that a single chain's first mode is near this (Hz).
     mistuning : float
-        Relative extra stiffness of chain ``B``.
+        Relative extra stiffness of chain ``B`` (dimensionless, 0.01 = 1 %).
     coupling : float
-        Coupling spring ``a3``–``b3`` relative to the chain stiffness.
+        Coupling spring ``a3``–``b3`` relative to the chain stiffness (dimensionless).
     sensors : tuple of str
         DOF names measured (see :data:`DOF_NAMES`), one channel each.
     local_frequency_hz : float, optional
@@ -79,7 +79,8 @@ class CorpusCase:
         Start and end frequency (Hz) of a force line on ``a2`` and ``b2`` that drifts
         linearly over the record.
     drift_force : float
-        Amplitude of the drifting force relative to the RMS of one random force.
+        Amplitude of the drifting force relative to the RMS of one random force
+        (dimensionless).
     hum_hz : float, optional
         Mains hum frequency (Hz) added to ``hum_channels``.
     hum_channels : tuple of int
@@ -91,7 +92,7 @@ class CorpusCase:
     clipped_channel : int, optional
         Channel index clipped at ``clip_sigma`` standard deviations.
     clip_sigma : float
-        Clipping level in standard deviations.
+        Clipping level in standard deviations of the channel (dimensionless).
     noise_ratio : float
         Sensor noise RMS relative to each channel's clean RMS.
     seed : int
@@ -124,7 +125,20 @@ class CorpusCase:
 
 @dataclass(frozen=True)
 class Structure:
-    """Mass, stiffness and damping matrices of a case (SI: kg, N/m, N·s/m)."""
+    """Mass, stiffness and damping matrices of a case.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray
+        Mass matrix ``M`` in kg, ``(n_dof, n_dof)`` (diagonal).
+    stiffness : numpy.ndarray
+        Stiffness matrix ``K`` in N/m, ``(n_dof, n_dof)``.
+    damping : numpy.ndarray
+        Viscous damping matrix ``C`` in N·s/m, ``(n_dof, n_dof)`` (non-proportional).
+    dof_names : tuple of str
+        Name of each DOF in the matrices' order, a prefix of :data:`DOF_NAMES`
+        (displacements in m, all positive in the same direction).
+    """
 
     mass: np.ndarray
     stiffness: np.ndarray
@@ -152,7 +166,19 @@ class TrueModes:
 
 
 def build_structure(case: CorpusCase) -> Structure:
-    """Matrices of the two coupled chains (and the local resonator) of ``case``."""
+    """Build the matrices of the two coupled chains (and the local resonator) of a case.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case (first frequency in Hz, mistuning, coupling, damping, local resonator).
+
+    Returns
+    -------
+    Structure
+        ``M`` (kg), ``K`` (N/m), ``C`` (N·s/m) in the DOF order
+        ``[a1, a2, a3, b1, b2, b3, (local)]``.
+    """
     masses = [1.0, 0.9, 0.8, 1.0, 0.9, 0.8]
     names = list(DOF_NAMES[:6])
     if case.local_frequency_hz is not None:
@@ -211,7 +237,19 @@ def _state_matrix(structure: Structure) -> tuple[np.ndarray, np.ndarray]:
 
 
 def true_modes(case: CorpusCase) -> TrueModes:
-    """Exact poles and complex sensor shapes of ``case``'s structure."""
+    """Return the exact poles and complex sensor shapes of a case's structure.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case; its ``sensors`` select the shape rows.
+
+    Returns
+    -------
+    TrueModes
+        Frequencies ``|s| / 2π`` in Hz (ascending), damping ratios ``−Re s / |s|``
+        (dimensionless) and unit-norm complex displacement shapes at the sensors.
+    """
     structure = build_structure(case)
     a_c, _ = _state_matrix(structure)
     values, vectors = linalg.eig(a_c)
@@ -265,7 +303,25 @@ def simulate_accelerations(
 
 
 def generate(case: CorpusCase) -> Recording:
-    """The record of ``case`` (accelerations in m/s², channels named after the DOFs)."""
+    """Generate the ambient record of a case, exact in discrete time.
+
+    Parameters
+    ----------
+    case : CorpusCase
+        The case: structure, sample rate (Hz), duration (s), seed and disturbances.
+
+    Returns
+    -------
+    Recording
+        Accelerations in m/s² at ``case.sensors`` (channels named after the DOFs), with
+        sensor noise, drifting force line, hum, dead and clipped channel as the case asks;
+        ``metadata["corpus_case"]`` is the case's name.
+
+    Raises
+    ------
+    InputError
+        If a sensor names no DOF of the structure.
+    """
     structure = build_structure(case)
     for sensor in case.sensors:
         if sensor not in structure.dof_names:
