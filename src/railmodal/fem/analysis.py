@@ -16,6 +16,7 @@ moving on its springs) and are listed apart from the elastic modes.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 from dataclasses import dataclass, field
@@ -57,8 +58,14 @@ __all__ = [
 
 
 def _selection(cfg: SelectConfig) -> Selection:
-    box = None if cfg.box is None else (tuple(cfg.box[0]), tuple(cfg.box[1]))
-    return Selection(surface=cfg.surface, node_set=cfg.node_set, box=box)
+    return Selection(surface=cfg.surface, node_set=cfg.node_set, box=cfg.box)
+
+
+def _at_load(per_load: dict[str, sp.csr_matrix], load: str | None) -> sp.csr_matrix | None:
+    """Return the matrix of ``load`` in a per-load table, else its ``"*"`` entry, else None."""
+    if load is not None and load in per_load:
+        return per_load[load]
+    return per_load.get("*")
 
 
 @dataclass(frozen=True)
@@ -108,23 +115,48 @@ class FEModel:
 
     @property
     def n_total(self) -> int:
-        """DOFs of the structure plus six per ``springs`` / ``rbe2`` body."""
+        """Number of DOFs: the structure's plus six per ``springs`` / ``rbe2`` body."""
         return self.mesh.n_dof + 6 * sum(e.body is not None for e in self.equipment)
 
     def pad(self, matrix: sp.spmatrix) -> sp.csr_matrix:
-        """A structure-sized matrix extended by zero body rows and columns."""
+        """Extend a structure-sized matrix by zero body rows and columns.
+
+        Parameters
+        ----------
+        matrix : sparse matrix, shape (n_dof, n_dof)
+            A stiffness (N/m) or mass (kg) matrix on the structure's DOFs
+            (``mesh.n_dof``, node-major x, y, z).
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix, shape (n_total, n_total)
+            ``matrix`` with zero rows and columns appended for the bodies' DOFs.
+        """
         extra = self.n_total - matrix.shape[0]
         if extra == 0:
             return sp.csr_matrix(matrix)
         return sp.block_diag([matrix, sp.csr_matrix((extra, extra))], format="csr")
 
     def link_stiffness(self) -> sp.csr_matrix | None:
-        """Sum of the ``springs`` links' stiffness (N/m, extended size), or None."""
+        """Return the summed stiffness of the ``springs`` attachments' links.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix or None
+            Link stiffness (N/m), shape (n_total, n_total); None without ``springs``
+            attachments.
+        """
         links = [e.links for e in self.equipment if e.links is not None]
         return sp.csr_matrix(sum(links[1:], links[0])) if links else None
 
     def attachments(self) -> dict[str, str]:
-        """Attachment kind per lumped mass, e.g. ``{"motor front": "springs"}``."""
+        """Return the attachment kind of each lumped mass.
+
+        Returns
+        -------
+        dict of str to str
+            Mass name → ``springs``, ``rbe2`` or ``rbe3``, e.g. ``{"motor front": "springs"}``.
+        """
         return {e.name: e.kind for e in self.equipment}
 
     @property
@@ -133,7 +165,23 @@ class FEModel:
         return self.config.loads()
 
     def spring_stiffness(self, load: str | None) -> sp.csr_matrix:
-        """Sum of the spring matrices (N/m) at ``load``."""
+        """Return the sum of the grounded spring matrices at one load condition.
+
+        Parameters
+        ----------
+        load : str or None
+            Load condition (``AW0``...); None is allowed only when no spring depends on it.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix, shape (n_dof, n_dof)
+            Spring stiffness (N/m) on the structure's DOFs.
+
+        Raises
+        ------
+        InputError
+            A spring depends on the load condition and ``load`` is None or not one of its.
+        """
         n = self.mesh.n_dof
         total = sp.csr_matrix((n, n))
         for name, per_load in self.springs:
@@ -150,7 +198,13 @@ class FEModel:
         return total
 
     def lumped_mass(self) -> sp.csr_matrix:
-        """Sum of the lumped-mass matrices (kg, extended size ``n_total``)."""
+        """Return the sum of the lumped-mass matrices.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix, shape (n_total, n_total)
+            Mass (kg) and rotary inertia (kg·m²) of the equipment on the extended DOFs.
+        """
         n = self.n_total
         total = sp.csr_matrix((n, n))
         for _, mm in self.masses:
@@ -166,6 +220,15 @@ WAVE_SPEED_RANGE_M_S = (1.0, 1.0e5)
 def check_material(youngs_modulus_pa: float, density_kg_m3: float,
                    source: str | None = None) -> None:
     """Refuse a material whose bar wave speed sqrt(E/ρ) (m/s) no solid has.
+
+    Parameters
+    ----------
+    youngs_modulus_pa : float
+        Young's modulus E (Pa).
+    density_kg_m3 : float
+        Density ρ (kg/m³).
+    source : str or None, optional
+        Configuration file name, prefixed to the error message.
 
     Raises
     ------
@@ -184,8 +247,23 @@ def check_material(youngs_modulus_pa: float, density_kg_m3: float,
 
 def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | None = None
                       ) -> SolidMesh:
-    """Mesh the built-in frame from its configuration section (checks the element count
-    estimate first, see :func:`railmodal.fem.geometry.check_mesh_size`)."""
+    """Mesh the built-in frame from its configuration section.
+
+    The element-count estimate is checked first
+    (:func:`railmodal.fem.geometry.check_mesh_size`).
+
+    Parameters
+    ----------
+    frame : FrameConfig
+        The ``frame`` section (lengths in m, mesh time limit in s).
+    write_to : str or path-like or None, optional
+        Where to write the mesh (Abaqus ``.inp``); None writes nothing.
+
+    Returns
+    -------
+    SolidMesh
+        The tetrahedral mesh (m).
+    """
     from railmodal.fem.geometry import FrameParameters
 
     params = frame.model_dump()
@@ -199,18 +277,39 @@ def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | Non
 def build_model(cfg: FEConfig, source: str | None = None,
                 progress: ProgressCallback | None = None,
                 mesh: SolidMesh | None = None) -> FEModel:
-    """Mesh the built-in frame (or take ``mesh``), assemble and prepare the boundary
-    conditions of ``cfg``.
+    """Mesh, assemble and prepare the boundary conditions of an FE configuration.
 
-    ``source`` (the config file name) prefixes error messages. A ready ``mesh`` replaces
-    the config's mesh/frame; a config naming a mesh file needs it (the file is read by
-    :func:`railmodal.io.fe_config.build_fe_model`, which calls this).
+    Parameters
+    ----------
+    cfg : FEConfig
+        The validated configuration (SI units).
+    source : str or None, optional
+        The configuration file name, prefixed to error messages.
+    progress : ProgressCallback or None, optional
+        Receives the assembly's progress.
+    mesh : SolidMesh or None, optional
+        A ready mesh (m), replacing the configuration's mesh/frame. A configuration naming
+        a mesh file needs it (the file is read by
+        :func:`railmodal.io.fe_config.build_fe_model`, which calls this).
+
+    Returns
+    -------
+    FEModel
+        The assembled structure with its supports, springs, suspension states and masses.
+
+    Raises
+    ------
+    InputError
+        A selection matches nothing, the material is unphysical, or ``cfg`` names a mesh
+        file and no ``mesh`` is given.
     """
     if mesh is not None:
         pass
     elif cfg.mesh is not None:
         raise InputError("names a mesh file: read it with railmodal.io.fe_config."
                          "read_config_mesh and pass it as mesh", source=source, field="mesh")
+    elif cfg.frame is None:  # the schema asks for exactly one of mesh and frame
+        raise InputError("gives neither mesh nor frame", source=source, field="frame")
     else:
         try:
             mesh = mesh_frame_config(cfg.frame)
@@ -228,7 +327,8 @@ def build_model(cfg: FEConfig, source: str | None = None,
             raise InputError(exc.detail, source=source, field=where) from None
     springs, parts = [], []
 
-    def add_spring(name: str, faces: np.ndarray, table: dict) -> None:
+    def add_spring(name: str, faces: np.ndarray,
+                   table: dict[str, tuple[float, float, float]]) -> None:
         per_dir = {d: {k: spring_matrix(mesh, faces, [v[i] if j == i else 0.0
                                                      for j in range(3)])
                        for k, v in table.items()} for i, d in enumerate("xyz")}
@@ -237,15 +337,16 @@ def build_model(cfg: FEConfig, source: str | None = None,
         springs.append((name, {k: per_dir["x"][k] + per_dir["y"][k] + per_dir["z"][k]
                                for k in table}))
 
-    for i, s in enumerate(cfg.springs):
+    for i, spring in enumerate(cfg.springs):
         where = f"springs[{i}].select"
         try:
-            faces = select_faces(mesh, _selection(s.select), field=where)
+            faces = select_faces(mesh, _selection(spring.select), field=where)
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
-        table = ({"*": s.stiffness_n_per_m} if s.stiffness_n_per_m is not None
-                 else dict(s.stiffness_by_load_n_per_m))
-        name = s.name or (s.select.surface or s.select.node_set or f"spring {i + 1}")
+        table = ({"*": spring.stiffness_n_per_m} if spring.stiffness_n_per_m is not None
+                 else dict(spring.stiffness_by_load_n_per_m or {}))
+        name = spring.name or (spring.select.surface or spring.select.node_set
+                               or f"spring {i + 1}")
         add_spring(name, faces, table)
     suspension_faces = []
     for i, e in enumerate(cfg.suspension):
@@ -270,7 +371,7 @@ def build_model(cfg: FEConfig, source: str | None = None,
             raise InputError(exc.detail, source=source, field=where) from None
         offset += 6 if mcfg.attachment != "rbe3" else 0
     masses = [(e.name, e.mass) for e in equipment]
-    sensors = [Sensor(s.name, tuple(s.position_m), tuple(s.directions)) for s in cfg.sensors]
+    sensors = [Sensor(s.name, s.position_m, tuple(s.directions)) for s in cfg.sensors]
     # assemble last: selections are checked before the expensive part
     system = assemble(mesh, material, backend=cfg.solver.assembly, progress=progress)
     states: dict[str, dict[str, SpringState]] = {}
@@ -287,7 +388,20 @@ def build_model(cfg: FEConfig, source: str | None = None,
 
 
 def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
-    """Mass (kg) of the meshed structure: ``1ᵀ M 1`` over the x DOFs."""
+    """Return the mass of the meshed structure, ``1ᵀ M 1`` over the x DOFs.
+
+    Parameters
+    ----------
+    system : SystemMatrices
+        The assembled matrices (mass in kg).
+    mesh : SolidMesh
+        The mesh (DOFs node-major x, y, z).
+
+    Returns
+    -------
+    float
+        Mass (kg).
+    """
     ones = np.zeros(mesh.n_dof)
     ones[0::3] = 1.0
     return float(ones @ (system.mass @ ones))
@@ -295,17 +409,41 @@ def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
 
 def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
                       ) -> tuple[dict[str, dict[str, SpringState]], float]:
-    """Preload and stiffness of every suspension element in every load condition.
+    """Return the preload and stiffness of every suspension element in every load condition.
 
     The carbody (tare + passengers, ``vehicle_load``) is shared equally by the air springs
     of ``bogies_per_car`` bogies (those of this configuration, repeated per bogie); each
     rubber spring carries an equal share of the bogie's carbody share plus the sprung
     bogie mass (``bogie_sprung_mass_kg``, default: the meshed structure plus the lumped
-    masses). Returns ``{name: {load: SpringState}}`` and the sprung bogie mass (kg).
+    masses). Gravity is :data:`railmodal.fem.suspension.GRAVITY_M_S2` (m/s²).
+
+    Parameters
+    ----------
+    cfg : FEConfig
+        The configuration, with ``suspension`` and ``vehicle_load`` sections (kg, Hz).
+    system : SystemMatrices
+        The bare structure's matrices (mass in kg), for the default sprung mass.
+    mesh : SolidMesh
+        The mesh (m).
+
+    Returns
+    -------
+    states : dict of str to dict of str to SpringState
+        ``{element name: {load condition: SpringState}}`` (N/m, N, Pa).
+    sprung_mass_kg : float
+        The sprung bogie mass (kg) the rubber springs carry besides the carbody share.
+
+    Raises
+    ------
+    InputError
+        ``cfg`` has no ``vehicle_load`` section.
     """
     vl = cfg.vehicle_load
-    air = [e for e in cfg.suspension if e.air_spring is not None]
-    rubber = [e for e in cfg.suspension if e.rubber is not None]
+    if vl is None:  # the schema asks for it with suspension elements
+        raise InputError("suspension elements need a vehicle_load section",
+                         field="vehicle_load")
+    air = [(e.name, e.air_spring) for e in cfg.suspension if e.air_spring is not None]
+    rubber = [(e.name, e.rubber) for e in cfg.suspension if e.rubber is not None]
     sprung = (vl.bogie_sprung_mass_kg if vl.bogie_sprung_mass_kg is not None else
               structure_mass_kg(system, mesh) + sum(m.mass_kg for m in cfg.masses))
     out: dict[str, dict[str, SpringState]] = {e.name: {} for e in cfg.suspension}
@@ -313,21 +451,19 @@ def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
         case = LoadCase(load, n, vl.passenger_mass_kg)
         carbody = vl.carbody_tare_mass_kg + case.payload_kg
         per_bogie = carbody / vl.bogies_per_car
-        for e in air:
-            a = e.air_spring
+        for name, a in air:
             share = per_bogie / len(air)
-            model = AirSpring(a.effective_area_m2, a.effective_area_slope_m, a.bag_volume_m3,
+            air_model = AirSpring(a.effective_area_m2, a.effective_area_slope_m, a.bag_volume_m3,
                               a.reservoir_volume_m3, a.polytropic_exponent,
                               a.orifice_time_constant_s, a.lateral_stiffness_per_pa_m,
                               a.lateral_stiffness_at_zero_n_per_m)
-            out[e.name][load] = model.state(share * GRAVITY_M_S2, vl.evaluation_frequency_hz,
-                                            share)
-        for e in rubber:
-            r = e.rubber
-            model = RubberSpring(tuple(r.initial_stiffness_n_per_m), r.limit_deflection_m,
-                                 r.shear_exponent, r.dynamic_ratio, r.loss_factor)
+            out[name][load] = air_model.state(share * GRAVITY_M_S2,
+                                              vl.evaluation_frequency_hz, share)
+        for name, r in rubber:
+            rubber_model = RubberSpring(r.initial_stiffness_n_per_m, r.limit_deflection_m,
+                                        r.shear_exponent, r.dynamic_ratio, r.loss_factor)
             load_n = (per_bogie + sprung) * GRAVITY_M_S2 / len(rubber)
-            out[e.name][load] = model.state(load_n)
+            out[name][load] = rubber_model.state(load_n)
     return out, float(sprung)
 
 
@@ -360,8 +496,13 @@ class FEModeResult:
         DOFs of the model (before eliminating fixed DOFs).
     modeset : ModeSet
         Shapes at the sensor coordinates (``"S01.z"``).
+    factorization : str
+        The sparse factorization the eigensolver used (``cholmod``, ``pardiso``, ``scipy``).
     timings_s : dict
         Solver timings (s).
+    notes : tuple of str
+        Remarks on the solve (fewer modes found than asked, a constrained state that is
+        free).
     """
 
     state: str
@@ -380,8 +521,16 @@ class FEModeResult:
     notes: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
-        """JSON document: ``modes: [{frequency_hz, label, effective_mass_kg}]``, ``n_dof``,
-        ``rigid_body_modes`` (Hz)..."""
+        """Return the result as a JSON-ready document.
+
+        Returns
+        -------
+        dict
+            ``state``, ``load``, ``n_dof``, ``rigid_body_modes`` and
+            ``suspension_modes_hz`` (Hz), ``total_mass_kg`` (kg, kg·m²), ``modes``
+            (``[{frequency_hz, label, effective_mass_kg}]``), ``sensor_modes``,
+            ``factorization``, ``timings_s`` (s) and ``notes``.
+        """
         return {
             "state": self.state,
             "load": self.load,
@@ -408,11 +557,37 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                 n_modes: int | None = None, springs: bool | None = None,
                 masses: bool | None = None, progress: ProgressCallback | None = None
                 ) -> FEModeResult:
-    """Modes of ``model`` in ``state`` (``"free"`` or ``"constrained"``).
+    """Solve the modes of a model in one state.
 
-    ``springs`` / ``masses`` override what the state includes (partial states); supports
-    are part of the constrained state only. ``load`` picks the springs' load condition
-    (default: the first declared).
+    Parameters
+    ----------
+    model : FEModel
+        The assembled model.
+    state : {"free", "constrained"}, optional
+        The free structure, or with supports, springs and masses.
+    load : str or None, optional
+        The springs' load condition (default: the first declared).
+    n_modes : int or None, optional
+        Elastic modes wanted (default: the configuration's ``n_modes``).
+    springs : bool or None, optional
+        Override whether the grounded springs are included (partial states); None: as
+        the state says.
+    masses : bool or None, optional
+        Override whether the lumped masses are included; None: as the state says.
+        Supports are part of the constrained state only.
+    progress : ProgressCallback or None, optional
+        Receives the eigensolver's progress.
+
+    Returns
+    -------
+    FEModeResult
+        Elastic modes (Hz, mass-normalised shapes), with the rigid-body and suspension
+        modes listed apart.
+
+    Raises
+    ------
+    InputError
+        Unknown ``state`` or ``load``.
     """
     if state not in ("free", "constrained"):
         raise InputError(f"unknown state '{state}' (expected free or constrained)")
@@ -452,17 +627,17 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
                      "free (rigid-body modes skipped)"
                      + (", with the coupled masses" if use_masses and model.masses else ""))
     n_susp = 6 if ks is not None else 0
-    options = dict(band_hz=cfg.band_hz, n_rigid_expected=n_extra, shift_hz=cfg.solver.shift_hz,
-                   factorization=cfg.solver.factorization, threads=cfg.solver.threads,
-                   progress=progress)
+    solve = functools.partial(solve_modes, band_hz=cfg.band_hz, n_rigid_expected=n_extra,
+                              shift_hz=cfg.solver.shift_hz,
+                              factorization=cfg.solver.factorization,
+                              threads=cfg.solver.threads, progress=progress)
     if transform is None:
-        sol = solve_modes(k, m, n_modes + n_susp, fixed=fixed, **options)
+        sol = solve(k, m, n_modes + n_susp, fixed=fixed)
         f, v, rigid_f = sol.frequencies_hz, sol.vectors, sol.rigid_body_frequencies_hz
     else:
         # rbe2 ties (and the supports) eliminated exactly: u = T w
-        sol = solve_modes(sp.csr_matrix(transform.T @ k @ transform),
-                          sp.csr_matrix(transform.T @ m @ transform), n_modes + n_susp,
-                          **options)
+        sol = solve(sp.csr_matrix(transform.T @ k @ transform),
+                    sp.csr_matrix(transform.T @ m @ transform), n_modes + n_susp)
         f, v, rigid_f = sol.frequencies_hz, transform @ sol.vectors, sol.rigid_body_frequencies_hz
     susp = np.zeros(f.size, dtype=bool)
     if ks is not None and f.size:
@@ -536,8 +711,9 @@ class Sensitivity:
 
 @dataclass(frozen=True)
 class StateComparison:
-    """Elastic modes of the free structure followed continuously through the boundary
-    conditions (:mod:`railmodal.fem.tracking`).
+    """Elastic modes of the free structure followed continuously through the boundary conditions.
+
+    The tracking is :mod:`railmodal.fem.tracking`'s.
 
     The path: the bare structure → springs switched on (first load) → equipment masses
     switched on → the springs of each further load condition in turn. A *branch* is one
@@ -578,6 +754,11 @@ class StateComparison:
     reduction_error : float
         Largest relative difference of the frame modes of the reduced path from the full
         solves of the constrained states (-).
+    stage_of_column : dict of str to int
+        Path stage whose end is each constrained column (index into
+        ``path.stage_vectors``).
+    attachments : dict of str to str
+        Attachment kind per lumped mass (``springs``, ``rbe2``, ``rbe3``).
     """
 
     labels: list[str]
@@ -593,18 +774,27 @@ class StateComparison:
     shape_mac: np.ndarray = field(default_factory=lambda: np.zeros(0))
     reduction_error: float = float("nan")
     stage_of_column: dict[str, int] = field(default_factory=dict)
-    """Path stage whose end is each constrained column (index into ``path.stage_vectors``)."""
     attachments: dict[str, str] = field(default_factory=dict)
-    """Attachment kind per lumped mass (``springs``, ``rbe3``)."""
 
     @property
     def n_free(self) -> int:
-        """Branches that start as free elastic modes."""
+        """Number of branches that start as free elastic modes."""
         return int(np.sum(np.isfinite(self.frequencies_hz["free"])))
 
     def shape_frequencies(self, column: str) -> np.ndarray:
-        """Per free mode: frequency (Hz) in ``column`` of the branch carrying its shape
-        (NaN without a match)."""
+        """Return per free mode the frequency of the branch carrying its shape in a column.
+
+        Parameters
+        ----------
+        column : str
+            A column of :attr:`frequencies_hz` (``free``, ``springs AW0``,
+            ``constrained AW3``...).
+
+        Returns
+        -------
+        ndarray, shape (n_free,)
+            Frequency (Hz); NaN where no branch carries the shape.
+        """
         n = self.n_free
         f = self.frequencies_hz[column]
         if column in ("free", f"springs {self.loads[0]}"):
@@ -613,16 +803,27 @@ class StateComparison:
         return np.where(idx >= 0, f[np.maximum(idx, 0)], np.nan)
 
     def branch_contributions(self, load: str) -> dict[str, np.ndarray]:
-        """Shift (Hz) of each free mode from free to constrained at ``load``, along its own
-        branch (one continuous eigenvalue curve, no jump to another mode):
+        """Return the frequency shift of each free mode along its own branch, by stage.
 
-        ``springs`` (the first load's grounded springs, ≥ 0), ``links`` (the stiff
+        A branch is one continuous eigenvalue curve, with no jump to another mode. The
+        parts: ``springs`` (the first load's grounded springs, ≥ 0), ``links`` (the stiff
         equipment links with the bodies still massless, ≥ 0; zero without ``springs``
         attachments), ``inertia`` (the equipment masses, ≤ 0), ``masses`` = links +
         inertia (the equipment stage), ``load`` (first load → ``load``, ≥ 0 for springs
         that stiffen with load) and ``total``. The signs follow from Hellmann–Feynman
         (dλ/ds = φᵀ(ΔK − λΔM)φ) on each stage; a branch may change shape at a veering,
         its frequency does not jump. NaN where the branch left the solved window.
+
+        Parameters
+        ----------
+        load : str
+            The load condition of the constrained end state.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``springs``, ``links``, ``inertia``, ``masses``, ``load``, ``total`` → shift
+            (Hz) per free mode.
         """
         n = self.n_free
         first = self.loads[0]
@@ -637,13 +838,24 @@ class StateComparison:
                 "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
 
     def contributions(self, load: str) -> dict[str, np.ndarray]:
-        """Shift (Hz) of each free mode's *shape* from free to constrained at ``load``
-        (the frame table's split): ``springs`` along its branch (the springs stage),
+        """Return the frequency shift of each free mode's *shape* from free to constrained.
+
+        This is the frame table's split: ``springs`` along its branch (the springs stage),
         ``masses`` to the branch carrying the shape at the end of the equipment stage
         (:attr:`shape_match`; where the shape changed branch at a veering this is the
         frequency difference between the two), ``load`` along that branch and ``total``.
         NaN where no constrained frame mode carries the shape.
         :meth:`branch_contributions` gives the split along each eigenvalue curve instead.
+
+        Parameters
+        ----------
+        load : str
+            The load condition of the constrained end state.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``springs``, ``masses``, ``load``, ``total`` → shift (Hz) per free mode.
         """
         first = self.loads[0]
         f0 = self.shape_frequencies("free")
@@ -653,9 +865,22 @@ class StateComparison:
         return {"springs": fs - f0, "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
 
     def veered_with(self, mode: int) -> list[str]:
-        """End labels (first constrained state) of the branches that veered, in the
-        masses stage, with free mode ``mode``'s branch or with the branch carrying its
-        shape at the end."""
+        """Return the branches that veered with a free mode in the equipment stage.
+
+        Those are the branches that veered, in the links or masses stage, with free mode
+        ``mode``'s branch or with the branch carrying its shape at the end.
+
+        Parameters
+        ----------
+        mode : int
+            Index of the free mode (0-based).
+
+        Returns
+        -------
+        list of str
+            Short end label (first constrained state) and frequency of each, e.g.
+            ``"1st bending 38.1 Hz"``; empty without a path.
+        """
         if self.path is None:
             return []
         col = f"constrained {self.loads[0]}"
@@ -676,7 +901,19 @@ class StateComparison:
         return out
 
     def veering_text(self, branch: int) -> str:
-        """``"↔ 3 (masses, s = 0.42, 38.1/39.0 Hz)"`` for each veering of ``branch``."""
+        """Return a one-line description of the veerings of a branch.
+
+        Parameters
+        ----------
+        branch : int
+            Branch index (0-based).
+
+        Returns
+        -------
+        str
+            ``"↔ 3 (masses, s = 0.42, 38.1/39.0 Hz)"`` per veering (partner numbered from
+            1, stage, path parameter s, the two frequencies in Hz), joined by ``"; "``.
+        """
         if self.path is None:
             return ""
         parts = []
@@ -687,8 +924,20 @@ class StateComparison:
         return "; ".join(parts)
 
     def first_frame_mode(self, load: str) -> int | None:
-        """Branch of the lowest frame mode (not a suspension mode nor a mass on its
-        mount) in the constrained state at ``load``."""
+        """Return the branch of the lowest frame mode in the constrained state at one load.
+
+        A frame mode is neither a suspension mode nor a mass on its mount.
+
+        Parameters
+        ----------
+        load : str
+            The load condition.
+
+        Returns
+        -------
+        int or None
+            Branch index, or None without a frame mode in the window.
+        """
         col = f"constrained {load}"
         f = self.frequencies_hz[col]
         best = None
@@ -700,8 +949,20 @@ class StateComparison:
 
 def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
                   min_mac: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    """For each mode of ``ref``, the mode of ``other`` with the best mass-weighted MAC
-    (``φ_aᵀ M φ_b`` over the bare structure's mass ``mass``, kg).
+    """Pair each mode of ``ref`` with the mode of ``other`` of best mass-weighted MAC.
+
+    The MAC is weighted by ``φ_aᵀ M φ_b`` over the bare structure's mass matrix.
+
+    Parameters
+    ----------
+    ref : FEModeResult
+        The reference modes.
+    other : FEModeResult
+        The modes searched, on the same structure DOFs.
+    mass : sparse matrix, shape (n_dof, n_dof)
+        The bare structure's mass matrix (kg).
+    min_mac : float, optional
+        Smallest MAC (0–1) accepted as a match.
 
     Returns
     -------
@@ -722,7 +983,8 @@ def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
     return np.where(score >= min_mac, best, -1), score
 
 
-def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix):
+def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix
+           ) -> tuple[np.ndarray, np.ndarray]:
     index, score = matched_modes(ref, other, m0)
     freq = np.where(index >= 0, other.frequencies_hz[np.maximum(index, 0)], np.nan)
     return freq.astype(float), score
@@ -754,15 +1016,32 @@ def _group(name: str, model: FEModel) -> str:
     return name
 
 
-def sensitivities(model: FEModel, load: str, vec: np.ndarray, frequency_hz: float
+def sensitivities(model: FEModel, load: str | None, vec: np.ndarray, frequency_hz: float
                   ) -> list[Sensitivity]:
-    """Relative sensitivities of one mode (mass-normalised ``vec``) to every spring
-    group and direction (at ``load``) and every lumped mass, largest |value| first."""
+    """Return the relative sensitivities of one mode to every spring group and lumped mass.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    load : str or None
+        The springs' load condition.
+    vec : ndarray, shape (n_dof,) or (n_total,)
+        The mass-normalised mode shape (with the bodies' DOFs, if any).
+    frequency_hz : float
+        Its frequency (Hz).
+
+    Returns
+    -------
+    list of Sensitivity
+        One per spring group and direction, ``springs`` link and lumped mass, largest
+        |value| first.
+    """
     lam = (2 * np.pi * frequency_hz) ** 2
     acc: dict[str, float] = {}
     u = vec[: model.mesh.n_dof]
     for name, d, per_load in model.spring_parts:
-        mat = per_load.get(load, per_load.get("*"))
+        mat = _at_load(per_load, load)
         if mat is None or mat.nnz == 0:
             continue
         key = f"{_group(name, model)} {d}"
@@ -793,12 +1072,38 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     so a step costs a small dense eigensolve; each end state is also solved in full
     (``results``), and ``reduction_error`` gives the largest relative difference of the
     tracked frame modes from those full solves.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model, without ``rbe2`` ties.
+    n_modes : int or None, optional
+        Free elastic modes followed (default: the configuration's ``n_modes``).
+    loads : list of str or None, optional
+        Load conditions compared, first to last (default: the model's).
+    steps : int, optional
+        Steps of the springs and masses stages (the further stages take fewer).
+    min_shape_mac : float, optional
+        Smallest mass-weighted MAC (0–1) of a shape match (:attr:`StateComparison.shape_match`).
+    progress : ProgressCallback or None, optional
+        Receives the tracking's and the solves' progress.
+
+    Returns
+    -------
+    StateComparison
+        The tracked branches, their frequencies (Hz) per column and the end states.
+
+    Raises
+    ------
+    InputError
+        The model has ``rbe2`` ties (a rigid constraint cannot be switched on in steps).
     """
     from railmodal.fem.describe import label_modes
     from railmodal.fem.reduction import project, reduced_basis
     from railmodal.fem.tracking import Stage, track_modes
 
-    loads = loads if loads is not None else (model.loads or [None])
+    load_names: list[str | None] = (list(loads) if loads is not None
+                                    else list(model.loads) or [None])
     n_modes = n_modes or model.config.n_modes
     tied = [e.name for e in model.equipment if e.kind == "rbe2"]
     if tied:
@@ -809,14 +1114,12 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     k0, m0 = model.system.stiffness, model.system.mass
     n = model.mesh.n_dof
     fixed = model.fixed if model.fixed.size else None
-    first = loads[0]
-    ks = {load: model.spring_stiffness(load) for load in loads}
+    first = load_names[0]
+    ks = {load: model.spring_stiffness(load) for load in load_names}
     ml = model.lumped_mass()
     links = model.link_stiffness()
-    patches = [per[first] if first in per else per["*"]
-               for _, _, per in model.spring_parts
-               if (per.get(first, per.get("*")) is not None
-                   and per.get(first, per.get("*")).nnz)]
+    patches = [patch for _, _, per in model.spring_parts
+               if (patch := _at_load(per, first)) is not None and patch.nnz]
     # what each attachment can apply to the structure: the links' seat forces, or the
     # rbe3 mass's inertia
     patches += [e.seat_stiffness if e.links is not None else e.mass[:n, :n]
@@ -839,7 +1142,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         stages.append(Stage("links", project(basis, links), None, max(4, steps // 2)))
     stages.append(Stage("masses", None, project(basis, ml), steps))
     off = len(stages) - 2  # 1 with a links stage
-    for prev, load in itertools.pairwise(loads):
+    for prev, load in itertools.pairwise(load_names):
         stages.append(Stage(f"{prev}→{load}", project(basis, pad(ks[load] - ks[prev])), None,
                             max(4, steps // 3)))
     n_window = n_modes + 3 * len(model.masses) + 10
@@ -850,7 +1153,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     path.end_vectors = basis @ path.end_vectors
     path.stage_vectors = [basis @ v for v in path.stage_vectors]
     n_b = path.frequencies_hz.shape[1]
-    tag = [load or "-" for load in loads]
+    tag = [load or "-" for load in load_names]
     freqs = {"free": path.at_stage_end(-1), f"springs {tag[0]}": path.at_stage_end(0)}
     if off:
         freqs[f"links {tag[0]}"] = path.at_stage_end(1)
@@ -859,7 +1162,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     for i, load in enumerate(tag[1:]):
         freqs[f"constrained {load}"] = path.at_stage_end(2 + off + i)
         stage_end[f"constrained {load}"] = 2 + off + i
-    macs = {}
+    macs: dict[str, np.ndarray] = {}
     for col in freqs:
         upto = {"free": 0, f"springs {tag[0]}": 1, f"links {tag[0]}": 2}.get(
             col, stage_end.get(col, 0) + 1)
@@ -872,9 +1175,11 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     labels = list(free_labels) + [
         f"entered at {path.stage_names[path.stage_of_step[path.born[b]]]}"
         for b in range(n_modes, n_b)]
-    end_labels, kinds, sens = {}, {}, {}
+    end_labels: dict[str, list[str]] = {}
+    kinds: dict[str, list[str]] = {}
+    sens: dict[str, list[list[Sensitivity]]] = {}
     for col, si in stage_end.items():
-        load = loads[tag.index(col.split(" ", 1)[1])]
+        load = load_names[tag.index(col.split(" ", 1)[1])]
         vecs = path.stage_vectors[si]
         k = pad(k0 + ks[load]) + (links if links is not None else 0)
         f = freqs[col]
@@ -908,7 +1213,7 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         match_mac = mac[np.arange(n_modes), best]
         match = np.where(match_mac >= min_shape_mac, np.array(frame)[best], -1)
     results = {"free": solve_state(model, "free", n_modes=n_modes, progress=progress)}
-    ends = [(loads[0], tag[0])] + ([(loads[-1], tag[-1])] if len(loads) > 1 else [])
+    ends = [(load_names[0], tag[0])] + ([(load_names[-1], tag[-1])] if len(load_names) > 1 else [])
     for load, t in ends:
         results[f"constrained {t}"] = solve_state(model, "constrained", load=load,
                                                   n_modes=n_window, progress=progress)
