@@ -12,7 +12,7 @@ mass moments of inertia.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,12 +54,26 @@ class Sensor:
 
 def rigid_body_vectors(points: np.ndarray, centre: np.ndarray,
                        body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
-    """Six unit rigid-body motions (n_dof, 6): translations x, y, z; rotations about x, y, z
-    through ``centre`` (m).
+    """Return the six unit rigid-body motions of the nodes (and bodies).
 
-    ``body_positions`` (m): rigid bodies whose six DOFs ``[u, θ]`` follow the node DOFs
-    (the extended DOF vector of :class:`railmodal.fem.analysis.FEModel`); each adds six
-    rows, ``u = t + θ × (p - centre)``, ``θ``.
+    Columns: translations x, y, z (1 m); rotations about x, y, z (1 rad, right-handed)
+    through ``centre``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m); DOFs are node-major x, y, z.
+    centre : ndarray, shape (3,)
+        Centre of the rotations (m).
+    body_positions : sequence of 3-sequences, optional
+        Rigid bodies (m) whose six DOFs ``[u, θ]`` follow the node DOFs (the extended DOF
+        vector of :class:`railmodal.fem.analysis.FEModel`); each adds six rows,
+        ``u = t + θ × (p - centre)``, ``θ``.
+
+    Returns
+    -------
+    ndarray, shape (3 n_nodes + 6 n_bodies, 6)
+        The rigid-body vectors (m per m, m per rad; rad per rad for the body rotations).
     """
     n = points.shape[0]
     r = points - centre
@@ -81,7 +95,22 @@ def rigid_body_vectors(points: np.ndarray, centre: np.ndarray,
 
 def mass_centre(points: np.ndarray, mass: sp.spmatrix,
                 body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
-    """Centre of mass (m) of the system ``mass`` on nodes ``points`` (and bodies)."""
+    """Return the centre of mass of a system.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m).
+    mass : sparse matrix
+        Mass matrix (kg; kg·m² on body rotations) on the node DOFs and the bodies' DOFs.
+    body_positions : sequence of 3-sequences, optional
+        Rigid-body positions (m), as in :func:`rigid_body_vectors`.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Centre of mass (m).
+    """
     rb = rigid_body_vectors(points, np.zeros(3), body_positions)
     mt = rb.T @ (mass @ rb)
     # rigid translation t carries momentum M t; its moment about the origin gives m·c
@@ -94,10 +123,27 @@ def mass_centre(points: np.ndarray, mass: sp.spmatrix,
 def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
                      body_positions: Sequence[Sequence[float]] = ()
                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Effective modal masses (n_modes, 6) and the totals (6,) they add up to.
+    """Return the effective modal masses and the totals they add up to.
 
     Translations in kg, rotations in kg·m² about the axes through the mass centre.
-    ``body_positions`` as in :func:`rigid_body_vectors`.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m).
+    mass : sparse matrix
+        Mass matrix (kg, kg·m²) on the node DOFs and the bodies' DOFs.
+    vectors : ndarray, shape (n_dof, n_modes)
+        Mass-normalised mode shapes (kg^-1/2).
+    body_positions : sequence of 3-sequences, optional
+        Rigid-body positions (m), as in :func:`rigid_body_vectors`.
+
+    Returns
+    -------
+    effective : ndarray, shape (n_modes, 6)
+        Effective masses x, y, z (kg), rx, ry, rz (kg·m²) per mode.
+    totals : ndarray, shape (6,)
+        Total mass (kg) and moments of inertia (kg·m²).
     """
     centre = mass_centre(points, mass, body_positions)
     rb = rigid_body_vectors(points, centre, body_positions)
@@ -107,12 +153,17 @@ def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
     return gamma**2, totals
 
 
+#: A deformation pattern: (x, y, z normalised to [-1, 1]) -> displacements (u, v, w).
+Pattern = Callable[[np.ndarray, np.ndarray, np.ndarray],
+                   tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
 # Pattern library: name -> function (x, y, z normalised to [-1, 1]) -> (u, v, w)
-def _side(y):
+def _side(y: np.ndarray) -> np.ndarray:
     return np.sign(y)
 
 
-PATTERNS: Mapping[str, object] = {
+PATTERNS: Mapping[str, Pattern] = {
     "frame torsion": lambda x, y, z: (0 * x, 0 * x, x * y),
     "vertical bending, side beams in phase": lambda x, y, z: (0 * x, 0 * x, x**2),
     "vertical bending, side beams in anti-phase": lambda x, y, z: (0 * x, 0 * x,
@@ -155,7 +206,18 @@ SHORT_LABELS: Mapping[str, str] = {
 
 
 def short_label(label: str) -> str:
-    """Compact form of a label (``SB`` = side beams, ``CB`` = cross beams)."""
+    """Return the compact form of a mode label.
+
+    Parameters
+    ----------
+    label : str
+        A label of :func:`label_modes` or of a mass on its mount.
+
+    Returns
+    -------
+    str
+        The short form (``SB`` = side beams, ``CB`` = cross beams), or ``label`` itself.
+    """
     if label.startswith("local / higher order"):
         return "local/higher"
     if " on its mount" in label:
@@ -166,13 +228,30 @@ def short_label(label: str) -> str:
 
 
 def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
-                   patterns: Mapping[str, object] | None = None) -> tuple[list[str], np.ndarray]:
+                   patterns: Mapping[str, Pattern] | None = None) -> tuple[list[str], np.ndarray]:
     """Mass-weighted MAC of each mode with each deformation pattern.
 
     Patterns are evaluated on the structure's nodes (coordinates normalised by the bounding
     box half-extents, origin at the box centre), their rigid-body part is removed, then
-    ``MAC = (pᵀ M φ)² / ((pᵀ M p)(φᵀ M φ))``. Returns pattern names and scores
-    (n_modes, n_patterns).
+    ``MAC = (pᵀ M φ)² / ((pᵀ M p)(φᵀ M φ))``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m); x longitudinal, y lateral, z vertical.
+    mass : sparse matrix, shape (3 n_nodes, 3 n_nodes)
+        Mass matrix (kg), DOFs node-major x, y, z.
+    vectors : ndarray, shape (3 n_nodes, n_modes)
+        Mode shapes.
+    patterns : mapping of str to callable, optional
+        Name → pattern (default :data:`PATTERNS`).
+
+    Returns
+    -------
+    names : list of str
+        The pattern names.
+    scores : ndarray, shape (n_modes, n_patterns)
+        MAC (0–1) of each mode with each pattern.
     """
     patterns = patterns or PATTERNS
     lo, hi = points.min(axis=0), points.max(axis=0)
@@ -195,8 +274,25 @@ def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
 
 def label_modes(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
                 threshold: float = 0.3) -> list[str]:
-    """A label per mode: the best-matching pattern, or ``"local / higher order"`` (with the
-    closest pattern) when no pattern scores above ``threshold``."""
+    """Return a deformation-pattern label per mode.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes, 3)
+        Node coordinates (m).
+    mass : sparse matrix, shape (3 n_nodes, 3 n_nodes)
+        Mass matrix (kg).
+    vectors : ndarray, shape (3 n_nodes, n_modes)
+        Mode shapes.
+    threshold : float, optional
+        Smallest pattern MAC (0–1) that names a mode.
+
+    Returns
+    -------
+    list of str
+        The best-matching pattern, or ``"local / higher order"`` (with the closest
+        pattern and its MAC) when no pattern scores ``threshold`` or more.
+    """
     names, scores = pattern_scores(points, mass, vectors)
     labels = []
     for row in scores:
@@ -209,7 +305,22 @@ def label_modes(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
 
 
 def sensor_nodes(mesh: SolidMesh, sensors: Sequence[Sensor]) -> tuple[np.ndarray, np.ndarray]:
-    """Nearest node of each sensor and its distance (m)."""
+    """Return the nearest node of each sensor and its distance.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    sensors : sequence of Sensor
+        The sensor points.
+
+    Returns
+    -------
+    nodes : ndarray of int, shape (n_sensors,)
+        Nearest node index per sensor.
+    distance_m : ndarray, shape (n_sensors,)
+        Its distance (m).
+    """
     from scipy.spatial import cKDTree
 
     tree = cKDTree(mesh.points)
@@ -220,8 +331,24 @@ def sensor_nodes(mesh: SolidMesh, sensors: Sequence[Sensor]) -> tuple[np.ndarray
 
 def sensor_shapes(mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarray
                   ) -> tuple[tuple[str, ...], np.ndarray]:
-    """Mode shapes at the sensors: coordinate names (``"S01.z"``) and values
-    (n_coordinates, n_modes), sampled at the nearest node of each sensor."""
+    """Return the mode shapes at the sensors, sampled at the nearest node of each.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    sensors : sequence of Sensor
+        The sensor points and directions.
+    vectors : ndarray, shape (3 n_nodes, n_modes)
+        Mode shapes, DOFs node-major x, y, z.
+
+    Returns
+    -------
+    names : tuple of str
+        Coordinate names, ``"S01.z"`` (positive along the global axis).
+    shapes : ndarray, shape (n_coordinates, n_modes)
+        The shapes' values there.
+    """
     nodes, _ = sensor_nodes(mesh, sensors)
     names, rows = [], []
     axis = {"x": 0, "y": 1, "z": 2}
@@ -234,7 +361,20 @@ def sensor_shapes(mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarra
 
 
 def vtu_point_data(vectors: np.ndarray, frequencies_hz: Sequence[float]) -> dict[str, np.ndarray]:
-    """Point-data arrays ``mode_01_36.92Hz`` (n_nodes, 3) of mode shapes for ParaView."""
+    """Return the mode shapes as VTU point-data arrays for ParaView.
+
+    Parameters
+    ----------
+    vectors : ndarray, shape (3 n_nodes, n_modes)
+        Mode shapes, DOFs node-major x, y, z.
+    frequencies_hz : sequence of float
+        Their frequencies (Hz), for the array names.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``mode_01_36.92Hz`` → displacements, shape (n_nodes, 3).
+    """
     out = {}
     for j, f in enumerate(frequencies_hz):
         out[f"mode_{j + 1:02d}_{f:.2f}Hz"] = vectors[:, j].reshape(-1, 3)
