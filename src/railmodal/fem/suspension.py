@@ -41,6 +41,7 @@ three.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,11 +142,35 @@ class AirSpring:
     lateral_stiffness_at_zero_n_per_m: float
 
     def pressure_pa(self, load_n: float) -> float:
-        """Gauge pressure (Pa) carrying ``load_n`` (N) on the effective area."""
+        """Return the gauge pressure that carries a load on the effective area.
+
+        Parameters
+        ----------
+        load_n : float
+            Vertical load on the spring (N, compression positive).
+
+        Returns
+        -------
+        float
+            Gauge pressure (Pa).
+        """
         return load_n / self.effective_area_m2
 
     def vertical_stiffness(self, load_n: float, frequency_hz: float) -> complex:
-        """Complex vertical stiffness (N/m) at ``frequency_hz`` under ``load_n`` (N)."""
+        """Return the complex vertical stiffness at a frequency under a load.
+
+        Parameters
+        ----------
+        load_n : float
+            Vertical load (N, compression positive).
+        frequency_hz : float
+            Frequency (Hz); 0 gives the static stiffness.
+
+        Returns
+        -------
+        complex
+            Stiffness (N/m): real part the storage, imaginary part the loss stiffness.
+        """
         p = self.pressure_pa(load_n)
         pa = p + ATMOSPHERIC_PRESSURE_PA
         vb, vr = self.bag_volume_m3, self.reservoir_volume_m3
@@ -154,22 +179,47 @@ class AirSpring:
         return gas * (1 - vr / (vb + vr) / (1 + jwt)) + p * self.effective_area_slope_m
 
     def lateral_stiffness(self, load_n: float) -> float:
-        """Lateral (= longitudinal) stiffness (N/m) under ``load_n`` (N)."""
+        """Return the lateral (= longitudinal) stiffness under a load.
+
+        Parameters
+        ----------
+        load_n : float
+            Vertical load (N, compression positive).
+
+        Returns
+        -------
+        float
+            Stiffness (N/m).
+        """
         return (self.lateral_stiffness_per_pa_m * self.pressure_pa(load_n)
                 + self.lateral_stiffness_at_zero_n_per_m)
 
     def state(self, load_n: float, frequency_hz: float, carried_mass_kg: float
               ) -> SpringState:
-        """Stiffness at ``frequency_hz`` (Hz) carrying ``load_n`` (N), in series with the
-        carried mass ``carried_mass_kg`` (kg; the carbody share above the spring)."""
+        """Return the spring's state at a frequency, in series with the mass it carries.
+
+        Parameters
+        ----------
+        load_n : float
+            Vertical load (N, compression positive).
+        frequency_hz : float
+            Frequency (Hz) of the evaluation.
+        carried_mass_kg : float
+            The mass above the spring (kg; the carbody share); 0 grounds it rigidly.
+
+        Returns
+        -------
+        SpringState
+            Stiffness x, y, z (N/m; z vertical), loss factors, preload (N) and pressure (Pa).
+        """
         kz = self.vertical_stiffness(load_n, frequency_hz)
         kz0 = self.vertical_stiffness(load_n, 0.0).real
         ky = self.lateral_stiffness(load_n)
         k = np.array([ky, ky, kz], dtype=complex)
         k = _in_series_with_mass(k, carried_mass_kg, frequency_hz)
         return SpringState(
-            stiffness_n_per_m=tuple(float(v) for v in k.real),
-            loss_factor=tuple(float(v) for v in k.imag / k.real),
+            stiffness_n_per_m=_triple(k.real),
+            loss_factor=_triple(k.imag / k.real),
             preload_n=float(load_n),
             pressure_pa=float(self.pressure_pa(load_n)),
             static_stiffness_n_per_m=(float(ky), float(ky), float(kz0)),
@@ -201,31 +251,81 @@ class RubberSpring:
     loss_factor: float = 0.1
 
     def hardening(self, load_n: float) -> float:
-        """h = 1 + F / (k_0 δ_max) (-): the axial stiffness grows as h²."""
+        """Return the hardening factor h = 1 + F / (k_0 δ_max); the axial stiffness grows as h².
+
+        Parameters
+        ----------
+        load_n : float
+            Axial load F (N, compression positive).
+
+        Returns
+        -------
+        float
+            The factor h (-).
+        """
         return 1.0 + load_n / (self.initial_stiffness_n_per_m[2] * self.limit_deflection_m)
 
     def static_stiffness(self, load_n: float) -> tuple[float, float, float]:
-        """Tangent static stiffness (N/m) in x, y, z under ``load_n`` (N)."""
+        """Return the tangent static stiffness in x, y, z under a load.
+
+        Parameters
+        ----------
+        load_n : float
+            Axial (z) load (N, compression positive).
+
+        Returns
+        -------
+        tuple of 3 float
+            Stiffness x, y, z (N/m).
+        """
         h = self.hardening(load_n)
         kx0, ky0, kz0 = self.initial_stiffness_n_per_m
         shear = h ** (2 * self.shear_exponent)
         return (kx0 * shear, ky0 * shear, kz0 * h * h)
 
     def deflection_m(self, load_n: float) -> float:
-        """Static deflection (m) under ``load_n`` (N): δ = F / (k_0 + F / δ_max)."""
+        """Return the static deflection under a load, δ = F / (k_0 + F / δ_max).
+
+        Parameters
+        ----------
+        load_n : float
+            Axial load F (N, compression positive).
+
+        Returns
+        -------
+        float
+            Deflection δ (m, compression positive).
+        """
         kz0 = self.initial_stiffness_n_per_m[2]
         return load_n / (kz0 + load_n / self.limit_deflection_m)
 
     def state(self, load_n: float) -> SpringState:
-        """Dynamic stiffness at the frame's frequencies under ``load_n`` (N)."""
+        """Return the dynamic stiffness at the frame's frequencies under a load.
+
+        Parameters
+        ----------
+        load_n : float
+            Axial (z) load (N, compression positive).
+
+        Returns
+        -------
+        SpringState
+            Dynamic stiffness x, y, z (N/m), loss factor, preload (N); no pressure.
+        """
         ks = self.static_stiffness(load_n)
         return SpringState(
-            stiffness_n_per_m=tuple(float(self.dynamic_ratio * k) for k in ks),
+            stiffness_n_per_m=_triple([self.dynamic_ratio * k for k in ks]),
             loss_factor=(self.loss_factor,) * 3,
             preload_n=float(load_n),
             pressure_pa=None,
-            static_stiffness_n_per_m=tuple(float(k) for k in ks),
+            static_stiffness_n_per_m=_triple(ks),
         )
+
+
+def _triple(values: Iterable[float]) -> tuple[float, float, float]:
+    """Return three values (x, y, z) as a tuple of floats."""
+    x, y, z = (float(v) for v in values)
+    return (x, y, z)
 
 
 def _in_series_with_mass(k: np.ndarray, mass_kg: float, frequency_hz: float) -> np.ndarray:
