@@ -79,7 +79,13 @@ class Selection:
     box: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     def describe(self) -> str:
-        """Short text such as ``surface 'motor_mount'``."""
+        """Return a short text naming the selection.
+
+        Returns
+        -------
+        str
+            ``surface 'motor_mount'``, ``node set 'seat'`` or ``box ((x0, y0, z0), ...)``.
+        """
         if self.surface is not None:
             return f"surface '{self.surface}'"
         if self.node_set is not None:
@@ -87,15 +93,43 @@ class Selection:
         return f"box {self.box}"
 
 
-def _in_box(points: np.ndarray, box) -> np.ndarray:
+def _vec3(values: Sequence[float]) -> tuple[float, float, float]:
+    """Return three values (x, y, z) as a tuple of floats."""
+    x, y, z = (float(v) for v in values)
+    return (x, y, z)
+
+
+def _in_box(points: np.ndarray, box: Sequence[Sequence[float]] | None) -> np.ndarray:
+    if box is None:
+        raise ValueError("a selection needs one of surface, node_set, box")
     lo = np.minimum(box[0], box[1])
     hi = np.maximum(box[0], box[1])
     tol = 1e-9 * max(1.0, float(np.abs(points).max()))
-    return ((points >= lo - tol) & (points <= hi + tol)).all(axis=1)
+    return np.asarray(((points >= lo - tol) & (points <= hi + tol)).all(axis=1), dtype=bool)
 
 
 def select_nodes(mesh: SolidMesh, sel: Selection, field: str | None = None) -> np.ndarray:
-    """Node indices of a selection (all nodes of the patch, set or box)."""
+    """Return the node indices of a selection (all nodes of the patch, set or box).
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    sel : Selection
+        The selection.
+    field : str or None, optional
+        Configuration field named in error messages (``supports[0].select``).
+
+    Returns
+    -------
+    ndarray of int
+        Sorted node indices.
+
+    Raises
+    ------
+    InputError
+        The mesh has no such surface or node set, or the selection is empty.
+    """
     if sel.surface is not None:
         if sel.surface not in mesh.surfaces:
             raise InputError(f"mesh has no surface '{sel.surface}' (has: "
@@ -114,10 +148,29 @@ def select_nodes(mesh: SolidMesh, sel: Selection, field: str | None = None) -> n
 
 
 def select_faces(mesh: SolidMesh, sel: Selection, field: str | None = None) -> np.ndarray:
-    """Boundary faces of a selection, (n_faces, n_face_nodes).
+    """Return the boundary faces of a selection.
 
     A surface gives its own faces; a node set or box gives the boundary faces whose nodes
     all belong to it.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    sel : Selection
+        The selection.
+    field : str or None, optional
+        Configuration field named in error messages (``supports[0].select``).
+
+    Returns
+    -------
+    ndarray of int, shape (n_faces, n_face_nodes)
+        Node indices of each face.
+
+    Raises
+    ------
+    InputError
+        The selection is empty or contains no boundary face.
     """
     if sel.surface is not None:
         select_nodes(mesh, sel, field)
@@ -133,9 +186,26 @@ def select_faces(mesh: SolidMesh, sel: Selection, field: str | None = None) -> n
     return faces
 
 
-def surface_integrals(mesh: SolidMesh, faces: np.ndarray):
-    """Quadrature data on a patch: points (n_q, 3) (m), weights (n_q,) (m²), shape values
-    (n_q, n_face_nodes) and the face index of each point."""
+def surface_integrals(mesh: SolidMesh, faces: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the quadrature data of a surface patch.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The patch's faces.
+
+    Returns
+    -------
+    points : ndarray, shape (n_faces, n_q, 3)
+        Quadrature points (m), per face.
+    weights : ndarray, shape (n_faces, n_q)
+        Weights times the surface Jacobian (m²); they sum to the patch area.
+    shape_values : ndarray, shape (n_q, n_face_nodes)
+        The face shape functions at the reference quadrature points (-).
+    """
     kind = mesh.face_type
     ref = reference_element(kind)
     order = 2 if kind in ("triangle", "quad") else 5
@@ -153,9 +223,21 @@ def surface_integrals(mesh: SolidMesh, faces: np.ndarray):
 
 def spring_matrix(mesh: SolidMesh, faces: np.ndarray,
                   stiffness_n_per_m: Sequence[float]) -> sp.csr_matrix:
-    """Stiffness of grounded springs distributed over ``faces`` (N/m, full DOF size).
+    """Return the stiffness matrix of grounded springs distributed over a patch.
 
-    ``stiffness_n_per_m`` is the total stiffness of the patch in x, y and z.
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The seat patch.
+    stiffness_n_per_m : sequence of 3 float
+        Total stiffness of the patch in x, y and z (N/m).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n_dof, n_dof)
+        ``Σ_d (k_d / A) ∫ N Nᵀ dA`` on direction d (N/m).
     """
     _, w, nq = surface_integrals(mesh, faces)
     area = float(w.sum())
@@ -201,15 +283,25 @@ def _moments(local: np.ndarray, n_nodes: int, s: np.ndarray, w: np.ndarray, nq: 
     """``G = Σ_d c_d ∫ S_dᵀ S_d dA`` (6, 6) and ``B[:, a, d] = c_d ∫ S_d N_a dA`` (6, n, 3)
     for per-direction weights ``c = weight`` (3,)."""
     g = np.einsum("fq,fqdi,d,fqdj->ij", w, s, weight, s)
-    b = np.zeros((6, n_nodes, 3))
+    b_nodes = np.zeros((n_nodes, 6, 3))  # B with the node index first
     contrib = np.einsum("fq,fqdj,d,qa->fajd", w, s, weight, nq)  # (f, a, 6, 3)
     for a in range(local.shape[1]):
-        np.add.at(b, (slice(None), local[:, a]), contrib[:, a].transpose(1, 0, 2))
-    return g, b
+        np.add.at(b_nodes, local[:, a], contrib[:, a])
+    return g, b_nodes.transpose(1, 0, 2)
 
 
-def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]):
-    """RBE3-style kinematic coupling of a reference point to a patch.
+def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Return the RBE3-style kinematic coupling of a reference point to a patch.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The mount patch.
+    position_m : sequence of 3 float
+        The reference point (m).
 
     Returns
     -------
@@ -218,6 +310,11 @@ def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[flo
     t : ndarray, shape (6, n_patch_dof)
         ``[u_x, u_y, u_z, θ_x, θ_y, θ_z]`` of the reference point (m, rad) per unit patch
         DOF: the area-weighted least-squares rigid-body fit of the patch motion.
+
+    Raises
+    ------
+    InputError
+        The patch is degenerate (collinear nodes).
     """
     nodes, local, s, w, nq = _rigid_patch(mesh, faces, position_m)
     g, b = _moments(local, nodes.size, s, w, nq, np.ones(3))
@@ -229,7 +326,7 @@ def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[flo
     return dofs, t
 
 
-def _body_mass(mass_kg: float, inertia_kg_m2) -> np.ndarray:
+def _body_mass(mass_kg: float, inertia_kg_m2: Sequence[float] | np.ndarray) -> np.ndarray:
     """6 × 6 rigid-body mass (kg, kg·m²) about the mass centre; inertia [Ixx, Iyy, Izz]
     or a 3 × 3 tensor."""
     inertia = np.asarray(inertia_kg_m2, dtype=float)
@@ -244,10 +341,25 @@ def _body_mass(mass_kg: float, inertia_kg_m2) -> np.ndarray:
 def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
                 inertia_kg_m2: Sequence[float] | np.ndarray, position_m: Sequence[float]
                 ) -> sp.csr_matrix:
-    """Mass matrix (kg, full DOF size) of a rigid lumped mass coupled RBE3-style to a patch.
+    """Return the mass matrix of a rigid lumped mass coupled RBE3-style to a patch.
 
-    ``inertia_kg_m2`` is [Ixx, Iyy, Izz] or a full 3×3 tensor about the mass centre
-    (global axes).
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The mount patch.
+    mass_kg : float
+        Mass (kg).
+    inertia_kg_m2 : sequence of 3 float or ndarray, shape (3, 3)
+        [Ixx, Iyy, Izz] or the full tensor about the mass centre, global axes (kg·m²).
+    position_m : sequence of 3 float
+        Centre of mass (m).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n_dof, n_dof)
+        ``Tᵀ diag(m, m, m, I) T`` (kg).
     """
     m_rb = _body_mass(mass_kg, inertia_kg_m2)
     dofs, t = coupling_matrix(mesh, faces, position_m)
@@ -260,7 +372,24 @@ def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
 
 def fixed_dofs(mesh: SolidMesh, sel: Selection, directions: Sequence[str],
                field: str | None = None) -> np.ndarray:
-    """Global indices of the DOFs fixed by one support."""
+    """Return the global indices of the DOFs fixed by one support.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    sel : Selection
+        The supported nodes.
+    directions : sequence of {"x", "y", "z"}
+        The fixed directions.
+    field : str or None, optional
+        Configuration field named in error messages (``supports[0].select``).
+
+    Returns
+    -------
+    ndarray of int
+        DOF indices ``3 * node + direction``.
+    """
     nodes = select_nodes(mesh, sel, field)
     d = np.array([DIRECTIONS[c] for c in directions], dtype=np.int64)
     return (3 * nodes[:, None] + d[None, :]).ravel()
@@ -285,7 +414,23 @@ class GroundedSpring:
     stiffness_n_per_m: dict[str, tuple[float, float, float]]
 
     def stiffness_for(self, load: str) -> tuple[float, float, float]:
-        """Stiffness (N/m) in load condition ``load``."""
+        """Return the stiffness in one load condition.
+
+        Parameters
+        ----------
+        load : str
+            The load condition (``AW0``...).
+
+        Returns
+        -------
+        tuple of 3 float
+            Total stiffness in x, y, z (N/m): that of ``load``, else that of ``"*"``.
+
+        Raises
+        ------
+        InputError
+            Neither ``load`` nor ``"*"`` has a stiffness.
+        """
         if load in self.stiffness_n_per_m:
             return self.stiffness_n_per_m[load]
         if "*" in self.stiffness_n_per_m:
@@ -332,8 +477,23 @@ DEFAULT_LINK_STIFFNESS_N_PER_M = 1.0e10
 
 def rigid_node_map(points: np.ndarray, nodes: np.ndarray, position_m: Sequence[float]
                    ) -> np.ndarray:
-    """``(3 n, 6)`` map from a rigid body's motion at ``position_m`` ``[u, θ]`` (m, rad) to
-    the displacements of ``nodes`` (DOF order ``3 * node + direction``)."""
+    """Return the map from a rigid body's motion to the displacements of nodes.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_nodes_total, 3)
+        Node coordinates (m).
+    nodes : ndarray of int, shape (n,)
+        The nodes that follow the body.
+    position_m : sequence of 3 float
+        The body's reference point (m).
+
+    Returns
+    -------
+    ndarray, shape (3 n, 6)
+        Displacement (m) of ``nodes`` (DOF order ``3 * node + direction``) per unit body
+        motion ``[u, θ]`` (m, rad): ``u + θ × (x - p)``.
+    """
     r = points[nodes] - np.asarray(position_m, dtype=float)
     out = np.zeros((nodes.size, 3, 6))
     out[:, 0, 0] = out[:, 1, 1] = out[:, 2, 2] = 1.0
@@ -344,8 +504,9 @@ def rigid_node_map(points: np.ndarray, nodes: np.ndarray, position_m: Sequence[f
 
 
 def link_matrices(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float],
-                  stiffness_n_per_m: Sequence[float]):
-    """Stiff-spring link between a rigid body (6 DOFs at ``position_m``) and a patch.
+                  stiffness_n_per_m: Sequence[float]
+                  ) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray]:
+    """Return the stiff-spring link between a rigid body and a patch.
 
     The springs are spread over the patch like the grounded springs
     (:func:`spring_matrix`): energy ``½ Σ_d (k_d/A) ∫ (N u - S q)_d² dA``, ``k_d`` the
@@ -353,6 +514,17 @@ def link_matrices(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float
     translation of the patch against the body meets exactly ``k_d``; the rotational
     stiffness follows from the patch's extent (``k_rot,x = k_y ∫z² + k_z ∫y²`` over A, r
     from the body point).
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The seat patch.
+    position_m : sequence of 3 float
+        The body's point (m), where its six DOFs ``[u, θ]`` sit.
+    stiffness_n_per_m : sequence of 3 float
+        Total link stiffness in x, y, z (N/m).
 
     Returns
     -------
@@ -435,17 +607,49 @@ def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: flo
                      kind: str = "springs", *, n_total: int | None = None,
                      body_offset: int | None = None,
                      link_stiffness_n_per_m: Sequence[float] | None = None) -> Equipment:
-    """Matrices of one lumped mass attached to the patch ``faces`` by ``kind``.
+    """Build the matrices of one lumped mass attached to a patch.
 
-    ``n_total`` is the extended DOF count and ``body_offset`` the first of this body's six
-    DOFs (``springs``, ``rbe2``); ``link_stiffness_n_per_m`` the links' total stiffness
-    per direction (default :data:`DEFAULT_LINK_STIFFNESS_N_PER_M`).
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    faces : ndarray of int, shape (n_faces, n_face_nodes)
+        The mount patch.
+    name : str
+        Label of the mass.
+    mass_kg : float
+        Mass (kg).
+    inertia_kg_m2 : sequence of 3 float or ndarray, shape (3, 3)
+        [Ixx, Iyy, Izz] or the full tensor about the mass centre, global axes (kg·m²).
+    position_m : sequence of 3 float
+        Centre of mass (m).
+    kind : {"springs", "rbe2", "rbe3"}, optional
+        The attachment (see :class:`Equipment`).
+    n_total : int or None, optional
+        The extended DOF count (default: the structure's, ``mesh.n_dof``).
+    body_offset : int or None, optional
+        Index of the first of this body's six DOFs (``springs``, ``rbe2``).
+    link_stiffness_n_per_m : sequence of 3 float or None, optional
+        The links' total stiffness per direction (N/m; default
+        :data:`DEFAULT_LINK_STIFFNESS_N_PER_M`).
+
+    Returns
+    -------
+    Equipment
+        The mass matrix (kg, kg·m²) and, by kind, the links or the rbe2 tie.
+
+    Raises
+    ------
+    InputError
+        Unknown ``kind``, or a degenerate mount patch.
+    ValueError
+        A ``springs`` or ``rbe2`` attachment without room for its body DOFs in ``n_total``.
     """
     if kind not in ATTACHMENTS:
         raise InputError(f"unknown attachment '{kind}' (expected one of {list(ATTACHMENTS)})")
     n = mesh.n_dof
     n_total = n if n_total is None else n_total
-    pos = tuple(float(v) for v in position_m)
+    pos = _vec3(position_m)
     if kind == "rbe3":
         mm = mass_matrix(mesh, faces, mass_kg, inertia_kg_m2, position_m)
         if n_total > n:
@@ -462,8 +666,8 @@ def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: flo
                          slaves=slaves,
                          slave_map=rigid_node_map(mesh.points, nodes, position_m),
                          position_m=pos)
-    k = tuple(float(v) for v in (link_stiffness_n_per_m if link_stiffness_n_per_m is not None
-                                 else (DEFAULT_LINK_STIFFNESS_N_PER_M,) * 3))
+    k = _vec3(link_stiffness_n_per_m if link_stiffness_n_per_m is not None
+              else (DEFAULT_LINK_STIFFNESS_N_PER_M,) * 3)
     k_uu, dofs, k_uq, k_qq = link_matrices(mesh, faces, position_m, k)
     pad = sp.block_diag([k_uu, sp.csr_matrix((n_total - n,) * 2)], format="csr")
     links = (pad + _embed(n_total, dofs, body, k_uq) + _embed(n_total, body, dofs, k_uq.T)
@@ -479,38 +683,61 @@ def constraint_transformation(n_total: int, equipment: Sequence[Equipment],
                               fixed: np.ndarray | None = None) -> sp.csr_matrix | None:
     """Master–slave elimination of the ``rbe2`` ties and of the fixed DOFs.
 
-    Returns ``T`` (n_total, n_kept) with ``u = T w``: each kept DOF is one column; a slave
-    DOF (an ``rbe2`` seat DOF) is ``slave_map @ q`` of its body's columns; fixed DOFs are
-    zero rows. None when there is no ``rbe2`` tie. The reduced problem ``Tᵀ K T``,
-    ``Tᵀ M T`` is exact: the constraint is eliminated, not approximated by a stiffness.
+    The reduced problem ``Tᵀ K T``, ``Tᵀ M T`` is exact: the constraint is eliminated,
+    not approximated by a stiffness.
+
+    Parameters
+    ----------
+    n_total : int
+        The extended DOF count (structure plus six per body).
+    equipment : sequence of Equipment
+        The attached masses; only the ``rbe2`` ones matter.
+    fixed : ndarray of int or None, optional
+        DOFs fixed by the supports.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix or None
+        ``T`` (n_total, n_kept) with ``u = T w``: each kept DOF is one column; a slave
+        DOF (an ``rbe2`` seat DOF) is ``slave_map @ q`` of its body's columns; fixed DOFs
+        are zero rows. None when there is no ``rbe2`` tie.
 
     Raises
     ------
     InputError
         A seat DOF tied to two bodies, or tied and fixed.
+    ValueError
+        An ``rbe2`` equipment without its slave DOFs, slave map or body (not made by
+        :func:`attach_equipment`).
     """
-    tied = [e for e in equipment if e.kind == "rbe2"]
+    tied = []
+    for e in equipment:
+        if e.kind != "rbe2":
+            continue
+        if e.slaves is None or e.slave_map is None or e.body is None:
+            raise ValueError(f"rbe2 '{e.name}' has no slaves, slave_map or body")
+        tied.append((e.name, e.slaves, e.slave_map, e.body))
     if not tied:
         return None
     owner = np.full(n_total, -1)
     fixed_mask = np.zeros(n_total, dtype=bool)
     if fixed is not None and len(fixed):
         fixed_mask[np.asarray(fixed, dtype=np.int64)] = True
-    for i, e in enumerate(tied):
-        if (owner[e.slaves] >= 0).any():
-            raise InputError(f"rbe2 '{e.name}' ties seat nodes already tied to "
-                             f"'{tied[int(owner[e.slaves].max())].name}'")
-        if fixed_mask[e.slaves].any():
-            raise InputError(f"rbe2 '{e.name}' ties seat nodes that a support fixes")
-        owner[e.slaves] = i
+    for i, (name, slaves, _, _) in enumerate(tied):
+        if (owner[slaves] >= 0).any():
+            raise InputError(f"rbe2 '{name}' ties seat nodes already tied to "
+                             f"'{tied[int(owner[slaves].max())][0]}'")
+        if fixed_mask[slaves].any():
+            raise InputError(f"rbe2 '{name}' ties seat nodes that a support fixes")
+        owner[slaves] = i
     kept = np.nonzero((owner < 0) & ~fixed_mask)[0]
     col = np.full(n_total, -1)
     col[kept] = np.arange(kept.size)
     rows, cols, vals = [kept], [col[kept]], [np.ones(kept.size)]
-    for e in tied:
-        body_cols = col[np.arange(n_total)[e.body]]
-        rows.append(np.repeat(e.slaves, 6))
-        cols.append(np.tile(body_cols, e.slaves.size))
-        vals.append(e.slave_map.ravel())
+    for _, slaves, slave_map, body in tied:
+        body_cols = col[np.arange(n_total)[body]]
+        rows.append(np.repeat(slaves, 6))
+        cols.append(np.tile(body_cols, slaves.size))
+        vals.append(slave_map.ravel())
     return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                          shape=(n_total, kept.size))
