@@ -49,7 +49,18 @@ class _Strict(BaseModel):
 
 
 class SelectConfig(_Strict):
-    """Exactly one of ``surface``, ``node_set``, ``box`` ([[x0, y0, z0], [x1, y1, z1]], m)."""
+    """A part of the mesh: exactly one of ``surface``, ``node_set``, ``box``.
+
+    Attributes
+    ----------
+    surface : str or None
+        Name of a surface patch of the mesh.
+    node_set : str or None
+        Name of a node set of the mesh.
+    box : pair of 3-tuples or None
+        Opposite corners ``[[x0, y0, z0], [x1, y1, z1]]`` (m) of an axis-aligned box;
+        nodes on its faces are included.
+    """
 
     surface: str | None = None
     node_set: str | None = None
@@ -64,7 +75,17 @@ class SelectConfig(_Strict):
 
 
 class MaterialConfig(_Strict):
-    """Isotropic material (Pa, -, kg/m³)."""
+    """Isotropic linear-elastic material.
+
+    Attributes
+    ----------
+    youngs_modulus_pa : float
+        Young's modulus E (Pa).
+    poisson_ratio : float
+        Poisson's ratio ν (-), in (-1, 0.5).
+    density_kg_m3 : float
+        Density ρ (kg/m³).
+    """
 
     youngs_modulus_pa: bounds.Modulus
     poisson_ratio: float = Field(gt=-1, lt=0.5)
@@ -72,7 +93,17 @@ class MaterialConfig(_Strict):
 
 
 class SupportConfig(_Strict):
-    """Fixed DOFs on a selection."""
+    """Fixed DOFs on a selection.
+
+    Attributes
+    ----------
+    name : str or None
+        Label used in reports.
+    select : SelectConfig
+        The supported nodes.
+    fix : list of {"x", "y", "z"}
+        The fixed displacement directions (global axes).
+    """
 
     name: str | None = None
     select: SelectConfig
@@ -86,7 +117,20 @@ def _nonneg(v: Vec3, what: str, high: float = 1e12) -> Vec3:
 
 
 class SpringConfig(_Strict):
-    """Grounded springs distributed over a seat; total stiffness per direction (N/m)."""
+    """Grounded springs distributed over a seat, with a total stiffness per direction.
+
+    Attributes
+    ----------
+    name : str or None
+        Label used in reports (default: the selection's name).
+    select : SelectConfig
+        The seat surface.
+    stiffness_n_per_m : 3-tuple or None
+        Total stiffness in x, y, z (N/m), the same in every load condition.
+    stiffness_by_load_n_per_m : dict of str to 3-tuple or None
+        Total stiffness in x, y, z (N/m) per load condition (``AW0``...); exactly one
+        of the two is given.
+    """
 
     name: str | None = None
     select: SelectConfig
@@ -114,6 +158,23 @@ class MassConfig(_Strict):
     the paper's way: a rigid body on stiff springs to the seat, total stiffness
     ``link_stiffness_n_per_m`` per direction, N/m, default 1e10), ``rbe2`` (the seat
     follows the body rigidly) or ``rbe3`` (kinematic averaging, no added stiffness).
+
+    Attributes
+    ----------
+    name : str or None
+        Label used in reports (default: the mount surface's name).
+    mass_kg : float
+        Mass (kg).
+    inertia_kg_m2 : 3-tuple
+        Moments of inertia Ixx, Iyy, Izz about its centre, global axes (kg·m²).
+    position_m : 3-tuple
+        Centre of mass (m).
+    attach : SelectConfig
+        The mount surface.
+    attachment : {"springs", "rbe2", "rbe3"}
+        How the mass is attached.
+    link_stiffness_n_per_m : 3-tuple or None
+        Total link stiffness in x, y, z (N/m, > 0) of a ``springs`` attachment.
     """
 
     name: str | None = None
@@ -138,7 +199,17 @@ class MassConfig(_Strict):
 
 
 class SensorConfig(_Strict):
-    """A sensor point (m) and its measured directions."""
+    """A sensor point and its measured directions.
+
+    Attributes
+    ----------
+    name : str
+        Sensor name; its coordinates are ``"<name>.x"``...
+    position_m : 3-tuple
+        Location (m); the nearest mesh node is used.
+    directions : list of {"x", "y", "z"}
+        Measured directions (positive along the global axis).
+    """
 
     name: str = Field(min_length=1)
     position_m: Vec3
@@ -146,7 +217,20 @@ class SensorConfig(_Strict):
 
 
 class SolverConfig(_Strict):
-    """Eigensolver settings."""
+    """Eigensolver settings.
+
+    Attributes
+    ----------
+    factorization : {"auto", "cholmod", "pardiso", "scipy"}
+        Sparse factorization of the shift-invert eigensolver (``auto``: the fastest
+        installed).
+    threads : int or None
+        Threads of the factorization (None: the library's default).
+    shift_hz : float or None
+        Shift of the shift-invert transformation (Hz, > 0); None: chosen by the solver.
+    assembly : {"native", "skfem"}
+        Assembly of K and M: railmodal's own, or scikit-fem's.
+    """
 
     factorization: Literal["auto", "cholmod", "pardiso", "scipy"] = "auto"
     threads: int | None = Field(default=None, ge=1)
@@ -155,7 +239,37 @@ class SolverConfig(_Strict):
 
 
 class FrameConfig(_Strict):
-    """Parameters of the built-in frame (see :class:`railmodal.fem.geometry.FrameParameters`)."""
+    """Parameters of the built-in frame (see :class:`railmodal.fem.geometry.FrameParameters`).
+
+    Axes: x longitudinal, y lateral (left = +y), z vertical up; all lengths in m.
+
+    Attributes
+    ----------
+    side_beam_length_m, side_beam_width_m, side_beam_height_m, side_beam_wall_m : float
+        Outer length (x), width (y), height (z) and wall thickness of each side beam (m).
+    side_beam_spacing_m : float
+        Lateral distance between the side-beam centre lines (m).
+    cross_beam_spacing_m : float
+        Longitudinal distance between the two cross-beam axes (m).
+    cross_beam_diameter_m, cross_beam_wall_m : float
+        Outer diameter and wall thickness of the tubular cross beams (m).
+    air_spring_seat_diameter_m, primary_seat_diameter_m, seat_thickness_m : float
+        Pad diameters and thickness of the seats (m).
+    primary_seat_inset_m : float
+        Distance of the primary-spring seat centre from the beam end (m).
+    mount_plate_thickness_m, mount_plate_length_m, mount_plate_height_m : float
+        Bracket plates (motor and gearbox mounts): thickness (y), reach (x), height (z) (m).
+    motor_mount_y_m, gearbox_mount_y_m : float
+        Lateral position (m) of the motor bracket pair and of the gearbox plate.
+    mesh_size_m, joint_mesh_size_m : float
+        Target element size, and the size near the beam joints and seats (m).
+    element_order : {1, 2}
+        Order of the tetrahedra (2: 10-node).
+    max_elements : int
+        Largest estimated element count accepted before meshing.
+    mesh_time_limit_s : float
+        Wall-clock limit (s) of gmsh's meshing (it runs in a child process).
+    """
 
     side_beam_length_m: float = Field(default=2.9, gt=0)
     side_beam_width_m: float = Field(default=0.22, gt=0)
@@ -178,14 +292,28 @@ class FrameConfig(_Strict):
     joint_mesh_size_m: float = Field(default=0.035, gt=0)
     element_order: Literal[1, 2] = 2
     max_elements: int = Field(default=1_000_000, ge=1)
-    #: wall-clock limit (s) of gmsh's meshing (it runs in a child process)
     mesh_time_limit_s: float = Field(default=600.0, gt=0)
 
 
 class AirSpringConfig(_Strict):
     """Air spring with auxiliary reservoir (:class:`railmodal.fem.suspension.AirSpring`).
 
-    Units: m², m²/m, m³, s, N/m per Pa (= m), N/m.
+    Attributes
+    ----------
+    effective_area_m2 : float
+        Effective area A_e at the design height (m²).
+    effective_area_slope_m : float
+        dA_e/dz (m²/m), positive when A_e grows on compression.
+    bag_volume_m3, reservoir_volume_m3 : float
+        Volume of the bellows and of the auxiliary reservoir (m³).
+    polytropic_exponent : float
+        n (-): 1.4 adiabatic (fast), 1.0 isothermal (slow).
+    orifice_time_constant_s : float
+        τ of the linearised orifice/pipe between bag and reservoir (s).
+    lateral_stiffness_per_pa_m : float
+        Lateral (and longitudinal) stiffness per Pa of gauge pressure (N/m per Pa = m).
+    lateral_stiffness_at_zero_n_per_m : float
+        Lateral stiffness of the unpressurised spring (N/m).
     """
 
     effective_area_m2: float = Field(gt=0)
@@ -201,7 +329,18 @@ class AirSpringConfig(_Strict):
 class RubberSpringConfig(_Strict):
     """Progressive rubber spring (:class:`railmodal.fem.suspension.RubberSpring`).
 
-    Units: N/m (x, y, z at zero preload; z the load axis), m, -, -, -.
+    Attributes
+    ----------
+    initial_stiffness_n_per_m : 3-tuple
+        Static stiffness in x, y, z at zero preload (N/m); z is the load axis.
+    limit_deflection_m : float
+        δ_max of the hardening law (m).
+    shear_exponent : float
+        γ of the shear law ``k_xy = k_xy,0 h^(2γ)`` (-).
+    dynamic_ratio : float
+        Dynamic-to-static stiffness ratio at the frame's frequencies (-, ≥ 1).
+    loss_factor : float
+        Loss factor of the rubber (-), reported only.
     """
 
     initial_stiffness_n_per_m: Vec3
@@ -219,9 +358,22 @@ class RubberSpringConfig(_Strict):
 
 
 class SuspensionElementConfig(_Strict):
-    """A physical suspension element on a seat: exactly one of ``air_spring`` (carries
-    its share of the carbody) and ``rubber`` (carries its share of the carbody and of the
-    bogie's sprung mass)."""
+    """A physical suspension element on a seat.
+
+    Exactly one of ``air_spring`` (carries its share of the carbody) and ``rubber``
+    (carries its share of the carbody and of the bogie's sprung mass).
+
+    Attributes
+    ----------
+    name : str
+        Label; elements of one kind are grouped in the sensitivities.
+    select : SelectConfig
+        The seat surface.
+    air_spring : AirSpringConfig or None
+        An air spring.
+    rubber : RubberSpringConfig or None
+        A rubber (primary) spring.
+    """
 
     name: str = Field(min_length=1)
     select: SelectConfig
@@ -243,6 +395,22 @@ class VehicleLoadConfig(_Strict):
     the primary (rubber) springs carry the carbody share of their bogie plus the bogie's
     sprung mass (default: the FE model's frame and lumped masses). Stiffnesses are
     evaluated at ``evaluation_frequency_hz`` (Hz).
+
+    Attributes
+    ----------
+    carbody_tare_mass_kg : float
+        Empty carbody mass (kg).
+    passenger_mass_kg : float
+        Mass per passenger (kg).
+    passengers : dict of str to int
+        Passengers on board per load condition.
+    bogies_per_car : int
+        Bogies sharing the carbody.
+    bogie_sprung_mass_kg : float or None
+        Bogie mass (kg) the primary springs carry besides the carbody share; None: the
+        meshed structure plus the lumped masses.
+    evaluation_frequency_hz : float
+        Frequency (Hz) at which the suspension stiffnesses are evaluated.
     """
 
     carbody_tare_mass_kg: float = Field(gt=0)
@@ -260,7 +428,37 @@ class VehicleLoadConfig(_Strict):
 
 
 class FEConfig(_Strict):
-    """The whole FE modal configuration."""
+    """The whole FE modal configuration.
+
+    Attributes
+    ----------
+    mesh : str or None
+        Mesh file; exactly one of ``mesh`` and ``frame`` is given.
+    frame : FrameConfig or None
+        The built-in frame's parameters.
+    material : MaterialConfig
+        The material (Pa, -, kg/m³).
+    supports : list of SupportConfig
+        Fixed DOFs.
+    springs : list of SpringConfig
+        Grounded springs (N/m).
+    masses : list of MassConfig
+        Lumped masses (kg, kg·m², m).
+    sensors : list of SensorConfig
+        Sensor points of the mode sets.
+    n_modes : int
+        Elastic modes wanted, 1–500.
+    band_hz : pair of float or None
+        Frequency band ``[f_lo, f_hi]`` (Hz) of the modes; None: the lowest ``n_modes``.
+    load_conditions : list of str or None
+        Load conditions; None: those the springs and ``vehicle_load`` name.
+    solver : SolverConfig
+        Eigensolver settings.
+    suspension : list of SuspensionElementConfig
+        Physical suspension elements (need ``vehicle_load``).
+    vehicle_load : VehicleLoadConfig or None
+        Passenger load conditions and carried masses (kg).
+    """
 
     mesh: str | None = None
     frame: FrameConfig | None = None
@@ -296,8 +494,20 @@ class FEConfig(_Strict):
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str]) -> FEConfig:
-        """Read and validate a configuration file (YAML or TOML); see
-        :func:`railmodal.io.fe_config.load_fe_config`."""
+        """Read and validate a configuration file (YAML or TOML).
+
+        See :func:`railmodal.io.fe_config.load_fe_config`.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The configuration file.
+
+        Returns
+        -------
+        FEConfig
+            The validated configuration.
+        """
         from railmodal.io.fe_config import load_fe_config
 
         return load_fe_config(path)
@@ -310,7 +520,14 @@ class FEConfig(_Strict):
         return builtin_frame_config()
 
     def loads(self) -> list[str]:
-        """Load conditions: the declared list, else those named by the springs."""
+        """Return the load conditions.
+
+        Returns
+        -------
+        list of str
+            The declared list, else those named by ``vehicle_load`` and the springs, in
+            order of appearance.
+        """
         if self.load_conditions:
             return list(self.load_conditions)
         seen: list[str] = []
