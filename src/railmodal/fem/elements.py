@@ -65,7 +65,18 @@ _FACES = {
 
 
 def face_local_nodes(cell_type: str) -> np.ndarray:
-    """Local node indices of the faces of a volume element, shape (n_faces, n_face_nodes)."""
+    """Return the local node indices of the faces of a volume element.
+
+    Parameters
+    ----------
+    cell_type : {"tetra", "tetra10", "hexahedron", "hexahedron20"}
+        The volume element type (meshio name).
+
+    Returns
+    -------
+    ndarray of int, shape (n_faces, n_face_nodes)
+        Per face: vertices first (cyclic), then the mid-edge nodes in the same cycle.
+    """
     return np.array(_FACES[cell_type], dtype=np.int64)
 
 
@@ -149,19 +160,58 @@ class ReferenceElement:
         return self.nodes.shape[0]
 
     def values(self, x: np.ndarray) -> np.ndarray:
-        """Shape-function values at reference points ``x`` (n_pts, dim) → (n_pts, n_nodes)."""
+        """Return the shape-function values at reference points.
+
+        Parameters
+        ----------
+        x : ndarray, shape (n_pts, dim)
+            Reference coordinates (dimensionless).
+
+        Returns
+        -------
+        ndarray, shape (n_pts, n_nodes)
+            Value of each shape function (-), in the module's node order.
+        """
         v, _ = _eval_monomials(_monomials(self.kind), x)
         return v @ self.coefficients
 
     def gradients(self, x: np.ndarray) -> np.ndarray:
-        """Reference gradients at ``x`` → (n_pts, n_nodes, dim)."""
+        """Return the shape-function gradients with respect to the reference coordinates.
+
+        Parameters
+        ----------
+        x : ndarray, shape (n_pts, dim)
+            Reference coordinates (dimensionless).
+
+        Returns
+        -------
+        ndarray, shape (n_pts, n_nodes, dim)
+            ∂N/∂ξ of each shape function (-).
+        """
         _, g = _eval_monomials(_monomials(self.kind), x)
         return np.einsum("pmd,mn->pnd", g, self.coefficients)
 
 
 @cache
 def reference_element(kind: str) -> ReferenceElement:
-    """The :class:`ReferenceElement` of a meshio cell type (cached)."""
+    """Return the :class:`ReferenceElement` of a meshio cell type (cached).
+
+    Parameters
+    ----------
+    kind : str
+        meshio cell type (``tetra``, ``tetra10``, ``hexahedron``, ``hexahedron20``,
+        ``triangle``, ``triangle6``, ``quad``, ``quad8``).
+
+    Returns
+    -------
+    ReferenceElement
+        Its nodes and shape functions.
+
+    Raises
+    ------
+    KeyError
+        Unknown ``kind``.
+    """
     nodes = _ref_nodes(kind)
     exps = _monomials(kind)
     vander, _ = _eval_monomials(exps, nodes)
@@ -176,7 +226,20 @@ def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gauss_hex(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """n×n×n Gauss rule on [-1, 1]³: points (n³, 3), weights (n³,) summing to 8."""
+    """Return the n×n×n Gauss rule on the cube [-1, 1]³.
+
+    Parameters
+    ----------
+    n : int
+        Points per direction (exact for degree 2n - 1 in each variable).
+
+    Returns
+    -------
+    points : ndarray, shape (n³, 3)
+        Reference coordinates.
+    weights : ndarray, shape (n³,)
+        Weights, summing to 8 (the volume).
+    """
     x, w = _gauss_legendre(n)
     pts = np.array([[a, b, c] for a in x for b in x for c in x])
     wts = np.array([wa * wb * wc for wa in w for wb in w for wc in w])
@@ -184,7 +247,20 @@ def gauss_hex(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gauss_quad(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """n×n Gauss rule on [-1, 1]²: points (n², 2), weights summing to 4."""
+    """Return the n×n Gauss rule on the square [-1, 1]².
+
+    Parameters
+    ----------
+    n : int
+        Points per direction (exact for degree 2n - 1 in each variable).
+
+    Returns
+    -------
+    points : ndarray, shape (n², 2)
+        Reference coordinates.
+    weights : ndarray, shape (n²,)
+        Weights, summing to 4 (the area).
+    """
     x, w = _gauss_legendre(n)
     pts = np.array([[a, b] for a in x for b in x])
     wts = np.array([wa * wb for wa in w for wb in w])
@@ -196,7 +272,19 @@ def gauss_tet(degree: int) -> tuple[np.ndarray, np.ndarray]:
 
     Degree ≤ 1: centroid; degree 2: the classical symmetric 4-point rule (the one CalculiX
     uses for ``C3D10``); higher: a collapsed (Duffy) Gauss product rule with
-    ``ceil((degree + 3) / 2)`` points per direction. Weights sum to 1/6 (the volume).
+    ``(degree + 3) // 2 + 1`` points per direction.
+
+    Parameters
+    ----------
+    degree : int
+        Polynomial degree integrated exactly.
+
+    Returns
+    -------
+    points : ndarray, shape (n_q, 3)
+        Reference coordinates.
+    weights : ndarray, shape (n_q,)
+        Weights, summing to 1/6 (the volume).
     """
     if degree <= 1:
         return np.array([[0.25, 0.25, 0.25]]), np.array([1.0 / 6.0])
@@ -208,7 +296,7 @@ def gauss_tet(degree: int) -> tuple[np.ndarray, np.ndarray]:
     x, w = _gauss_legendre(n)
     t = (x + 1) / 2
     wt = w / 2
-    pts, wts = [], []
+    pts_list, wts_list = [], []
     for i, u in enumerate(t):
         for j, v in enumerate(t):
             for k, s in enumerate(t):
@@ -216,13 +304,28 @@ def gauss_tet(degree: int) -> tuple[np.ndarray, np.ndarray]:
                 z = s
                 y = v * (1 - s)
                 xx = u * (1 - v) * (1 - s)
-                pts.append([xx, y, z])
-                wts.append(wt[i] * wt[j] * wt[k] * (1 - v) * (1 - s) ** 2)
-    return np.array(pts), np.array(wts)
+                pts_list.append([xx, y, z])
+                wts_list.append(wt[i] * wt[j] * wt[k] * (1 - v) * (1 - s) ** 2)
+    return np.array(pts_list), np.array(wts_list)
 
 
 def gauss_tri(degree: int) -> tuple[np.ndarray, np.ndarray]:
-    """Quadrature on the unit triangle exact for ``degree``; weights sum to 1/2."""
+    """Return a quadrature rule on the unit triangle.
+
+    Degree ≤ 1: the centroid; higher: a collapsed (Duffy) Gauss product rule.
+
+    Parameters
+    ----------
+    degree : int
+        Polynomial degree integrated exactly.
+
+    Returns
+    -------
+    points : ndarray, shape (n_q, 2)
+        Reference coordinates.
+    weights : ndarray, shape (n_q,)
+        Weights, summing to 1/2 (the area).
+    """
     if degree <= 1:
         return np.array([[1 / 3, 1 / 3]]), np.array([0.5])
     n = (degree + 2) // 2 + 1
