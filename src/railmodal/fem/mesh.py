@@ -17,14 +17,18 @@ nodes are permuted; inverted tetrahedra are re-oriented. Coordinates are in metr
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from railmodal.errors import InputError
 from railmodal.fem.elements import FACE_TYPE, face_local_nodes, reference_element
+
+if TYPE_CHECKING:
+    from railmodal.fem.geometry import FrameParameters
 
 __all__ = [
     "SUPPORTED_CELLS",
@@ -103,12 +107,24 @@ class SolidMesh:
 
     @property
     def face_type(self) -> str:
-        """meshio type of the boundary faces."""
+        """Name the meshio type of the boundary faces (``triangle6`` for ``tetra10``...)."""
         return FACE_TYPE[self.cell_type]
 
 
 def boundary_faces(mesh: SolidMesh) -> np.ndarray:
-    """Faces that belong to exactly one element, shape (n_faces, n_face_nodes)."""
+    """Return the faces that belong to exactly one element.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh.
+
+    Returns
+    -------
+    ndarray of int, shape (n_faces, n_face_nodes)
+        Node indices of each boundary face, in the element's local face order
+        (:func:`railmodal.fem.elements.face_local_nodes`).
+    """
     local = face_local_nodes(mesh.cell_type)
     faces = mesh.cells[:, local].reshape(-1, local.shape[1])
     nv = 3 if mesh.face_type.startswith("tri") else 4
@@ -132,6 +148,17 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
     edge's midpoint; elements whose mid nodes are merely permuted are repaired by matching
     each edge with the nearest mid node. Tetrahedra with negative Jacobian are re-oriented;
     inverted hexahedra are an input error.
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh to check.
+
+    Returns
+    -------
+    SolidMesh
+        ``mesh`` with its elements' node order repaired (a new object; the input is not
+        changed).
 
     Raises
     ------
@@ -207,6 +234,16 @@ def read_mesh(path: str | os.PathLike[str]) -> SolidMesh:
     patches come from named face cell sets (gmsh physical surfaces); node sets from the
     file's point sets (Abaqus ``*NSET``).
 
+    Parameters
+    ----------
+    path : str or path-like
+        The mesh file; coordinates are taken as metres.
+
+    Returns
+    -------
+    SolidMesh
+        The mesh, node order checked (:func:`check_node_order`).
+
     Raises
     ------
     InputError
@@ -258,6 +295,16 @@ def mesh_from_gmsh(source: str = "gmsh") -> SolidMesh:
 
     Physical surfaces (dimension 2) become named surface patches, physical points and
     curves become node sets. gmsh must be initialised by the caller.
+
+    Parameters
+    ----------
+    source : str, optional
+        Recorded as the mesh's origin (:attr:`SolidMesh.source`).
+
+    Returns
+    -------
+    SolidMesh
+        The mesh (gmsh's model units, m), node order checked.
     """
     import gmsh
 
@@ -308,6 +355,15 @@ def write_mesh(mesh: SolidMesh, path: str | os.PathLike[str],
     The format follows the suffix (``.msh``, ``.vtu``, ``.inp``...). Named surfaces are
     written as face cell blocks with cell sets; ``point_data`` arrays (n_nodes, ...) are
     attached to the nodes (VTU only keeps them all).
+
+    Parameters
+    ----------
+    mesh : SolidMesh
+        The mesh (m).
+    path : str or path-like
+        The output file; its suffix picks the format.
+    point_data : mapping of str to ndarray, optional
+        Arrays of shape (n_nodes, ...) attached to the nodes (mode shapes...).
     """
     import meshio
 
@@ -341,6 +397,14 @@ def generate_mesh(order: int = 2, high_order_optimize: int = 2) -> None:
 
     ``high_order_optimize`` is gmsh's ``Mesh.HighOrderOptimize`` (2 = elastic + optimisation),
     which untangles curved quadratic elements on thin walls.
+
+    Parameters
+    ----------
+    order : {1, 2}, optional
+        Element order.
+    high_order_optimize : int, optional
+        The value of gmsh's ``Mesh.HighOrderOptimize`` (0 none, 2 elastic + optimisation);
+        ignored for linear elements.
     """
     import gmsh
 
@@ -388,12 +452,13 @@ gmsh.finalize()
 """
 
 
-def _describe_sizes(p) -> str:
+def _describe_sizes(p: FrameParameters) -> str:
     return (f"mesh_size_m {p.mesh_size_m:g} m / joint_mesh_size_m {p.joint_mesh_size_m:g} m, "
             f"walls {p.side_beam_wall_m * 1e3:g} / {p.cross_beam_wall_m * 1e3:g} mm")
 
 
-def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | None = None,
+def frame_mesh(params: FrameParameters | None = None, order: int = 2,
+               write_to: str | os.PathLike[str] | None = None,
                max_elements: int = 1_000_000,
                time_limit_s: float | None = FRAME_MESH_TIME_LIMIT_S) -> SolidMesh:
     """Build, mesh and return the parametric bogie frame (:mod:`railmodal.fem.geometry`).
@@ -416,6 +481,12 @@ def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | N
         Refuse (before meshing) sizes estimated to give more elements than this.
     time_limit_s : float or None
         Wall-clock limit (s) of the meshing child; None: no limit.
+
+    Returns
+    -------
+    SolidMesh
+        The frame's mesh (m), with the named seat surfaces of
+        :data:`railmodal.fem.geometry.SEAT_NAMES`.
 
     Raises
     ------
@@ -470,8 +541,9 @@ def frame_mesh(params=None, order: int = 2, write_to: str | os.PathLike[str] | N
                 gmsh.finalize()
 
 
-def box_mesh(lengths_m, divisions, cell_type: str = "hexahedron20",
-             origin_m=(0.0, 0.0, 0.0)) -> SolidMesh:
+def box_mesh(lengths_m: Sequence[float], divisions: Sequence[int],
+             cell_type: str = "hexahedron20",
+             origin_m: Sequence[float] = (0.0, 0.0, 0.0)) -> SolidMesh:
     """Structured mesh of a rectangular block (hexahedron or hexahedron20).
 
     Parameters
@@ -484,6 +556,16 @@ def box_mesh(lengths_m, divisions, cell_type: str = "hexahedron20",
         Element type.
     origin_m : 3 floats
         Corner with the smallest coordinates (m).
+
+    Returns
+    -------
+    SolidMesh
+        The block's mesh (m), without named surfaces.
+
+    Raises
+    ------
+    ValueError
+        ``cell_type`` is not a hexahedron type.
     """
     if cell_type not in ("hexahedron", "hexahedron20"):
         raise ValueError("box_mesh makes hexahedron or hexahedron20 elements")
