@@ -75,7 +75,13 @@ class FrameParameters:
     joint_mesh_size_m: float = 0.035
 
     def as_dict(self) -> dict[str, float]:
-        """Parameters as a plain dictionary."""
+        """Return the parameters as a plain dictionary.
+
+        Returns
+        -------
+        dict of str to float
+            Field name → value (m).
+        """
         return asdict(self)
 
 
@@ -94,6 +100,16 @@ def estimated_elements(p: FrameParameters) -> float:
     within about one cross-beam diameter of the four joints) and the rest
     (``mesh_size_m``); each part contributes volume / (h² · min(h, wall thickness)) cells,
     an element being no thicker than the wall it fills.
+
+    Parameters
+    ----------
+    p : FrameParameters
+        Frame dimensions and mesh sizes (m).
+
+    Returns
+    -------
+    float
+        Estimated number of tetrahedra.
     """
     import math
 
@@ -116,6 +132,13 @@ def estimated_elements(p: FrameParameters) -> float:
 
 def check_mesh_size(p: FrameParameters, max_elements: int) -> None:
     """Refuse mesh sizes that would make more than ``max_elements`` elements.
+
+    Parameters
+    ----------
+    p : FrameParameters
+        Frame dimensions and mesh sizes (m).
+    max_elements : int
+        Largest estimated element count (:func:`estimated_elements`) accepted.
 
     Raises
     ------
@@ -143,8 +166,23 @@ def _face_in_box(gmsh, box, tol=1e-6):
 def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
     """Create the frame in the current gmsh model, with physical groups and size fields.
 
-    gmsh must be initialised; the model is cleared first. Returns the face tags of each
-    named seat. The volume physical group is ``frame``.
+    gmsh must be initialised; the model is cleared first. The volume physical group is
+    ``frame``; each seat of :data:`SEAT_NAMES` is a physical surface.
+
+    Parameters
+    ----------
+    params : FrameParameters or None, optional
+        Frame dimensions and mesh sizes (m); None: the defaults.
+
+    Returns
+    -------
+    dict of str to list of int
+        The gmsh face tags of each named seat.
+
+    Raises
+    ------
+    RuntimeError
+        A seat's faces were not found in the built geometry.
     """
     import gmsh
 
@@ -187,7 +225,7 @@ def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
                                              p.primary_seat_diameter_m / 2)))
     # bracket plates: motor pair and gearbox plate on each cross beam
     tp, lp, hp = p.mount_plate_thickness_m, p.mount_plate_length_m, p.mount_plate_height_m
-    plates = {}
+    plates: dict[str, list[tuple[float, float]]] = {}
     for name, xc, direction, ys in (
         ("motor_mount_front", xs[0], 1, (p.motor_mount_y_m - 0.1, p.motor_mount_y_m + 0.1)),
         ("motor_mount_rear", xs[1], -1, (-p.motor_mount_y_m + 0.1, -p.motor_mount_y_m - 0.1)),
