@@ -68,8 +68,16 @@ DISABLE_ENV = "RAILMODAL_DISABLE_FACTORIZATIONS"
 
 
 def available_factorizations() -> list[str]:
-    """Direct solvers importable here, fastest first (minus those named in the
-    ``RAILMODAL_DISABLE_FACTORIZATIONS`` environment variable; ``scipy`` always stays)."""
+    """List the direct solvers importable here, fastest first.
+
+    Those named in the ``RAILMODAL_DISABLE_FACTORIZATIONS`` environment variable are left
+    out; ``scipy`` always stays.
+
+    Returns
+    -------
+    list of str
+        Among ``cholmod``, ``pardiso``, ``scipy``, ending with ``scipy``.
+    """
     disabled = {s.strip().lower() for s in os.environ.get(DISABLE_ENV, "").split(",")}
     found = []
     if "cholmod" not in disabled:
@@ -96,7 +104,18 @@ def blas_threads(factorization_threads: int | None) -> Iterator[None]:
 
     Libraries loaded from a Python package directory (``site-packages``) are treated as
     numpy/scipy's; the rest (the system OpenBLAS under CHOLMOD, MKL under PARDISO) get
-    ``factorization_threads`` (unchanged when None).
+    ``factorization_threads`` (unchanged when None). The thread counts are restored on
+    exit.
+
+    Parameters
+    ----------
+    factorization_threads : int or None
+        Threads of the factorization libraries; None leaves them as they are.
+
+    Yields
+    ------
+    None
+        Control, with the thread counts set.
     """
     from threadpoolctl import ThreadpoolController
 
@@ -169,7 +188,7 @@ def solve_modes(
     tol: float = 1e-10,
     progress: ProgressCallback | None = None,
 ) -> EigenSolution:
-    """Lowest elastic modes (or all modes in a band) of ``(K, M)``.
+    """Solve the lowest elastic modes (or all modes in a band) of ``(K, M)``.
 
     Parameters
     ----------
@@ -204,6 +223,17 @@ def solve_modes(
     progress : ProgressCallback, optional
         Called with ``("eigensolve", step, 3)``.
 
+    Returns
+    -------
+    EigenSolution
+        Elastic frequencies (Hz) and mass-normalised shapes (kg^-1/2), the rigid-body
+        modes apart, the factorization used and the timings (s).
+
+    Raises
+    ------
+    NumericalError
+        Non-finite matrices, factorisation failed or ARPACK did not converge.
+
     Notes
     -----
     The default shift σ = -(2π · 1 Hz)² suits structures whose lowest elastic mode is some
@@ -211,11 +241,6 @@ def solve_modes(
     shift frequency, the factorised ``K - σM`` is dominated by K and its rigid-body part
     swamps the elastic part of every solve (SuperLU then misses modes); the problem is
     solved again with the shift at 5 % of that mode.
-
-    Raises
-    ------
-    NumericalError
-        Non-finite matrices, factorisation failed or ARPACK did not converge.
     """
     n_full = stiffness.shape[0]
     for name, mat in (("stiffness", stiffness), ("mass", mass)):
