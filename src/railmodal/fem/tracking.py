@@ -116,13 +116,18 @@ class TrackedPath:
     stage_of_step : ndarray of int
         Stage index of each step (-1 for the start).
     veerings : list of Veering
+        The veerings found along the path.
     hf_error_hz : ndarray, shape (n_stages, n_branches)
         |Hellmann–Feynman integral − actual change| per stage, in Hz.
     end_vectors : ndarray, shape (n_dof, n_branches)
         Shapes at the end (zero for branches that left the window).
+    start_vectors : ndarray, shape (n_dof, n_branches)
+        Shapes of the tracked modes at the start (columns past ``n_track`` are zero).
     monotonicity : dict of str to float
         Largest violation of Rayleigh monotonicity per stiffness-only / mass-only stage,
         relative to the eigenvalue (0 = none).
+    stage_vectors : list of ndarray
+        Branch shapes (n_dof, n_branches at that point) at the end of each stage.
     """
 
     stage_names: list[str]
@@ -138,17 +143,38 @@ class TrackedPath:
     start_vectors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     monotonicity: dict[str, float] = field(default_factory=dict)
     stage_vectors: list[np.ndarray] = field(default_factory=list)
-    """Branch shapes (n_dof, n_branches at that point) at the end of each stage."""
 
     def at_stage_end(self, stage: int) -> np.ndarray:
-        """Branch frequencies (Hz) at the end of stage ``stage`` (-1: the start)."""
+        """Return the branch frequencies at the end of one stage.
+
+        Parameters
+        ----------
+        stage : int
+            Stage index (0-based); -1: the start of the path.
+
+        Returns
+        -------
+        ndarray, shape (n_branches,)
+            Frequency (Hz) of each branch (NaN: not in the window).
+        """
         if stage < 0:
             return self.frequencies_hz[0]
         idx = np.nonzero(self.stage_of_step == stage)[0]
         return self.frequencies_hz[idx[-1]]
 
     def veering_partners(self, branch: int) -> list[Veering]:
-        """The veerings ``branch`` takes part in."""
+        """Return the veerings a branch takes part in.
+
+        Parameters
+        ----------
+        branch : int
+            Branch index (0-based).
+
+        Returns
+        -------
+        list of Veering
+            The veerings, in the order of :attr:`veerings`.
+        """
         return [v for v in self.veerings if branch in v.branches]
 
 
@@ -246,6 +272,7 @@ def track_modes(
     Returns
     -------
     TrackedPath
+        The branches' frequencies (Hz), MACs, veerings and shapes along the path.
     """
     n_window = n_window or n_track + 12
     mac_mass = mass if mac_mass is None else mac_mass
