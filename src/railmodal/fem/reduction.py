@@ -35,7 +35,7 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
                   shift_hz: float = 1.0, factorization: str = "auto",
                   rtol: float = 1e-8,
                   stiffening: Sequence[sp.spmatrix] = ()) -> np.ndarray:
-    """Mass-orthonormal basis (n_dof, r) of modes and attachment vectors.
+    """Build a mass-orthonormal basis of modes and attachment vectors.
 
     Parameters
     ----------
@@ -53,7 +53,8 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
     grounded : bool
         True when ``fixed`` already removes the rigid-body modes.
     shift_hz : float
-        σ = -(2π shift_hz)² of the static solves (the bare structure may be free).
+        The shift (Hz) of the static solves, σ = -(2π shift_hz)² (the bare structure may
+        be free).
     factorization : str
         Direct solver.
     rtol : float
@@ -65,6 +66,12 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
         making a seat rigid, N/m; no rigid-body part): the static solves use
         ``K + ΣΔK − σM``, and two inverse-iteration blocks ``(K + ΣΔK − σM)⁻¹ M φ`` of the
         bare modes φ join the basis (they span the stiffened structure's modes).
+
+    Returns
+    -------
+    ndarray, shape (n_dof, r)
+        The basis V, ``Vᵀ M V = I`` (columns in kg^-1/2): the rigid-body modes (free
+        structure), the bare elastic modes, then the attachment vectors.
     """
     n = stiffness.shape[0]
     sol = solve_modes(stiffness, mass, n_modes, fixed=fixed,
@@ -141,7 +148,20 @@ def _extend(basis: np.ndarray, mb: np.ndarray, block: np.ndarray, mass: sp.spmat
 
 
 def project(basis: np.ndarray, matrix: sp.spmatrix | None) -> np.ndarray | None:
-    """``Vᵀ A V`` (dense, symmetric) or None."""
+    """Project a matrix on a basis, ``Vᵀ A V``.
+
+    Parameters
+    ----------
+    basis : ndarray, shape (n_dof, r)
+        The basis V.
+    matrix : sparse matrix, shape (n_dof, n_dof), or None
+        The matrix A (stiffness in N/m or mass in kg).
+
+    Returns
+    -------
+    ndarray, shape (r, r), or None
+        ``Vᵀ A V``, symmetrised (dense); None when ``matrix`` is None.
+    """
     if matrix is None:
         return None
     out = basis.T @ (matrix @ basis)
