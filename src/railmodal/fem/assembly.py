@@ -61,7 +61,20 @@ class Material:
 
 
 def lame_parameters(material: Material) -> tuple[float, float]:
-    """Lamé's λ and μ (Pa) of ``material``."""
+    """Return Lamé's parameters of a material.
+
+    Parameters
+    ----------
+    material : Material
+        The material (Pa, -, kg/m³).
+
+    Returns
+    -------
+    lam : float
+        The first Lamé parameter λ = E ν / ((1 + ν)(1 - 2ν)) (Pa).
+    mu : float
+        The shear modulus μ = E / (2(1 + ν)) (Pa).
+    """
     e, nu = material.youngs_modulus_pa, material.poisson_ratio
     lam = e * nu / ((1 + nu) * (1 - 2 * nu))
     mu = e / (2 * (1 + nu))
