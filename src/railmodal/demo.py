@@ -83,7 +83,24 @@ CONDITIONS = (
 
 @dataclass
 class DemoResult:
-    """Paths written and headline numbers of a demo run."""
+    """Paths written and headline numbers of a demo run.
+
+    Attributes
+    ----------
+    out_dir : Path
+        The output folder.
+    files : list of Path
+        Every file written, in order.
+    summary : dict of str to Any
+        Headline numbers per part (``vehicle``, ``fem``...), units in the key names
+        (``_hz``, ``_percent``).
+    timings_s : dict of str to float
+        Wall time of each stage (s).
+    cpu_s : dict of str to float
+        Process CPU time of each stage (s).
+    report_path : Path or None
+        The HTML report, when written.
+    """
 
     out_dir: Path
     files: list[Path] = field(default_factory=list)
@@ -142,7 +159,7 @@ def _vehicle(run: _Run, quick: bool):
     )
     write_modeset_csv(run.path("vehicle/modes.csv"), modes.damped)
     write_json(run.path("vehicle/droptest.json"), study.to_dict())
-    rows = []
+    rows: list[dict[str, Any]] = []  # CSV rows: str, float or None per column
     for analysis in study.conditions:
         name = analysis.condition.name
         for row in analysis.identified:
@@ -565,6 +582,7 @@ def run_demo(
     Returns
     -------
     DemoResult
+        The files written, the headline numbers and the stage timings (s).
     """
     from railmodal.io.atomic import prepare_output_dir
 

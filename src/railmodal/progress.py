@@ -11,12 +11,44 @@ from typing import Protocol
 
 
 class ProgressCallback(Protocol):
-    """Callable ``(task: str, done: int, total: int) -> None``."""
+    """Callable ``(task: str, done: int, total: int) -> None``.
 
-    def __call__(self, task: str, done: int, total: int) -> None: ...
+    ``task`` names the computation (``"eigensolve"``, ``"tracking"``...), ``done`` the
+    steps finished of ``total``.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Not used: a protocol describes the callbacks and is not instantiated itself.
+    """
+
+    def __call__(self, task: str, done: int, total: int) -> None:
+        """Report that ``done`` of ``total`` steps of ``task`` are finished.
+
+        Parameters
+        ----------
+        task : str
+            Name of the computation.
+        done : int
+            Steps finished.
+        total : int
+            Steps in all.
+        """
 
 
 def report(progress: ProgressCallback | None, task: str, done: int, total: int) -> None:
-    """Call ``progress`` if given."""
+    """Call ``progress`` if given.
+
+    Parameters
+    ----------
+    progress : ProgressCallback or None
+        The callback; None does nothing.
+    task : str
+        Name of the computation.
+    done : int
+        Steps finished.
+    total : int
+        Steps in all.
+    """
     if progress is not None:
         progress(task, done, total)
