@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from railmodal.errors import InputError
 from railmodal.fem.assembly import Material, assemble
 from railmodal.fem.boundary import (
-    Selection,
+    MeshRegion,
     attach_equipment,
     constraint_transformation,
     select_faces,
@@ -25,8 +25,8 @@ from railmodal.fem.mesh import box_mesh
 from railmodal.fem.solve import solve_modes
 
 A, H = 0.4, 0.2  # block plan size and height (m)
-TOP = Selection(box=((-1, -1, H - 1e-9), (1, 1, H + 1e-9)))
-BOTTOM = Selection(box=((-1, -1, -1e-9), (1, 1, 1e-9)))
+TOP = MeshRegion(box=((-1, -1, H - 1e-9), (1, 1, H + 1e-9)))
+BOTTOM = MeshRegion(box=((-1, -1, -1e-9), (1, 1, 1e-9)))
 M_BODY, I_BODY = 100.0, (4.0, 6.0, 5.0)
 
 
@@ -84,7 +84,7 @@ def _steel_bar():
     mesh = box_mesh((1.0, 0.1, 0.1), (8, 1, 1), "hexahedron20")
     sm = assemble(mesh, Material(2.1e11, 0.3, 7850.0))
     fixed = np.nonzero(np.repeat(mesh.points[:, 0] < 1e-9, 3))[0]
-    seat = select_faces(mesh, Selection(box=((0.75, -1, 0.1 - 1e-9), (1.01, 1, 0.1 + 1e-9))))
+    seat = select_faces(mesh, MeshRegion(box=((0.75, -1, 0.1 - 1e-9), (1.01, 1, 0.1 + 1e-9))))
     return mesh, sm, fixed, seat
 
 
@@ -133,7 +133,7 @@ def test_rbe2_assembly_has_the_exact_rigid_body_mass_properties():
     mesh = box_mesh((a, b, c), (3, 2, 1), "hexahedron20", origin_m=(-a / 2, -b / 2, 0))
     sm = assemble(mesh, Material(2.1e11, 0.3, rho))
     n = mesh.n_dof
-    top = select_faces(mesh, Selection(box=((-1, -1, c - 1e-9), (1, 1, c + 1e-9))))
+    top = select_faces(mesh, MeshRegion(box=((-1, -1, c - 1e-9), (1, 1, c + 1e-9))))
     pos = np.array([0.1, -0.05, 0.45])
     inertia = np.array([[3.0, 0.2, 0.0], [0.2, 5.0, 0.1], [0.0, 0.1, 4.0]])
     e = attach_equipment(

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from railmodal.fem.assembly import Material, assemble
 from railmodal.fem.boundary import (
-    Selection,
+    MeshRegion,
     coupling_matrix,
     mass_matrix,
     select_faces,
@@ -25,8 +25,8 @@ A, H = 0.4, 0.2  # block plan size and height (m)
 RIGID = Material(2e14, 0.3, 1000.0)  # stiff enough that the block moves as a rigid body
 K = (2.0e5, 3.0e5, 1.0e6)  # total spring stiffness of the bottom face (N/m)
 M_LUMP, I_LUMP = 100.0, (4.0, 6.0, 5.0)
-BOTTOM = Selection(box=((-1, -1, -1e-9), (1, 1, 1e-9)))
-TOP = Selection(box=((-1, -1, H - 1e-9), (1, 1, H + 1e-9)))
+BOTTOM = MeshRegion(box=((-1, -1, -1e-9), (1, 1, 1e-9)))
+TOP = MeshRegion(box=((-1, -1, H - 1e-9), (1, 1, H + 1e-9)))
 
 
 def _system(divisions):

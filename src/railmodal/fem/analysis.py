@@ -28,7 +28,7 @@ from railmodal.errors import InputError
 from railmodal.fem.assembly import Material, SystemMatrices, assemble
 from railmodal.fem.boundary import (
     Equipment,
-    Selection,
+    MeshRegion,
     attach_equipment,
     constraint_transformation,
     fixed_dofs,
@@ -57,8 +57,8 @@ __all__ = [
 ]
 
 
-def _selection(cfg: SelectConfig) -> Selection:
-    return Selection(surface=cfg.surface, node_set=cfg.node_set, box=cfg.box)
+def _selection(cfg: SelectConfig) -> MeshRegion:
+    return MeshRegion(surface=cfg.surface, node_set=cfg.node_set, box=cfg.box)
 
 
 def _at_load(per_load: dict[str, sp.csr_matrix], load: str | None) -> sp.csr_matrix | None:

@@ -43,7 +43,7 @@ __all__ = [
     "CoupledMass",
     "Equipment",
     "GroundedSpring",
-    "Selection",
+    "MeshRegion",
     "attach_equipment",
     "constraint_transformation",
     "coupling_matrix",
@@ -61,7 +61,7 @@ DIRECTIONS = {"x": 0, "y": 1, "z": 2}
 
 
 @dataclass(frozen=True)
-class Selection:
+class MeshRegion:
     """A part of the mesh: exactly one of ``surface``, ``node_set`` or ``box``.
 
     Attributes
@@ -108,14 +108,14 @@ def _in_box(points: np.ndarray, box: Sequence[Sequence[float]] | None) -> np.nda
     return np.asarray(((points >= lo - tol) & (points <= hi + tol)).all(axis=1), dtype=bool)
 
 
-def select_nodes(mesh: SolidMesh, sel: Selection, field: str | None = None) -> np.ndarray:
+def select_nodes(mesh: SolidMesh, sel: MeshRegion, field: str | None = None) -> np.ndarray:
     """Return the node indices of a selection (all nodes of the patch, set or box).
 
     Parameters
     ----------
     mesh : SolidMesh
         The mesh (m).
-    sel : Selection
+    sel : MeshRegion
         The selection.
     field : str or None, optional
         Configuration field named in error messages (``supports[0].select``).
@@ -147,7 +147,7 @@ def select_nodes(mesh: SolidMesh, sel: Selection, field: str | None = None) -> n
     return nodes
 
 
-def select_faces(mesh: SolidMesh, sel: Selection, field: str | None = None) -> np.ndarray:
+def select_faces(mesh: SolidMesh, sel: MeshRegion, field: str | None = None) -> np.ndarray:
     """Return the boundary faces of a selection.
 
     A surface gives its own faces; a node set or box gives the boundary faces whose nodes
@@ -157,7 +157,7 @@ def select_faces(mesh: SolidMesh, sel: Selection, field: str | None = None) -> n
     ----------
     mesh : SolidMesh
         The mesh (m).
-    sel : Selection
+    sel : MeshRegion
         The selection.
     field : str or None, optional
         Configuration field named in error messages (``supports[0].select``).
@@ -370,7 +370,7 @@ def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
     return sp.csr_matrix((local.ravel(), (rows, cols)), shape=(n, n))
 
 
-def fixed_dofs(mesh: SolidMesh, sel: Selection, directions: Sequence[str],
+def fixed_dofs(mesh: SolidMesh, sel: MeshRegion, directions: Sequence[str],
                field: str | None = None) -> np.ndarray:
     """Return the global indices of the DOFs fixed by one support.
 
@@ -378,7 +378,7 @@ def fixed_dofs(mesh: SolidMesh, sel: Selection, directions: Sequence[str],
     ----------
     mesh : SolidMesh
         The mesh (m).
-    sel : Selection
+    sel : MeshRegion
         The supported nodes.
     directions : sequence of {"x", "y", "z"}
         The fixed directions.
@@ -403,14 +403,14 @@ class GroundedSpring:
     ----------
     name : str
         Label used in reports.
-    selection : Selection
+    selection : MeshRegion
         The seat surface.
     stiffness_n_per_m : dict of str to 3-tuple
         Total stiffness in x, y, z (N/m) per load condition; key ``"*"`` applies to all.
     """
 
     name: str
-    selection: Selection
+    selection: MeshRegion
     stiffness_n_per_m: dict[str, tuple[float, float, float]]
 
     def stiffness_for(self, load: str) -> tuple[float, float, float]:
@@ -453,7 +453,7 @@ class CoupledMass:
         Principal moments Ixx, Iyy, Izz about its centre, global axes (kg·m²).
     position_m : 3-tuple
         Centre of mass (m).
-    selection : Selection
+    selection : MeshRegion
         Mount surface.
     """
 
@@ -461,7 +461,7 @@ class CoupledMass:
     mass_kg: float
     inertia_kg_m2: tuple[float, float, float]
     position_m: tuple[float, float, float]
-    selection: Selection
+    selection: MeshRegion
 
 
 #: How a lumped mass is attached to its mount surface (see :func:`attach_equipment`).
