@@ -930,33 +930,117 @@ def compare_states(model: FEModel, n_modes: int | None = None,
                            stage_of_column=stage_end, attachments=model.attachments())
 
 
-def frame_modeset(model: FEModel, comparison: StateComparison, load: str) -> ModeSet:
+def frame_modeset(
+    model: FEModel, comparison: StateComparison, load: str, min_mac: float = 0.3
+) -> ModeSet:
     """The frame modes of the constrained state at ``load``, picked by continuous tracking.
 
-    Every branch of ``comparison``'s path that is a frame mode at the end of the
-    ``load`` column (not a suspension mode, not a mass rocking on its mount) — its shape
-    at the sensor points and its tracked frequency (Hz), labelled by its shape there; the
-    free mode the branch started as (or the stage where it entered) is kept in
-    ``extra["branch_started_as"]`` — at a veering a branch keeps its eigenvalue curve and
-    takes its partner's shape, so the two can differ.
+    The frame modes are decided once, at the first load of ``comparison``: every branch
+    of its path that is a frame mode at the end of that column (not a suspension mode, not
+    a mass rocking on its mount). At a further load each of them is followed to the branch
+    that carries its shape there — the largest mass-weighted MAC over the frame DOFs
+    between the first load's shape and the shapes at ``load``, one branch per mode
+    (Hungarian assignment over every branch in the window that is not a suspension mode),
+    kept where that MAC ≥ ``min_mac``. So the same physical modes are listed in every
+    state even where a frame mode mixes with an equipment mode between the loads: the
+    energy rules of the kind (one mass or all masses > 1/2 of the kinetic energy) would
+    drop a frame mode whose equipment share crosses 1/2 on the way (the demo's true frame:
+    torsion at 39.9 Hz, 45 % of its kinetic energy in the equipment at AW0, 61 % at AW3,
+    veering with a gearbox mode at 41.3 Hz).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model ``comparison`` was computed on.
+    comparison : StateComparison
+        Its state comparison (:func:`compare_states`).
+    load : str
+        Load condition (one of ``comparison.loads``).
+    min_mac : float
+        Least MAC (-) between a mode's shape at the first load and at ``load``.
+
+    Returns
+    -------
+    ModeSet
+        Shapes at the sensor points and tracked frequencies (Hz) at ``load``, sorted by
+        frequency, labelled by the shape at ``load``. Per mode ``extra``: ``branch``,
+        ``branch_started_as`` (the free mode the branch started as, or the stage where it
+        entered — at a veering a branch keeps its eigenvalue curve and takes its partner's
+        shape, so the two can differ), ``branch_at_first_load``, ``mac_to_first_load``
+        and ``kind_here`` (the energy rule's verdict at ``load``). ``metadata["not_followed"]``
+        lists the first load's frame modes (Hz there) with no shape match at ``load``.
     """
     col = f"constrained {load}"
     if col not in comparison.stage_of_column or comparison.path is None:
-        raise InputError(f"the comparison has no column '{col}' (has: "
-                         f"{sorted(comparison.stage_of_column)})")
+        raise InputError(
+            f"the comparison has no column '{col}' (has: {sorted(comparison.stage_of_column)})"
+        )
     n = model.mesh.n_dof
+    m0 = model.system.mass
     f = comparison.frequencies_hz[col]
     vecs = comparison.path.stage_vectors[comparison.stage_of_column[col]][:n]
-    chosen = [b for b, kind in enumerate(comparison.kinds[col])
-              if kind == "frame" and np.isfinite(f[b])]
-    chosen.sort(key=lambda b: f[b])
+    ref_col = f"constrained {comparison.loads[0]}"
+    f_ref = comparison.frequencies_hz[ref_col]
+    ref = [
+        b
+        for b, kind in enumerate(comparison.kinds[ref_col])
+        if kind == "frame" and np.isfinite(f_ref[b])
+    ]
+    not_followed: list[float] = []
+    if col == ref_col:
+        pairs = [(b, b, 1.0) for b in ref]
+    else:
+        from scipy.optimize import linear_sum_assignment
+
+        ref_vecs = comparison.path.stage_vectors[comparison.stage_of_column[ref_col]][:n, ref]
+        alive = [
+            b
+            for b, kind in enumerate(comparison.kinds[col])
+            if kind in ("frame", "mass") and np.isfinite(f[b])
+        ]
+        here = vecs[:, alive]
+        cross = ref_vecs.T @ (m0 @ here)
+        na = np.einsum("ij,ij->j", ref_vecs, m0 @ ref_vecs)
+        nb = np.einsum("ij,ij->j", here, m0 @ here)
+        mac = cross**2 / np.maximum(np.outer(na, nb), 1e-300)
+        rows, cols = linear_sum_assignment(-mac) if alive and ref else ([], [])
+        pairs = []
+        for i, j in zip(rows, cols, strict=True):
+            if mac[i, j] >= min_mac:
+                pairs.append((alive[j], ref[i], float(mac[i, j])))
+        followed = {ref[i] for i, j in zip(rows, cols, strict=True) if mac[i, j] >= min_mac}
+        not_followed = [float(f_ref[b]) for b in ref if b not in followed]
+    pairs.sort(key=lambda p: f[p[0]])
+    chosen = [p[0] for p in pairs]
     coords, shapes = sensor_shapes(model.mesh, model.sensors, vecs[:, chosen])
-    modes = [Mode(frequency_hz=float(f[b]), damping_ratio=0.0, shape=shapes[:, j],
-                  label=comparison.end_labels[col][b],
-                  extra={"branch": int(b), "branch_started_as": comparison.labels[b]})
-             for j, b in enumerate(chosen)]
-    return ModeSet(modes=tuple(modes), coordinates=coords,
-                   source=f"FE constrained {load} (frame modes, tracked)",
-                   metadata={"state": "constrained", "load": load, "n_dof": n,
-                             "mesh": model.mesh.source,
-                             "attachments": model.attachments()})
+    labels = label_modes(model.mesh.points, m0, vecs[:, chosen]) if chosen else []
+    modes = [
+        Mode(
+            frequency_hz=float(f[b]),
+            damping_ratio=0.0,
+            shape=shapes[:, j],
+            label=labels[j],
+            extra={
+                "branch": int(b),
+                "branch_started_as": comparison.labels[b],
+                "branch_at_first_load": int(b0),
+                "mac_to_first_load": mac_b,
+                "kind_here": comparison.kinds[col][b],
+            },
+        )
+        for j, (b, b0, mac_b) in enumerate(pairs)
+    ]
+    return ModeSet(
+        modes=tuple(modes),
+        coordinates=coords,
+        source=f"FE constrained {load} (frame modes, tracked)",
+        metadata={
+            "state": "constrained",
+            "load": load,
+            "n_dof": n,
+            "mesh": model.mesh.source,
+            "attachments": model.attachments(),
+            "frame_modes_decided_at": ref_col,
+            "not_followed": not_followed,
+        },
+    )
