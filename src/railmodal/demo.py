@@ -406,9 +406,12 @@ def _oma(run: _Run, fe_frames: dict[str, ModeSet], quick: bool, seed: int = 2024
 def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
     from railmodal.correlate import correlate_modes
 
-    test = oma_results[CONDITIONS[0]].modes
     correlations = {}
-    for state in ("free", "constrained AW0"):
+    # each load's test (before reprofiling) against the FE model at the same load; the
+    # frame modes are the same physical modes at both loads (frame_modeset)
+    for state, condition in (("free", CONDITIONS[0]), ("constrained AW0", CONDITIONS[0]),
+                             ("constrained AW3", CONDITIONS[2])):
+        test = oma_results[condition].modes
         fe = fe_frames[state].restrict(ACCELEROMETERS)
         correlation = correlate_modes(test, fe, method="mac")
         correlations[state] = correlation
