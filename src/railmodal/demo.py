@@ -409,8 +409,11 @@ def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
     correlations = {}
     # each load's test (before reprofiling) against the FE model at the same load; the
     # frame modes are the same physical modes at both loads (frame_modeset)
-    for state, condition in (("free", CONDITIONS[0]), ("constrained AW0", CONDITIONS[0]),
-                             ("constrained AW3", CONDITIONS[2])):
+    for state, condition in (
+        ("free", CONDITIONS[0]),
+        ("constrained AW0", CONDITIONS[0]),
+        ("constrained AW3", CONDITIONS[2]),
+    ):
         test = oma_results[condition].modes
         fe = fe_frames[state].restrict(ACCELEROMETERS)
         correlation = correlate_modes(test, fe, method="mac")
