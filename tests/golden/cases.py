@@ -42,6 +42,13 @@ class Case:
         Takes minutes (run with ``-m slow``).
     volatile : frozenset of str
         Further keys of this case that vary between runs.
+    rtol : float
+        Relative tolerance of the floats (dimensionless). 1e-9 for the well-conditioned
+        outputs; 1e-4 for identification from noisy records, whose results move by up to
+        ~2e-4 (damping) when the input changes in its last bit (measured on the OMA case:
+        another BLAS on another machine gives such changes).
+    atol : float
+        Absolute tolerance of the floats (in the unit of each field).
     """
 
     name: str
@@ -49,6 +56,13 @@ class Case:
     stdout: bool = False
     slow: bool = False
     volatile: frozenset[str] = field(default_factory=frozenset)
+    rtol: float = 1e-9
+    atol: float = 1e-12
+
+
+#: Relative tolerance of spreads and standard deviations (keys holding ``std``): statistics
+#: over a few orders or sub-records, ~1e-2 sensitive to a last-bit change of the input.
+STD_RTOL = 5e-2
 
 
 def ambient_record(path: Path, *, rate_hz: float = 256.0, duration_s: float = 40.0) -> Path:
@@ -111,7 +125,11 @@ CASES: tuple[Case, ...] = (
         "vehicle_droptest_a",
         lambda d: ["vehicle", "droptest", "--condition", "a", "--duration", "3", "--json", "{out}"],
     ),
-    Case("oma_polymax", lambda d: ["oma", str(ambient_record(d / "amb.npz")), "--json", "{out}"]),
+    Case(
+        "oma_polymax",
+        lambda d: ["oma", str(ambient_record(d / "amb.npz")), "--json", "{out}"],
+        rtol=1e-4,
+    ),
     Case(
         "oma_ssi",
         lambda d: [
@@ -126,6 +144,7 @@ CASES: tuple[Case, ...] = (
             "--json",
             "{out}",
         ],
+        rtol=1e-4,
     ),
     Case(
         "oma_fdd",
@@ -139,6 +158,7 @@ CASES: tuple[Case, ...] = (
             "--json",
             "{out}",
         ],
+        rtol=1e-4,
     ),
     Case(
         "identify_decay",
@@ -183,6 +203,11 @@ CASES: tuple[Case, ...] = (
         "demo_quick",
         lambda d: ["demo", "--quick", "--no-report", "--out", str(d / "demo")],
         slow=True,
+        # the FE results differ between two runs in different processes by up to ~1e-3
+        # relative in small effective masses (kg) and ~1e-4 in sensor shapes (measured
+        # 2026-12-21; frequencies ~1e-8): the iterative eigen solution's tolerance
+        rtol=5e-3,
+        atol=1e-4,
     ),
 )
 
@@ -222,14 +247,97 @@ def _relative_paths(value: object, folder: str) -> object:
 
 #: The demo's documents are all compared field by field (the demo is reproducible run to
 #: run since the FE mesh and eigen solution are: see :func:`railmodal.fem.mesh.frame_mesh`).
+#: A list longer than :data:`LONG_LIST` (the plan's 24 000 checks) is stored as a digest.
+LONG_LIST = 32
+#: Demo outputs compared by their keys only: the OMA of the synthetic records and what is
+#: built on it (correlation, plan, summary) make discrete choices (reference channels,
+#: poles kept) that a last-bit change of the FE modes can flip on another machine's BLAS;
+#: the vehicle, drop-test and FE results are compared number by number.
+DEMO_STRUCTURE_ONLY = ("oma/", "correlation/", "plan/", "summary.json")
+
+
+def _flatten(value: object, prefix: str, out: dict[str, object]) -> None:
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _flatten(item, f"{prefix}/{key}", out)
+    elif isinstance(value, list):
+        for item in value:
+            _flatten(item, f"{prefix}[]", out)
+    else:
+        out.setdefault(prefix, []).append(value)  # type: ignore[union-attr]
+
+
+def digest(value: object) -> object:
+    """``value`` with every list longer than :data:`LONG_LIST` replaced by a digest.
+
+    The digest keeps the length, the first 8 items and, over all items, the sum of every
+    numeric leaf and the count of every other leaf value by its path in the item, so that a
+    change of any number or verdict in the list shows (the sums are compared to the same
+    relative tolerance as single numbers).
+    """
+    if isinstance(value, dict):
+        return {k: digest(_unsigned(v) if k == "shape" else v) for k, v in value.items()}
+    if isinstance(value, list):
+        if len(value) <= LONG_LIST:
+            return [digest(v) for v in value]
+        leaves: dict[str, object] = {}
+        for item in value:
+            _flatten(item, "", leaves)
+        sums: dict[str, float] = {}
+        counts: dict[str, dict[str, int]] = {}
+        for path, values in sorted(leaves.items()):
+            numbers = [v for v in values if isinstance(v, int | float) and not isinstance(v, bool)]
+            if numbers:
+                sums[path or "."] = float(sum(numbers))
+            others = [
+                json_key(v) for v in values if not isinstance(v, int | float) or isinstance(v, bool)
+            ]
+            if others:
+                tally: dict[str, int] = {}
+                for key in others:
+                    tally[key] = tally.get(key, 0) + 1
+                counts[path or "."] = dict(sorted(tally.items()))
+        return {
+            "n": len(value),
+            "first": [digest(v) for v in value[:8]],
+            "sums": sums,
+            "counts": counts,
+        }
+    return value
+
+
+def _unsigned(value: object) -> object:
+    """A mode shape with every number replaced by its magnitude.
+
+    A mode shape's sign is arbitrary; the FE solver fixes it by its largest component, which
+    two nearly equal components of opposite sign can swap between runs."""
+    if isinstance(value, dict):
+        return {k: _unsigned(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_unsigned(v) for v in value]
+    if isinstance(value, float | int) and not isinstance(value, bool):
+        return abs(value)
+    return value
+
+
+def json_key(value: object) -> str:
+    """A leaf value as a string key (``None``, booleans and strings)."""
+    return value if isinstance(value, str) else repr(value)
 
 
 def demo_documents(folder: Path) -> dict[str, object]:
-    """The demo's JSON files: their names and their content, by name."""
+    """The demo's JSON files: their names and their content (long lists digested), by name."""
     import json
 
     names = sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*.json"))
     documents: dict[str, object] = {"files": names}
     for name in names:
-        documents[name] = json.loads((folder / name).read_text())
+        document = json.loads((folder / name).read_text())
+        if name.startswith(DEMO_STRUCTURE_ONLY):
+            # the key structure only: see DEMO_STRUCTURE_ONLY
+            documents[name] = (
+                sorted(document) if isinstance(document, dict) else type(document).__name__
+            )
+        else:
+            documents[name] = digest(document)
     return documents

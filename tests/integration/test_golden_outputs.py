@@ -16,7 +16,7 @@ import math
 import pytest
 
 from tests._helpers import REPO_ROOT
-from tests.golden.cases import CASES, VOLATILE_KEYS, run_case
+from tests.golden.cases import CASES, STD_RTOL, VOLATILE_KEYS, run_case
 
 GOLDEN = REPO_ROOT / "tests" / "golden"
 
@@ -25,8 +25,15 @@ ATOL = 1e-12
 REGENERATE = "PYTHONPATH=src python tests/golden/regenerate.py"
 
 
-def differences(expected: object, actual: object, where: str = "") -> list[str]:
-    """Every place where ``actual`` departs from ``expected``, as ``path: what`` lines."""
+def differences(
+    expected: object, actual: object, where: str = "", rtol: float = RTOL, atol: float = ATOL
+) -> list[str]:
+    """Every place where ``actual`` departs from ``expected``, as ``path: what`` lines.
+
+    Floats agree within ``rtol`` (relative, dimensionless; :data:`STD_RTOL` under a key
+    holding ``std``) or ``atol`` (absolute); rigid-body frequencies (numerically zero, Hz)
+    within 1e-2 Hz.
+    """
     if isinstance(expected, dict) and isinstance(actual, dict):
         found = []
         missing, extra = expected.keys() - actual.keys(), actual.keys() - expected.keys()
@@ -34,17 +41,19 @@ def differences(expected: object, actual: object, where: str = "") -> list[str]:
             found.append(f"{where or '/'}: keys missing {sorted(missing)}, new {sorted(extra)}")
         for key in expected.keys() & actual.keys():
             if key not in VOLATILE_KEYS:
-                found += differences(expected[key], actual[key], f"{where}/{key}")
+                tol = max(rtol, STD_RTOL) if "std" in key else rtol
+                found += differences(expected[key], actual[key], f"{where}/{key}", tol, atol)
         return found
     if isinstance(expected, list) and isinstance(actual, list):
         if len(expected) != len(actual):
             return [f"{where}: length {len(actual)}, expected {len(expected)}"]
         found = []
         for i, (e, a) in enumerate(zip(expected, actual, strict=True)):
-            found += differences(e, a, f"{where}[{i}]")
+            found += differences(e, a, f"{where}[{i}]", rtol, atol)
         return found
     if type(expected) is float and type(actual) is float:
-        if math.isclose(expected, actual, rel_tol=RTOL, abs_tol=ATOL) or (
+        floor = 1e-2 if "rigid_body" in where else atol
+        if math.isclose(expected, actual, rel_tol=rtol, abs_tol=floor) or (
             math.isnan(expected) and math.isnan(actual)
         ):
             return []
@@ -72,7 +81,7 @@ def test_cli_output_matches_golden(case, tmp_path):
     assert stored.is_file(), f"{stored} missing: run {REGENERATE} {case.name}"
     expected = json.loads(stored.read_text())
     actual = json.loads(json.dumps(run_case(case, tmp_path)))  # tuples etc. as JSON has them
-    found = differences(expected, actual)
+    found = differences(expected, actual, rtol=case.rtol, atol=case.atol)
     assert not found, (
         f"{len(found)} difference(s) from {stored.name} (if intended: {REGENERATE} "
         f"{case.name}):\n" + "\n".join(found[:40])
