@@ -5,7 +5,6 @@ from railmodal.vehicle.model import (
     MOTIONS,
     WHEELS,
     VehicleModel,
-    build_model,
     build_vehicle_model,
 )
 from railmodal.vehicle.modes import VehicleModes, undamped_modes, vehicle_modes
@@ -20,7 +19,6 @@ __all__ = [
     "VehicleModel",
     "VehicleModes",
     "VehicleParameters",
-    "build_model",
     "build_vehicle_model",
     "load_preset",
     "preset_names",

@@ -442,8 +442,8 @@ def simulate_drop(
     ``t = 0+`` only the primary springs are stretched, so Newton's law gives the bogie's
     acceleration ``-4 k_p h / m_b`` = -4 · 1.7 MN/m · 0.02 m / 3420 kg:
 
-    >>> from railmodal.vehicle import build_model, load_preset
-    >>> model = build_model(load_preset("metro"))
+    >>> from railmodal.vehicle import build_vehicle_model, load_preset
+    >>> model = build_vehicle_model(load_preset("metro"))
     >>> settings = DropSettings(height_m=0.02, timing="simultaneous", duration_s=1.0,
     ...                         integrator="exact")
     >>> response = simulate_drop(model, CONDITIONS["a"], settings)

@@ -363,8 +363,3 @@ def build_vehicle_model(parameters: VehicleParameters) -> VehicleModel:
         connections=tuple(connections),
     )
 
-
-build_model = build_vehicle_model
-"""Deprecated name of :func:`build_vehicle_model` (it clashed with
-:func:`railmodal.fem.analysis.build_model`); kept only while code written against the old
-name is merged, then to be removed."""
