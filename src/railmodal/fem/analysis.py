@@ -588,6 +588,25 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     ------
     InputError
         Unknown ``state`` or ``load``.
+
+    Examples
+    --------
+    A free–free steel bar, 2 m × 0.1 m × 0.1 m, in 16 quadratic hexahedra: its first
+    bending frequency against Euler–Bernoulli, f₁ = (4.730)² / (2π L²) · √(EI / ρA), which
+    the solid model undercuts slightly by shear and rotary inertia (Timoshenko); the square
+    section bends alike in both planes.
+
+    >>> import math
+    >>> from railmodal.fem import FEConfig, box_mesh, build_model, solve_state
+    >>> steel = {"youngs_modulus_pa": 2.06e11, "poisson_ratio": 0.3, "density_kg_m3": 7850}
+    >>> config = FEConfig.model_validate({"mesh": "bar", "material": steel, "n_modes": 4})
+    >>> model = build_model(config, mesh=box_mesh((2.0, 0.1, 0.1), (16, 1, 1)))
+    >>> free = solve_state(model, "free")
+    >>> f1 = 4.730**2 / (2 * math.pi * 2.0**2) * math.sqrt(2.06e11 * 0.1**2 / 12 / 7850)
+    >>> bool(-0.015 < free.frequencies_hz[0] / f1 - 1 < 0.0)
+    True
+    >>> bool(abs(free.frequencies_hz[1] / free.frequencies_hz[0] - 1) < 1e-6)
+    True
     """
     if state not in ("free", "constrained"):
         raise InputError(f"unknown state '{state}' (expected free or constrained)")
