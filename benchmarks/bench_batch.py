@@ -91,14 +91,20 @@ def main() -> int:
     conditions = ("AW0", "AW3")
     days = 5
     per_recording = max(1, round(args.windows / (len(vehicles) * len(conditions) * days)))
-    spec = FleetSpec(vehicles=vehicles, conditions=conditions, days=days,
-                     windows_per_recording=per_recording,
-                     drift_per_day={"V2": (-0.004, 0.0, 0.0), "V4": (0.0, -0.003, 0.0)})
+    spec = FleetSpec(
+        vehicles=vehicles,
+        conditions=conditions,
+        days=days,
+        windows_per_recording=per_recording,
+        drift_per_day={"V2": (-0.004, 0.0, 0.0), "V4": (0.0, -0.003, 0.0)},
+    )
     folder = args.folder or Path(tempfile.mkdtemp(prefix="bench_batch_"))
-    print(f"railmodal batch benchmark: {spec.n_windows} windows of {spec.window_length_s:g} s, "
-          f"{spec.n_channels} channels at {spec.sample_rate_hz:g} Hz, "
-          f"{len(vehicles) * len(conditions) * days} recordings; CPUs: {os.cpu_count()}; "
-          f"load average {os.getloadavg()[0]:.2f} (shared machine)")
+    print(
+        f"railmodal batch benchmark: {spec.n_windows} windows of {spec.window_length_s:g} s, "
+        f"{spec.n_channels} channels at {spec.sample_rate_hz:g} Hz, "
+        f"{len(vehicles) * len(conditions) * days} recordings; CPUs: {os.cpu_count()}; "
+        f"load average {os.getloadavg()[0]:.2f} (shared machine)"
+    )
     start = time.perf_counter()
     manifest = write_fleet(spec, folder / "fleet")
     print(f"fleet written in {time.perf_counter() - start:.1f} s to {folder}")
@@ -118,26 +124,30 @@ def main() -> int:
             recording = cache.setdefault(entry.path, load_recording(entry.path))
             k = int(rng.integers(per_recording))
             n = round(spec.window_length_s * spec.sample_rate_hz)
-            segment = recording.data[:, k * n:(k + 1) * n]
+            segment = recording.data[:, k * n : (k + 1) * n]
             t0, c0 = time.perf_counter(), time.process_time()
-            operational_modal_analysis(segment, recording.sample_rate_hz, settings,
-                                       channel_names=recording.channel_names)
+            operational_modal_analysis(
+                segment, recording.sample_rate_hz, settings, channel_names=recording.channel_names
+            )
             times.append(time.perf_counter() - t0)
             cpu_times.append(time.process_time() - c0)
     t_single = float(np.mean(times))
-    ceiling = machine_ceiling(segment, recording.sample_rate_hz, recording.channel_names,
-                              settings)
-    print(f"single window in-process: mean {1e3 * t_single:.1f} ms wall "
-          f"({1e3 * np.mean(cpu_times):.1f} ms CPU), median {1e3 * np.median(times):.1f} ms "
-          f"over {len(times)} windows")
+    ceiling = machine_ceiling(segment, recording.sample_rate_hz, recording.channel_names, settings)
+    print(
+        f"single window in-process: mean {1e3 * t_single:.1f} ms wall "
+        f"({1e3 * np.mean(cpu_times):.1f} ms CPU), median {1e3 * np.median(times):.1f} ms "
+        f"over {len(times)} windows"
+    )
 
     # -- worker-side overhead of one block, in-process (CPU time) ------------------------
     from railmodal.batch.runner import process_block
     from railmodal.batch.store import WindowJob
 
     n = round(spec.window_length_s * spec.sample_rate_hz)
-    jobs = [WindowJob(k, 1, entries[0].path, k, k * n, (k + 1) * n)
-            for k in range(min(16, per_recording))]
+    jobs = [
+        WindowJob(k, 1, entries[0].path, k, k * n, (k + 1) * n)
+        for k in range(min(16, per_recording))
+    ]
     document = config.analysis_document()
     process_block(jobs[:1], document)  # warm the settings and recording caches
     from railmodal.batch import runner as runner_module
@@ -148,10 +158,12 @@ def main() -> int:
     block_cpu = time.process_time() - c0
     block_oma = sum(r.cpu_s for r in block)
     worker_overhead = block_cpu / block_oma - 1
-    print(f"worker side, one block of {len(jobs)} windows in-process: "
-          f"{1e3 * block_cpu / len(jobs):.1f} ms CPU per window, of which OMA "
-          f"{1e3 * block_oma / len(jobs):.1f} ms (read, slice, pack: "
-          f"{100 * worker_overhead:.1f} %)")
+    print(
+        f"worker side, one block of {len(jobs)} windows in-process: "
+        f"{1e3 * block_cpu / len(jobs):.1f} ms CPU per window, of which OMA "
+        f"{1e3 * block_oma / len(jobs):.1f} ms (read, slice, pack: "
+        f"{100 * worker_overhead:.1f} %)"
+    )
 
     # -- batches -----------------------------------------------------------------------------
     results, cpu_use, oma_cpu, oma_wall = {}, {}, {}, {}
@@ -161,24 +173,34 @@ def main() -> int:
         summary = run_batch(entries, config, store, workers=workers)
         driver_cpu = time.process_time() - driver_cpu
         if summary.n_done + summary.n_failed != spec.n_windows:
-            print(f"ERROR: {workers} worker(s) processed {summary.n_done + summary.n_failed} "
-                  f"of {spec.n_windows} windows", file=sys.stderr)
+            print(
+                f"ERROR: {workers} worker(s) processed {summary.n_done + summary.n_failed} "
+                f"of {spec.n_windows} windows",
+                file=sys.stderr,
+            )
             return 1
         results[workers] = (summary, store)
         cpu_use[workers] = driver_cpu
         per_window = summary.elapsed_s / spec.n_windows
         with store.engine.connect() as conn:
-            busy, cpu = conn.execute(sa.select(sa.func.sum(windows_table.c.elapsed_s),
-                                               sa.func.sum(windows_table.c.cpu_s))).one()
+            busy, cpu = conn.execute(
+                sa.select(
+                    sa.func.sum(windows_table.c.elapsed_s), sa.func.sum(windows_table.c.cpu_s)
+                )
+            ).one()
         oma_cpu[workers] = cpu
         oma_wall[workers] = busy
-        print(f"{workers} worker(s): {summary.elapsed_s:.1f} s wall, "
-              f"{summary.throughput_per_s:.2f} windows/s, {1e3 * per_window:.1f} ms/window "
-              f"(× workers: {1e3 * per_window * workers:.1f} ms), "
-              f"{summary.n_failed} failed; load average {os.getloadavg()[0]:.2f}")
-        print(f"    on the workers: OMA {1e3 * busy / spec.n_windows:.1f} ms wall and "
-              f"{1e3 * cpu / spec.n_windows:.1f} ms CPU per window; each worker got "
-              f"{100 * cpu / (summary.elapsed_s * workers):.0f} % of a core")
+        print(
+            f"{workers} worker(s): {summary.elapsed_s:.1f} s wall, "
+            f"{summary.throughput_per_s:.2f} windows/s, {1e3 * per_window:.1f} ms/window "
+            f"(× workers: {1e3 * per_window * workers:.1f} ms), "
+            f"{summary.n_failed} failed; load average {os.getloadavg()[0]:.2f}"
+        )
+        print(
+            f"    on the workers: OMA {1e3 * busy / spec.n_windows:.1f} ms wall and "
+            f"{1e3 * cpu / spec.n_windows:.1f} ms CPU per window; each worker got "
+            f"{100 * cpu / (summary.elapsed_s * workers):.0f} % of a core"
+        )
     s1, s2 = results[1][0], results[2][0]
     overhead = s1.elapsed_s / spec.n_windows / t_single - 1
     # the same comparison against the OMA wall time the workers measured during the run,
@@ -198,38 +220,57 @@ def main() -> int:
     b = results[2][1].mode_rows(s2.config_hash)
     identical = len(a) == len(b) and all(
         x["frequency_hz"] == y["frequency_hz"] and x["damping_ratio"] == y["damping_ratio"]
-        for x, y in zip(a, b, strict=True))
+        for x, y in zip(a, b, strict=True)
+    )
     windows = results[2][1].window_modes(s2.config_hash)
     groups = track_modes(windows, config.tracking)
     print("\ntracked drift (Hz/day), least squares over all windows, vs truth:")
     print(f"{'vehicle':8} {'cond':5} {'mode':>4} {'measured':>9} {'truth':>9}")
     for (vehicle, _, condition), tracks in groups.items():
         for track in tracks[:2]:
-            truth = (spec.true_frequencies_hz(vehicle, condition, 1)
-                     - spec.true_frequencies_hz(vehicle, condition, 0))[track.number - 1]
-            print(f"{vehicle:8} {condition:5} {track.number:4d} {slope_hz_per_day(track):9.4f} "
-                  f"{truth:9.4f}")
+            truth = (
+                spec.true_frequencies_hz(vehicle, condition, 1)
+                - spec.true_frequencies_hz(vehicle, condition, 0)
+            )[track.number - 1]
+            print(
+                f"{vehicle:8} {condition:5} {track.number:4d} {slope_hz_per_day(track):9.4f} "
+                f"{truth:9.4f}"
+            )
     for _, store in results.values():
         store.dispose()
 
     print("\n                          measured     target")
-    print(f"speed-up 2 vs 1 workers   {speedup:8.2f}×   ≥ 1.80×  "
-          f"{'met' if speedup >= 1.8 else 'NOT met'}")
-    print(f"per-window overhead (1 w) {100 * same_run[1]:8.1f} %   < 10 %   "
-          f"{'met' if same_run[1] < 0.10 else 'NOT met'}  (wall / n vs the workers' OMA wall)")
-    print(f"per-window overhead (2 w) {100 * same_run[2]:8.1f} %   < 10 %   "
-          f"{'met' if same_run[2] < 0.10 else 'NOT met'}  (2·wall / n vs the workers' OMA wall)")
-    print(f"  vs the in-process window: {100 * overhead:.1f} % (1 w), {100 * overhead2:.1f} % "
-          "(2 w) — measured at another moment, so other load on the machine enters")
+    print(
+        f"speed-up 2 vs 1 workers   {speedup:8.2f}×   ≥ 1.80×  "
+        f"{'met' if speedup >= 1.8 else 'NOT met'}"
+    )
+    print(
+        f"per-window overhead (1 w) {100 * same_run[1]:8.1f} %   < 10 %   "
+        f"{'met' if same_run[1] < 0.10 else 'NOT met'}  (wall / n vs the workers' OMA wall)"
+    )
+    print(
+        f"per-window overhead (2 w) {100 * same_run[2]:8.1f} %   < 10 %   "
+        f"{'met' if same_run[2] < 0.10 else 'NOT met'}  (2·wall / n vs the workers' OMA wall)"
+    )
+    print(
+        f"  vs the in-process window: {100 * overhead:.1f} % (1 w), {100 * overhead2:.1f} % "
+        "(2 w) — measured at another moment, so other load on the machine enters"
+    )
     print("from CPU times (independent of other load on the machine):")
-    print(f"driver CPU per window     {1e3 * cpu_use[2] / spec.n_windows:8.2f} ms  "
-          f"({100 * driver_share:.1f} % of the OMA CPU)")
-    print(f"per-window overhead (CPU) {100 * cpu_overhead:8.1f} %   < 10 %   "
-          f"{'met' if cpu_overhead < 0.10 else 'NOT met'}  (driver + worker-side vs OMA)")
+    print(
+        f"driver CPU per window     {1e3 * cpu_use[2] / spec.n_windows:8.2f} ms  "
+        f"({100 * driver_share:.1f} % of the OMA CPU)"
+    )
+    print(
+        f"per-window overhead (CPU) {100 * cpu_overhead:8.1f} %   < 10 %   "
+        f"{'met' if cpu_overhead < 0.10 else 'NOT met'}  (driver + worker-side vs OMA)"
+    )
     print(f"speed-up on 2 free cores  {bound:8.2f}×   (2·W / (W + driver), W = worker CPU)")
-    print(f"machine ceiling           {ceiling:8.2f}×   (the same OMA windows in 2 plain "
-          f"processes vs 1, no batch machinery); batch reaches "
-          f"{100 * speedup / ceiling:.0f} % of it")
+    print(
+        f"machine ceiling           {ceiling:8.2f}×   (the same OMA windows in 2 plain "
+        f"processes vs 1, no batch machinery); batch reaches "
+        f"{100 * speedup / ceiling:.0f} % of it"
+    )
     print(f"stores of both runs identical: {identical}")
     return 0
 

@@ -66,8 +66,11 @@ print(json.dumps({"freqs": sol.frequencies_hz.tolist(), "read": t1 - t0,
 
 def _run_railmodal(msh: Path, threads: int, backend: str = "native") -> dict:
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-c", _CHILD, str(msh), str(threads), backend],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(msh), str(threads), backend],
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise RuntimeError(proc.stderr[-2000:])
@@ -80,8 +83,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", nargs="+", default=["70k", "200k"], choices=list(SIZES))
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--assembly", action="store_true",
-                        help="also measure the scikit-fem assembly back end")
+    parser.add_argument(
+        "--assembly", action="store_true", help="also measure the scikit-fem assembly back end"
+    )
     parser.add_argument("--no-ccx", action="store_true", help="skip CalculiX")
     args = parser.parse_args()
 
@@ -90,8 +94,10 @@ def main() -> None:
     from railmodal.peers.calculix import ccx_executable, run_frequency
 
     load = os.getloadavg()[0]
-    print(f"machine: {os.cpu_count()} cores, load average {load:.1f} at start "
-          f"(other jobs share the cores: timings are upper bounds)")
+    print(
+        f"machine: {os.cpu_count()} cores, load average {load:.1f} at start "
+        f"(other jobs share the cores: timings are upper bounds)"
+    )
     rows = []
     for size in args.sizes:
         h, hj = SIZES[size]
@@ -99,8 +105,11 @@ def main() -> None:
             msh = Path(tmp) / "frame.msh"
             t0 = time.perf_counter()
             # meshing in a child: gmsh aborts the process if curving fails
-            proc = subprocess.run([sys.executable, "-c", _MESH, str(msh), str(h), str(hj)],
-                                  capture_output=True, text=True)
+            proc = subprocess.run(
+                [sys.executable, "-c", _MESH, str(msh), str(h), str(hj)],
+                capture_output=True,
+                text=True,
+            )
             t_mesh = time.perf_counter() - t0
             if proc.returncode != 0:
                 print(f"\n{size}: gmsh failed to mesh the frame ({proc.stderr.strip()[-200:]})")
@@ -111,14 +120,21 @@ def main() -> None:
             if args.assembly:
                 row["skfem"] = _run_railmodal(msh, args.threads, backend="skfem")
             if not args.no_ccx and ccx_executable():
-                ccx = run_frequency(mesh, Material(2.06e11, 0.3, 7850.0), 26, Path(tmp) / "ccx",
-                                    threads=args.threads)
+                ccx = run_frequency(
+                    mesh,
+                    Material(2.06e11, 0.3, 7850.0),
+                    26,
+                    Path(tmp) / "ccx",
+                    threads=args.threads,
+                )
                 row["ccx"] = ccx
             rows.append(row)
             _print_row(row)
     print()
-    print(f"{'DOF':>8} | {'railmodal s':>11} {'GB':>5} | {'CalculiX s':>10} {'GB':>5} | "
-          f"{'speed-up':>8} {'mem ratio':>9} | {'max |Δf|/f':>10}")
+    print(
+        f"{'DOF':>8} | {'railmodal s':>11} {'GB':>5} | {'CalculiX s':>10} {'GB':>5} | "
+        f"{'speed-up':>8} {'mem ratio':>9} | {'max |Δf|/f':>10}"
+    )
     for row in rows:
         o = row["ours"]
         c = row.get("ccx")
@@ -128,22 +144,30 @@ def main() -> None:
             continue
         ccx_gb = c.peak_memory_bytes / 1e9
         diff = np.max(np.abs(np.array(o["freqs"]) / c.frequencies_hz[6:26] - 1))
-        print(f"{row['n_dof']:>8} | {o['wall']:>11.1f} {ours_gb:>5.2f} | {c.wall_time_s:>10.1f} "
-              f"{ccx_gb:>5.2f} | {c.wall_time_s / o['wall']:>7.2f}x {ours_gb / ccx_gb:>9.2f} | "
-              f"{diff:>10.2e}")
+        print(
+            f"{row['n_dof']:>8} | {o['wall']:>11.1f} {ours_gb:>5.2f} | {c.wall_time_s:>10.1f} "
+            f"{ccx_gb:>5.2f} | {c.wall_time_s / o['wall']:>7.2f}x {ours_gb / ccx_gb:>9.2f} | "
+            f"{diff:>10.2e}"
+        )
 
 
 def _print_row(row: dict) -> None:
     o = row["ours"]
-    print(f"\n{row['size']}: {row['n_dof']} DOF (gmsh meshing {row['mesh_s']:.1f} s, not timed "
-          f"for either tool)")
-    print(f"  railmodal: {o['wall']:.1f} s wall (read {o['read']:.1f}, assemble "
-          f"{o['assemble']:.1f}, factorize {o['factorize']:.1f} [{o['factorization']}], "
-          f"eigensolve {o['eigensolve']:.1f}), peak {o['maxrss_kb'] / 1e6:.2f} GB")
+    print(
+        f"\n{row['size']}: {row['n_dof']} DOF (gmsh meshing {row['mesh_s']:.1f} s, not timed "
+        f"for either tool)"
+    )
+    print(
+        f"  railmodal: {o['wall']:.1f} s wall (read {o['read']:.1f}, assemble "
+        f"{o['assemble']:.1f}, factorize {o['factorize']:.1f} [{o['factorization']}], "
+        f"eigensolve {o['eigensolve']:.1f}), peak {o['maxrss_kb'] / 1e6:.2f} GB"
+    )
     if "skfem" in row:
         s = row["skfem"]
-        print(f"  railmodal with scikit-fem assembly: assemble {s['assemble']:.1f} s, "
-              f"{s['wall']:.1f} s wall, peak {s['maxrss_kb'] / 1e6:.2f} GB")
+        print(
+            f"  railmodal with scikit-fem assembly: assemble {s['assemble']:.1f} s, "
+            f"{s['wall']:.1f} s wall, peak {s['maxrss_kb'] / 1e6:.2f} GB"
+        )
     if "ccx" in row:
         c = row["ccx"]
         print(f"  CalculiX:  {c.wall_time_s:.1f} s wall, peak {c.peak_memory_bytes / 1e9:.2f} GB")

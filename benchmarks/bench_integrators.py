@@ -112,8 +112,18 @@ def opensees_wilson(ops, masses, springs, rayleigh, load_value, initial_accelera
     ops.analysis("Transient")
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, "disp.out")
-        ops.recorder("Node", "-file", path, "-precision", 16, "-node", *range(1, N_DOF + 1),
-                     "-dof", 1, "disp")
+        ops.recorder(
+            "Node",
+            "-file",
+            path,
+            "-precision",
+            16,
+            "-node",
+            *range(1, N_DOF + 1),
+            "-dof",
+            1,
+            "disp",
+        )
         status = ops.analyze(N_STEPS, DT)
         ops.remove("recorders")
         ops.wipe()
@@ -138,21 +148,36 @@ def main() -> None:
 def run(args: argparse.Namespace) -> None:
     """Measure and print."""
     masses, springs, mass, damping, stiffness, load, rayleigh = chain_system()
-    print(f"system: {N_DOF}-DOF chain, {N_STEPS} steps of {DT * 1e3:g} ms "
-          f"({N_STEPS * DT:g} s), best of {args.repeat}, BLAS threads: "
-          f"{args.threads or 'default'}")
+    print(
+        f"system: {N_DOF}-DOF chain, {N_STEPS} steps of {DT * 1e3:g} ms "
+        f"({N_STEPS * DT:g} s), best of {args.repeat}, BLAS threads: "
+        f"{args.threads or 'default'}"
+    )
     rows = []
     t_wilson, wilson = best_time(
-        lambda: wilson_theta(mass, damping, stiffness, load, DT, theta=THETA), args.repeat)
+        lambda: wilson_theta(mass, damping, stiffness, load, DT, theta=THETA), args.repeat
+    )
     t_newmark, trapezoidal = best_time(
-        lambda: newmark(mass, damping, stiffness, load, DT), args.repeat)
+        lambda: newmark(mass, damping, stiffness, load, DT), args.repeat
+    )
     t_exact, exact = best_time(
-        lambda: exact_response(mass, damping, stiffness, load, DT), args.repeat)
+        lambda: exact_response(mass, damping, stiffness, load, DT), args.repeat
+    )
     scale = np.abs(exact.displacement).max()
-    rows.append(("railmodal wilson_theta (θ=1.4)", t_wilson,
-                 np.abs(wilson.displacement - exact.displacement).max() / scale))
-    rows.append(("railmodal newmark (β=¼, γ=½)", t_newmark,
-                 np.abs(trapezoidal.displacement - exact.displacement).max() / scale))
+    rows.append(
+        (
+            "railmodal wilson_theta (θ=1.4)",
+            t_wilson,
+            np.abs(wilson.displacement - exact.displacement).max() / scale,
+        )
+    )
+    rows.append(
+        (
+            "railmodal newmark (β=¼, γ=½)",
+            t_newmark,
+            np.abs(trapezoidal.displacement - exact.displacement).max() / scale,
+        )
+    )
     rows.append(("railmodal exact_response (FOH)", t_exact, 0.0))
     ops, why = opensees_module()
     opensees_note = ""
@@ -160,12 +185,18 @@ def run(args: argparse.Namespace) -> None:
         opensees_note = f"OpenSeesPy not available ({why}); install railmodal[bench-dynamics]"
     else:
         t_ops, ops_disp = best_time(
-            lambda: opensees_wilson(ops, masses, springs, rayleigh, load[0, -1],
-                                    wilson.acceleration[0]),
+            lambda: opensees_wilson(
+                ops, masses, springs, rayleigh, load[0, -1], wilson.acceleration[0]
+            ),
             args.repeat,
         )
-        rows.append(("OpenSeesPy integrator WilsonTheta 1.4", t_ops,
-                     np.abs(ops_disp - exact.displacement).max() / scale))
+        rows.append(
+            (
+                "OpenSeesPy integrator WilsonTheta 1.4",
+                t_ops,
+                np.abs(ops_disp - exact.displacement).max() / scale,
+            )
+        )
         difference = np.abs(ops_disp - wilson.displacement).max()
         opensees_note = (
             f"max |u_railmodal − u_OpenSees| = {difference:.3e} m "
@@ -176,25 +207,36 @@ def run(args: argparse.Namespace) -> None:
     rng = np.random.default_rng(1)
     t = np.arange(N_STEPS) * DT
     decay = np.zeros((13, t.size))
-    for fd, zeta in [(0.9, 0.25), (1.2, 0.1), (1.4, 0.2), (7.0, 0.08), (9.0, 0.1),
-                     (11.0, 0.05), (13.0, 0.06)]:
+    for fd, zeta in [
+        (0.9, 0.25),
+        (1.2, 0.1),
+        (1.4, 0.2),
+        (7.0, 0.08),
+        (9.0, 0.1),
+        (11.0, 0.05),
+        (13.0, 0.06),
+    ]:
         wd = 2 * np.pi * fd
         pole = complex(-zeta * wd / np.sqrt(1 - zeta**2), wd)
-        decay += np.real(np.outer(rng.standard_normal(13) * np.exp(1j * rng.uniform(0, 6)),
-                                  np.exp(pole * t)))
+        decay += np.real(
+            np.outer(rng.standard_normal(13) * np.exp(1j * rng.uniform(0, 6)), np.exp(pole * t))
+        )
     t_era, era = best_time(lambda: era_free_decay(decay, 1 / DT, fmax_hz=20.0), args.repeat)
-    t_fft, _ = best_time(lambda: fft_peak_frequencies(decay, 1 / DT, fmax_hz=20.0),
-                         args.repeat)
+    t_fft, _ = best_time(lambda: fft_peak_frequencies(decay, 1 / DT, fmax_hz=20.0), args.repeat)
     width = max(len(r[0]) for r in rows) + 2
     print(f"{'integrator':<{width}}{'time [s]':>10}  {'max |u − u_exact| / max |u|':>28}")
     for name, seconds, error in rows:
         print(f"{name:<{width}}{seconds:>10.4f}  {error:>28.3e}")
     print(opensees_note)
-    print(f"identification, 13 channels × 10 s at 1 kHz: ERA {t_era:.4f} s "
-          f"({len(era.modes)} modes), FFT peaks {t_fft:.4f} s")
+    print(
+        f"identification, 13 channels × 10 s at 1 kHz: ERA {t_era:.4f} s "
+        f"({len(era.modes)} modes), FFT peaks {t_fft:.4f} s"
+    )
     total = 4 * (t_wilson + t_era + t_fft)
-    print(f"four drop conditions (Wilson-θ + ERA + FFT each, without the vehicle model "
-          f"and MEM): {total:.3f} s")
+    print(
+        f"four drop conditions (Wilson-θ + ERA + FFT each, without the vehicle model "
+        f"and MEM): {total:.3f} s"
+    )
     sys.stdout.flush()
 
 

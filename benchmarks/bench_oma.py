@@ -64,8 +64,9 @@ def _score(freqs, damping, shapes, model) -> dict[str, Any]:
     damping = np.asarray(damping, float)
     used, f_err, d_err, macs = set(), [], [], []
     matched = {}
-    for i, (f_true, z_true) in enumerate(zip(model.frequencies_hz, model.damping_ratios,
-                                             strict=True)):
+    for i, (f_true, z_true) in enumerate(
+        zip(model.frequencies_hz, model.damping_ratios, strict=True)
+    ):
         if freqs.size == 0:
             break
         rel = np.abs(freqs - f_true) / f_true
@@ -161,8 +162,11 @@ def _row(name: str, seconds: tuple[float, float], memory: float, score: dict[str
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the pyOMA2 pLSCF run")
-    parser.add_argument("--peers-300s", action="store_true",
-                        help="also run pyOMA2 SSI-cov on the 300 s record (≈ +2.6 GB)")
+    parser.add_argument(
+        "--peers-300s",
+        action="store_true",
+        help="also run pyOMA2 SSI-cov on the 300 s record (≈ +2.6 GB)",
+    )
     args = parser.parse_args()
     logging.getLogger("pyoma2").setLevel(logging.WARNING)
     os.environ.setdefault("TQDM_DISABLE", "1")
@@ -170,15 +174,21 @@ def main() -> None:
     generated = ambient_accelerations(model, AmbientSettings(duration_s=30.0), rng=100)
     with tempfile.TemporaryDirectory() as folder:  # both tools read the same NPZ file
         path = Path(folder) / "bogie_30s.npz"
-        np.savez(path, data=generated.data, fs=generated.sample_rate_hz,
-                 channels=np.array(generated.channel_names))
+        np.savez(
+            path,
+            data=generated.data,
+            fs=generated.sample_rate_hz,
+            channels=np.array(generated.channel_names),
+        )
         record = _read_recording(path)
     long_record = ambient_accelerations(model, AmbientSettings(duration_s=300.0), rng=100)
     model72 = bogie_frame_model(72, rng=0)
     record72 = ambient_accelerations(model72, AmbientSettings(duration_s=30.0), rng=100)
 
-    header = (f"{'tool / method':<34} {'wall[s]':>8} {'cpu[s]':>8} {'mem[MB]':>9} {'found':>5} "
-              f"{'pair':>5} {'spur':>4} {'fRMS[%]':>8} {'ζRMS[%]':>8} {'MACmin':>8}")
+    header = (
+        f"{'tool / method':<34} {'wall[s]':>8} {'cpu[s]':>8} {'mem[MB]':>9} {'found':>5} "
+        f"{'pair':>5} {'spur':>4} {'fRMS[%]':>8} {'ζRMS[%]':>8} {'MACmin':>8}"
+    )
     print("OMA benchmark, 18 ch × 30 s × 1024 Hz, single-threaded (BLAS pinned to 1 thread)")
     print(header)
     print("-" * len(header))
@@ -211,22 +221,29 @@ def main() -> None:
     t_pm, c_pm = rows["rm_polymax"][0]
     print()
     print("Targets (railmodal full PolyMAX pipeline, 30 s, 18 channels):")
-    print(f"  wall time {t_pm:.3f} s, CPU time {c_pm:.3f} s (target < 0.5 s): "
-          f"wall {'met' if t_pm < 0.5 else 'NOT met'}, CPU {'met' if c_pm < 0.5 else 'NOT met'}")
+    print(
+        f"  wall time {t_pm:.3f} s, CPU time {c_pm:.3f} s (target < 0.5 s): "
+        f"wall {'met' if t_pm < 0.5 else 'NOT met'}, CPU {'met' if c_pm < 0.5 else 'NOT met'}"
+    )
     mem = rows["rm_polymax"][1]
-    print(f"  peak memory growth {mem:.1f} MB (target < 300 MB): "
-          f"{'met' if mem < 300 else 'NOT met'}")
+    print(
+        f"  peak memory growth {mem:.1f} MB (target < 300 MB): {'met' if mem < 300 else 'NOT met'}"
+    )
     ratio = rows["rm_polymax_300"][0][1] / c_pm
-    print(f"  300 s / 30 s CPU cost ratio {ratio:.2f} (target < 3): "
-          f"{'met' if ratio < 3 else 'NOT met'}")
+    print(
+        f"  300 s / 30 s CPU cost ratio {ratio:.2f} (target < 3): "
+        f"{'met' if ratio < 3 else 'NOT met'}"
+    )
     for key, name, target in (("py_plscf", "pLSCF order 30", 30.0), ("py_ssi", "SSI-cov", 1.0)):
         if key in rows:
             wall = rows[key][0][0] / t_pm
             cpu = rows[key][0][1] / c_pm
-            print(f"  speed-up vs pyOMA2 {name}: wall {wall:.1f}×, CPU {cpu:.1f}× "
-                  f"(target {'≥' if target > 1 else '>'} {target:g}×): "
-                  f"wall {'met' if wall >= target else 'NOT met'}, "
-                  f"CPU {'met' if cpu >= target else 'NOT met'}")
+            print(
+                f"  speed-up vs pyOMA2 {name}: wall {wall:.1f}×, CPU {cpu:.1f}× "
+                f"(target {'≥' if target > 1 else '>'} {target:g}×): "
+                f"wall {'met' if wall >= target else 'NOT met'}, "
+                f"CPU {'met' if cpu >= target else 'NOT met'}"
+            )
     print("Note: on a machine shared with other jobs, wall time includes waiting for a core;")
     print("CPU time (time.process_time, one BLAS thread) is the work done. railmodal: best of")
     print("5 runs; pyOMA2: one run each (its pLSCF takes tens of seconds).")

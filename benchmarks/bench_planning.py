@@ -25,7 +25,8 @@ def make_plan(criteria_names):
     return FrequencyPlan(
         (wheel_polygon(range(1, 21)),),
         (PlanCase("bogie frame", "AW0", modes, tuple(crit[c] for c in criteria_names)),),
-        np.linspace(20.0, 160.0, 200), np.linspace(0.77, 0.84, 5),
+        np.linspace(20.0, 160.0, 200),
+        np.linspace(0.77, 0.84, 5),
     )
 
 
@@ -58,23 +59,29 @@ def python_loop(plan):
 
 def main() -> None:
     print("plan: 20 orders × 200 speeds × 5 diameters × 50 modes (best of 5)")
-    print(f"{'criteria':<18}{'checks':>10}{'vectorized s':>15}{'python loop s':>16}"
-          f"{'speed-up':>10}{'target':>10}")
+    print(
+        f"{'criteria':<18}{'checks':>10}{'vectorized s':>15}{'python loop s':>16}"
+        f"{'speed-up':>10}{'target':>10}"
+    )
     for names in (("eq11",), ("eq10", "eq11", "eq14")):
         plan = make_plan(names)
         t_vec, result = best_of(plan.evaluate)
         t_loop, failed = best_of(lambda p=plan: python_loop(p), repeat=1)
         assert failed == result.n_failed, (failed, result.n_failed)
         verdict = "met" if t_vec < 0.2 else "MISSED"
-        print(f"{'+'.join(names):<18}{result.n_checks:>10,}{t_vec:>15.4f}{t_loop:>16.3f}"
-              f"{t_loop / t_vec:>9.0f}×{'< 0.2 s ' + verdict:>14}")
+        print(
+            f"{'+'.join(names):<18}{result.n_checks:>10,}{t_vec:>15.4f}{t_loop:>16.3f}"
+            f"{t_loop / t_vec:>9.0f}×{'< 0.2 s ' + verdict:>14}"
+        )
     plan = make_plan(("eq11",))
     result = plan.evaluate()
     t0 = time.perf_counter()
     n = sum(1 for _ in result.check_rows())
     t_rows = time.perf_counter() - t0
-    print(f"row export (dicts for JSON/CSV, eq11): {n:,} rows in {t_rows:.2f} s; "
-          f"conflict ranges: {len(result.conflicts):,}")
+    print(
+        f"row export (dicts for JSON/CSV, eq11): {n:,} rows in {t_rows:.2f} s; "
+        f"conflict ranges: {len(result.conflicts):,}"
+    )
 
 
 if __name__ == "__main__":

@@ -46,41 +46,74 @@ def _figures(rng: np.random.Generator):
     for _ in range(4):
         orders = np.repeat(np.arange(2, 129, 2), 40)  # 64 orders × 40 poles
         freqs = rng.uniform(1, 150, orders.size)
-        stab.append(stabilization_diagram(
-            freqs, rng.uniform(0, 0.1, orders.size), orders,
-            rng.choice(["stable", "vector", "damping", "frequency", "new"], orders.size),
-            spectrum_frequencies_hz=np.linspace(0, 150, 4097),
-            spectrum=rng.lognormal(0, 1, 4097),
-            extra_columns={"MPC": rng.uniform(0, 1, orders.size)},
-        ))
+        stab.append(
+            stabilization_diagram(
+                freqs,
+                rng.uniform(0, 0.1, orders.size),
+                orders,
+                rng.choice(["stable", "vector", "damping", "frequency", "new"], orders.size),
+                spectrum_frequencies_hz=np.linspace(0, 150, 4097),
+                spectrum=rng.lognormal(0, 1, 4097),
+                extra_columns={"MPC": rng.uniform(0, 1, orders.size)},
+            )
+        )
     names = tuple(f"S{i + 1}" for i in range(18))
     frame = Wireframe(names, rng.normal(size=(18, 3)), tuple((i, i + 1) for i in range(17)))
-    shapes = [[mode_shape_animation(frame, rng.normal(size=(18, 3)) + 1j * rng.normal(size=(18, 3)))
-               for _ in range(8)] for _ in range(4)]
+    shapes = [
+        [
+            mode_shape_animation(frame, rng.normal(size=(18, 3)) + 1j * rng.normal(size=(18, 3)))
+            for _ in range(8)
+        ]
+        for _ in range(4)
+    ]
     n = 71  # 71 × 71 ≈ 5 000 surface nodes
     gx, gy = np.meshgrid(np.linspace(0, 3, n), np.linspace(0, 2, n), indexing="ij")
     xyz = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
     index = np.arange(n * n).reshape(n, n)
-    tri = np.vstack([
-        np.column_stack([index[:-1, :-1].ravel(), index[1:, :-1].ravel(), index[1:, 1:].ravel()]),
-        np.column_stack([index[:-1, :-1].ravel(), index[1:, 1:].ravel(), index[:-1, 1:].ravel()]),
-    ])
-    surfaces = [[surface_mode_animation(
-        xyz, tri, np.column_stack([0 * gx.ravel(), 0 * gx.ravel(),
-                                   np.sin((m + 1) * gx.ravel()) * gy.ravel()]))
-        for m in range(6)] for _ in range(2)]
+    tri = np.vstack(
+        [
+            np.column_stack(
+                [index[:-1, :-1].ravel(), index[1:, :-1].ravel(), index[1:, 1:].ravel()]
+            ),
+            np.column_stack(
+                [index[:-1, :-1].ravel(), index[1:, 1:].ravel(), index[:-1, 1:].ravel()]
+            ),
+        ]
+    )
+    surfaces = [
+        [
+            surface_mode_animation(
+                xyz,
+                tri,
+                np.column_stack(
+                    [0 * gx.ravel(), 0 * gx.ravel(), np.sin((m + 1) * gx.ravel()) * gy.ravel()]
+                ),
+            )
+            for m in range(6)
+        ]
+        for _ in range(2)
+    ]
     macs = [mac_heatmap(rng.uniform(0, 1, (8, 8)), [f"m{i}" for i in range(8)]) for _ in range(4)]
     t = np.linspace(0, 5, 1001)
     raw = rng.uniform(0.1, 1, (12, t.size))
     energy = energy_share_curves(t, raw / raw.sum(axis=0), [f"mode {i}" for i in range(12)])
     f = np.linspace(0, 20, 2001)
-    spectra = spectra_with_peaks(f, rng.lognormal(0, 1, (4, f.size)), list("abcd"),
-                                 peaks_hz=[1.0, 5.0])
+    spectra = spectra_with_peaks(
+        f, rng.lognormal(0, 1, (4, f.size)), list("abcd"), peaks_hz=[1.0, 5.0]
+    )
     v = np.linspace(20, 160, 281)
     campbell = campbell_chart(
-        v, {f"order {r}": v * r / (3.6 * math.pi * 0.84) for r in range(1, 21)},
-        [{"label": f"mode {k}", "frequency_hz": fk, "band_low_hz": 0.85 * fk,
-          "band_high_hz": 1.15 * fk} for k, fk in enumerate((43.8, 64.4, 65.0, 76.7))],
+        v,
+        {f"order {r}": v * r / (3.6 * math.pi * 0.84) for r in range(1, 21)},
+        [
+            {
+                "label": f"mode {k}",
+                "frequency_hz": fk,
+                "band_low_hz": 0.85 * fk,
+                "band_high_hz": 1.15 * fk,
+            }
+            for k, fk in enumerate((43.8, 64.4, 65.0, 76.7))
+        ],
     )
     return stab, shapes, surfaces, macs, [energy, spectra, campbell]
 
@@ -136,19 +169,30 @@ def main() -> None:
     print(f"{n_figures} figures built from arrays in {t_build:.2f} s")
     print(f"{'':34s}{'files':>7s}{'size (MB)':>12s}{'write (s)':>11s}")
     print(f"{'railmodal Report.render':34s}{1:7d}{size / 1e6:12.1f}{t_render:11.2f}")
-    print(f"{'plotly.io.to_html per figure':34s}{n_figures - skipped:7d}"
-          f"{plotly_size / 1e6:12.1f}{t_plotly:11.2f}"
-          f"   ({skipped} FE figures with page-computed frames left out)")
+    print(
+        f"{'plotly.io.to_html per figure':34s}{n_figures - skipped:7d}"
+        f"{plotly_size / 1e6:12.1f}{t_plotly:11.2f}"
+        f"   ({skipped} FE figures with page-computed frames left out)"
+    )
     if args.browser:
         from playwright.sync_api import sync_playwright
 
         with sync_playwright() as playwright:
             context = playwright.chromium.launch_persistent_context(
-                str(out / "profile"), executable_path="/usr/bin/chromium", headless=True,
-                args=["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                      "--no-first-run", "--disable-background-networking",
-                      "--disable-component-update", "--disable-sync",
-                      "--enable-unsafe-swiftshader"],
+                str(out / "profile"),
+                executable_path="/usr/bin/chromium",
+                headless=True,
+                args=[
+                    "--headless",
+                    "--no-sandbox",
+                    "--disable-gpu",
+                    "--disable-quic",
+                    "--no-first-run",
+                    "--disable-background-networking",
+                    "--disable-component-update",
+                    "--disable-sync",
+                    "--enable-unsafe-swiftshader",
+                ],
                 viewport={"width": 1400, "height": 1000},
             )
             page = context.new_page()
@@ -160,8 +204,10 @@ def main() -> None:
             total = page.evaluate("railmodal.drawAll()")
             t_all = time.perf_counter() - t0
             context.close()
-        print(f"headless Chromium: {first} figures in view drawn {t_ready:.1f} s after opening "
-              f"the page; all {total} drawn figures (one per gallery) after {t_all:.1f} s")
+        print(
+            f"headless Chromium: {first} figures in view drawn {t_ready:.1f} s after opening "
+            f"the page; all {total} drawn figures (one per gallery) after {t_all:.1f} s"
+        )
 
 
 if __name__ == "__main__":

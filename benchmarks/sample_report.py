@@ -135,9 +135,14 @@ def main(out: Path) -> Path:
     )
     oma.add_figure(
         stabilization_diagram(
-            freqs, damps, orders, statuses,
-            spectrum_frequencies_hz=f, spectrum=psd,
-            extra_columns={"MPC": mpc}, preselected=stable_last[:2],
+            freqs,
+            damps,
+            orders,
+            statuses,
+            spectrum_frequencies_hz=f,
+            spectrum=psd,
+            extra_columns={"MPC": mpc},
+            preselected=stable_last[:2],
         ),
         caption="Stabilization diagram over the sum of the power spectra.",
     )
@@ -174,35 +179,61 @@ def main(out: Path) -> Path:
         caption="Share of the vibration energy per mode after the drop.",
     )
     fd = np.linspace(0, 20, 801)
-    spec = np.vstack([
-        1 / np.hypot(1 - (fd / 1.1) ** 2, 0.1 * fd / 1.1) + 1 / np.hypot(1 - (fd / 8.0) ** 2, 0.2),
-        0.5 / np.hypot(1 - (fd / 1.6) ** 2, 0.12 * fd / 1.6),
-    ])
+    spec = np.vstack(
+        [
+            1 / np.hypot(1 - (fd / 1.1) ** 2, 0.1 * fd / 1.1)
+            + 1 / np.hypot(1 - (fd / 8.0) ** 2, 0.2),
+            0.5 / np.hypot(1 - (fd / 1.6) ** 2, 0.12 * fd / 1.6),
+        ]
+    )
     drop.add_figure(
-        spectra_with_peaks(fd, spec, ["carbody vertical", "carbody pitch"],
-                           peaks_hz=[[1.1, 8.0], [1.6]], title="Decay spectra"),
+        spectra_with_peaks(
+            fd,
+            spec,
+            ["carbody vertical", "carbody pitch"],
+            peaks_hz=[[1.1, 8.0], [1.6]],
+            title="Decay spectra",
+        ),
     )
 
     plan = report.add_section("Frequency planning")
     v = np.linspace(60, 140, 161)
     excitations = {f"polygon order {r}": v * r / (3.6 * math.pi * 0.84) for r in range(1, 6)}
     plan_modes = [
-        {"label": "frame torsion AW0", "frequency_hz": 43.829,
-         "band_low_hz": 0.85 * 43.829, "band_high_hz": 1.15 * 43.829},
-        {"label": "frame mode 2", "frequency_hz": 64.44,
-         "band_low_hz": 0.85 * 64.44, "band_high_hz": 1.15 * 64.44},
+        {
+            "label": "frame torsion AW0",
+            "frequency_hz": 43.829,
+            "band_low_hz": 0.85 * 43.829,
+            "band_high_hz": 1.15 * 43.829,
+        },
+        {
+            "label": "frame mode 2",
+            "frequency_hz": 64.44,
+            "band_low_hz": 0.85 * 64.44,
+            "band_high_hz": 1.15 * 64.44,
+        },
     ]
     plan.add_figure(
-        campbell_chart(v, excitations, plan_modes, operating_speeds_kmh=(100, 120),
-                       conflicts=[{"speed_kmh": 100, "frequency_hz": 42.10,
-                                   "label": "order 4 at 100 km/h"}]),
+        campbell_chart(
+            v,
+            excitations,
+            plan_modes,
+            operating_speeds_kmh=(100, 120),
+            conflicts=[{"speed_kmh": 100, "frequency_hz": 42.10, "label": "order 4 at 100 km/h"}],
+        ),
         caption="Campbell chart with the ±15 % avoid bands (Eq. 11).",
     )
     plan.add_table(
         verdict_table(
             [("order", "order"), ("frequency_hz", "f at 100 km/h (Hz)"), ("verdict", "verdict")],
-            [{"order": r, "frequency_hz": 100 * r / (3.6 * math.pi * 0.84),
-              "verdict": "violates" if r in (4, 5) else "clear"} for r in range(1, 6)],
+            [
+                {
+                    "order": r,
+                    "frequency_hz": 100 * r / (3.6 * math.pi * 0.84),
+                    "verdict": "violates" if r in (4, 5) else "clear",
+                }
+                for r in range(1, 6)
+            ],
             caption="Wheel-polygon orders against the first frame mode (AW0).",
         )
     )

@@ -51,6 +51,7 @@ __all__ = [
     "check_recording",
 ]
 
+
 def _runs_of_equal(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start indices and lengths of maximal runs of equal consecutive values."""
     if values.size == 0:
@@ -162,7 +163,10 @@ def check_channel(
         first_s = start_time_s + int(starts[np.argmax(clip)]) / fs
         issues.append(
             _runs_issue(
-                "clipping", name, lengths[clip], first_s,
+                "clipping",
+                name,
+                lengths[clip],
+                first_s,
                 f"{int(np.count_nonzero(clip))} flat tops at the range limits "
                 f"({low:.6g} / {high:.6g}), {int(lengths[clip].sum())} samples",
             )
@@ -174,7 +178,10 @@ def check_channel(
         longest = int(lengths[drop].max())
         issues.append(
             _runs_issue(
-                "dropout", name, lengths[drop], first_s,
+                "dropout",
+                name,
+                lengths[drop],
+                first_s,
                 f"{int(np.count_nonzero(drop))} runs of identical values (≥ {min_run} samples), "
                 f"{int(lengths[drop].sum())} samples in all, longest {longest / fs:.4g} s",
             )

@@ -167,10 +167,16 @@ class Correlation:
             Mode numbers (1-based), labels, frequencies (Hz), deviation (%) and MAC.
         """
         return [
-            {"test_mode": p.test_index + 1, "test_label": p.test_label,
-             "f_test_hz": p.test_frequency_hz, "fe_mode": p.fe_index + 1,
-             "fe_label": p.fe_label, "f_fe_hz": p.fe_frequency_hz,
-             "deviation_percent": p.deviation_percent, "mac": p.mac}
+            {
+                "test_mode": p.test_index + 1,
+                "test_label": p.test_label,
+                "f_test_hz": p.test_frequency_hz,
+                "fe_mode": p.fe_index + 1,
+                "fe_label": p.fe_label,
+                "f_fe_hz": p.fe_frequency_hz,
+                "deviation_percent": p.deviation_percent,
+                "mac": p.mac,
+            }
             for p in self.pairs
         ]
 
@@ -184,8 +190,10 @@ class Correlation:
             modes (1-based), common coordinates and the MAC, AutoMAC and CoMAC values
             (rounded to 6 digits).
         """
+
         def matrix(m):
             return None if m is None else np.round(m, 6).tolist()
+
         return {
             "kind": "railmodal.correlation",
             "schema_version": "1.0",
@@ -199,9 +207,9 @@ class Correlation:
             "mac": matrix(self.mac),
             "automac_test": matrix(self.automac_test),
             "automac_fe": matrix(self.automac_fe),
-            "comac": None if self.comac is None else dict(
-                zip(self.common_coordinates, np.round(self.comac, 6).tolist(), strict=True)
-            ),
+            "comac": None
+            if self.comac is None
+            else dict(zip(self.common_coordinates, np.round(self.comac, 6).tolist(), strict=True)),
         }
 
 
@@ -216,8 +224,12 @@ def _names(names: tuple[str, ...], shown: int = 4) -> str:
 
 
 def correlate_modes(
-    test: ModeSet, fe: ModeSet, method: PairingMethod = "auto", min_mac: float = 0.5,
-    max_deviation_percent: float | None = None, frequency_weight: float = 1.0,
+    test: ModeSet,
+    fe: ModeSet,
+    method: PairingMethod = "auto",
+    min_mac: float = 0.5,
+    max_deviation_percent: float | None = None,
+    frequency_weight: float = 1.0,
 ) -> Correlation:
     """Pair test and FE modes and compute deviations, MAC, AutoMAC and CoMAC.
 
@@ -248,8 +260,7 @@ def correlate_modes(
         out-of-range parameters.
     """
     if method not in ("auto", "mac", "label", "frequency"):
-        raise InputError(f"must be auto, mac, label or frequency, got {method!r}",
-                         field="method")
+        raise InputError(f"must be auto, mac, label or frequency, got {method!r}", field="method")
     if not 0 <= min_mac <= 1:
         raise InputError(f"must be between 0 and 1, got {min_mac!r}", field="min_mac")
     if frequency_weight < 0:
@@ -258,8 +269,7 @@ def correlate_modes(
         if len(modes) == 0:
             raise InputError("mode set is empty", field=name)
         if np.any(modes.frequencies_hz <= 0):
-            raise InputError("frequencies must be > 0 Hz (drop rigid-body modes first)",
-                             field=name)
+            raise InputError("frequencies must be > 0 Hz (drop rigid-body modes first)", field=name)
     fe_names = set(fe.coordinates)
     common = tuple(c for c in test.coordinates if c in fe_names)
     # The shapes of both sets on their common coordinates, where both have shapes there.
@@ -272,23 +282,32 @@ def correlate_modes(
     if method == "mac" and not shapes_ok:
         raise InputError(
             "MAC pairing needs shapes on at least two coordinates common to both sets "
-            f"(common: {len(common)})", field="method",
+            f"(common: {len(common)})",
+            field="method",
         )
     test_labels = np.array([m.label.strip().lower() for m in test], dtype=object)
     fe_labels = np.array([m.label.strip().lower() for m in fe], dtype=object)
     same_label = (test_labels[:, None] == fe_labels[None, :]) & (test_labels[:, None] != "")
     if method == "label" and not same_label.any():
-        raise InputError("label pairing needs at least one label present in both sets",
-                         field="method")
-    if method == "auto" and not shapes_ok and not same_label.any() \
-            and _has_shapes(test) and _has_shapes(fe):
+        raise InputError(
+            "label pairing needs at least one label present in both sets", field="method"
+        )
+    if (
+        method == "auto"
+        and not shapes_ok
+        and not same_label.any()
+        and _has_shapes(test)
+        and _has_shapes(fe)
+    ):
         # Both sets carry shapes, yet on different points: pairing by frequency alone
         # would cross modes (as `oma compare` does, refuse rather than guess).
         raise InputError(
             f"the two mode sets have shapes but share {len(common)} coordinate(s) "
             f"(test: {_names(test.coordinates)}; FE: {_names(fe.coordinates)}); MAC needs "
             "at least two common names. Rename the coordinates to match, or pass "
-            "--method frequency to pair by frequency alone", field="method")
+            "--method frequency to pair by frequency alone",
+            field="method",
+        )
     if method == "auto":
         used = "mac" if shapes_ok else ("label" if same_label.any() else "frequency")
     else:
@@ -320,11 +339,14 @@ def correlate_modes(
 
     pairs = tuple(
         ModePair(
-            test_index=int(i), fe_index=int(j), test_frequency_hz=float(f_test[i]),
+            test_index=int(i),
+            fe_index=int(j),
+            test_frequency_hz=float(f_test[i]),
             fe_frequency_hz=float(f_fe[j]),
             deviation_percent=float(frequency_deviation_percent(f_test[i], f_fe[j])),
             mac=None if mac is None else float(mac[i, j]),
-            test_label=test[int(i)].label, fe_label=fe[int(j)].label,
+            test_label=test[int(i)].label,
+            fe_label=fe[int(j)].label,
         )
         for i, j in zip(rows, cols, strict=True)
     )
@@ -333,7 +355,10 @@ def correlate_modes(
     if common_shapes is not None and pairs:
         co = comac(common_shapes[0][:, rows], common_shapes[1][:, cols])
     return Correlation(
-        pairs=pairs, method=used, common_coordinates=common, mac=mac,
+        pairs=pairs,
+        method=used,
+        common_coordinates=common,
+        mac=mac,
         automac_test=None if common_shapes is None else mac_matrix(common_shapes[0]),
         automac_fe=None if common_shapes is None else mac_matrix(common_shapes[1]),
         comac=co,

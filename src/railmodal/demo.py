@@ -62,8 +62,12 @@ TRUE_SYSTEM: tuple[tuple[str, str, str, str], ...] = (
     ("side_beam_wall_m", "0.016", "0.0154", "plate at the lower thickness tolerance"),
     ("rubber dynamic_ratio", "1.3", "1.45", "the rubber stiffens more at 40-50 Hz"),
     ("air spring effective_area_m2", "0.2", "0.21", "bellows larger than catalogued"),
-    ("S05 position", "[-0.8, 1.0, 0.16]", "[-0.68, 1.0, 0.16]",
-     "accelerometer glued 0.12 m off its point"),
+    (
+        "S05 position",
+        "[-0.8, 1.0, 0.16]",
+        "[-0.68, 1.0, 0.16]",
+        "accelerometer glued 0.12 m off its point",
+    ),
     ("sensor noise", "0", "5 % of RMS", "measurement noise"),
 )
 #: The mis-placed accelerometer of the true system: (name, true position m).
@@ -190,8 +194,10 @@ def _vehicle(run: _Run, quick: bool):
             )
     atomic_write_text(run.path("vehicle/table3_identification.csv"), rows_to_csv(rows))
     # the paper's Table 3: one row per motion type (per-motion FFT and ERA)
-    atomic_write_text(run.path("vehicle/table3_per_motion.csv"),
-                      rows_to_csv([r.to_dict() for r in study.motion_rows]))
+    atomic_write_text(
+        run.path("vehicle/table3_per_motion.csv"),
+        rows_to_csv([r.to_dict() for r in study.motion_rows]),
+    )
     era = [r for r in rows if r["method"] == "era" and r["error_percent"] is not None]
     fft = [r for r in rows if r["method"] == "fft" and r["error_percent"] is not None]
     run.result.summary["vehicle"] = {
@@ -244,8 +250,9 @@ def _fem(run: _Run, quick: bool):
     n_modes = 8
     # the free modes followed continuously to the constrained states (fewer steps in the
     # quick run); the frame modes are picked from that path, not by a MAC threshold
-    comparison = compare_states(model, n_modes=n_modes, loads=list(DEMO_LOADS),
-                                steps=8 if quick else 24)
+    comparison = compare_states(
+        model, n_modes=n_modes, loads=list(DEMO_LOADS), steps=8 if quick else 24
+    )
     results = comparison.results
     rows = []
     for j, label in enumerate(comparison.labels):
@@ -298,20 +305,23 @@ def _true_frame(run: _Run, quick: bool):
     from railmodal.fem.analysis import build_model, compare_states, frame_modeset
 
     model = build_model(_fe_config(quick, true_system=True))
-    comparison = compare_states(model, n_modes=8, loads=list(DEMO_LOADS),
-                                steps=8 if quick else 24)
+    comparison = compare_states(model, n_modes=8, loads=list(DEMO_LOADS), steps=8 if quick else 24)
     frames = {}
     for load in DEMO_LOADS:
         frames[f"constrained {load}"] = frame_modeset(model, comparison, load)
-        write_modeset_json(run.path(f"true_system/frame_modes_constrained_{load}.json"),
-                           frames[f"constrained {load}"])
+        write_modeset_json(
+            run.path(f"true_system/frame_modes_constrained_{load}.json"),
+            frames[f"constrained {load}"],
+        )
     run.result.summary["true_system"] = {
-        "differences": [{"what": w, "model": m, "true": t, "why": y}
-                        for w, m, t, y in TRUE_SYSTEM],
+        "differences": [{"what": w, "model": m, "true": t, "why": y} for w, m, t, y in TRUE_SYSTEM],
         "n_dof": model.mesh.n_dof,
-        **{f"constrained_{load}_hz": [round(float(f), 2) for f in
-                                      frames[f"constrained {load}"].frequencies_hz[:4]]
-           for load in DEMO_LOADS},
+        **{
+            f"constrained_{load}_hz": [
+                round(float(f), 2) for f in frames[f"constrained {load}"].frequencies_hz[:4]
+            ]
+            for load in DEMO_LOADS
+        },
     }
     return frames
 
@@ -448,7 +458,8 @@ def _correlation(run: _Run, oma_results: dict, fe_frames: dict[str, ModeSet]):
         "the test frame is not the FE model: "
         + "; ".join(f"{w} {m} → {t} ({y})" for w, m, t, y in TRUE_SYSTEM)
         + "; plus the PolyMAX identification error. The free state adds the missing "
-        "boundary conditions.")
+        "boundary conditions."
+    )
     return correlations
 
 
@@ -506,16 +517,19 @@ def _sensor_wireframe(fe_model):
     index = {n: i for i, n in enumerate(names)}
     lines = []
     for side in (1.0, -1.0):
-        row = sorted((i for i, n in enumerate(names) if np.sign(xyz[i, 1]) == side),
-                     key=lambda i: -xyz[i, 0])
+        row = sorted(
+            (i for i, n in enumerate(names) if np.sign(xyz[i, 1]) == side), key=lambda i: -xyz[i, 0]
+        )
         lines += list(itertools.pairwise(row))
         if side == 1.0:
             left = row
         else:
             lines += [(left[0], row[0]), (left[-1], row[-1])]
     # a channel whose point is not in the FE sensor table is left out of the picture
-    dofs = [(node if node in index else "", "+" + axis)
-            for node, axis in (c.split(".") for c in ACCELEROMETERS)]
+    dofs = [
+        (node if node in index else "", "+" + axis)
+        for node, axis in (c.split(".") for c in ACCELEROMETERS)
+    ]
     return Wireframe(node_names=tuple(names), coordinates_m=xyz, lines=tuple(lines)), dofs
 
 
@@ -531,8 +545,7 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
             "vehicle preset": "metro",
             "accelerometers": ", ".join(ACCELEROMETERS),
             "synthetic damping (assumed)": list(SYNTHETIC_DAMPING),
-            "test article vs FE model": "; ".join(f"{w}: {m} → {t}" for w, m, t, _ in
-                                                  TRUE_SYSTEM),
+            "test article vs FE model": "; ".join(f"{w}: {m} → {t}" for w, m, t, _ in TRUE_SYSTEM),
             "speed range km/h": list(SPEED_RANGE_KMH),
             "wheel diameter m": WHEEL_DIAMETER_M,
         },
@@ -547,8 +560,13 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
     )
     wireframe, dofs = _sensor_wireframe(parts["fem_model"])
     for name, result in parts["oma"].items():
-        sections.oma_section(doc, result, title=f"Operational modal analysis — {name}",
-                             wireframe=wireframe, coordinate_dofs=dofs)
+        sections.oma_section(
+            doc,
+            result,
+            title=f"Operational modal analysis — {name}",
+            wireframe=wireframe,
+            coordinate_dofs=dofs,
+        )
     sections.oma_comparison_section(doc, parts["oma"])
     sections.correlation_section(doc, parts["correlation"])
     c = parts["correlation"]["constrained AW0"]
@@ -559,7 +577,8 @@ def _report(run: _Run, parts: dict[str, Any], quick: bool) -> Path:
         f"max {c.max_abs_deviation_percent:.2f} %, is the FE model's error on that article "
         "(plus the identification error); a user would conclude that the model's walls "
         "or its suspension stiffness need updating before the FE frequencies are used for "
-        "planning, and that the free model is no substitute for the constrained one.")
+        "planning, and that the free model is no substitute for the constrained one."
+    )
     sections.plan_section(doc, parts["plan"])
     path = run.path("report.html")
     doc.render(path)

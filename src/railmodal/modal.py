@@ -60,10 +60,10 @@ def pole_to_modal(pole: complex) -> tuple[float, float, float]:
     return magnitude / (2 * math.pi), abs(pole.imag) / (2 * math.pi), -pole.real / magnitude
 
 
-
 def _number_or_nan(value: Any) -> float:
     """Return ``value`` as a float, or NaN (computed by :class:`Mode`) when it is ``None``."""
     return math.nan if value is None else float(value)
+
 
 @dataclass(frozen=True, eq=False)
 class Mode:
@@ -111,13 +111,13 @@ class Mode:
                 field="frequency_hz",
             )
         if not math.isfinite(self.damping_ratio):
-            raise InputError(
-                f"must be finite, got {self.damping_ratio!r}", field="damping_ratio"
-            )
+            raise InputError(f"must be finite, got {self.damping_ratio!r}", field="damping_ratio")
         if self.damped_frequency_hz is None or math.isnan(self.damped_frequency_hz):
             zeta = self.damping_ratio
-            fd = 0.0 if self.overdamped or zeta >= 1 else self.frequency_hz * math.sqrt(
-                max(0.0, 1 - zeta * zeta)
+            fd = (
+                0.0
+                if self.overdamped or zeta >= 1
+                else self.frequency_hz * math.sqrt(max(0.0, 1 - zeta * zeta))
             )
             object.__setattr__(self, "damped_frequency_hz", fd)
 
@@ -473,8 +473,13 @@ class ModeSet(Sequence[Mode]):
                 coordinates = [f"c{i + 1}" for i in range(len(first))]
         modes = []
         known = {
-            "label", "frequency_hz", "damped_frequency_hz", "damping_ratio", "overdamped",
-            "dominant_share", "shape",
+            "label",
+            "frequency_hz",
+            "damped_frequency_hz",
+            "damping_ratio",
+            "overdamped",
+            "dominant_share",
+            "shape",
         }
         for index, entry in enumerate(raw_modes):
             where = f"modes[{index}]"

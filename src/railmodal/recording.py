@@ -478,7 +478,8 @@ class Recording:
         xr = require("xarray", "xarray", "Recording.to_xarray")
         sensitivity = [np.nan if c.sensitivity is None else c.sensitivity for c in self.channels]
         attrs: dict[str, str | int | float] = {
-            "sample_rate_hz": self.sample_rate_hz, "start_time_s": self.start_time_s
+            "sample_rate_hz": self.sample_rate_hz,
+            "start_time_s": self.start_time_s,
         }
         attrs.update({k: v for k, v in self.metadata.items() if isinstance(v, str | int | float)})
         return xr.DataArray(

@@ -134,8 +134,10 @@ class OmaConfig(_Strict):
         from railmodal.oma.stabilization import StabilizationCriteria
 
         values = self.model_dump(exclude_unset=True, exclude={"stabilization", "selection"})
-        for key, cls, target in (("stabilization", StabilizationCriteria, "criteria"),
-                                 ("selection", SelectionSettings, "selection")):
+        for key, cls, target in (
+            ("stabilization", StabilizationCriteria, "criteria"),
+            ("selection", SelectionSettings, "selection"),
+        ):
             raw = getattr(self, key)
             if not raw:
                 continue
@@ -150,8 +152,7 @@ class OmaConfig(_Strict):
         try:
             return OmaSettings(**values)
         except TypeError as exc:
-            raise InputError(f"not accepted by this railmodal's OMA: {exc}", field="oma") \
-                from None
+            raise InputError(f"not accepted by this railmodal's OMA: {exc}", field="oma") from None
 
 
 class WindowConfig(_Strict):
@@ -379,6 +380,9 @@ def load_alarm_plan(config: BatchConfig):
     names = {c.name for case in plan.cases for c in case.criteria}
     unknown = sorted(set(config.alarms.criteria or ()) - names)
     if unknown:
-        raise InputError(f"criteria {unknown} are not in the plan (have {sorted(names)})",
-                         source=path, field="alarms.criteria")
+        raise InputError(
+            f"criteria {unknown} are not in the plan (have {sorted(names)})",
+            source=path,
+            field="alarms.criteria",
+        )
     return plan

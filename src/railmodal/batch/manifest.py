@@ -141,9 +141,13 @@ def entry_from_mapping(data: dict[str, Any], base_dir: Path, where: str) -> Mani
     except ValidationError as exc:
         error = exc.errors()[0]
         field, _ = _field_path(tuple(error["loc"]), data, error["type"])
-        message = ("unknown column" if error["type"] == "extra_forbidden"
-                   else "required column is missing" if error["type"] == "missing"
-                   else str(error["msg"]).removeprefix("Value error, "))
+        message = (
+            "unknown column"
+            if error["type"] == "extra_forbidden"
+            else "required column is missing"
+            if error["type"] == "missing"
+            else str(error["msg"]).removeprefix("Value error, ")
+        )
         if message.startswith("[") and "] " in message:
             field, message = message[1:].split("] ", 1)
         if error["type"] not in ("extra_forbidden", "missing") and ", got " not in message:
@@ -187,8 +191,7 @@ def read_manifest(path: str | os.PathLike[str]) -> list[ManifestEntry]:
     if suffix == ".csv":
         reader = csv.DictReader(line for line in text.splitlines() if line.strip())
         if reader.fieldnames is None or "path" not in reader.fieldnames:
-            raise InputError("CSV manifest needs a header row with a 'path' column",
-                             source=source)
+            raise InputError("CSV manifest needs a header row with a 'path' column", source=source)
         rows = [dict(row) for row in reader]
     elif suffix in (".yaml", ".yml"):
         try:
@@ -198,12 +201,16 @@ def read_manifest(path: str | os.PathLike[str]) -> list[ManifestEntry]:
         if isinstance(data, dict) and "recordings" in data:
             data = data["recordings"]
         if not isinstance(data, list) or not all(isinstance(r, dict) for r in data):
-            raise InputError("expected a list of recordings (mappings with a 'path')",
-                             source=source, field="recordings")
+            raise InputError(
+                "expected a list of recordings (mappings with a 'path')",
+                source=source,
+                field="recordings",
+            )
         rows = data
     else:
-        raise InputError(f"unknown manifest format '{suffix}' (expected .csv, .yaml or .yml)",
-                         source=source)
+        raise InputError(
+            f"unknown manifest format '{suffix}' (expected .csv, .yaml or .yml)", source=source
+        )
     if not rows:
         raise InputError("manifest lists no recordings", source=source)
     entries = [
@@ -218,8 +225,11 @@ def _no_duplicates(entries: list[ManifestEntry], source: str) -> None:
     seen: dict[str, int] = {}
     for row, entry in enumerate(entries, start=1):
         if entry.path in seen:
-            raise InputError(f"recording listed twice (rows {seen[entry.path]} and {row}): "
-                             f"{entry.path}", source=source, field="path")
+            raise InputError(
+                f"recording listed twice (rows {seen[entry.path]} and {row}): {entry.path}",
+                source=source,
+                field="path",
+            )
         seen[entry.path] = row
 
 
@@ -243,9 +253,13 @@ def expand_glob(pattern: str) -> list[ManifestEntry]:
     """
     from railmodal.batch.windows import probe_recording
 
-    paths = sorted({str(Path(p).resolve()) for p in glob.glob(os.path.expanduser(pattern),
-                                                                recursive=True)
-                    if Path(p).is_file()})
+    paths = sorted(
+        {
+            str(Path(p).resolve())
+            for p in glob.glob(os.path.expanduser(pattern), recursive=True)
+            if Path(p).is_file()
+        }
+    )
     if not paths:
         raise InputError("no recording matches", source=pattern)
     entries = []

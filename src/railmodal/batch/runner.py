@@ -91,8 +91,11 @@ def _usable(recording: Any, path: str) -> tuple[Any, tuple[str, ...]]:
     cached = _WORKER_STATE.get("gated")
     if cached is None or cached[0] != key:
         gate = gate_channels(recording, source=path)
-        usable = recording if len(gate.usable) == recording.n_channels else \
-            recording.select(list(gate.usable))
+        usable = (
+            recording
+            if len(gate.usable) == recording.n_channels
+            else recording.select(list(gate.usable))
+        )
         findings = tuple(f"{path}: {finding.line()}" for finding in gate.findings)
         cached = (key, usable, findings)
         _WORKER_STATE["gated"] = cached
@@ -137,24 +140,32 @@ def process_block(jobs: Sequence[WindowJob], document: dict[str, Any]) -> list[W
     for job in jobs:
         start, cpu = time.perf_counter(), time.process_time()
         try:
-            segment = recording.data[:, job.start_sample:job.stop_sample]
-            oma = operational_modal_analysis(segment, recording.sample_rate_hz, settings,
-                                             channel_names=names)
+            segment = recording.data[:, job.start_sample : job.stop_sample]
+            oma = operational_modal_analysis(
+                segment, recording.sample_rate_hz, settings, channel_names=names
+            )
         except (RailmodalError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
             results.append(_failed(job, f"{type(exc).__name__}: {exc}"))
             continue
         modes = oma.modes.sorted()
         quality = {}
-        for name in ("frequency_std_hz", "damping_std", "mpc", "mpd", "complexity",
-                     "n_orders"):
+        for name in ("frequency_std_hz", "damping_std", "mpc", "mpd", "complexity", "n_orders"):
             if modes.modes and all(name in m.extra for m in modes):
                 quality[name] = np.array([float(m.extra[name]) for m in modes])
-        shapes = (modes.shapes if len(modes) else np.zeros((len(names), 0), complex))
-        results.append(WindowResult(
-            job.window_id, "done", modes.frequencies_hz, modes.damping_ratios, quality,
-            np.asarray(shapes, dtype=complex), tuple(modes.coordinates),
-            time.perf_counter() - start, time.process_time() - cpu,
-        ))
+        shapes = modes.shapes if len(modes) else np.zeros((len(names), 0), complex)
+        results.append(
+            WindowResult(
+                job.window_id,
+                "done",
+                modes.frequencies_hz,
+                modes.damping_ratios,
+                quality,
+                np.asarray(shapes, dtype=complex),
+                tuple(modes.coordinates),
+                time.perf_counter() - start,
+                time.process_time() - cpu,
+            )
+        )
     if results and findings:  # once per block; the driver prints each distinct line once
         results[0] = replace(results[0], findings=findings)
     return results
@@ -193,12 +204,19 @@ class _PoolEngine:
             context = multiprocessing.get_context("spawn")
         from railmodal.batch.lifeline import worker_initializer
 
-        return ProcessPoolExecutor(self.workers, mp_context=context,
-                                   initializer=worker_initializer, initargs=(os.getpid(),))
+        return ProcessPoolExecutor(
+            self.workers,
+            mp_context=context,
+            initializer=worker_initializer,
+            initargs=(os.getpid(),),
+        )
 
-    def run(self, blocks: list[Block], document: dict[str, Any],
-            refill: Callable[[], list[Block]] | None = None,
-            ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
+    def run(
+        self,
+        blocks: list[Block],
+        document: dict[str, Any],
+        refill: Callable[[], list[Block]] | None = None,
+    ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
         """Yield ``(block, results or exception)`` as blocks finish.
 
         ``refill`` is called whenever fewer blocks than workers are in flight; the blocks
@@ -217,8 +235,7 @@ class _PoolEngine:
             pool = self._executor
             broken = False
             try:
-                futures = {pool.submit(process_block, blocks[i], document): i
-                           for i in remaining}
+                futures = {pool.submit(process_block, blocks[i], document): i for i in remaining}
                 pending = set(futures)
                 while pending and not broken:
                     finished, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -251,12 +268,14 @@ class _PoolEngine:
                     self._executor = None
             if remaining:
                 self.fruitless = 0 if len(remaining) < before else self.fruitless + 1
-                logger.warning("a worker died; restarting the pool (%d blocks left)",
-                               len(remaining))
+                logger.warning(
+                    "a worker died; restarting the pool (%d blocks left)", len(remaining)
+                )
                 if self.fruitless >= self.max_fruitless_restarts:
                     raise RailmodalError(
                         f"the worker pool broke {self.fruitless} times in a row without "
-                        f"finishing a block; {len(remaining)} blocks left pending")
+                        f"finishing a block; {len(remaining)} blocks left pending"
+                    )
 
     def close(self) -> None:
         """Shut the pool down."""
@@ -273,9 +292,13 @@ class _DaskEngine:
         Client, LocalCluster = distributed.Client, distributed.LocalCluster
         self.cluster = None
         if scheduler == "local":
-            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
-                                        processes=True, host="127.0.0.1",
-                                        dashboard_address=None)
+            self.cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
             address = self.cluster.scheduler_address
         else:
             address = scheduler
@@ -284,24 +307,33 @@ class _DaskEngine:
         except (OSError, TimeoutError) as exc:
             if self.cluster is not None:
                 self.cluster.close()
-            raise InputError(f"cannot reach the Dask scheduler: {exc}", source=scheduler,
-                             field="scheduler") from None
+            raise InputError(
+                f"cannot reach the Dask scheduler: {exc}", source=scheduler, field="scheduler"
+            ) from None
         self.client.run(pin_blas_threads)
         n = len(self.client.scheduler_info().get("workers", {}))
         self.description = f"dask.distributed at {address}, {n} worker(s)"
 
-    def run(self, blocks: list[Block], document: dict[str, Any],
-            refill: Callable[[], list[Block]] | None = None,
-            ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
+    def run(
+        self,
+        blocks: list[Block],
+        document: dict[str, Any],
+        refill: Callable[[], list[Block]] | None = None,
+    ) -> Iterator[tuple[Block, list[WindowResult] | BaseException]]:
         """Yield ``(block, results or exception)`` as blocks finish (``refill`` unused: the
         driver leases the next round when this one is done)."""
         from distributed import as_completed
 
         futures = {}
         for i, block in enumerate(blocks):
-            future = self.client.submit(process_block, block, document, pure=False,
-                                        retries=2, key=f"railmodal-block-{i}-{os.getpid()}"
-                                        f"-{time.time_ns()}")
+            future = self.client.submit(
+                process_block,
+                block,
+                document,
+                pure=False,
+                retries=2,
+                key=f"railmodal-block-{i}-{os.getpid()}-{time.time_ns()}",
+            )
             futures[future] = i
         for future in as_completed(list(futures)):
             try:
@@ -393,8 +425,9 @@ class BatchPlan:
     changed: tuple[str, ...] = ()
 
 
-def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
-               store: ResultStore) -> BatchPlan:
+def plan_batch(
+    entries: Sequence[ManifestEntry], config: BatchConfig, store: ResultStore
+) -> BatchPlan:
     """Register recordings and their windows in the catalogue (idempotent).
 
     A recording is identified by its path, size and content hash (see
@@ -431,11 +464,19 @@ def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
                 store.set_fingerprint(int(row["id"]), fp)
             elif row["content_hash"] != fp.content_hash or row["size_bytes"] != fp.size_bytes:
                 info = _probe(entry, config)
-                store.replace_recording(int(row["id"]), entry, info.sample_rate_hz,
-                                        info.n_samples, info.channel_names, fp)
+                store.replace_recording(
+                    int(row["id"]),
+                    entry,
+                    info.sample_rate_hz,
+                    info.n_samples,
+                    info.channel_names,
+                    fp,
+                )
                 changed.append(entry.path)
-                logger.warning("%s: the file changed since its results were stored; "
-                               "processing it again", entry.path)
+                logger.warning(
+                    "%s: the file changed since its results were stored; processing it again",
+                    entry.path,
+                )
             elif row.get("mtime_ns") != fp.mtime_ns:
                 store.set_fingerprint(int(row["id"]), fp)
             continue
@@ -446,10 +487,10 @@ def plan_batch(entries: Sequence[ManifestEntry], config: BatchConfig,
     windows = []
     for entry in entries:
         row = known[entry.path]
-        for window in plan_windows(int(row["n_samples"]), float(row["sample_rate_hz"]),
-                                   config.windows):
-            windows.append((ids[entry.path], window.index, window.start_sample,
-                            window.stop_sample))
+        for window in plan_windows(
+            int(row["n_samples"]), float(row["sample_rate_hz"]), config.windows
+        ):
+            windows.append((ids[entry.path], window.index, window.start_sample, window.stop_sample))
     store.add_windows(config_hash, windows)
     return BatchPlan(config_hash, [ids[e.path] for e in entries], tuple(changed))
 
@@ -459,8 +500,9 @@ def _probe(entry: ManifestEntry, config: BatchConfig) -> Any:
     if config.channels:
         missing = [c for c in config.channels if c not in info.channel_names]
         if missing:
-            raise InputError(f"channels {missing} not in the recording",
-                             source=entry.path, field="channels")
+            raise InputError(
+                f"channels {missing} not in the recording", source=entry.path, field="channels"
+            )
     return info
 
 
@@ -481,8 +523,11 @@ def make_blocks(jobs: Sequence[WindowJob], block_size: int) -> list[Block]:
     """
     blocks: list[Block] = []
     for job in jobs:
-        if blocks and blocks[-1][0].recording_id == job.recording_id \
-                and len(blocks[-1]) < block_size:
+        if (
+            blocks
+            and blocks[-1][0].recording_id == job.recording_id
+            and len(blocks[-1]) < block_size
+        ):
             blocks[-1].append(job)
         else:
             blocks.append([job])
@@ -556,8 +601,12 @@ def run_batch(
     n_pending = len(store.pending_jobs(config_hash, recording_ids, retry_failed=retry_failed))
     total = store.count_windows(config_hash, recording_ids)
     skipped = total - n_pending
-    run_id = store.start_run(config_hash, CODE_VERSION, ",".join(e.path for e in entries[:3])
-                             + (" …" if len(entries) > 3 else ""), total)
+    run_id = store.start_run(
+        config_hash,
+        CODE_VERSION,
+        ",".join(e.path for e in entries[:3]) + (" …" if len(entries) > 3 else ""),
+        total,
+    )
     n_done = n_failed = 0
     errors: list[str] = []
     findings: dict[str, None] = {}  # distinct lines, in order of arrival
@@ -572,8 +621,14 @@ def run_batch(
 
     def lease() -> list[Block]:
         """Lease the next windows (two blocks per worker) to this driver."""
-        jobs = store.claim_jobs(config_hash, recording_ids, owner, limit=size * 2 * workers,
-                                retry_failed=retry_failed, exclude=raised | in_flight)
+        jobs = store.claim_jobs(
+            config_hash,
+            recording_ids,
+            owner,
+            limit=size * 2 * workers,
+            retry_failed=retry_failed,
+            exclude=raised | in_flight,
+        )
         in_flight.update(job.window_id for job in jobs)
         return make_blocks(jobs, size)
 
@@ -586,20 +641,24 @@ def run_batch(
                 # imported before the first result, so that a missing pyarrow stops the run
                 require("pyarrow.parquet", "batch", "the per-window shape files (Parquet)")
 
-                engine = _PoolEngine(workers) if scheduler is None else \
-                    _DaskEngine(scheduler, workers)
+                engine = (
+                    _PoolEngine(workers) if scheduler is None else _DaskEngine(scheduler, workers)
+                )
                 engine_name = engine.description
             for block, outcome in engine.run(blocks, document, refill=lease):
                 in_flight.difference_update(job.window_id for job in block)
                 if isinstance(outcome, BaseException):
-                    errors.append(f"{block[0].path} windows {block[0].window_index}–"
-                                  f"{block[-1].window_index}: {type(outcome).__name__}: "
-                                  f"{outcome}")
+                    errors.append(
+                        f"{block[0].path} windows {block[0].window_index}–"
+                        f"{block[-1].window_index}: {type(outcome).__name__}: "
+                        f"{outcome}"
+                    )
                     raised.update(job.window_id for job in block)
                     continue
                 indices = {job.window_id: job.window_index for job in block}
-                store.commit_block(config_hash, CODE_VERSION, block[0].recording_id,
-                                   indices, outcome)
+                store.commit_block(
+                    config_hash, CODE_VERSION, block[0].recording_id, indices, outcome
+                )
                 store.renew_leases(owner)
                 n_done += sum(r.status == "done" for r in outcome)
                 n_failed += sum(r.status == "failed" for r in outcome)
@@ -617,5 +676,17 @@ def run_batch(
     elapsed = time.perf_counter() - start
     store.finish_run(run_id, n_done + n_failed)
     left, elsewhere = store.count_pending(config_hash, recording_ids, owner)
-    return RunSummary(config_hash, total, skipped, n_done, n_failed, left, elapsed,
-                      engine_name, tuple(errors), elsewhere, plan.changed, tuple(findings))
+    return RunSummary(
+        config_hash,
+        total,
+        skipped,
+        n_done,
+        n_failed,
+        left,
+        elapsed,
+        engine_name,
+        tuple(errors),
+        elsewhere,
+        plan.changed,
+        tuple(findings),
+    )

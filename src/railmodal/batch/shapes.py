@@ -44,13 +44,15 @@ def write_shapes(path: Path, blocks: Sequence[tuple[int, np.ndarray, Sequence[st
     def cat(parts: list[np.ndarray], dtype: type) -> np.ndarray:
         return np.concatenate(parts) if parts else np.zeros(0, dtype)
 
-    table = pa.table({
-        "window_index": pa.array(cat(window, np.int32)),
-        "mode_index": pa.array(cat(mode, np.int16)),
-        "channel": pa.array(channel, type=pa.string()),
-        "real": pa.array(cat(real, np.float64)),
-        "imag": pa.array(cat(imag, np.float64)),
-    })
+    table = pa.table(
+        {
+            "window_index": pa.array(cat(window, np.int32)),
+            "mode_index": pa.array(cat(mode, np.int16)),
+            "channel": pa.array(channel, type=pa.string()),
+            "real": pa.array(cat(real, np.float64)),
+            "imag": pa.array(cat(imag, np.float64)),
+        }
+    )
     with atomic_path(path, suffix=".parquet.tmp") as tmp:
         pq.write_table(table, tmp, compression="zstd")
         with open(tmp, "rb") as handle:

@@ -65,20 +65,23 @@ MODE_COLUMNS = ("frequency_std_hz", "damping_std", "mpc", "mpd", "complexity", "
 metadata = sa.MetaData()
 
 settings_table = sa.Table(
-    "settings", metadata,
+    "settings",
+    metadata,
     sa.Column("key", sa.String(64), primary_key=True),
     sa.Column("value", sa.Text, nullable=False),
 )
 
 configs_table = sa.Table(
-    "configs", metadata,
+    "configs",
+    metadata,
     sa.Column("config_hash", sa.String(64), primary_key=True),
     sa.Column("config_json", sa.Text, nullable=False),
     sa.Column("created_at", sa.String(40), nullable=False),
 )
 
 runs_table = sa.Table(
-    "runs", metadata,
+    "runs",
+    metadata,
     sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
     sa.Column("config_hash", sa.String(64), nullable=False),
     sa.Column("code_version", sa.String(40), nullable=False),
@@ -90,7 +93,8 @@ runs_table = sa.Table(
 )
 
 recordings_table = sa.Table(
-    "recordings", metadata,
+    "recordings",
+    metadata,
     sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
     sa.Column("path", sa.Text, nullable=False, unique=True),
     sa.Column("vehicle", sa.String(100), nullable=False, default=""),
@@ -109,7 +113,8 @@ recordings_table = sa.Table(
 )
 
 windows_table = sa.Table(
-    "windows", metadata,
+    "windows",
+    metadata,
     sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
     sa.Column("recording_id", sa.Integer, sa.ForeignKey("recordings.id"), nullable=False),
     sa.Column("config_hash", sa.String(64), nullable=False),
@@ -132,7 +137,8 @@ windows_table = sa.Table(
 sa.Index("ix_windows_status", windows_table.c.config_hash, windows_table.c.status)
 
 modes_table = sa.Table(
-    "modes", metadata,
+    "modes",
+    metadata,
     sa.Column("window_id", sa.Integer, sa.ForeignKey("windows.id"), primary_key=True),
     sa.Column("mode_index", sa.Integer, primary_key=True),
     sa.Column("frequency_hz", sa.Float, nullable=False),
@@ -142,18 +148,28 @@ modes_table = sa.Table(
 
 
 _UPDATE_WINDOW = (
-    windows_table.update().where(windows_table.c.id == sa.bindparam("wid")).values(
-        status=sa.bindparam("new_status"), code_version=sa.bindparam("version"),
-        error=sa.bindparam("message"), n_modes=sa.bindparam("count"),
-        shapes_file=sa.bindparam("file"), elapsed_s=sa.bindparam("wall"),
-        cpu_s=sa.bindparam("cpu"), updated_at=sa.bindparam("now"), lease_owner=None,
-        lease_expires=None)
+    windows_table.update()
+    .where(windows_table.c.id == sa.bindparam("wid"))
+    .values(
+        status=sa.bindparam("new_status"),
+        code_version=sa.bindparam("version"),
+        error=sa.bindparam("message"),
+        n_modes=sa.bindparam("count"),
+        shapes_file=sa.bindparam("file"),
+        elapsed_s=sa.bindparam("wall"),
+        cpu_s=sa.bindparam("cpu"),
+        updated_at=sa.bindparam("now"),
+        lease_owner=None,
+        lease_expires=None,
+    )
 )
 
 #: Columns added after the first release: (table, column) added to older stores on open.
 _ADDED_COLUMNS = (
-    (recordings_table, "size_bytes"), (recordings_table, "mtime_ns"),
-    (recordings_table, "content_hash"), (windows_table, "lease_owner"),
+    (recordings_table, "size_bytes"),
+    (recordings_table, "mtime_ns"),
+    (recordings_table, "content_hash"),
+    (windows_table, "lease_owner"),
     (windows_table, "lease_expires"),
 )
 
@@ -186,8 +202,7 @@ def store_errors(location: str) -> Iterator[None]:
     try:
         yield
     except sa.exc.SQLAlchemyError as exc:
-        raise InputError(f"the store cannot be used: {_first_line(exc)}",
-                         source=location) from None
+        raise InputError(f"the store cannot be used: {_first_line(exc)}", source=location) from None
 
 
 def _check_sqlite_file(db_path: Path, create: bool) -> None:
@@ -199,14 +214,11 @@ def _check_sqlite_file(db_path: Path, create: bool) -> None:
             with open(db_path, "rb") as handle:
                 header = handle.read(16)
         except OSError as exc:
-            raise InputError(f"cannot read the store: {exc.strerror}", source=db_path) \
-                from None
+            raise InputError(f"cannot read the store: {exc.strerror}", source=db_path) from None
         if header and header != SQLITE_HEADER:
-            raise InputError("not a railmodal batch store (not an SQLite database)",
-                             source=db_path)
+            raise InputError("not a railmodal batch store (not an SQLite database)", source=db_path)
         if create and not os.access(db_path, os.W_OK):
-            raise InputError("the store is read-only; cannot record results",
-                             source=db_path)
+            raise InputError("the store is read-only; cannot record results", source=db_path)
     if create:
         from railmodal.io.atomic import prepare_output_dir
 
@@ -337,8 +349,7 @@ class Fingerprint:
     content_hash: str
 
 
-def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = None
-                ) -> Fingerprint:
+def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = None) -> Fingerprint:
     """Size, modification time and content hash of a file.
 
     The hash (BLAKE2b-160 over the whole file) is computed again only when the size or the
@@ -365,24 +376,28 @@ def fingerprint(path: str | os.PathLike[str], known: dict[str, Any] | None = Non
 
     try:
         info = os.stat(path)
-        if known and known.get("content_hash") and known.get("size_bytes") == info.st_size \
-                and known.get("mtime_ns") == info.st_mtime_ns:
+        if (
+            known
+            and known.get("content_hash")
+            and known.get("size_bytes") == info.st_size
+            and known.get("mtime_ns") == info.st_mtime_ns
+        ):
             return Fingerprint(info.st_size, info.st_mtime_ns, str(known["content_hash"]))
         digest = hashlib.blake2b(digest_size=20)
         with open(path, "rb") as handle:
             while chunk := handle.read(1 << 20):
                 digest.update(chunk)
     except OSError as exc:
-        raise InputError(f"cannot read the recording: {exc.strerror}",
-                         source=os.fspath(path)) from None
+        raise InputError(
+            f"cannot read the recording: {exc.strerror}", source=os.fspath(path)
+        ) from None
     return Fingerprint(info.st_size, info.st_mtime_ns, digest.hexdigest())
 
 
 def _fingerprint_values(fp: Fingerprint | None) -> dict[str, Any]:
     if fp is None:
         return {"size_bytes": None, "mtime_ns": None, "content_hash": None}
-    return {"size_bytes": fp.size_bytes, "mtime_ns": fp.mtime_ns,
-            "content_hash": fp.content_hash}
+    return {"size_bytes": fp.size_bytes, "mtime_ns": fp.mtime_ns, "content_hash": fp.content_hash}
 
 
 def _now() -> str:
@@ -433,8 +448,12 @@ class ResultStore:
         Create the tables when missing (False: the store must exist).
     """
 
-    def __init__(self, location: str | os.PathLike[str], shapes_dir: str | os.PathLike[str]
-                 | None = None, create: bool = True) -> None:
+    def __init__(
+        self,
+        location: str | os.PathLike[str],
+        shapes_dir: str | os.PathLike[str] | None = None,
+        create: bool = True,
+    ) -> None:
         self.url = store_url(location)
         self.location = str(location)
         url = sa.engine.make_url(self.url)
@@ -443,8 +462,9 @@ class ResultStore:
         if self.is_sqlite:
             db_path = Path(url.database or "")
             if not create and not db_path.is_file():
-                raise InputError("no store at this path (run `railmodal batch run` first)",
-                                 source=db_path)
+                raise InputError(
+                    "no store at this path (run `railmodal batch run` first)", source=db_path
+                )
             _check_sqlite_file(db_path, create)
             self.engine: Engine = sa.create_engine(self.url)
             sa.event.listen(self.engine, "connect", _on_sqlite_connect)
@@ -452,8 +472,9 @@ class ResultStore:
             try:
                 self.engine = sa.create_engine(self.url, pool_pre_ping=True)
             except (sa.exc.ArgumentError, ImportError) as exc:
-                raise InputError(f"cannot use this database URL: {exc}",
-                                 source=self.location) from None
+                raise InputError(
+                    f"cannot use this database URL: {exc}", source=self.location
+                ) from None
         try:
             inspector = sa.inspect(self.engine)
             tables = set(inspector.get_table_names())
@@ -466,15 +487,18 @@ class ResultStore:
                 if foreign:
                     raise InputError(
                         f"not a railmodal batch store (it holds other tables: "
-                        f"{', '.join(sorted(foreign)[:5])})", source=self.location)
+                        f"{', '.join(sorted(foreign)[:5])})",
+                        source=self.location,
+                    )
             if create:  # (reading commands use no column added since, so they need no
                 self._create_tables()  # write access to an older store)
                 self._add_missing_columns()
             self.shapes_dir = self._resolve_shapes_dir(shapes_dir, db_path)
         except sa.exc.SQLAlchemyError as exc:
             self.engine.dispose()
-            raise InputError(f"cannot open the store: {_first_line(exc)}",
-                             source=self.location) from None
+            raise InputError(
+                f"cannot open the store: {_first_line(exc)}", source=self.location
+            ) from None
         except InputError:
             self.engine.dispose()
             raise
@@ -489,8 +513,7 @@ class ResultStore:
             try:
                 metadata.create_all(self.engine)
                 return
-            except (sa.exc.OperationalError, sa.exc.IntegrityError,
-                    sa.exc.ProgrammingError) as exc:
+            except (sa.exc.OperationalError, sa.exc.IntegrityError, sa.exc.ProgrammingError) as exc:
                 if "already exists" not in str(exc) or attempt == 4:
                     raise
                 time.sleep(0.05 * (attempt + 1))
@@ -507,19 +530,19 @@ class ResultStore:
             kind = table.c[column].type.compile(dialect=self.engine.dialect)
             try:
                 with self.engine.begin() as conn:
-                    conn.exec_driver_sql(
-                        f"ALTER TABLE {table.name} ADD COLUMN {column} {kind}")
+                    conn.exec_driver_sql(f"ALTER TABLE {table.name} ADD COLUMN {column} {kind}")
             except (sa.exc.OperationalError, sa.exc.ProgrammingError) as exc:
-                if "duplicate column" not in str(exc).lower() and \
-                        "already exists" not in str(exc):
+                if "duplicate column" not in str(exc).lower() and "already exists" not in str(exc):
                     raise  # another driver added it at the same time otherwise
 
     # -- set-up --------------------------------------------------------------------------
-    def _resolve_shapes_dir(self, given: str | os.PathLike[str] | None,
-                            db_path: Path | None) -> Path:
+    def _resolve_shapes_dir(
+        self, given: str | os.PathLike[str] | None, db_path: Path | None
+    ) -> Path:
         with self.engine.begin() as conn:
-            row = conn.execute(sa.select(settings_table.c.value).where(
-                settings_table.c.key == "shapes_dir")).first()
+            row = conn.execute(
+                sa.select(settings_table.c.value).where(settings_table.c.key == "shapes_dir")
+            ).first()
             if row is not None and given is None:
                 stored = Path(row[0])
                 if db_path is not None and not stored.is_absolute():
@@ -530,16 +553,23 @@ class ResultStore:
             elif db_path is not None:
                 folder = db_path.parent / f"{db_path.stem}_shapes"
             else:
-                raise InputError("a PostgreSQL store needs --shapes-dir (a folder for the "
-                                 "Parquet shape files) when it is created", field="shapes_dir")
-            value = (os.path.relpath(folder, db_path.parent) if db_path is not None
-                     else str(folder))
+                raise InputError(
+                    "a PostgreSQL store needs --shapes-dir (a folder for the "
+                    "Parquet shape files) when it is created",
+                    field="shapes_dir",
+                )
+            value = os.path.relpath(folder, db_path.parent) if db_path is not None else str(folder)
             if row is None:
-                conn.execute(self._insert_ignore(settings_table, ["key"]),
-                             [{"key": "shapes_dir", "value": value}])
+                conn.execute(
+                    self._insert_ignore(settings_table, ["key"]),
+                    [{"key": "shapes_dir", "value": value}],
+                )
             elif given is not None and Path(row[0]) != Path(value):
-                conn.execute(settings_table.update().where(
-                    settings_table.c.key == "shapes_dir").values(value=value))
+                conn.execute(
+                    settings_table.update()
+                    .where(settings_table.c.key == "shapes_dir")
+                    .values(value=value)
+                )
         return folder
 
     def _insert_ignore(self, table: sa.Table, keys: Sequence[str]) -> Any:
@@ -564,11 +594,16 @@ class ResultStore:
             The JSON-ready analysis configuration it stands for.
         """
         with self.engine.begin() as conn:
-            conn.execute(self._insert_ignore(configs_table, ["config_hash"]), [{
-                "config_hash": config_hash,
-                "config_json": json.dumps(document, sort_keys=True),
-                "created_at": _now(),
-            }])
+            conn.execute(
+                self._insert_ignore(configs_table, ["config_hash"]),
+                [
+                    {
+                        "config_hash": config_hash,
+                        "config_json": json.dumps(document, sort_keys=True),
+                        "created_at": _now(),
+                    }
+                ],
+            )
 
     def known_recordings(self) -> dict[str, dict[str, Any]]:
         """Return the rows of ``recordings`` by path.
@@ -582,8 +617,11 @@ class ResultStore:
             rows = conn.execute(sa.select(recordings_table)).mappings().all()
         return {row["path"]: dict(row) for row in rows}
 
-    def add_recordings(self, rows: Iterable[tuple[ManifestEntry, float, int, Sequence[str]]],
-                       fingerprints: dict[str, Fingerprint] | None = None) -> dict[str, int]:
+    def add_recordings(
+        self,
+        rows: Iterable[tuple[ManifestEntry, float, int, Sequence[str]]],
+        fingerprints: dict[str, Fingerprint] | None = None,
+    ) -> dict[str, int]:
         """Insert recordings (entry, sample rate Hz, samples, channels) if new; ids by path.
 
         An existing row keeps its values (see :meth:`replace_recording` for a file whose
@@ -602,10 +640,16 @@ class ResultStore:
             Path → catalogue id, for every row given.
         """
         fingerprints = fingerprints or {}
-        values = [{**entry.to_dict(), "sample_rate_hz": float(fs), "n_samples": int(n),
-                   "channels_json": json.dumps(list(channels)),
-                   **_fingerprint_values(fingerprints.get(entry.path))}
-                  for entry, fs, n, channels in rows]
+        values = [
+            {
+                **entry.to_dict(),
+                "sample_rate_hz": float(fs),
+                "n_samples": int(n),
+                "channels_json": json.dumps(list(channels)),
+                **_fingerprint_values(fingerprints.get(entry.path)),
+            }
+            for entry, fs, n, channels in rows
+        ]
         with self.engine.begin() as conn:
             for chunk in _chunks(values, 500):
                 conn.execute(self._insert_ignore(recordings_table, ["path"]), chunk)
@@ -623,12 +667,21 @@ class ResultStore:
             Its size (bytes), modification time (ns) and content hash.
         """
         with self.engine.begin() as conn:
-            conn.execute(recordings_table.update().where(recordings_table.c.id == recording_id)
-                         .values(**_fingerprint_values(fingerprint)))
+            conn.execute(
+                recordings_table.update()
+                .where(recordings_table.c.id == recording_id)
+                .values(**_fingerprint_values(fingerprint))
+            )
 
-    def replace_recording(self, recording_id: int, entry: ManifestEntry, sample_rate_hz: float,
-                          n_samples: int, channels: Sequence[str],
-                          fingerprint: Fingerprint) -> None:
+    def replace_recording(
+        self,
+        recording_id: int,
+        entry: ManifestEntry,
+        sample_rate_hz: float,
+        n_samples: int,
+        channels: Sequence[str],
+        fingerprint: Fingerprint,
+    ) -> None:
         """Replace a recording whose file now holds other data.
 
         Its windows and modes are forgotten (all configurations) and its new properties
@@ -654,16 +707,29 @@ class ResultStore:
             ids = sa.select(w.c.id).where(w.c.recording_id == recording_id)
             conn.execute(m.delete().where(m.c.window_id.in_(ids)))
             conn.execute(w.delete().where(w.c.recording_id == recording_id))
-            conn.execute(recordings_table.update().where(recordings_table.c.id == recording_id)
-                         .values(**entry.to_dict(), sample_rate_hz=float(sample_rate_hz),
-                                 n_samples=int(n_samples),
-                                 channels_json=json.dumps(list(channels)),
-                                 **_fingerprint_values(fingerprint)))
+            conn.execute(
+                recordings_table.update()
+                .where(recordings_table.c.id == recording_id)
+                .values(
+                    **entry.to_dict(),
+                    sample_rate_hz=float(sample_rate_hz),
+                    n_samples=int(n_samples),
+                    channels_json=json.dumps(list(channels)),
+                    **_fingerprint_values(fingerprint),
+                )
+            )
 
     # -- leases --------------------------------------------------------------------------
-    def claim_jobs(self, config_hash: str, recording_ids: Sequence[int], owner: str,
-                   limit: int, retry_failed: bool = False, exclude: Iterable[int] = (),
-                   lease_s: float = LEASE_S) -> list[WindowJob]:
+    def claim_jobs(
+        self,
+        config_hash: str,
+        recording_ids: Sequence[int],
+        owner: str,
+        limit: int,
+        retry_failed: bool = False,
+        exclude: Iterable[int] = (),
+        lease_s: float = LEASE_S,
+    ) -> list[WindowJob]:
         """Lease up to ``limit`` windows to ``owner`` and return them.
 
         A window can be leased when it is pending (or failed with ``retry_failed``) and has
@@ -699,26 +765,62 @@ class ResultStore:
         ids = list(recording_ids)
         excluded = list(exclude)
         with self.engine.connect() as conn:
-            owners = [row[0] for row in conn.execute(
-                sa.select(w.c.lease_owner).distinct().where(
-                    w.c.config_hash == config_hash, w.c.status.in_(statuses),
-                    w.c.lease_owner.is_not(None), w.c.lease_expires >= now))]
+            owners = [
+                row[0]
+                for row in conn.execute(
+                    sa.select(w.c.lease_owner)
+                    .distinct()
+                    .where(
+                        w.c.config_hash == config_hash,
+                        w.c.status.in_(statuses),
+                        w.c.lease_owner.is_not(None),
+                        w.c.lease_expires >= now,
+                    )
+                )
+            ]
         gone = [o for o in owners if o != owner and _owner_gone(o)]
-        free = sa.or_(w.c.lease_owner.is_(None), w.c.lease_expires < now,
-                      w.c.lease_owner == owner, w.c.lease_owner.in_(gone or [""]))
-        candidates = (sa.select(w.c.id).where(
-            w.c.config_hash == config_hash, w.c.status.in_(statuses),
-            w.c.recording_id.in_(ids), free, w.c.id.not_in(excluded or [-1]))
-            .order_by(w.c.recording_id, w.c.window_index).limit(int(limit)))
+        free = sa.or_(
+            w.c.lease_owner.is_(None),
+            w.c.lease_expires < now,
+            w.c.lease_owner == owner,
+            w.c.lease_owner.in_(gone or [""]),
+        )
+        candidates = (
+            sa.select(w.c.id)
+            .where(
+                w.c.config_hash == config_hash,
+                w.c.status.in_(statuses),
+                w.c.recording_id.in_(ids),
+                free,
+                w.c.id.not_in(excluded or [-1]),
+            )
+            .order_by(w.c.recording_id, w.c.window_index)
+            .limit(int(limit))
+        )
         with self.engine.begin() as conn:
-            conn.execute(w.update().where(w.c.id.in_(candidates.scalar_subquery()))
-                         .values(lease_owner=owner, lease_expires=now + lease_s))
-            query = (sa.select(w.c.id, w.c.recording_id, r.c.path, w.c.window_index,
-                               w.c.start_sample, w.c.stop_sample)
-                     .join(r, r.c.id == w.c.recording_id)
-                     .where(w.c.config_hash == config_hash, w.c.status.in_(statuses),
-                            w.c.lease_owner == owner, w.c.id.not_in(excluded or [-1]))
-                     .order_by(w.c.recording_id, w.c.window_index))
+            conn.execute(
+                w.update()
+                .where(w.c.id.in_(candidates.scalar_subquery()))
+                .values(lease_owner=owner, lease_expires=now + lease_s)
+            )
+            query = (
+                sa.select(
+                    w.c.id,
+                    w.c.recording_id,
+                    r.c.path,
+                    w.c.window_index,
+                    w.c.start_sample,
+                    w.c.stop_sample,
+                )
+                .join(r, r.c.id == w.c.recording_id)
+                .where(
+                    w.c.config_hash == config_hash,
+                    w.c.status.in_(statuses),
+                    w.c.lease_owner == owner,
+                    w.c.id.not_in(excluded or [-1]),
+                )
+                .order_by(w.c.recording_id, w.c.window_index)
+            )
             return [WindowJob(*row) for row in conn.execute(query)]
 
     def renew_leases(self, owner: str, lease_s: float = LEASE_S) -> None:
@@ -733,8 +835,11 @@ class ResultStore:
         """
         w = windows_table
         with self.engine.begin() as conn:
-            conn.execute(w.update().where(w.c.lease_owner == owner)
-                         .values(lease_expires=time.time() + lease_s))
+            conn.execute(
+                w.update()
+                .where(w.c.lease_owner == owner)
+                .values(lease_expires=time.time() + lease_s)
+            )
 
     def release_leases(self, owner: str) -> None:
         """Give back the windows ``owner`` leased but did not finish.
@@ -746,11 +851,15 @@ class ResultStore:
         """
         w = windows_table
         with self.engine.begin() as conn:
-            conn.execute(w.update().where(w.c.lease_owner == owner)
-                         .values(lease_owner=None, lease_expires=None))
+            conn.execute(
+                w.update()
+                .where(w.c.lease_owner == owner)
+                .values(lease_owner=None, lease_expires=None)
+            )
 
-    def count_pending(self, config_hash: str, recording_ids: Sequence[int],
-                      owner: str) -> tuple[int, int]:
+    def count_pending(
+        self, config_hash: str, recording_ids: Sequence[int], owner: str
+    ) -> tuple[int, int]:
         """Count the pending windows of these recordings in one query.
 
         Parameters
@@ -770,21 +879,30 @@ class ResultStore:
         w = windows_table
         now = time.time()
         with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(w.c.lease_owner, w.c.lease_expires, sa.func.count())
-                                .where(w.c.config_hash == config_hash, w.c.status == "pending",
-                                       w.c.recording_id.in_(list(recording_ids)))
-                                .group_by(w.c.lease_owner, w.c.lease_expires)).all()
+            rows = conn.execute(
+                sa.select(w.c.lease_owner, w.c.lease_expires, sa.func.count())
+                .where(
+                    w.c.config_hash == config_hash,
+                    w.c.status == "pending",
+                    w.c.recording_id.in_(list(recording_ids)),
+                )
+                .group_by(w.c.lease_owner, w.c.lease_expires)
+            ).all()
         left = elsewhere = 0
         for who, expires, n in rows:
-            if who is not None and who != owner and expires is not None and expires >= now \
-                    and not _owner_gone(who):
+            if (
+                who is not None
+                and who != owner
+                and expires is not None
+                and expires >= now
+                and not _owner_gone(who)
+            ):
                 elsewhere += int(n)
             else:
                 left += int(n)
         return left, elsewhere
 
-    def add_windows(self, config_hash: str,
-                    windows: Iterable[tuple[int, int, int, int]]) -> int:
+    def add_windows(self, config_hash: str, windows: Iterable[tuple[int, int, int, int]]) -> int:
         """Insert ``(recording id, index, start sample, stop sample)`` as pending if new.
 
         Parameters
@@ -799,19 +917,36 @@ class ResultStore:
         int
             Number of rows now in the catalogue for this hash.
         """
-        values = [{"recording_id": rid, "config_hash": config_hash, "window_index": index,
-                   "start_sample": start, "stop_sample": stop, "status": "pending",
-                   "updated_at": _now()} for rid, index, start, stop in windows]
+        values = [
+            {
+                "recording_id": rid,
+                "config_hash": config_hash,
+                "window_index": index,
+                "start_sample": start,
+                "stop_sample": stop,
+                "status": "pending",
+                "updated_at": _now(),
+            }
+            for rid, index, start, stop in windows
+        ]
         keys = ["recording_id", "config_hash", "window_index"]
         with self.engine.begin() as conn:
             for chunk in _chunks(values, 500):
                 conn.execute(self._insert_ignore(windows_table, keys), chunk)
-            return int(conn.execute(sa.select(sa.func.count()).select_from(windows_table)
-                                    .where(windows_table.c.config_hash == config_hash))
-                       .scalar_one())
+            return int(
+                conn.execute(
+                    sa.select(sa.func.count())
+                    .select_from(windows_table)
+                    .where(windows_table.c.config_hash == config_hash)
+                ).scalar_one()
+            )
 
-    def pending_jobs(self, config_hash: str, recording_ids: Iterable[int] | None = None,
-                     retry_failed: bool = False) -> list[WindowJob]:
+    def pending_jobs(
+        self,
+        config_hash: str,
+        recording_ids: Iterable[int] | None = None,
+        retry_failed: bool = False,
+    ) -> list[WindowJob]:
         """Return the windows of this hash still to process, by recording and index.
 
         Parameters
@@ -830,11 +965,19 @@ class ResultStore:
         """
         w, r = windows_table, recordings_table
         statuses = ["pending", "failed"] if retry_failed else ["pending"]
-        query = (sa.select(w.c.id, w.c.recording_id, r.c.path, w.c.window_index,
-                           w.c.start_sample, w.c.stop_sample)
-                 .join(r, r.c.id == w.c.recording_id)
-                 .where(w.c.config_hash == config_hash, w.c.status.in_(statuses))
-                 .order_by(w.c.recording_id, w.c.window_index))
+        query = (
+            sa.select(
+                w.c.id,
+                w.c.recording_id,
+                r.c.path,
+                w.c.window_index,
+                w.c.start_sample,
+                w.c.stop_sample,
+            )
+            .join(r, r.c.id == w.c.recording_id)
+            .where(w.c.config_hash == config_hash, w.c.status.in_(statuses))
+            .order_by(w.c.recording_id, w.c.window_index)
+        )
         if recording_ids is not None:
             ids = list(recording_ids)
             query = query.where(w.c.recording_id.in_(ids))
@@ -858,14 +1001,20 @@ class ResultStore:
         """
         w = windows_table
         with self.engine.connect() as conn:
-            return int(conn.execute(
-                sa.select(sa.func.count()).select_from(w)
-                .where(w.c.config_hash == config_hash,
-                       w.c.recording_id.in_(list(recording_ids)))).scalar_one())
+            return int(
+                conn.execute(
+                    sa.select(sa.func.count())
+                    .select_from(w)
+                    .where(
+                        w.c.config_hash == config_hash, w.c.recording_id.in_(list(recording_ids))
+                    )
+                ).scalar_one()
+            )
 
     # -- results -------------------------------------------------------------------------
-    def shapes_path(self, config_hash: str, recording_id: int,
-                    window_indices: Sequence[int]) -> str:
+    def shapes_path(
+        self, config_hash: str, recording_id: int, window_indices: Sequence[int]
+    ) -> str:
         """Return the relative Parquet path of a block.
 
         The windows it holds name it uniquely.
@@ -893,8 +1042,14 @@ class ResultStore:
             key += "-" + digest.hexdigest()[:10]
         return f"{config_hash[:16]}/rec{recording_id:06d}/{key}.parquet"
 
-    def commit_block(self, config_hash: str, code_version: str, recording_id: int,
-                     window_indices: dict[int, int], results: Sequence[WindowResult]) -> None:
+    def commit_block(
+        self,
+        config_hash: str,
+        code_version: str,
+        recording_id: int,
+        window_indices: dict[int, int],
+        results: Sequence[WindowResult],
+    ) -> None:
         """Store the results of a block of windows of one recording.
 
         The shapes go to one Parquet file (atomic write); then, in one transaction, the
@@ -916,39 +1071,50 @@ class ResultStore:
         from railmodal.batch.shapes import write_shapes
 
         done = [r for r in results if r.status == "done"]
-        relative = self.shapes_path(config_hash, recording_id,
-                                    [window_indices[r.window_id] for r in results])
+        relative = self.shapes_path(
+            config_hash, recording_id, [window_indices[r.window_id] for r in results]
+        )
         if done:
-            write_shapes(self.shapes_dir / relative,
-                         [(window_indices[r.window_id], r.shapes, r.channels) for r in done])
+            write_shapes(
+                self.shapes_dir / relative,
+                [(window_indices[r.window_id], r.shapes, r.channels) for r in done],
+            )
         mode_rows = []
         for result in done:
             for k in range(len(result.frequencies_hz)):
                 row: dict[str, int | float | None] = {
-                       "window_id": result.window_id, "mode_index": k,
-                       "frequency_hz": float(result.frequencies_hz[k]),
-                       "damping_ratio": float(result.damping_ratios[k])}
+                    "window_id": result.window_id,
+                    "mode_index": k,
+                    "frequency_hz": float(result.frequencies_hz[k]),
+                    "damping_ratio": float(result.damping_ratios[k]),
+                }
                 for name in MODE_COLUMNS:
                     values = result.quality.get(name)
                     row[name] = None if values is None else _finite(values[k])
                 mode_rows.append(row)
         now = _now()
         ids = [r.window_id for r in results]
-        updates = [{
-            "wid": r.window_id, "new_status": r.status, "version": code_version,
-            "message": r.error or None,
-            "count": len(r.frequencies_hz) if r.status == "done" else None,
-            "file": relative if r.status == "done" else None,
-            "wall": float(r.elapsed_s), "cpu": float(r.cpu_s), "now": now,
-        } for r in results]
+        updates = [
+            {
+                "wid": r.window_id,
+                "new_status": r.status,
+                "version": code_version,
+                "message": r.error or None,
+                "count": len(r.frequencies_hz) if r.status == "done" else None,
+                "file": relative if r.status == "done" else None,
+                "wall": float(r.elapsed_s),
+                "cpu": float(r.cpu_s),
+                "now": now,
+            }
+            for r in results
+        ]
         with self.engine.begin() as conn:
             conn.execute(modes_table.delete().where(modes_table.c.window_id.in_(ids)))
             if mode_rows:
                 conn.execute(modes_table.insert(), mode_rows)
             conn.execute(_UPDATE_WINDOW, updates)
 
-    def start_run(self, config_hash: str, code_version: str, source: str,
-                  n_windows: int) -> int:
+    def start_run(self, config_hash: str, code_version: str, source: str, n_windows: int) -> int:
         """Record the start of a run.
 
         Parameters
@@ -968,9 +1134,15 @@ class ResultStore:
             The run's id.
         """
         with self.engine.begin() as conn:
-            result = conn.execute(runs_table.insert().values(
-                config_hash=config_hash, code_version=code_version, source=source,
-                started_at=_now(), n_windows=n_windows))
+            result = conn.execute(
+                runs_table.insert().values(
+                    config_hash=config_hash,
+                    code_version=code_version,
+                    source=source,
+                    started_at=_now(),
+                    n_windows=n_windows,
+                )
+            )
             key = result.inserted_primary_key
             if key is None:  # a table with an integer primary key always returns one
                 raise RuntimeError("the database returned no id for the new run")
@@ -987,8 +1159,11 @@ class ResultStore:
             Windows processed by the run.
         """
         with self.engine.begin() as conn:
-            conn.execute(runs_table.update().where(runs_table.c.id == run_id)
-                         .values(finished_at=_now(), n_processed=n_processed))
+            conn.execute(
+                runs_table.update()
+                .where(runs_table.c.id == run_id)
+                .values(finished_at=_now(), n_processed=n_processed)
+            )
 
     def remove_orphan_shapes(self, min_age_s: float = 600.0) -> int:
         """Delete Parquet files (and stray temporary files) no stored window refers to.
@@ -1008,9 +1183,14 @@ class ResultStore:
 
         cutoff = time.time() - min_age_s
         with self.engine.connect() as conn:
-            used = {row[0] for row in conn.execute(
-                sa.select(windows_table.c.shapes_file).distinct()
-                .where(windows_table.c.shapes_file.is_not(None)))}
+            used = {
+                row[0]
+                for row in conn.execute(
+                    sa.select(windows_table.c.shapes_file)
+                    .distinct()
+                    .where(windows_table.c.shapes_file.is_not(None))
+                )
+            }
         removed = 0
         if not self.shapes_dir.is_dir():
             return 0
@@ -1033,9 +1213,11 @@ class ResultStore:
             The hashes.
         """
         with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(runs_table.c.config_hash, sa.func.max(runs_table.c.id))
-                                .group_by(runs_table.c.config_hash)
-                                .order_by(sa.func.max(runs_table.c.id).desc())).all()
+            rows = conn.execute(
+                sa.select(runs_table.c.config_hash, sa.func.max(runs_table.c.id))
+                .group_by(runs_table.c.config_hash)
+                .order_by(sa.func.max(runs_table.c.id).desc())
+            ).all()
         return [row[0] for row in rows]
 
     def status_counts(self, config_hash: str | None = None) -> list[dict[str, Any]]:
@@ -1052,11 +1234,14 @@ class ResultStore:
             One row per group with its count.
         """
         w, r = windows_table, recordings_table
-        query = (sa.select(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status,
-                           sa.func.count().label("n"))
-                 .join(r, r.c.id == w.c.recording_id)
-                 .group_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status)
-                 .order_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status))
+        query = (
+            sa.select(
+                w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status, sa.func.count().label("n")
+            )
+            .join(r, r.c.id == w.c.recording_id)
+            .group_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status)
+            .order_by(w.c.config_hash, r.c.vehicle, r.c.condition, w.c.status)
+        )
         if config_hash:
             query = query.where(w.c.config_hash == config_hash)
         with self.engine.connect() as conn:
@@ -1072,8 +1257,10 @@ class ResultStore:
             times, windows planned and processed.
         """
         with self.engine.connect() as conn:
-            return [dict(row) for row in conn.execute(
-                sa.select(runs_table).order_by(runs_table.c.id)).mappings()]
+            return [
+                dict(row)
+                for row in conn.execute(sa.select(runs_table).order_by(runs_table.c.id)).mappings()
+            ]
 
     def failures(self, config_hash: str, limit: int = 20) -> list[dict[str, Any]]:
         """Return the failed windows with their error message.
@@ -1091,10 +1278,13 @@ class ResultStore:
             One row per failed window (recording, index, message).
         """
         w, r = windows_table, recordings_table
-        query = (sa.select(r.c.path, w.c.window_index, w.c.error)
-                 .join(r, r.c.id == w.c.recording_id)
-                 .where(w.c.config_hash == config_hash, w.c.status == "failed")
-                 .order_by(r.c.path, w.c.window_index).limit(limit))
+        query = (
+            sa.select(r.c.path, w.c.window_index, w.c.error)
+            .join(r, r.c.id == w.c.recording_id)
+            .where(w.c.config_hash == config_hash, w.c.status == "failed")
+            .order_by(r.c.path, w.c.window_index)
+            .limit(limit)
+        )
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(query).mappings()]
 
@@ -1112,15 +1302,32 @@ class ResultStore:
             One row per window.
         """
         w, r = windows_table, recordings_table
-        query = (sa.select(w.c.id.label("window_id"), w.c.window_index, w.c.start_sample,
-                           w.c.stop_sample, w.c.status, w.c.n_modes, w.c.shapes_file,
-                           w.c.code_version, w.c.error, r.c.id.label("recording_id"),
-                           r.c.path, r.c.vehicle, r.c.bogie, r.c.condition, r.c.speed_kmh,
-                           r.c.timestamp, r.c.wheel_state, r.c.wheel_diameter_m,
-                           r.c.sample_rate_hz)
-                 .join(r, r.c.id == w.c.recording_id)
-                 .where(w.c.config_hash == config_hash)
-                 .order_by(r.c.timestamp, r.c.path, w.c.window_index))
+        query = (
+            sa.select(
+                w.c.id.label("window_id"),
+                w.c.window_index,
+                w.c.start_sample,
+                w.c.stop_sample,
+                w.c.status,
+                w.c.n_modes,
+                w.c.shapes_file,
+                w.c.code_version,
+                w.c.error,
+                r.c.id.label("recording_id"),
+                r.c.path,
+                r.c.vehicle,
+                r.c.bogie,
+                r.c.condition,
+                r.c.speed_kmh,
+                r.c.timestamp,
+                r.c.wheel_state,
+                r.c.wheel_diameter_m,
+                r.c.sample_rate_hz,
+            )
+            .join(r, r.c.id == w.c.recording_id)
+            .where(w.c.config_hash == config_hash)
+            .order_by(r.c.timestamp, r.c.path, w.c.window_index)
+        )
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(query).mappings()]
 
@@ -1138,9 +1345,12 @@ class ResultStore:
             Window id, mode index, frequency (Hz), damping ratio and quality columns.
         """
         m, w = modes_table, windows_table
-        query = (sa.select(m).join(w, w.c.id == m.c.window_id)
-                 .where(w.c.config_hash == config_hash)
-                 .order_by(m.c.window_id, m.c.mode_index))
+        query = (
+            sa.select(m)
+            .join(w, w.c.id == m.c.window_id)
+            .where(w.c.config_hash == config_hash)
+            .order_by(m.c.window_id, m.c.mode_index)
+        )
         with self.engine.connect() as conn:
             return [dict(row) for row in conn.execute(query).mappings()]
 
@@ -1165,8 +1375,11 @@ class ResultStore:
         from railmodal.batch.shapes import read_shapes
         from railmodal.batch.tracking import WindowModes
 
-        windows = [w for w in self.window_table(config_hash)
-                   if w["status"] == "done" and (vehicle is None or w["vehicle"] == vehicle)]
+        windows = [
+            w
+            for w in self.window_table(config_hash)
+            if w["status"] == "done" and (vehicle is None or w["vehicle"] == vehicle)
+        ]
         wanted = {w["window_id"] for w in windows}
         modes: dict[int, list[dict[str, Any]]] = {}
         for row in self.mode_rows(config_hash):
@@ -1186,12 +1399,26 @@ class ResultStore:
             time = None
             if w["timestamp"]:
                 time = datetime.fromisoformat(w["timestamp"]) + timedelta(
-                    seconds=w["start_sample"] / w["sample_rate_hz"])
-            out.append(WindowModes(
-                w["window_id"], w["path"], w["window_index"], w["vehicle"], w["bogie"],
-                w["condition"], w["wheel_state"], w["speed_kmh"], w["wheel_diameter_m"], time,
-                np.array([r["frequency_hz"] for r in rows]),
-                np.array([r["damping_ratio"] for r in rows]), shapes, tuple(names)))
+                    seconds=w["start_sample"] / w["sample_rate_hz"]
+                )
+            out.append(
+                WindowModes(
+                    w["window_id"],
+                    w["path"],
+                    w["window_index"],
+                    w["vehicle"],
+                    w["bogie"],
+                    w["condition"],
+                    w["wheel_state"],
+                    w["speed_kmh"],
+                    w["wheel_diameter_m"],
+                    time,
+                    np.array([r["frequency_hz"] for r in rows]),
+                    np.array([r["damping_ratio"] for r in rows]),
+                    shapes,
+                    tuple(names),
+                )
+            )
         return out
 
     def latest_config_hash(self) -> str:
@@ -1234,8 +1461,7 @@ class ResultStore:
             return self.latest_config_hash()
         matches = [h for h in self.config_hashes() if h.startswith(prefix)]
         if len(matches) != 1:
-            raise InputError(f"{len(matches)} configurations match {prefix!r}",
-                             field="config_hash")
+            raise InputError(f"{len(matches)} configurations match {prefix!r}", field="config_hash")
         return matches[0]
 
 
@@ -1246,4 +1472,4 @@ def _finite(value: Any) -> float | None:
 
 def _chunks(values: list[dict[str, Any]], size: int) -> Iterable[list[dict[str, Any]]]:
     for start in range(0, len(values), size):
-        yield values[start:start + size]
+        yield values[start : start + size]

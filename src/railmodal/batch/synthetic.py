@@ -77,7 +77,8 @@ class FleetSpec:
     frequencies_hz: tuple[float, ...] = (43.8, 62.0, 102.6)
     damping_ratios: tuple[float, ...] = (0.012, 0.008, 0.020)
     drift_per_day: dict[str, tuple[float, ...]] = field(
-        default_factory=lambda: {"V2": (-0.004, 0.0, 0.0)})
+        default_factory=lambda: {"V2": (-0.004, 0.0, 0.0)}
+    )
     load_mass_ratio: float = 0.08
     noise_ratio: float = 0.05
     speed_kmh: float = 80.0
@@ -87,8 +88,7 @@ class FleetSpec:
     @property
     def n_windows(self) -> int:
         """Total windows of the fleet."""
-        return len(self.vehicles) * len(self.conditions) * self.days * \
-            self.windows_per_recording
+        return len(self.vehicles) * len(self.conditions) * self.days * self.windows_per_recording
 
     def true_frequencies_hz(self, vehicle: str, condition: str, day: int) -> np.ndarray:
         """Return the true mode frequencies of a vehicle in a load condition on a day.
@@ -146,29 +146,53 @@ def write_fleet(spec: FleetSpec, folder: str | os.PathLike[str]) -> Path:
         shapes = _shapes(spec, v)
         for c, condition in enumerate(spec.conditions):
             for day in range(spec.days):
-                model = ModalModel(spec.true_frequencies_hz(vehicle, condition, day),
-                                   np.asarray(spec.damping_ratios), shapes)
+                model = ModalModel(
+                    spec.true_frequencies_hz(vehicle, condition, day),
+                    np.asarray(spec.damping_ratios),
+                    shapes,
+                )
                 settings = AmbientSettings(
                     sample_rate_hz=spec.sample_rate_hz,
                     duration_s=spec.windows_per_recording * spec.window_length_s,
-                    noise_ratio=spec.noise_ratio)
-                recording = ambient_accelerations(model, settings,
-                                                  rng=np.random.default_rng([spec.seed, v, c, day]))
+                    noise_ratio=spec.noise_ratio,
+                )
+                recording = ambient_accelerations(
+                    model, settings, rng=np.random.default_rng([spec.seed, v, c, day])
+                )
                 stamp = (start + timedelta(days=day, hours=2 * c)).isoformat()
                 name = f"{vehicle}_{condition}_day{day:02d}.npz"
                 buffer = io.BytesIO()
-                np.savez(buffer, data=recording.data.astype(np.float32),
-                         fs=spec.sample_rate_hz, channels=np.array(names),
-                         vehicle=vehicle, bogie="B1", condition=condition,
-                         speed_kmh=spec.speed_kmh, timestamp=stamp, wheel_state="in service",
-                         wheel_diameter_m=0.84)
+                np.savez(
+                    buffer,
+                    data=recording.data.astype(np.float32),
+                    fs=spec.sample_rate_hz,
+                    channels=np.array(names),
+                    vehicle=vehicle,
+                    bogie="B1",
+                    condition=condition,
+                    speed_kmh=spec.speed_kmh,
+                    timestamp=stamp,
+                    wheel_state="in service",
+                    wheel_diameter_m=0.84,
+                )
                 atomic_write_bytes(out / name, buffer.getvalue())
-                rows.append([name, vehicle, "B1", condition, spec.speed_kmh, stamp,
-                             "in service", 0.84])
+                rows.append(
+                    [name, vehicle, "B1", condition, spec.speed_kmh, stamp, "in service", 0.84]
+                )
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(["path", "vehicle", "bogie", "condition", "speed_kmh", "timestamp",
-                     "wheel_state", "wheel_diameter_m"])
+    writer.writerow(
+        [
+            "path",
+            "vehicle",
+            "bogie",
+            "condition",
+            "speed_kmh",
+            "timestamp",
+            "wheel_state",
+            "wheel_diameter_m",
+        ]
+    )
     writer.writerows(rows)
     manifest = out / "manifest.csv"
     atomic_write_text(manifest, text.getvalue())

@@ -167,8 +167,9 @@ def _mac(a: np.ndarray, b: np.ndarray) -> float:
     return float(num / den) if den > 0 else math.nan
 
 
-def _common(shape: np.ndarray, names: tuple[str, ...], ref: np.ndarray,
-            ref_names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+def _common(
+    shape: np.ndarray, names: tuple[str, ...], ref: np.ndarray, ref_names: tuple[str, ...]
+) -> tuple[np.ndarray, np.ndarray]:
     if names == ref_names:
         return shape, ref
     index = {n: i for i, n in enumerate(ref_names)}
@@ -216,15 +217,16 @@ def track_group(windows: Sequence[WindowModes], settings: TrackingConfig) -> lis
         cost = np.full((len(tracks), n_modes), big)
         macs = np.full((len(tracks), n_modes), math.nan)
         for t, track in enumerate(tracks):
-            ref = float(np.median(track.frequencies[-settings.reference_windows:]))
+            ref = float(np.median(track.frequencies[-settings.reference_windows :]))
             for m in range(n_modes):
                 rel = abs(window.frequencies_hz[m] - ref) / ref
                 if rel > tol:
                     continue
                 mac = math.nan
                 if track.shape is not None and window.shapes.size:
-                    a, b = _common(window.shapes[:, m], window.channels, track.shape,
-                                   track.channels)
+                    a, b = _common(
+                        window.shapes[:, m], window.channels, track.shape, track.channels
+                    )
                     mac = _mac(a, b) if a.size else math.nan
                     if not math.isnan(mac) and mac < min_mac:
                         continue
@@ -265,8 +267,9 @@ def _time_key(window: WindowModes) -> tuple:
     return (stamp, window.path, window.window_index)
 
 
-def track_modes(windows: Sequence[WindowModes], settings: TrackingConfig
-                ) -> dict[GroupKey, list[Track]]:
+def track_modes(
+    windows: Sequence[WindowModes], settings: TrackingConfig
+) -> dict[GroupKey, list[Track]]:
     """Track the modes of every (vehicle, bogie, condition) group.
 
     Parameters
@@ -284,8 +287,10 @@ def track_modes(windows: Sequence[WindowModes], settings: TrackingConfig
     groups: dict[GroupKey, list[WindowModes]] = {}
     for window in windows:
         groups.setdefault(window.group, []).append(window)
-    return {key: track_group(sorted(members, key=_time_key), settings)
-            for key, members in sorted(groups.items())}
+    return {
+        key: track_group(sorted(members, key=_time_key), settings)
+        for key, members in sorted(groups.items())
+    }
 
 
 # ---------------------------------------------------------------------------------------
@@ -349,11 +354,19 @@ def trend_rows(track: Track) -> list[TrendRow]:
     for path, points in by_path.items():
         f = np.array([p.frequency_hz for p in points])
         first = points[0].window
-        rows.append(TrendRow(
-            *track.group, track.number, path, first.time, first.speed_kmh, len(points),
-            float(np.median(f)), float(np.std(f, ddof=1)) if f.size > 1 else 0.0,
-            float(np.median([p.damping_ratio for p in points])),
-        ))
+        rows.append(
+            TrendRow(
+                *track.group,
+                track.number,
+                path,
+                first.time,
+                first.speed_kmh,
+                len(points),
+                float(np.median(f)),
+                float(np.std(f, ddof=1)) if f.size > 1 else 0.0,
+                float(np.median([p.damping_ratio for p in points])),
+            )
+        )
     return rows
 
 
@@ -401,9 +414,13 @@ class ForbiddenBand:
     label: str
 
 
-def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number: int,
-                    speed_kmh: float | None, diameter_m: float | None
-                    ) -> list[ForbiddenBand]:
+def forbidden_bands(
+    alarms: AlarmConfig,
+    plan: FrequencyPlan | None,
+    mode_number: int,
+    speed_kmh: float | None,
+    diameter_m: float | None,
+) -> list[ForbiddenBand]:
     """Forbidden mode-frequency bands for one mode at one speed and wheel diameter.
 
     Parameters
@@ -424,8 +441,10 @@ def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number
     list of ForbiddenBand
         The fixed bands, then the plan's bands at this speed (Hz).
     """
-    bands = [ForbiddenBand(float(lo), float(hi), f"band {lo:g}–{hi:g} Hz")
-             for lo, hi in alarms.avoid_bands_hz]
+    bands = [
+        ForbiddenBand(float(lo), float(hi), f"band {lo:g}–{hi:g} Hz")
+        for lo, hi in alarms.avoid_bands_hz
+    ]
     if plan is None or speed_kmh is None:
         return bands
     criteria: dict[str, IsolationCriterion] = {}
@@ -443,9 +462,13 @@ def forbidden_bands(alarms: AlarmConfig, plan: FrequencyPlan | None, mode_number
                     continue
                 for e in lines[k]:
                     if e > 0:
-                        bands.append(ForbiddenBand(
-                            float(e / criterion.upper_factor), float(e / criterion.lower_factor),
-                            f"{excitation.name} {order} {e:.1f} Hz {criterion.name}"))
+                        bands.append(
+                            ForbiddenBand(
+                                float(e / criterion.upper_factor),
+                                float(e / criterion.lower_factor),
+                                f"{excitation.name} {order} {e:.1f} Hz {criterion.name}",
+                            )
+                        )
     return bands
 
 
@@ -521,8 +544,9 @@ def _smallest_margin(frequency: float, bands: Sequence[ForbiddenBand]) -> tuple[
     return best, label
 
 
-def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
-                 plan: FrequencyPlan | None = None) -> DriftStatus:
+def drift_status(
+    track: Track, tracking: TrackingConfig, alarms: AlarmConfig, plan: FrequencyPlan | None = None
+) -> DriftStatus:
     """Compute the drift, margins and alarm level of one track (see module notes).
 
     Parameters
@@ -546,10 +570,10 @@ def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
     k = tracking.baseline_windows
     baseline, latest = float(np.median(f[:k])), float(np.median(f[-k:]))
     first, last = track.points[0].window, track.points[-1].window
-    base_bands = forbidden_bands(alarms, plan, track.number, first.speed_kmh,
-                                 first.wheel_diameter_m)
-    last_bands = forbidden_bands(alarms, plan, track.number, last.speed_kmh,
-                                 last.wheel_diameter_m)
+    base_bands = forbidden_bands(
+        alarms, plan, track.number, first.speed_kmh, first.wheel_diameter_m
+    )
+    last_bands = forbidden_bands(alarms, plan, track.number, last.speed_kmh, last.wheel_diameter_m)
     base_margin, _ = _smallest_margin(baseline, base_bands)
     margin, label = _smallest_margin(latest, last_bands)
     drift = 100.0 * (latest - baseline) / baseline
@@ -561,10 +585,20 @@ def drift_status(track: Track, tracking: TrackingConfig, alarms: AlarmConfig,
         reasons.append(f"drift {drift:+.2f} %")
     if reasons:
         level = "alarm"
-    elif margin < alarms.warn_margin_percent and \
-            base_margin - margin >= alarms.closing_percent:
+    elif margin < alarms.warn_margin_percent and base_margin - margin >= alarms.closing_percent:
         level = "warning"
         reasons.append(f"closing on {label}")
-    return DriftStatus(*track.group, track.number, len(track.points), baseline, latest, drift,
-                       slope_hz_per_day(track), base_margin, margin, label, level,
-                       tuple(reasons))
+    return DriftStatus(
+        *track.group,
+        track.number,
+        len(track.points),
+        baseline,
+        latest,
+        drift,
+        slope_hz_per_day(track),
+        base_margin,
+        margin,
+        label,
+        level,
+        tuple(reasons),
+    )

@@ -27,7 +27,12 @@ from railmodal.io.readers.npz import npz_scalars, probe_npz
 from railmodal.recording import Recording
 
 METADATA_KEYS = (
-    "vehicle", "bogie", "condition", "speed_kmh", "timestamp", "wheel_state",
+    "vehicle",
+    "bogie",
+    "condition",
+    "speed_kmh",
+    "timestamp",
+    "wheel_state",
     "wheel_diameter_m",
 )
 """Scalar metadata keys read from NPZ recordings."""
@@ -97,8 +102,8 @@ def plan_windows(n_samples: int, sample_rate_hz: float, config: WindowConfig) ->
     length = round(config.length_s * sample_rate_hz)
     if length < 16:
         raise InputError(
-            f"a window of {config.length_s} s at {sample_rate_hz:g} Hz holds fewer than 16 "
-            "samples", field="windows.length_s",
+            f"a window of {config.length_s} s at {sample_rate_hz:g} Hz holds fewer than 16 samples",
+            field="windows.length_s",
         )
     hop = max(1, round(length * (1.0 - config.overlap)))
     minimum = max(16, int(np.ceil(config.min_length_fraction * length)))
@@ -134,8 +139,12 @@ def probe_recording(path: str | Path) -> RecordingInfo:
     if source.suffix.lower() == ".npz":
         return RecordingInfo(*probe_npz(source, METADATA_KEYS))
     recording = load_recording(source)
-    return RecordingInfo(recording.sample_rate_hz, recording.n_samples,
-                         tuple(recording.channel_names), dict(recording.metadata))
+    return RecordingInfo(
+        recording.sample_rate_hz,
+        recording.n_samples,
+        tuple(recording.channel_names),
+        dict(recording.metadata),
+    )
 
 
 def load_recording(path: str | Path, channels: Sequence[str] | None = None) -> Recording:
@@ -162,8 +171,13 @@ def load_recording(path: str | Path, channels: Sequence[str] | None = None) -> R
     recording = read_recording(source, check=False)
     if source.suffix.lower() == ".npz":
         extra = npz_scalars(source, METADATA_KEYS)
-        recording = Recording(recording.data, recording.sample_rate_hz, recording.channels,
-                              recording.start_time_s, {**recording.metadata, **extra})
+        recording = Recording(
+            recording.data,
+            recording.sample_rate_hz,
+            recording.channels,
+            recording.start_time_s,
+            {**recording.metadata, **extra},
+        )
     if channels:
         try:
             recording = recording.select(list(channels))

@@ -148,8 +148,7 @@ def _one_line(text: str) -> str:
 
 
 #: Options whose value ``-`` sends a document to standard output.
-_DOCUMENT_OPTIONS = ("--json", "--csv", "--report", "--out", "--stabilization", "--chart",
-                     "--plot")
+_DOCUMENT_OPTIONS = ("--json", "--csv", "--report", "--out", "--stabilization", "--chart", "--plot")
 
 
 #: Options that name an output file or folder.

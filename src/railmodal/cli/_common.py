@@ -46,9 +46,7 @@ class CliState:
             if self.messages_to_stderr:
                 self._console = Console(stderr=True, highlight=False)
             else:
-                self._console = Console(
-                    highlight=False, width=None if sys.stdout.isatty() else 120
-                )
+                self._console = Console(highlight=False, width=None if sys.stdout.isatty() else 120)
         return self._console
 
     @property

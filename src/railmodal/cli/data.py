@@ -119,8 +119,11 @@ def info(
         values = np.asarray(recording.data[row], dtype=np.float64)
         finite = values[np.isfinite(values)]
         with np.errstate(over="ignore", invalid="ignore"):  # 1e308 samples: inf, not a warning
-            rms = (float(np.sqrt(np.mean((finite - finite.mean()) ** 2))) if finite.size
-                   else float("nan"))
+            rms = (
+                float(np.sqrt(np.mean((finite - finite.mean()) ** 2)))
+                if finite.size
+                else float("nan")
+            )
         rows.append(
             {
                 **recording.channel_table()[row],
@@ -178,12 +181,17 @@ def info(
 
 
 def _check_prepare_options(
-    highpass: float | None, lowpass: float | None, decimate: int | None,
+    highpass: float | None,
+    lowpass: float | None,
+    decimate: int | None,
     resample: float | None,
 ) -> None:
     """Refuse filter, decimation and resampling options that cannot be meant."""
-    for option, value in (("--highpass", highpass), ("--lowpass", lowpass),
-                          ("--resample", resample)):
+    for option, value in (
+        ("--highpass", highpass),
+        ("--lowpass", lowpass),
+        ("--resample", resample),
+    ):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise InputError(f"{option} {value:g}: expected a frequency > 0 Hz")
     if decimate is not None and decimate < 1:
@@ -263,8 +271,9 @@ def convert(
 
     window = _segment_option(segment)
     target_format = output_format(target, to_format)
-    _check_prepare_options(steps["highpass"], steps["lowpass"], steps["decimate"],
-                           steps["resample"])
+    _check_prepare_options(
+        steps["highpass"], steps["lowpass"], steps["decimate"], steps["resample"]
+    )
     check_output_target(target)  # before reading: a bad target wastes no work
     recording = _read(source, fmt, rate, channels, check=True)
     for issue in recording.checks.warnings if recording.checks else ():

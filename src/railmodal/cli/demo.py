@@ -51,8 +51,9 @@ def demo(out_dir: str, quick: bool, no_report: bool) -> None:
         (
             "test article",
             "not the FE model: "
-            + "; ".join(f"{d['what']} {d['model']} → {d['true']}"
-                        for d in s["true_system"]["differences"]),
+            + "; ".join(
+                f"{d['what']} {d['model']} → {d['true']}" for d in s["true_system"]["differences"]
+            ),
         ),
         *[
             (f"PolyMAX {name}", ", ".join(f"{f:g}" for f in freqs) + " Hz")

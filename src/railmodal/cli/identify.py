@@ -18,22 +18,55 @@ def identify() -> None:
 
 @identify.command("decay")
 @click.argument("recording", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write the identified modes (both methods) to this JSON file.")
-@click.option("--start", "start_s", type=float, default=None,
-              help="Start of the free decay in s on the recording's time axis (skip the "
-                   "impact transient). Default: the first sample.")
+@click.option(
+    "--json",
+    "json_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Write the identified modes (both methods) to this JSON file.",
+)
+@click.option(
+    "--start",
+    "start_s",
+    type=float,
+    default=None,
+    help="Start of the free decay in s on the recording's time axis (skip the "
+    "impact transient). Default: the first sample.",
+)
 @click.option("--stop", "stop_s", type=float, default=None, help="End of the window in s.")
-@click.option("--fmin", "fmin_hz", type=float, default=0.3, show_default=True,
-              help="Lowest frequency of interest in Hz.")
-@click.option("--fmax", "fmax_hz", type=float, default=20.0, show_default=True,
-              help="Highest frequency of interest in Hz.")
-@click.option("--channels", multiple=True,
-              help="Channels to use, by name (comma-separated or repeated). Default: all.")
-@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Write PNG figures (time histories, spectrum, stabilization) here.")
-@click.option("--report", "report_out", type=click.Path(dir_okay=False, path_type=Path),
-              default=None, help="Write an interactive, offline HTML report.")
+@click.option(
+    "--fmin",
+    "fmin_hz",
+    type=float,
+    default=0.3,
+    show_default=True,
+    help="Lowest frequency of interest in Hz.",
+)
+@click.option(
+    "--fmax",
+    "fmax_hz",
+    type=float,
+    default=20.0,
+    show_default=True,
+    help="Highest frequency of interest in Hz.",
+)
+@click.option(
+    "--channels",
+    multiple=True,
+    help="Channels to use, by name (comma-separated or repeated). Default: all.",
+)
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Write PNG figures (time histories, spectrum, stabilization) here.",
+)
+@click.option(
+    "--report",
+    "report_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write an interactive, offline HTML report.",
+)
 def decay(
     recording: Path,
     json_out: Path | None,
@@ -58,8 +91,9 @@ def decay(
     if not (math.isfinite(fmin_hz) and fmin_hz >= 0):
         raise InputError(f"expected a frequency ≥ 0 Hz, got {fmin_hz:g}", field="--fmin")
     if not (math.isfinite(fmax_hz) and fmax_hz > fmin_hz):
-        raise InputError(f"expected a frequency above --fmin {fmin_hz:g} Hz, got "
-                         f"{fmax_hz:g}", field="--fmax")
+        raise InputError(
+            f"expected a frequency above --fmin {fmin_hz:g} Hz, got {fmax_hz:g}", field="--fmax"
+        )
     for target in (json_out, report_out):  # refuse a bad target before the analysis
         if target is not None:
             check_output_target(target)
@@ -69,8 +103,14 @@ def decay(
     names = [n.strip() for item in channels for n in item.split(",") if n.strip()]
     with progress_bar() as progress:
         result = identify_free_decay(
-            data, channels=names or None, start_s=start_s, stop_s=stop_s, fmin_hz=fmin_hz,
-            fmax_hz=fmax_hz, progress=progress, source_name=str(recording),
+            data,
+            channels=names or None,
+            start_s=start_s,
+            stop_s=stop_s,
+            fmin_hz=fmin_hz,
+            fmax_hz=fmax_hz,
+            progress=progress,
+            source_name=str(recording),
         )
     for finding in result.findings:
         click.echo(f"railmodal: warning: {finding.line()}", err=True)
@@ -105,12 +145,15 @@ def decay(
         unit = selected.channels[0].unit or "unit"
         written = [
             plot_time_histories(
-                plots_dir / "decay_time.png", selected.data, selected.sample_rate_hz,
-                selected.channel_names, start_time_s=selected.start_time_s,
-                analysis_start_s=result.start_s, unit=unit,
+                plots_dir / "decay_time.png",
+                selected.data,
+                selected.sample_rate_hz,
+                selected.channel_names,
+                start_time_s=selected.start_time_s,
+                analysis_start_s=result.start_s,
+                unit=unit,
             ),
-            plot_spectrum_peaks(plots_dir / "decay_spectrum.png", result.fft,
-                                result.parametric),
+            plot_spectrum_peaks(plots_dir / "decay_spectrum.png", result.fft, result.parametric),
             plot_stabilization(result.era.stabilization, plots_dir / "decay_stabilization.png"),
         ]
         echo("wrote " + ", ".join(str(p) for p in written))
@@ -118,9 +161,18 @@ def decay(
         from railmodal.report import Report
         from railmodal.report.sections import decay_section
 
-        report = Report("railmodal identify decay", subtitle=str(recording), settings={
-            "recording": str(recording), "start_s": start_s, "stop_s": stop_s,
-            "fmin_hz": fmin_hz, "fmax_hz": fmax_hz, "channels": names or "all"})
+        report = Report(
+            "railmodal identify decay",
+            subtitle=str(recording),
+            settings={
+                "recording": str(recording),
+                "start_s": start_s,
+                "stop_s": stop_s,
+                "fmin_hz": fmin_hz,
+                "fmax_hz": fmax_hz,
+                "channels": names or "all",
+            },
+        )
         decay_section(report, result, source=recording.name)
         report.render(report_out)
         echo(f"wrote {report_out}")

@@ -188,11 +188,15 @@ class FEModel:
             if "*" in per_load:
                 total = total + per_load["*"]
             elif load is None:
-                raise InputError(f"spring '{name}' depends on the load condition; choose one "
-                                 f"of {sorted(per_load)}")
+                raise InputError(
+                    f"spring '{name}' depends on the load condition; choose one "
+                    f"of {sorted(per_load)}"
+                )
             elif load not in per_load:
-                raise InputError(f"spring '{name}' has no stiffness for load condition "
-                                 f"'{load}' (has: {sorted(per_load)})")
+                raise InputError(
+                    f"spring '{name}' has no stiffness for load condition "
+                    f"'{load}' (has: {sorted(per_load)})"
+                )
             else:
                 total = total + per_load[load]
         return total
@@ -217,8 +221,9 @@ class FEModel:
 WAVE_SPEED_RANGE_M_S = (1.0, 1.0e5)
 
 
-def check_material(youngs_modulus_pa: float, density_kg_m3: float,
-                   source: str | None = None) -> None:
+def check_material(
+    youngs_modulus_pa: float, density_kg_m3: float, source: str | None = None
+) -> None:
     """Refuse a material whose bar wave speed sqrt(E/ρ) (m/s) no solid has.
 
     Parameters
@@ -242,11 +247,14 @@ def check_material(youngs_modulus_pa: float, density_kg_m3: float,
             f"youngs_modulus_pa {youngs_modulus_pa:g} Pa with density_kg_m3 "
             f"{density_kg_m3:g} kg/m³ is out of physical range (wave speed sqrt(E/ρ) = "
             f"{c:.3g} m/s; solids lie between {lo:g} and {hi:g} m/s)",
-            source=source, field="material")
+            source=source,
+            field="material",
+        )
 
 
-def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | None = None
-                      ) -> SolidMesh:
+def mesh_frame_config(
+    frame: FrameConfig, write_to: str | os.PathLike[str] | None = None
+) -> SolidMesh:
     """Mesh the built-in frame from its configuration section.
 
     The element-count estimate is checked first
@@ -270,13 +278,21 @@ def mesh_frame_config(frame: FrameConfig, write_to: str | os.PathLike[str] | Non
     order = params.pop("element_order")
     max_elements = params.pop("max_elements")
     limit = params.pop("mesh_time_limit_s")
-    return frame_mesh(FrameParameters(**params), order=order, write_to=write_to,
-                      max_elements=max_elements, time_limit_s=limit)
+    return frame_mesh(
+        FrameParameters(**params),
+        order=order,
+        write_to=write_to,
+        max_elements=max_elements,
+        time_limit_s=limit,
+    )
 
 
-def build_model(cfg: FEConfig, source: str | None = None,
-                progress: ProgressCallback | None = None,
-                mesh: SolidMesh | None = None) -> FEModel:
+def build_model(
+    cfg: FEConfig,
+    source: str | None = None,
+    progress: ProgressCallback | None = None,
+    mesh: SolidMesh | None = None,
+) -> FEModel:
     """Mesh, assemble and prepare the boundary conditions of an FE configuration.
 
     Parameters
@@ -306,8 +322,12 @@ def build_model(cfg: FEConfig, source: str | None = None,
     if mesh is not None:
         pass
     elif cfg.mesh is not None:
-        raise InputError("names a mesh file: read it with railmodal.io.fe_config."
-                         "read_config_mesh and pass it as mesh", source=source, field="mesh")
+        raise InputError(
+            "names a mesh file: read it with railmodal.io.fe_config."
+            "read_config_mesh and pass it as mesh",
+            source=source,
+            field="mesh",
+        )
     elif cfg.frame is None:  # the schema asks for exactly one of mesh and frame
         raise InputError("gives neither mesh nor frame", source=source, field="frame")
     else:
@@ -327,15 +347,21 @@ def build_model(cfg: FEConfig, source: str | None = None,
             raise InputError(exc.detail, source=source, field=where) from None
     springs, parts = [], []
 
-    def add_spring(name: str, faces: np.ndarray,
-                   table: dict[str, tuple[float, float, float]]) -> None:
-        per_dir = {d: {k: spring_matrix(mesh, faces, [v[i] if j == i else 0.0
-                                                     for j in range(3)])
-                       for k, v in table.items()} for i, d in enumerate("xyz")}
+    def add_spring(
+        name: str, faces: np.ndarray, table: dict[str, tuple[float, float, float]]
+    ) -> None:
+        per_dir = {
+            d: {
+                k: spring_matrix(mesh, faces, [v[i] if j == i else 0.0 for j in range(3)])
+                for k, v in table.items()
+            }
+            for i, d in enumerate("xyz")
+        }
         for d in "xyz":
             parts.append((name, d, per_dir[d]))
-        springs.append((name, {k: per_dir["x"][k] + per_dir["y"][k] + per_dir["z"][k]
-                               for k in table}))
+        springs.append(
+            (name, {k: per_dir["x"][k] + per_dir["y"][k] + per_dir["z"][k] for k in table})
+        )
 
     for i, spring in enumerate(cfg.springs):
         where = f"springs[{i}].select"
@@ -343,10 +369,12 @@ def build_model(cfg: FEConfig, source: str | None = None,
             faces = select_faces(mesh, _selection(spring.select), field=where)
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
-        table = ({"*": spring.stiffness_n_per_m} if spring.stiffness_n_per_m is not None
-                 else dict(spring.stiffness_by_load_n_per_m or {}))
-        name = spring.name or (spring.select.surface or spring.select.node_set
-                               or f"spring {i + 1}")
+        table = (
+            {"*": spring.stiffness_n_per_m}
+            if spring.stiffness_n_per_m is not None
+            else dict(spring.stiffness_by_load_n_per_m or {})
+        )
+        name = spring.name or (spring.select.surface or spring.select.node_set or f"spring {i + 1}")
         add_spring(name, faces, table)
     suspension_faces = []
     for i, e in enumerate(cfg.suspension):
@@ -363,10 +391,20 @@ def build_model(cfg: FEConfig, source: str | None = None,
         try:
             faces = select_faces(mesh, _selection(mcfg.attach), field=where)
             name = mcfg.name or (mcfg.attach.surface or f"mass {i + 1}")
-            equipment.append(attach_equipment(
-                mesh, faces, name, mcfg.mass_kg, mcfg.inertia_kg_m2, mcfg.position_m,
-                mcfg.attachment, n_total=n_total, body_offset=offset,
-                link_stiffness_n_per_m=mcfg.link_stiffness_n_per_m))
+            equipment.append(
+                attach_equipment(
+                    mesh,
+                    faces,
+                    name,
+                    mcfg.mass_kg,
+                    mcfg.inertia_kg_m2,
+                    mcfg.position_m,
+                    mcfg.attachment,
+                    n_total=n_total,
+                    body_offset=offset,
+                    link_stiffness_n_per_m=mcfg.link_stiffness_n_per_m,
+                )
+            )
         except InputError as exc:
             raise InputError(exc.detail, source=source, field=where) from None
         offset += 6 if mcfg.attachment != "rbe3" else 0
@@ -379,12 +417,22 @@ def build_model(cfg: FEConfig, source: str | None = None,
     if cfg.suspension:
         states, sprung = suspension_states(cfg, system, mesh)
         for e, faces in zip(cfg.suspension, suspension_faces, strict=True):
-            add_spring(e.name, faces,
-                       {load: st.stiffness_n_per_m for load, st in states[e.name].items()})
-    return FEModel(mesh=mesh, system=system, fixed=np.unique(np.concatenate(fixed)),
-                   springs=springs, masses=masses, sensors=sensors, config=cfg,
-                   spring_parts=parts, suspension_states=states, sprung_mass_kg=sprung,
-                   equipment=equipment)
+            add_spring(
+                e.name, faces, {load: st.stiffness_n_per_m for load, st in states[e.name].items()}
+            )
+    return FEModel(
+        mesh=mesh,
+        system=system,
+        fixed=np.unique(np.concatenate(fixed)),
+        springs=springs,
+        masses=masses,
+        sensors=sensors,
+        config=cfg,
+        spring_parts=parts,
+        suspension_states=states,
+        sprung_mass_kg=sprung,
+        equipment=equipment,
+    )
 
 
 def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
@@ -407,8 +455,9 @@ def structure_mass_kg(system: SystemMatrices, mesh: SolidMesh) -> float:
     return float(ones @ (system.mass @ ones))
 
 
-def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
-                      ) -> tuple[dict[str, dict[str, SpringState]], float]:
+def suspension_states(
+    cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
+) -> tuple[dict[str, dict[str, SpringState]], float]:
     """Return the preload and stiffness of every suspension element in every load condition.
 
     The carbody (tare + passengers, ``vehicle_load``) is shared equally by the air springs
@@ -440,12 +489,14 @@ def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
     """
     vl = cfg.vehicle_load
     if vl is None:  # the schema asks for it with suspension elements
-        raise InputError("suspension elements need a vehicle_load section",
-                         field="vehicle_load")
+        raise InputError("suspension elements need a vehicle_load section", field="vehicle_load")
     air = [(e.name, e.air_spring) for e in cfg.suspension if e.air_spring is not None]
     rubber = [(e.name, e.rubber) for e in cfg.suspension if e.rubber is not None]
-    sprung = (vl.bogie_sprung_mass_kg if vl.bogie_sprung_mass_kg is not None else
-              structure_mass_kg(system, mesh) + sum(m.mass_kg for m in cfg.masses))
+    sprung = (
+        vl.bogie_sprung_mass_kg
+        if vl.bogie_sprung_mass_kg is not None
+        else structure_mass_kg(system, mesh) + sum(m.mass_kg for m in cfg.masses)
+    )
     out: dict[str, dict[str, SpringState]] = {e.name: {} for e in cfg.suspension}
     for load, n in vl.passengers.items():
         case = LoadCase(load, n, vl.passenger_mass_kg)
@@ -453,15 +504,27 @@ def suspension_states(cfg: FEConfig, system: SystemMatrices, mesh: SolidMesh
         per_bogie = carbody / vl.bogies_per_car
         for name, a in air:
             share = per_bogie / len(air)
-            air_model = AirSpring(a.effective_area_m2, a.effective_area_slope_m, a.bag_volume_m3,
-                              a.reservoir_volume_m3, a.polytropic_exponent,
-                              a.orifice_time_constant_s, a.lateral_stiffness_per_pa_m,
-                              a.lateral_stiffness_at_zero_n_per_m)
-            out[name][load] = air_model.state(share * GRAVITY_M_S2,
-                                              vl.evaluation_frequency_hz, share)
+            air_model = AirSpring(
+                a.effective_area_m2,
+                a.effective_area_slope_m,
+                a.bag_volume_m3,
+                a.reservoir_volume_m3,
+                a.polytropic_exponent,
+                a.orifice_time_constant_s,
+                a.lateral_stiffness_per_pa_m,
+                a.lateral_stiffness_at_zero_n_per_m,
+            )
+            out[name][load] = air_model.state(
+                share * GRAVITY_M_S2, vl.evaluation_frequency_hz, share
+            )
         for name, r in rubber:
-            rubber_model = RubberSpring(r.initial_stiffness_n_per_m, r.limit_deflection_m,
-                                        r.shear_exponent, r.dynamic_ratio, r.loss_factor)
+            rubber_model = RubberSpring(
+                r.initial_stiffness_n_per_m,
+                r.limit_deflection_m,
+                r.shear_exponent,
+                r.dynamic_ratio,
+                r.loss_factor,
+            )
             load_n = (per_bogie + sprung) * GRAVITY_M_S2 / len(rubber)
             out[name][load] = rubber_model.state(load_n)
     return out, float(sprung)
@@ -537,14 +600,24 @@ class FEModeResult:
             "n_dof": self.n_dof,
             "rigid_body_modes": [float(f) for f in self.rigid_body_frequencies_hz],
             "suspension_modes_hz": [float(f) for f in self.suspension_frequencies_hz],
-            "effective_mass_directions": ["x (kg)", "y (kg)", "z (kg)", "rx (kg m2)",
-                                          "ry (kg m2)", "rz (kg m2)"],
+            "effective_mass_directions": [
+                "x (kg)",
+                "y (kg)",
+                "z (kg)",
+                "rx (kg m2)",
+                "ry (kg m2)",
+                "rz (kg m2)",
+            ],
             "total_mass_kg": [float(v) for v in self.total_mass],
             "modes": [
-                {"frequency_hz": float(f), "label": lab,
-                 "effective_mass_kg": [float(v) for v in em]}
-                for f, lab, em in zip(self.frequencies_hz, self.labels, self.effective_mass,
-                                      strict=True)
+                {
+                    "frequency_hz": float(f),
+                    "label": lab,
+                    "effective_mass_kg": [float(v) for v in em],
+                }
+                for f, lab, em in zip(
+                    self.frequencies_hz, self.labels, self.effective_mass, strict=True
+                )
             ],
             "sensor_modes": self.modeset.to_dict(),
             "factorization": self.factorization,
@@ -553,10 +626,15 @@ class FEModeResult:
         }
 
 
-def solve_state(model: FEModel, state: str = "free", load: str | None = None,
-                n_modes: int | None = None, springs: bool | None = None,
-                masses: bool | None = None, progress: ProgressCallback | None = None
-                ) -> FEModeResult:
+def solve_state(
+    model: FEModel,
+    state: str = "free",
+    load: str | None = None,
+    n_modes: int | None = None,
+    springs: bool | None = None,
+    masses: bool | None = None,
+    progress: ProgressCallback | None = None,
+) -> FEModeResult:
     """Solve the modes of a model in one state.
 
     Parameters
@@ -642,21 +720,31 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     n_extra = 0 if grounded else 6
     notes: list[str] = []
     if state == "constrained" and not grounded:
-        notes.append("the constrained state has no supports and no grounded springs: it is "
-                     "free (rigid-body modes skipped)"
-                     + (", with the coupled masses" if use_masses and model.masses else ""))
+        notes.append(
+            "the constrained state has no supports and no grounded springs: it is "
+            "free (rigid-body modes skipped)"
+            + (", with the coupled masses" if use_masses and model.masses else "")
+        )
     n_susp = 6 if ks is not None else 0
-    solve = functools.partial(solve_modes, band_hz=cfg.band_hz, n_rigid_expected=n_extra,
-                              shift_hz=cfg.solver.shift_hz,
-                              factorization=cfg.solver.factorization,
-                              threads=cfg.solver.threads, progress=progress)
+    solve = functools.partial(
+        solve_modes,
+        band_hz=cfg.band_hz,
+        n_rigid_expected=n_extra,
+        shift_hz=cfg.solver.shift_hz,
+        factorization=cfg.solver.factorization,
+        threads=cfg.solver.threads,
+        progress=progress,
+    )
     if transform is None:
         sol = solve(k, m, n_modes + n_susp, fixed=fixed)
         f, v, rigid_f = sol.frequencies_hz, sol.vectors, sol.rigid_body_frequencies_hz
     else:
         # rbe2 ties (and the supports) eliminated exactly: u = T w
-        sol = solve(sp.csr_matrix(transform.T @ k @ transform),
-                    sp.csr_matrix(transform.T @ m @ transform), n_modes + n_susp)
+        sol = solve(
+            sp.csr_matrix(transform.T @ k @ transform),
+            sp.csr_matrix(transform.T @ m @ transform),
+            n_modes + n_susp,
+        )
         f, v, rigid_f = sol.frequencies_hz, transform @ sol.vectors, sol.rigid_body_frequencies_hz
     susp = np.zeros(f.size, dtype=bool)
     if ks is not None and f.size:
@@ -668,11 +756,12 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
         f_el, v_el = f_el[:n_modes], v_el[:, :n_modes]
         if f_el.size < n_modes:
             n_free = model.mesh.n_dof - (0 if fixed is None else fixed.size)
-            notes.append(f"{n_modes} elastic modes asked, {f_el.size} found: the model has "
-                         f"{n_free} free DOF"
-                         + (f", {int(susp.sum())} modes are suspension modes" if susp.any()
-                            else "")
-                         + (f", {rigid_f.size} rigid-body" if rigid_f.size else ""))
+            notes.append(
+                f"{n_modes} elastic modes asked, {f_el.size} found: the model has "
+                f"{n_free} free DOF"
+                + (f", {int(susp.sum())} modes are suspension modes" if susp.any() else "")
+                + (f", {rigid_f.size} rigid-body" if rigid_f.size else "")
+            )
     labels = label_modes(model.mesh.points, m0, v_el[:n]) if f_el.size else []
     if use_masses and model.masses and f_el.size:
         # a mode whose kinetic energy sits mostly in one lumped mass is that mass on its mount
@@ -680,8 +769,10 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
         for j in range(f_el.size):
             i = int(np.argmax(shares[:, j]))
             if shares[i, j] > 0.5:
-                labels[j] = (f"{model.masses[i][0]} on its mount "
-                             f"({100 * shares[i, j]:.0f} % of kinetic energy)")
+                labels[j] = (
+                    f"{model.masses[i][0]} on its mount "
+                    f"({100 * shares[i, j]:.0f} % of kinetic energy)"
+                )
             elif shares[:, j].sum() > 0.5:
                 top = np.argsort(shares[:, j])[::-1][:2]
                 parts = ", ".join(f"{model.masses[t][0]} {100 * shares[t, j]:.0f} %" for t in top)
@@ -689,23 +780,54 @@ def solve_state(model: FEModel, state: str = "free", load: str | None = None,
     eff, totals = effective_masses(model.mesh.points, m, v_el, bodies)
     v_el = v_el[:n]  # the structure's DOFs (the bodies' own are dropped from the result)
     coords, shapes = sensor_shapes(model.mesh, model.sensors, v_el)
-    name = state if springs is None and masses is None else (
-        "springs only" if use_springs and not use_masses else
-        "masses only" if use_masses and not use_springs else state)
+    name = (
+        state
+        if springs is None and masses is None
+        else (
+            "springs only"
+            if use_springs and not use_masses
+            else "masses only"
+            if use_masses and not use_springs
+            else state
+        )
+    )
     modes = [
-        Mode(frequency_hz=float(fj), damping_ratio=0.0, shape=shapes[:, j], label=labels[j],
-             extra={"effective_mass_kg": [float(x) for x in eff[j]]})
+        Mode(
+            frequency_hz=float(fj),
+            damping_ratio=0.0,
+            shape=shapes[:, j],
+            label=labels[j],
+            extra={"effective_mass_kg": [float(x) for x in eff[j]]},
+        )
         for j, fj in enumerate(f_el)
     ]
-    modeset = ModeSet(modes=tuple(modes), coordinates=coords, source="fem",
-                      metadata={"state": name, "load": load, "n_dof": model.mesh.n_dof,
-                                "mesh": model.mesh.source})
-    return FEModeResult(state=name, load=load, frequencies_hz=f_el, vectors=v_el,
-                        labels=labels, effective_mass=eff, total_mass=totals,
-                        rigid_body_frequencies_hz=rigid_f,
-                        suspension_frequencies_hz=f[susp], n_dof=model.mesh.n_dof,
-                        modeset=modeset, factorization=sol.factorization,
-                        timings_s=sol.timings_s, notes=tuple(notes))
+    modeset = ModeSet(
+        modes=tuple(modes),
+        coordinates=coords,
+        source="fem",
+        metadata={
+            "state": name,
+            "load": load,
+            "n_dof": model.mesh.n_dof,
+            "mesh": model.mesh.source,
+        },
+    )
+    return FEModeResult(
+        state=name,
+        load=load,
+        frequencies_hz=f_el,
+        vectors=v_el,
+        labels=labels,
+        effective_mass=eff,
+        total_mass=totals,
+        rigid_body_frequencies_hz=rigid_f,
+        suspension_frequencies_hz=f[susp],
+        n_dof=model.mesh.n_dof,
+        modeset=modeset,
+        factorization=sol.factorization,
+        timings_s=sol.timings_s,
+        notes=tuple(notes),
+    )
 
 
 @dataclass(frozen=True)
@@ -853,8 +975,14 @@ class StateComparison:
         f0, fs, fc0 = at("free"), at(f"springs {first}"), at(f"constrained {first}")
         fl = at(f"links {first}") if f"links {first}" in self.frequencies_hz else fs
         fc = at(f"constrained {load}")
-        return {"springs": fs - f0, "links": fl - fs, "inertia": fc0 - fl,
-                "masses": fc0 - fs, "load": fc - fc0, "total": fc - f0}
+        return {
+            "springs": fs - f0,
+            "links": fl - fs,
+            "inertia": fc0 - fl,
+            "masses": fc0 - fs,
+            "load": fc - fc0,
+            "total": fc - f0,
+        }
 
     def contributions(self, load: str) -> dict[str, np.ndarray]:
         """Return the frequency shift of each free mode's *shape* from free to constrained.
@@ -938,8 +1066,10 @@ class StateComparison:
         parts = []
         for v in self.path.veering_partners(branch):
             other = v.branches[1] if v.branches[0] == branch else v.branches[0]
-            parts.append(f"↔ {other + 1} ({v.stage}, s = {v.s:.2f}, "
-                         f"{v.frequencies_hz[0]:.1f}/{v.frequencies_hz[1]:.1f} Hz)")
+            parts.append(
+                f"↔ {other + 1} ({v.stage}, s = {v.s:.2f}, "
+                f"{v.frequencies_hz[0]:.1f}/{v.frequencies_hz[1]:.1f} Hz)"
+            )
         return "; ".join(parts)
 
     def first_frame_mode(self, load: str) -> int | None:
@@ -966,8 +1096,9 @@ class StateComparison:
         return best
 
 
-def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
-                  min_mac: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+def matched_modes(
+    ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix, min_mac: float = 0.5
+) -> tuple[np.ndarray, np.ndarray]:
     """Pair each mode of ``ref`` with the mode of ``other`` of best mass-weighted MAC.
 
     The MAC is weighted by ``φ_aᵀ M φ_b`` over the bare structure's mass matrix.
@@ -1002,15 +1133,17 @@ def matched_modes(ref: FEModeResult, other: FEModeResult, mass: sp.spmatrix,
     return np.where(score >= min_mac, best, -1), score
 
 
-def _match(ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix
-           ) -> tuple[np.ndarray, np.ndarray]:
+def _match(
+    ref: FEModeResult, other: FEModeResult, m0: sp.spmatrix
+) -> tuple[np.ndarray, np.ndarray]:
     index, score = matched_modes(ref, other, m0)
     freq = np.where(index >= 0, other.frequencies_hz[np.maximum(index, 0)], np.nan)
     return freq.astype(float), score
 
 
-def _kind_and_label(model: FEModel, vec: np.ndarray, ks: sp.spmatrix, k: sp.spmatrix,
-                    label: str) -> tuple[str, str]:
+def _kind_and_label(
+    model: FEModel, vec: np.ndarray, ks: sp.spmatrix, k: sp.spmatrix, label: str
+) -> tuple[str, str]:
     """Classify one constrained shape: suspension (spring strain energy > 1/2), a mass
     on its mount (one mass's kinetic energy > 1/2) or a frame mode."""
     et = float(vec @ (k @ vec))
@@ -1035,8 +1168,9 @@ def _group(name: str, model: FEModel) -> str:
     return name
 
 
-def sensitivities(model: FEModel, load: str | None, vec: np.ndarray, frequency_hz: float
-                  ) -> list[Sensitivity]:
+def sensitivities(
+    model: FEModel, load: str | None, vec: np.ndarray, frequency_hz: float
+) -> list[Sensitivity]:
     """Return the relative sensitivities of one mode to every spring group and lumped mass.
 
     Parameters
@@ -1077,10 +1211,14 @@ def sensitivities(model: FEModel, load: str | None, vec: np.ndarray, frequency_h
     return out
 
 
-def compare_states(model: FEModel, n_modes: int | None = None,
-                   loads: list[str] | None = None, steps: int = 24,
-                   min_shape_mac: float = 0.3,
-                   progress: ProgressCallback | None = None) -> StateComparison:
+def compare_states(
+    model: FEModel,
+    n_modes: int | None = None,
+    loads: list[str] | None = None,
+    steps: int = 24,
+    min_shape_mac: float = 0.3,
+    progress: ProgressCallback | None = None,
+) -> StateComparison:
     """Free vs constrained per load, by continuous tracking along the boundary conditions.
 
     The path (:func:`railmodal.fem.tracking.track_modes`): the bare structure (supports,
@@ -1121,15 +1259,17 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     from railmodal.fem.reduction import project, reduced_basis
     from railmodal.fem.tracking import Stage, track_modes
 
-    load_names: list[str | None] = (list(loads) if loads is not None
-                                    else list(model.loads) or [None])
+    load_names: list[str | None] = list(loads) if loads is not None else list(model.loads) or [None]
     n_modes = n_modes or model.config.n_modes
     tied = [e.name for e in model.equipment if e.kind == "rbe2"]
     if tied:
-        raise InputError(f"the state comparison switches the equipment on continuously; "
-                         f"an rbe2 tie ({', '.join(tied)}) is a rigid constraint that cannot "
-                         "be switched on in steps — use attachment: springs (whose stiff "
-                         "limit is rbe2) or rbe3", field="masses")
+        raise InputError(
+            f"the state comparison switches the equipment on continuously; "
+            f"an rbe2 tie ({', '.join(tied)}) is a rigid constraint that cannot "
+            "be switched on in steps — use attachment: springs (whose stiff "
+            "limit is rbe2) or rbe3",
+            field="masses",
+        )
     k0, m0 = model.system.stiffness, model.system.mass
     n = model.mesh.n_dof
     fixed = model.fixed if model.fixed.size else None
@@ -1137,21 +1277,34 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     ks = {load: model.spring_stiffness(load) for load in load_names}
     ml = model.lumped_mass()
     links = model.link_stiffness()
-    patches = [patch for _, _, per in model.spring_parts
-               if (patch := _at_load(per, first)) is not None and patch.nnz]
+    patches = [
+        patch
+        for _, _, per in model.spring_parts
+        if (patch := _at_load(per, first)) is not None and patch.nnz
+    ]
     # what each attachment can apply to the structure: the links' seat forces, or the
     # rbe3 mass's inertia
-    patches += [e.seat_stiffness if e.links is not None else e.mass[:n, :n]
-                for e in model.equipment]
+    patches += [
+        e.seat_stiffness if e.links is not None else e.mass[:n, :n] for e in model.equipment
+    ]
     grounded = fixed is not None
     seats = [e.seat_condensed for e in model.equipment if e.seat_condensed is not None]
-    basis = reduced_basis(k0, m0, model.mesh.points, patches, n_modes + 10, fixed=fixed,
-                          grounded=grounded, factorization=model.config.solver.factorization,
-                          stiffening=[sum(seats[1:], seats[0])] if seats else ())
+    basis = reduced_basis(
+        k0,
+        m0,
+        model.mesh.points,
+        patches,
+        n_modes + 10,
+        fixed=fixed,
+        grounded=grounded,
+        factorization=model.config.solver.factorization,
+        stiffening=[sum(seats[1:], seats[0])] if seats else (),
+    )
     n_body = model.n_total - n
     if n_body:  # the bodies' own DOFs join the basis as they are
-        basis = np.block([[basis, np.zeros((n, n_body))],
-                          [np.zeros((n_body, basis.shape[1])), np.eye(n_body)]])
+        basis = np.block(
+            [[basis, np.zeros((n, n_body))], [np.zeros((n_body, basis.shape[1])), np.eye(n_body)]]
+        )
     pad = model.pad
     report(progress, "tracking", 0, 1)
     stages = [Stage(f"springs {first or '-'}", project(basis, pad(ks[first])), None, steps)]
@@ -1162,12 +1315,22 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     stages.append(Stage("masses", None, project(basis, ml), steps))
     off = len(stages) - 2  # 1 with a links stage
     for prev, load in itertools.pairwise(load_names):
-        stages.append(Stage(f"{prev}→{load}", project(basis, pad(ks[load] - ks[prev])), None,
-                            max(4, steps // 3)))
+        stages.append(
+            Stage(
+                f"{prev}→{load}", project(basis, pad(ks[load] - ks[prev])), None, max(4, steps // 3)
+            )
+        )
     n_window = n_modes + 3 * len(model.masses) + 10
     m_r = project(basis, pad(m0))
-    path = track_modes(project(basis, pad(k0)), m_r, stages, n_modes, n_window=n_window,
-                       mac_mass=m_r, progress=progress)
+    path = track_modes(
+        project(basis, pad(k0)),
+        m_r,
+        stages,
+        n_modes,
+        n_window=n_window,
+        mac_mass=m_r,
+        progress=progress,
+    )
     path.start_vectors = basis @ path.start_vectors
     path.end_vectors = basis @ path.end_vectors
     path.stage_vectors = [basis @ v for v in path.stage_vectors]
@@ -1184,7 +1347,8 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     macs: dict[str, np.ndarray] = {}
     for col in freqs:
         upto = {"free": 0, f"springs {tag[0]}": 1, f"links {tag[0]}": 2}.get(
-            col, stage_end.get(col, 0) + 1)
+            col, stage_end.get(col, 0) + 1
+        )
         last = np.nonzero(path.stage_of_step <= upto - 1)[0][-1] if upto else 0
         block = path.consecutive_mac[: last + 1]
         seen = np.isfinite(block).any(axis=0)
@@ -1193,7 +1357,8 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     free_labels = label_modes(model.mesh.points, m0, path.start_vectors[:n, :n_modes])
     labels = list(free_labels) + [
         f"entered at {path.stage_names[path.stage_of_step[path.born[b]]]}"
-        for b in range(n_modes, n_b)]
+        for b in range(n_modes, n_b)
+    ]
     end_labels: dict[str, list[str]] = {}
     kinds: dict[str, list[str]] = {}
     sens: dict[str, list[list[Sensitivity]]] = {}
@@ -1203,8 +1368,13 @@ def compare_states(model: FEModel, n_modes: int | None = None,
         k = pad(k0 + ks[load]) + (links if links is not None else 0)
         f = freqs[col]
         alive = [j for j in range(n_b) if np.isfinite(f[j])]
-        shape_labels = dict(zip(alive, label_modes(model.mesh.points, m0, vecs[:n, alive])
-                                if alive else [], strict=True))
+        shape_labels = dict(
+            zip(
+                alive,
+                label_modes(model.mesh.points, m0, vecs[:n, alive]) if alive else [],
+                strict=True,
+            )
+        )
         end_labels[col], kinds[col], sens[col] = [], [], []
         for j in range(n_b):
             if j not in shape_labels:
@@ -1234,24 +1404,41 @@ def compare_states(model: FEModel, n_modes: int | None = None,
     results = {"free": solve_state(model, "free", n_modes=n_modes, progress=progress)}
     ends = [(load_names[0], tag[0])] + ([(load_names[-1], tag[-1])] if len(load_names) > 1 else [])
     for load, t in ends:
-        results[f"constrained {t}"] = solve_state(model, "constrained", load=load,
-                                                  n_modes=n_window, progress=progress)
+        results[f"constrained {t}"] = solve_state(
+            model, "constrained", load=load, n_modes=n_window, progress=progress
+        )
     # accuracy of the reduced path: its frame modes against the full solves
     errors = []
     for _, t in ends:
-        full = np.sort(np.concatenate([results[f"constrained {t}"].suspension_frequencies_hz,
-                                       results[f"constrained {t}"].frequencies_hz]))
+        full = np.sort(
+            np.concatenate(
+                [
+                    results[f"constrained {t}"].suspension_frequencies_hz,
+                    results[f"constrained {t}"].frequencies_hz,
+                ]
+            )
+        )
         col = f"constrained {t}"
         for b in range(n_b):
             fb = freqs[col][b]
             if kinds[col][b] == "frame" and np.isfinite(fb) and fb <= full[-1]:
                 errors.append(float(np.min(np.abs(full / fb - 1))))
-    return StateComparison(labels=labels, frequencies_hz=freqs, mac=macs, loads=tag,
-                           results=results, end_labels=end_labels, kinds=kinds,
-                           sensitivities=sens, path=path, shape_match=match,
-                           shape_mac=match_mac,
-                           reduction_error=max(errors) if errors else float("nan"),
-                           stage_of_column=stage_end, attachments=model.attachments())
+    return StateComparison(
+        labels=labels,
+        frequencies_hz=freqs,
+        mac=macs,
+        loads=tag,
+        results=results,
+        end_labels=end_labels,
+        kinds=kinds,
+        sensitivities=sens,
+        path=path,
+        shape_match=match,
+        shape_mac=match_mac,
+        reduction_error=max(errors) if errors else float("nan"),
+        stage_of_column=stage_end,
+        attachments=model.attachments(),
+    )
 
 
 def frame_modeset(

@@ -119,8 +119,9 @@ def _node_pattern(cells: np.ndarray, n_nodes: int):
     return indptr, indices, inverse.reshape(cells.shape[0], nn * nn)
 
 
-def _native(mesh: SolidMesh, material: Material, chunk: int,
-            progress: ProgressCallback | None) -> SystemMatrices:
+def _native(
+    mesh: SolidMesh, material: Material, chunk: int, progress: ProgressCallback | None
+) -> SystemMatrices:
     ref = reference_element(mesh.cell_type)
     (xk, wk), (xm, wm) = _RULES[mesh.cell_type][0](), _RULES[mesh.cell_type][1]()
     dn_k = ref.gradients(xk)  # (qk, nn, 3)
@@ -143,9 +144,12 @@ def _native(mesh: SolidMesh, material: Material, chunk: int,
         det = np.linalg.det(jac)
         if (det <= 0).any():
             bad = int(np.nonzero((det <= 0).any(axis=1))[0][0]) + start
-            raise InputError(f"element {bad + 1} (1-based, in file order) has a "
-                             "non-positive Jacobian at a quadrature point (inverted or "
-                             "badly distorted)", source=mesh.source or None)
+            raise InputError(
+                f"element {bad + 1} (1-based, in file order) has a "
+                "non-positive Jacobian at a quadrature point (inverted or "
+                "badly distorted)",
+                source=mesh.source or None,
+            )
         inv = np.linalg.inv(jac)  # dxi_k/dx_d
         grad = np.einsum("qnk,eqkd->eqnd", dn_k, inv)  # (e, q, nn, 3)
         gw = grad * np.sqrt(det * wk[None, :])[:, :, None, None]
@@ -194,8 +198,11 @@ def _skfem(mesh: SolidMesh, material: Material) -> SystemMatrices:
     from skfem.io.meshio import from_meshio
     from skfem.models.elasticity import linear_elasticity
 
-    elements = {"tetra": (ElementTetP1, 1, 2), "tetra10": (ElementTetP2, 2, 4),
-                "hexahedron": (ElementHex1, 3, 3)}
+    elements = {
+        "tetra": (ElementTetP1, 1, 2),
+        "tetra10": (ElementTetP2, 2, 4),
+        "hexahedron": (ElementHex1, 3, 3),
+    }
     if mesh.cell_type not in elements:
         raise ValueError(f"the skfem back end does not support {mesh.cell_type}")
     elem_cls, order_k, order_m = elements[mesh.cell_type]
@@ -204,8 +211,9 @@ def _skfem(mesh: SolidMesh, material: Material) -> SystemMatrices:
     rho = material.density_kg_m3
     vec = ElementVector(elem_cls())
     basis_k = Basis(skmesh, vec, intorder=order_k)
-    basis_m = basis_k.with_element(vec) if order_m == order_k else Basis(
-        skmesh, vec, intorder=order_m)
+    basis_m = (
+        basis_k.with_element(vec) if order_m == order_k else Basis(skmesh, vec, intorder=order_m)
+    )
 
     @BilinearForm
     def mass_form(u, v, w):
@@ -223,12 +231,18 @@ def _skfem(mesh: SolidMesh, material: Material) -> SystemMatrices:
             _, node = tree.query(basis_k.doflocs[:, dofs[d]].T)
             perm[dofs[d]] = 3 * node + d
     p = sp.csr_matrix((np.ones(perm.size), (perm, np.arange(perm.size))), shape=k.shape)
-    return SystemMatrices(stiffness=(p @ k @ p.T).tocsr(), mass=(p @ m @ p.T).tocsr(),
-                          backend="skfem")
+    return SystemMatrices(
+        stiffness=(p @ k @ p.T).tocsr(), mass=(p @ m @ p.T).tocsr(), backend="skfem"
+    )
 
 
-def assemble(mesh: SolidMesh, material: Material, backend: str = "native",
-             chunk: int = 20000, progress: ProgressCallback | None = None) -> SystemMatrices:
+def assemble(
+    mesh: SolidMesh,
+    material: Material,
+    backend: str = "native",
+    chunk: int = 20000,
+    progress: ProgressCallback | None = None,
+) -> SystemMatrices:
     """Assemble the stiffness and consistent mass matrices of ``mesh``.
 
     Parameters

@@ -132,13 +132,17 @@ def select_nodes(mesh: SolidMesh, sel: MeshRegion, field: str | None = None) -> 
     """
     if sel.surface is not None:
         if sel.surface not in mesh.surfaces:
-            raise InputError(f"mesh has no surface '{sel.surface}' (has: "
-                             f"{sorted(mesh.surfaces) or 'none'})", field=field)
+            raise InputError(
+                f"mesh has no surface '{sel.surface}' (has: {sorted(mesh.surfaces) or 'none'})",
+                field=field,
+            )
         nodes = np.unique(mesh.surfaces[sel.surface])
     elif sel.node_set is not None:
         if sel.node_set not in mesh.node_sets:
-            raise InputError(f"mesh has no node set '{sel.node_set}' (has: "
-                             f"{sorted(mesh.node_sets) or 'none'})", field=field)
+            raise InputError(
+                f"mesh has no node set '{sel.node_set}' (has: {sorted(mesh.node_sets) or 'none'})",
+                field=field,
+            )
         nodes = np.unique(mesh.node_sets[sel.node_set])
     else:
         nodes = np.nonzero(_in_box(mesh.points, sel.box))[0]
@@ -181,13 +185,16 @@ def select_faces(mesh: SolidMesh, sel: MeshRegion, field: str | None = None) -> 
     faces = boundary_faces(mesh)
     faces = faces[mask[faces].all(axis=1)]
     if faces.shape[0] == 0:
-        raise InputError(f"{sel.describe()} contains no boundary face (a spring or mass "
-                         "needs a surface patch)", field=field)
+        raise InputError(
+            f"{sel.describe()} contains no boundary face (a spring or mass needs a surface patch)",
+            field=field,
+        )
     return faces
 
 
-def surface_integrals(mesh: SolidMesh, faces: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def surface_integrals(
+    mesh: SolidMesh, faces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return the quadrature data of a surface patch.
 
     Parameters
@@ -221,8 +228,9 @@ def surface_integrals(mesh: SolidMesh, faces: np.ndarray
     return pts, w, nq
 
 
-def spring_matrix(mesh: SolidMesh, faces: np.ndarray,
-                  stiffness_n_per_m: Sequence[float]) -> sp.csr_matrix:
+def spring_matrix(
+    mesh: SolidMesh, faces: np.ndarray, stiffness_n_per_m: Sequence[float]
+) -> sp.csr_matrix:
     """Return the stiffness matrix of grounded springs distributed over a patch.
 
     Parameters
@@ -254,8 +262,9 @@ def spring_matrix(mesh: SolidMesh, faces: np.ndarray,
     n = mesh.n_dof
     if not rows:
         return sp.csr_matrix((n, n))
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n))
+    return sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
+    )
 
 
 def _rigid_patch(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]):
@@ -278,8 +287,14 @@ def _rigid_patch(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]
     return nodes, local, s, w, nq
 
 
-def _moments(local: np.ndarray, n_nodes: int, s: np.ndarray, w: np.ndarray, nq: np.ndarray,
-             weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _moments(
+    local: np.ndarray,
+    n_nodes: int,
+    s: np.ndarray,
+    w: np.ndarray,
+    nq: np.ndarray,
+    weight: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """``G = Σ_d c_d ∫ S_dᵀ S_d dA`` (6, 6) and ``B[:, a, d] = c_d ∫ S_d N_a dA`` (6, n, 3)
     for per-direction weights ``c = weight`` (3,)."""
     g = np.einsum("fq,fqdi,d,fqdj->ij", w, s, weight, s)
@@ -290,8 +305,9 @@ def _moments(local: np.ndarray, n_nodes: int, s: np.ndarray, w: np.ndarray, nq: 
     return g, b_nodes.transpose(1, 0, 2)
 
 
-def coupling_matrix(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]
-                    ) -> tuple[np.ndarray, np.ndarray]:
+def coupling_matrix(
+    mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float]
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the RBE3-style kinematic coupling of a reference point to a patch.
 
     Parameters
@@ -338,9 +354,13 @@ def _body_mass(mass_kg: float, inertia_kg_m2: Sequence[float] | np.ndarray) -> n
     return m_rb
 
 
-def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
-                inertia_kg_m2: Sequence[float] | np.ndarray, position_m: Sequence[float]
-                ) -> sp.csr_matrix:
+def mass_matrix(
+    mesh: SolidMesh,
+    faces: np.ndarray,
+    mass_kg: float,
+    inertia_kg_m2: Sequence[float] | np.ndarray,
+    position_m: Sequence[float],
+) -> sp.csr_matrix:
     """Return the mass matrix of a rigid lumped mass coupled RBE3-style to a patch.
 
     Parameters
@@ -370,8 +390,9 @@ def mass_matrix(mesh: SolidMesh, faces: np.ndarray, mass_kg: float,
     return sp.csr_matrix((local.ravel(), (rows, cols)), shape=(n, n))
 
 
-def fixed_dofs(mesh: SolidMesh, sel: MeshRegion, directions: Sequence[str],
-               field: str | None = None) -> np.ndarray:
+def fixed_dofs(
+    mesh: SolidMesh, sel: MeshRegion, directions: Sequence[str], field: str | None = None
+) -> np.ndarray:
     """Return the global indices of the DOFs fixed by one support.
 
     Parameters
@@ -435,8 +456,10 @@ class GroundedSpring:
             return self.stiffness_n_per_m[load]
         if "*" in self.stiffness_n_per_m:
             return self.stiffness_n_per_m["*"]
-        raise InputError(f"spring '{self.name}' has no stiffness for load condition "
-                         f"'{load}' (has: {sorted(self.stiffness_n_per_m)})")
+        raise InputError(
+            f"spring '{self.name}' has no stiffness for load condition "
+            f"'{load}' (has: {sorted(self.stiffness_n_per_m)})"
+        )
 
 
 @dataclass(frozen=True)
@@ -475,8 +498,9 @@ ATTACHMENTS = ("springs", "rbe2", "rbe3")
 DEFAULT_LINK_STIFFNESS_N_PER_M = 1.0e10
 
 
-def rigid_node_map(points: np.ndarray, nodes: np.ndarray, position_m: Sequence[float]
-                   ) -> np.ndarray:
+def rigid_node_map(
+    points: np.ndarray, nodes: np.ndarray, position_m: Sequence[float]
+) -> np.ndarray:
     """Return the map from a rigid body's motion to the displacements of nodes.
 
     Parameters
@@ -503,9 +527,12 @@ def rigid_node_map(points: np.ndarray, nodes: np.ndarray, position_m: Sequence[f
     return out.reshape(3 * nodes.size, 6)
 
 
-def link_matrices(mesh: SolidMesh, faces: np.ndarray, position_m: Sequence[float],
-                  stiffness_n_per_m: Sequence[float]
-                  ) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray]:
+def link_matrices(
+    mesh: SolidMesh,
+    faces: np.ndarray,
+    position_m: Sequence[float],
+    stiffness_n_per_m: Sequence[float],
+) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray]:
     """Return the stiff-spring link between a rigid body and a patch.
 
     The springs are spread over the patch like the grounded springs
@@ -598,15 +625,24 @@ class Equipment:
 
 
 def _embed(n: int, rows: np.ndarray, cols: np.ndarray, block: np.ndarray) -> sp.csr_matrix:
-    return sp.csr_matrix((block.ravel(), (np.repeat(rows, cols.size),
-                                          np.tile(cols, rows.size))), shape=(n, n))
+    return sp.csr_matrix(
+        (block.ravel(), (np.repeat(rows, cols.size), np.tile(cols, rows.size))), shape=(n, n)
+    )
 
 
-def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: float,
-                     inertia_kg_m2: Sequence[float] | np.ndarray, position_m: Sequence[float],
-                     kind: str = "springs", *, n_total: int | None = None,
-                     body_offset: int | None = None,
-                     link_stiffness_n_per_m: Sequence[float] | None = None) -> Equipment:
+def attach_equipment(
+    mesh: SolidMesh,
+    faces: np.ndarray,
+    name: str,
+    mass_kg: float,
+    inertia_kg_m2: Sequence[float] | np.ndarray,
+    position_m: Sequence[float],
+    kind: str = "springs",
+    *,
+    n_total: int | None = None,
+    body_offset: int | None = None,
+    link_stiffness_n_per_m: Sequence[float] | None = None,
+) -> Equipment:
     """Build the matrices of one lumped mass attached to a patch.
 
     Parameters
@@ -662,25 +698,45 @@ def attach_equipment(mesh: SolidMesh, faces: np.ndarray, name: str, mass_kg: flo
     if kind == "rbe2":
         nodes = np.unique(faces)
         slaves = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
-        return Equipment(name, kind, mm, body=slice(body_offset, body_offset + 6),
-                         slaves=slaves,
-                         slave_map=rigid_node_map(mesh.points, nodes, position_m),
-                         position_m=pos)
-    k = _vec3(link_stiffness_n_per_m if link_stiffness_n_per_m is not None
-              else (DEFAULT_LINK_STIFFNESS_N_PER_M,) * 3)
+        return Equipment(
+            name,
+            kind,
+            mm,
+            body=slice(body_offset, body_offset + 6),
+            slaves=slaves,
+            slave_map=rigid_node_map(mesh.points, nodes, position_m),
+            position_m=pos,
+        )
+    k = _vec3(
+        link_stiffness_n_per_m
+        if link_stiffness_n_per_m is not None
+        else (DEFAULT_LINK_STIFFNESS_N_PER_M,) * 3
+    )
     k_uu, dofs, k_uq, k_qq = link_matrices(mesh, faces, position_m, k)
     pad = sp.block_diag([k_uu, sp.csr_matrix((n_total - n,) * 2)], format="csr")
-    links = (pad + _embed(n_total, dofs, body, k_uq) + _embed(n_total, body, dofs, k_uq.T)
-             + _embed(n_total, body, body, k_qq))
+    links = (
+        pad
+        + _embed(n_total, dofs, body, k_uq)
+        + _embed(n_total, body, dofs, k_uq.T)
+        + _embed(n_total, body, body, k_qq)
+    )
     condensed = k_uu - _embed(n, dofs, dofs, k_uq @ np.linalg.solve(k_qq, k_uq.T))
-    return Equipment(name, kind, mm, links=sp.csr_matrix(links), seat_stiffness=k_uu,
-                     seat_condensed=sp.csr_matrix(condensed),
-                     body=slice(body_offset, body_offset + 6), link_stiffness_n_per_m=k,
-                     position_m=pos)
+    return Equipment(
+        name,
+        kind,
+        mm,
+        links=sp.csr_matrix(links),
+        seat_stiffness=k_uu,
+        seat_condensed=sp.csr_matrix(condensed),
+        body=slice(body_offset, body_offset + 6),
+        link_stiffness_n_per_m=k,
+        position_m=pos,
+    )
 
 
-def constraint_transformation(n_total: int, equipment: Sequence[Equipment],
-                              fixed: np.ndarray | None = None) -> sp.csr_matrix | None:
+def constraint_transformation(
+    n_total: int, equipment: Sequence[Equipment], fixed: np.ndarray | None = None
+) -> sp.csr_matrix | None:
     """Master–slave elimination of the ``rbe2`` ties and of the fixed DOFs.
 
     The reduced problem ``Tᵀ K T``, ``Tᵀ M T`` is exact: the constraint is eliminated,
@@ -725,8 +781,10 @@ def constraint_transformation(n_total: int, equipment: Sequence[Equipment],
         fixed_mask[np.asarray(fixed, dtype=np.int64)] = True
     for i, (name, slaves, _, _) in enumerate(tied):
         if (owner[slaves] >= 0).any():
-            raise InputError(f"rbe2 '{name}' ties seat nodes already tied to "
-                             f"'{tied[int(owner[slaves].max())][0]}'")
+            raise InputError(
+                f"rbe2 '{name}' ties seat nodes already tied to "
+                f"'{tied[int(owner[slaves].max())][0]}'"
+            )
         if fixed_mask[slaves].any():
             raise InputError(f"rbe2 '{name}' ties seat nodes that a support fixes")
         owner[slaves] = i
@@ -739,5 +797,7 @@ def constraint_transformation(n_total: int, equipment: Sequence[Equipment],
         rows.append(np.repeat(slaves, 6))
         cols.append(np.tile(body_cols, slaves.size))
         vals.append(slave_map.ravel())
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n_total, kept.size))
+    return sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(n_total, kept.size),
+    )

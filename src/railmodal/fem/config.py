@@ -193,8 +193,10 @@ class MassConfig(_Strict):
                 raise ValueError("link_stiffness_n_per_m belongs to attachment: springs")
             _nonneg(self.link_stiffness_n_per_m, "link_stiffness_n_per_m", high=1e15)
             if min(self.link_stiffness_n_per_m) <= 0:
-                raise ValueError("link_stiffness_n_per_m must be > 0 in x, y and z (a "
-                                 "body on a zero spring is not attached)")
+                raise ValueError(
+                    "link_stiffness_n_per_m must be > 0 in x, y and z (a "
+                    "body on a zero spring is not attached)"
+                )
         return self
 
 
@@ -481,15 +483,18 @@ class FEConfig(_Strict):
         if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1]:
             raise ValueError("band_hz must be [f_lo, f_hi] with 0 ≤ f_lo < f_hi")
         if self.suspension and self.vehicle_load is None:
-            raise ValueError("suspension elements need a vehicle_load section (the carbody "
-                             "mass and the passengers of each load condition)")
+            raise ValueError(
+                "suspension elements need a vehicle_load section (the carbody "
+                "mass and the passengers of each load condition)"
+            )
         loads = self.loads()
         for i, s in enumerate(self.springs):
             if s.stiffness_by_load_n_per_m is not None:
                 missing = set(loads) - set(s.stiffness_by_load_n_per_m)
                 if missing:
-                    raise ValueError(f"springs[{i}] has no stiffness for load condition(s) "
-                                     f"{sorted(missing)}")
+                    raise ValueError(
+                        f"springs[{i}] has no stiffness for load condition(s) {sorted(missing)}"
+                    )
         return self
 
     @classmethod

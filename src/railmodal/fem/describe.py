@@ -52,8 +52,9 @@ class Sensor:
     directions: tuple[str, ...] = ("x", "y", "z")
 
 
-def rigid_body_vectors(points: np.ndarray, centre: np.ndarray,
-                       body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
+def rigid_body_vectors(
+    points: np.ndarray, centre: np.ndarray, body_positions: Sequence[Sequence[float]] = ()
+) -> np.ndarray:
     """Return the six unit rigid-body motions of the nodes (and bodies).
 
     Columns: translations x, y, z (1 m); rotations about x, y, z (1 rad, right-handed)
@@ -93,8 +94,9 @@ def rigid_body_vectors(points: np.ndarray, centre: np.ndarray,
     return out
 
 
-def mass_centre(points: np.ndarray, mass: sp.spmatrix,
-                body_positions: Sequence[Sequence[float]] = ()) -> np.ndarray:
+def mass_centre(
+    points: np.ndarray, mass: sp.spmatrix, body_positions: Sequence[Sequence[float]] = ()
+) -> np.ndarray:
     """Return the centre of mass of a system.
 
     Parameters
@@ -120,9 +122,12 @@ def mass_centre(points: np.ndarray, mass: sp.spmatrix,
     return np.array([skew[1, 2], skew[2, 0], skew[0, 1]]) * -1.0
 
 
-def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
-                     body_positions: Sequence[Sequence[float]] = ()
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def effective_masses(
+    points: np.ndarray,
+    mass: sp.spmatrix,
+    vectors: np.ndarray,
+    body_positions: Sequence[Sequence[float]] = (),
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the effective modal masses and the totals they add up to.
 
     Translations in kg, rotations in kg·m² about the axes through the mass centre.
@@ -154,8 +159,7 @@ def effective_masses(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
 
 
 #: A deformation pattern: (x, y, z normalised to [-1, 1]) -> displacements (u, v, w).
-Pattern = Callable[[np.ndarray, np.ndarray, np.ndarray],
-                   tuple[np.ndarray, np.ndarray, np.ndarray]]
+Pattern = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 # Pattern library: name -> function (x, y, z normalised to [-1, 1]) -> (u, v, w)
@@ -166,22 +170,21 @@ def _side(y: np.ndarray) -> np.ndarray:
 PATTERNS: Mapping[str, Pattern] = {
     "frame torsion": lambda x, y, z: (0 * x, 0 * x, x * y),
     "vertical bending, side beams in phase": lambda x, y, z: (0 * x, 0 * x, x**2),
-    "vertical bending, side beams in anti-phase": lambda x, y, z: (0 * x, 0 * x,
-                                                                   x**2 * _side(y)),
+    "vertical bending, side beams in anti-phase": lambda x, y, z: (0 * x, 0 * x, x**2 * _side(y)),
     "lateral bending, side beams in phase": lambda x, y, z: (0 * x, x**2, 0 * x),
-    "lateral bending, side beams in anti-phase": lambda x, y, z: (0 * x, x**2 * _side(y),
-                                                                  0 * x),
+    "lateral bending, side beams in anti-phase": lambda x, y, z: (0 * x, x**2 * _side(y), 0 * x),
     "racking (horizontal shear)": lambda x, y, z: (y, x, 0 * x),
     "cross-beam vertical bending": lambda x, y, z: (0 * x, 0 * x, y**2),
     "cross-beam longitudinal bending": lambda x, y, z: (y**2, 0 * x, 0 * x),
     "side-beam 2nd vertical bending": lambda x, y, z: (0 * x, 0 * x, x**3),
-    "side-beam 2nd vertical bending, anti-phase": lambda x, y, z: (0 * x, 0 * x,
-                                                                   x**3 * _side(y)),
+    "side-beam 2nd vertical bending, anti-phase": lambda x, y, z: (0 * x, 0 * x, x**3 * _side(y)),
     "side-beam 2nd lateral bending": lambda x, y, z: (0 * x, x**3, 0 * x),
-    "side-beam 2nd lateral bending, anti-phase": lambda x, y, z: (0 * x, x**3 * _side(y),
-                                                                  0 * x),
+    "side-beam 2nd lateral bending, anti-phase": lambda x, y, z: (0 * x, x**3 * _side(y), 0 * x),
     "side-beam longitudinal, anti-phase (racking of the ends)": lambda x, y, z: (
-        _side(y) * 1.0, 0 * x, 0 * x),
+        _side(y) * 1.0,
+        0 * x,
+        0 * x,
+    ),
     "frame torsion, 2nd order": lambda x, y, z: (0 * x, 0 * x, x**3 * y),
 }
 
@@ -227,8 +230,12 @@ def short_label(label: str) -> str:
     return SHORT_LABELS.get(label, label)
 
 
-def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
-                   patterns: Mapping[str, Pattern] | None = None) -> tuple[list[str], np.ndarray]:
+def pattern_scores(
+    points: np.ndarray,
+    mass: sp.spmatrix,
+    vectors: np.ndarray,
+    patterns: Mapping[str, Pattern] | None = None,
+) -> tuple[list[str], np.ndarray]:
     """Mass-weighted MAC of each mode with each deformation pattern.
 
     Patterns are evaluated on the structure's nodes (coordinates normalised by the bounding
@@ -272,8 +279,9 @@ def pattern_scores(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
     return names, num / np.maximum(den, 1e-300)
 
 
-def label_modes(points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray,
-                threshold: float = 0.3) -> list[str]:
+def label_modes(
+    points: np.ndarray, mass: sp.spmatrix, vectors: np.ndarray, threshold: float = 0.3
+) -> list[str]:
     """Return a deformation-pattern label per mode.
 
     Parameters
@@ -329,8 +337,9 @@ def sensor_nodes(mesh: SolidMesh, sensors: Sequence[Sensor]) -> tuple[np.ndarray
     return np.asarray(nodes, dtype=np.int64), np.asarray(dist, dtype=float)
 
 
-def sensor_shapes(mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarray
-                  ) -> tuple[tuple[str, ...], np.ndarray]:
+def sensor_shapes(
+    mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarray
+) -> tuple[tuple[str, ...], np.ndarray]:
     """Return the mode shapes at the sensors, sampled at the nearest node of each.
 
     Parameters
@@ -357,7 +366,8 @@ def sensor_shapes(mesh: SolidMesh, sensors: Sequence[Sensor], vectors: np.ndarra
             names.append(f"{s.name}.{d}")
             rows.append(3 * node + axis[d])
     return tuple(names), vectors[np.array(rows, dtype=np.int64)] if rows else np.zeros(
-        (0, vectors.shape[1]))
+        (0, vectors.shape[1])
+    )
 
 
 def vtu_point_data(vectors: np.ndarray, frequencies_hz: Sequence[float]) -> dict[str, np.ndarray]:

@@ -21,9 +21,16 @@ from dataclasses import asdict, dataclass
 __all__ = ["SEAT_NAMES", "FrameParameters", "build_frame", "check_mesh_size", "estimated_elements"]
 
 SEAT_NAMES = (
-    "air_spring_left", "air_spring_right",
-    "primary_spring_fl", "primary_spring_fr", "primary_spring_rl", "primary_spring_rr",
-    "motor_mount_front", "motor_mount_rear", "gearbox_mount_front", "gearbox_mount_rear",
+    "air_spring_left",
+    "air_spring_right",
+    "primary_spring_fl",
+    "primary_spring_fr",
+    "primary_spring_rl",
+    "primary_spring_rr",
+    "motor_mount_front",
+    "motor_mount_rear",
+    "gearbox_mount_front",
+    "gearbox_mount_rear",
 )
 
 
@@ -113,8 +120,12 @@ def estimated_elements(p: FrameParameters) -> float:
     """
     import math
 
-    L, W, H, t = (p.side_beam_length_m, p.side_beam_width_m, p.side_beam_height_m,
-                  p.side_beam_wall_m)
+    L, W, H, t = (
+        p.side_beam_length_m,
+        p.side_beam_width_m,
+        p.side_beam_height_m,
+        p.side_beam_wall_m,
+    )
     D, tw = p.cross_beam_diameter_m, p.cross_beam_wall_m
     span = max(p.side_beam_spacing_m - W + t, 0.0)
     v_side = 2 * L * max(2 * (W + H) * t - 4 * t * t, 0.0)
@@ -126,8 +137,9 @@ def estimated_elements(p: FrameParameters) -> float:
     def cells(v: float, h: float) -> float:
         return v / (h * h * min(h, wall))
 
-    return _FEATURE_ELEMENTS + _ELEMENTS_PER_CELL * (cells(volume - v_joint, p.mesh_size_m)
-                                                    + cells(v_joint, p.joint_mesh_size_m))
+    return _FEATURE_ELEMENTS + _ELEMENTS_PER_CELL * (
+        cells(volume - v_joint, p.mesh_size_m) + cells(v_joint, p.joint_mesh_size_m)
+    )
 
 
 def check_mesh_size(p: FrameParameters, max_elements: int) -> None:
@@ -154,13 +166,18 @@ def check_mesh_size(p: FrameParameters, max_elements: int) -> None:
             f"would make about {n:.2g} elements (limit frame.max_elements = "
             f"{max_elements:.3g}); use larger sizes (the walls are "
             f"{min(p.side_beam_wall_m, p.cross_beam_wall_m) * 1e3:g} mm thick)",
-            field="frame.mesh_size_m")
+            field="frame.mesh_size_m",
+        )
 
 
 def _face_in_box(gmsh, box, tol=1e-6):
     x0, y0, z0, x1, y1, z1 = box
-    return [tag for dim, tag in gmsh.model.getEntitiesInBoundingBox(
-        x0 - tol, y0 - tol, z0 - tol, x1 + tol, y1 + tol, z1 + tol, dim=2)]
+    return [
+        tag
+        for dim, tag in gmsh.model.getEntitiesInBoundingBox(
+            x0 - tol, y0 - tol, z0 - tol, x1 + tol, y1 + tol, z1 + tol, dim=2
+        )
+    ]
 
 
 def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
@@ -190,16 +207,19 @@ def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
     occ = gmsh.model.occ
     gmsh.model.remove()
     gmsh.model.add("bogie_frame")
-    L, W, H, t = (p.side_beam_length_m, p.side_beam_width_m, p.side_beam_height_m,
-                  p.side_beam_wall_m)
+    L, W, H, t = (
+        p.side_beam_length_m,
+        p.side_beam_width_m,
+        p.side_beam_height_m,
+        p.side_beam_wall_m,
+    )
     b = p.side_beam_spacing_m / 2
     parts = []
     # side beams: hollow boxes
     for sign in (1, -1):
         yc = sign * b
         outer = occ.addBox(-L / 2, yc - W / 2, -H / 2, L, W, H)
-        inner = occ.addBox(-L / 2 + t, yc - W / 2 + t, -H / 2 + t, L - 2 * t, W - 2 * t,
-                           H - 2 * t)
+        inner = occ.addBox(-L / 2 + t, yc - W / 2 + t, -H / 2 + t, L - 2 * t, W - 2 * t, H - 2 * t)
         box, _ = occ.cut([(3, outer)], [(3, inner)])
         parts.extend(box)
     # cross beams: tubes reaching half a wall into the inner side walls
@@ -215,14 +235,32 @@ def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
     ts = p.seat_thickness_m
     # air-spring pads on top of the side beams at x = 0
     for sign in (1, -1):
-        parts.append((3, occ.addCylinder(0, sign * b, H / 2 - 1e-3, 0, 0, ts + 1e-3,
-                                         p.air_spring_seat_diameter_m / 2)))
+        parts.append(
+            (
+                3,
+                occ.addCylinder(
+                    0, sign * b, H / 2 - 1e-3, 0, 0, ts + 1e-3, p.air_spring_seat_diameter_m / 2
+                ),
+            )
+        )
     # primary-spring pads under the beam ends
     xp = L / 2 - p.primary_seat_inset_m
     for sx in (1, -1):
         for sy in (1, -1):
-            parts.append((3, occ.addCylinder(sx * xp, sy * b, -H / 2 + 1e-3, 0, 0, -ts - 1e-3,
-                                             p.primary_seat_diameter_m / 2)))
+            parts.append(
+                (
+                    3,
+                    occ.addCylinder(
+                        sx * xp,
+                        sy * b,
+                        -H / 2 + 1e-3,
+                        0,
+                        0,
+                        -ts - 1e-3,
+                        p.primary_seat_diameter_m / 2,
+                    ),
+                )
+            )
     # bracket plates: motor pair and gearbox plate on each cross beam
     tp, lp, hp = p.mount_plate_thickness_m, p.mount_plate_length_m, p.mount_plate_height_m
     plates: dict[str, list[tuple[float, float]]] = {}
@@ -254,7 +292,8 @@ def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
             r = p.primary_seat_diameter_m / 2
             z = -H / 2 - ts
             seats[f"primary_spring_{fx}{fy}"] = _face_in_box(
-                gmsh, (sx * xp - r, sy * b - r, z, sx * xp + r, sy * b + r, z))
+                gmsh, (sx * xp - r, sy * b - r, z, sx * xp + r, sy * b + r, z)
+            )
     for name, faces in plates.items():
         tags = []
         for x_out, yp in faces:
@@ -270,8 +309,12 @@ def build_frame(params: FrameParameters | None = None) -> dict[str, list[int]]:
     for xc in xs:
         for sign in (1, -1):
             yj = sign * (b - W / 2)
-            joint_curves += [tag for _, tag in gmsh.model.getEntitiesInBoundingBox(
-                xc - R - 1e-3, yj - t, -R - 1e-3, xc + R + 1e-3, yj + t, R + 1e-3, dim=1)]
+            joint_curves += [
+                tag
+                for _, tag in gmsh.model.getEntitiesInBoundingBox(
+                    xc - R - 1e-3, yj - t, -R - 1e-3, xc + R + 1e-3, yj + t, R + 1e-3, dim=1
+                )
+            ]
     field = gmsh.model.mesh.field
     dist = field.add("Distance")
     field.setNumbers(dist, "CurvesList", joint_curves)

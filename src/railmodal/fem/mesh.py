@@ -47,8 +47,16 @@ __all__ = [
 SUPPORTED_CELLS = ("tetra", "tetra10", "hexahedron", "hexahedron20")
 
 # gmsh element type numbers and the permutation gmsh → VTK order.
-_GMSH_TYPES = {4: "tetra", 11: "tetra10", 5: "hexahedron", 17: "hexahedron20",
-               2: "triangle", 9: "triangle6", 3: "quad", 16: "quad8"}
+_GMSH_TYPES = {
+    4: "tetra",
+    11: "tetra10",
+    5: "hexahedron",
+    17: "hexahedron20",
+    2: "triangle",
+    9: "triangle6",
+    3: "quad",
+    16: "quad8",
+}
 _GMSH_TO_VTK = {
     "tetra10": [0, 1, 2, 3, 4, 5, 6, 7, 9, 8],
     "hexahedron20": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15],
@@ -56,8 +64,20 @@ _GMSH_TO_VTK = {
 }
 _EDGES = {
     "tetra10": [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)],
-    "hexahedron20": [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
-                     (0, 4), (1, 5), (2, 6), (3, 7)],
+    "hexahedron20": [
+        (0, 1),
+        (1, 2),
+        (2, 3),
+        (3, 0),
+        (4, 5),
+        (5, 6),
+        (6, 7),
+        (7, 4),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ],
 }
 _N_VERTS = {"tetra": 4, "tetra10": 4, "hexahedron": 8, "hexahedron20": 8}
 
@@ -177,8 +197,10 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
         err = np.linalg.norm(actual - mids_expected, axis=2) / np.maximum(length, 1e-300)
         # candidates: elements whose nearest-midpoint matching differs from the given order
         dist_all = np.linalg.norm(mids_expected[:, :, None, :] - actual[:, None, :, :], axis=3)
-        bad = np.nonzero((dist_all.argmin(axis=2) != np.arange(edges.shape[0])).any(axis=1)
-                         | (err.max(axis=1) > 0.3))[0]
+        bad = np.nonzero(
+            (dist_all.argmin(axis=2) != np.arange(edges.shape[0])).any(axis=1)
+            | (err.max(axis=1) > 0.3)
+        )[0]
         if bad.size:
             # elements whose mid nodes look permuted: match each edge with the nearest mid node
             d = np.linalg.norm(
@@ -210,9 +232,17 @@ def check_node_order(mesh: SolidMesh) -> SolidMesh:
         else:
             raise InputError(
                 f"{int(neg.sum())} inverted {ct} elements (first: element "
-                f"{int(np.nonzero(neg)[0][0]) + 1}, 1-based)", source=mesh.source or None)
-    return SolidMesh(points=mesh.points, cell_type=ct, cells=cells, surfaces=mesh.surfaces,
-                     node_sets=mesh.node_sets, source=mesh.source)
+                f"{int(np.nonzero(neg)[0][0]) + 1}, 1-based)",
+                source=mesh.source or None,
+            )
+    return SolidMesh(
+        points=mesh.points,
+        cell_type=ct,
+        cells=cells,
+        surfaces=mesh.surfaces,
+        node_sets=mesh.node_sets,
+        source=mesh.source,
+    )
 
 
 def _compact(points: np.ndarray, cells: np.ndarray, surfaces: dict, node_sets: dict):
@@ -263,11 +293,14 @@ def read_mesh(path: str | os.PathLike[str]) -> SolidMesh:
     if not vol_types:
         raise InputError(
             f"no supported volume elements (found {sorted({b.type for b in m.cells})}; "
-            f"expected one of {list(SUPPORTED_CELLS)})", source=source)
+            f"expected one of {list(SUPPORTED_CELLS)})",
+            source=source,
+        )
     if len(vol_types) > 1 or other_vol:
         raise InputError(
             f"mixed volume element types {sorted(vol_types | other_vol)}; one type expected",
-            source=source)
+            source=source,
+        )
     ct = vol_types.pop()
     cells = np.vstack([b.data for b in m.cells if b.type == ct]).astype(np.int64)
     points = np.asarray(m.points, dtype=float)
@@ -278,15 +311,25 @@ def read_mesh(path: str | os.PathLike[str]) -> SolidMesh:
     for name, per_block in (m.cell_sets or {}).items():
         if name.startswith("gmsh:"):
             continue
-        faces = [m.cells[i].data[idx] for i, idx in enumerate(per_block)
-                 if idx is not None and len(idx) and m.cells[i].type == ft]
+        faces = [
+            m.cells[i].data[idx]
+            for i, idx in enumerate(per_block)
+            if idx is not None and len(idx) and m.cells[i].type == ft
+        ]
         if faces:
             surfaces[name] = np.vstack(faces).astype(np.int64)
-    node_sets = {name: np.asarray(v, dtype=np.int64).ravel()
-                 for name, v in (m.point_sets or {}).items()}
+    node_sets = {
+        name: np.asarray(v, dtype=np.int64).ravel() for name, v in (m.point_sets or {}).items()
+    }
     points, cells, surfaces, node_sets = _compact(points, cells, surfaces, node_sets)
-    mesh = SolidMesh(points=points, cell_type=ct, cells=cells, surfaces=surfaces,
-                     node_sets=node_sets, source=str(source))
+    mesh = SolidMesh(
+        points=points,
+        cell_type=ct,
+        cells=cells,
+        surfaces=surfaces,
+        node_sets=node_sets,
+        source=str(source),
+    )
     return check_node_order(mesh)
 
 
@@ -316,8 +359,9 @@ def mesh_from_gmsh(source: str = "gmsh") -> SolidMesh:
     blocks = [(int(t), nt) for t, nt in zip(types, node_tags, strict=True)]
     kinds = {_GMSH_TYPES.get(t, f"gmsh type {t}") for t, _ in blocks}
     if len(kinds) != 1 or next(iter(kinds)) not in SUPPORTED_CELLS:
-        raise InputError(f"gmsh produced volume elements {sorted(kinds)}; one supported type "
-                         "expected")
+        raise InputError(
+            f"gmsh produced volume elements {sorted(kinds)}; one supported type expected"
+        )
     ct = kinds.pop()
     nn = reference_element(ct).n_nodes
     cells = np.vstack([tag_to_idx[nt.astype(np.int64)].reshape(-1, nn) for _, nt in blocks])
@@ -343,13 +387,22 @@ def mesh_from_gmsh(source: str = "gmsh") -> SolidMesh:
             ntags, _ = gmsh.model.mesh.getNodesForPhysicalGroup(dim, ptag)
             node_sets[name] = tag_to_idx[ntags.astype(np.int64)]
     points, cells, surfaces, node_sets = _compact(points, cells, surfaces, node_sets)
-    mesh = SolidMesh(points=points, cell_type=ct, cells=cells, surfaces=surfaces,
-                     node_sets=node_sets, source=source)
+    mesh = SolidMesh(
+        points=points,
+        cell_type=ct,
+        cells=cells,
+        surfaces=surfaces,
+        node_sets=node_sets,
+        source=source,
+    )
     return check_node_order(mesh)
 
 
-def write_mesh(mesh: SolidMesh, path: str | os.PathLike[str],
-               point_data: Mapping[str, np.ndarray] | None = None) -> None:
+def write_mesh(
+    mesh: SolidMesh,
+    path: str | os.PathLike[str],
+    point_data: Mapping[str, np.ndarray] | None = None,
+) -> None:
     """Write ``mesh`` (volume cells and named surfaces) with meshio, atomically.
 
     The format follows the suffix (``.msh``, ``.vtu``, ``.inp``...). Named surfaces are
@@ -377,13 +430,17 @@ def write_mesh(mesh: SolidMesh, path: str | os.PathLike[str],
         for name, faces in mesh.surfaces.items():
             cells.append((mesh.face_type, faces))
             cell_sets[name] = [np.array([], dtype=np.int64)] * (len(cells) - 1) + [
-                np.arange(faces.shape[0])]
+                np.arange(faces.shape[0])
+            ]
             offset += faces.shape[0]
         n_blocks = len(cells)
-        cell_sets = {k: v + [np.array([], dtype=np.int64)] * (n_blocks - len(v))
-                     for k, v in cell_sets.items()}
-    out = meshio.Mesh(mesh.points, cells, point_data=dict(point_data or {}),
-                      cell_sets=cell_sets or None)
+        cell_sets = {
+            k: v + [np.array([], dtype=np.int64)] * (n_blocks - len(v))
+            for k, v in cell_sets.items()
+        }
+    out = meshio.Mesh(
+        mesh.points, cells, point_data=dict(point_data or {}), cell_sets=cell_sets or None
+    )
     file_format = {".msh": "gmsh22"}.get(suffix)
     with atomic_path(path, suffix=suffix) as tmp:
         if file_format:
@@ -453,14 +510,19 @@ gmsh.finalize()
 
 
 def _describe_sizes(p: FrameParameters) -> str:
-    return (f"mesh_size_m {p.mesh_size_m:g} m / joint_mesh_size_m {p.joint_mesh_size_m:g} m, "
-            f"walls {p.side_beam_wall_m * 1e3:g} / {p.cross_beam_wall_m * 1e3:g} mm")
+    return (
+        f"mesh_size_m {p.mesh_size_m:g} m / joint_mesh_size_m {p.joint_mesh_size_m:g} m, "
+        f"walls {p.side_beam_wall_m * 1e3:g} / {p.cross_beam_wall_m * 1e3:g} mm"
+    )
 
 
-def frame_mesh(params: FrameParameters | None = None, order: int = 2,
-               write_to: str | os.PathLike[str] | None = None,
-               max_elements: int = 1_000_000,
-               time_limit_s: float | None = FRAME_MESH_TIME_LIMIT_S) -> SolidMesh:
+def frame_mesh(
+    params: FrameParameters | None = None,
+    order: int = 2,
+    write_to: str | os.PathLike[str] | None = None,
+    max_elements: int = 1_000_000,
+    time_limit_s: float | None = FRAME_MESH_TIME_LIMIT_S,
+) -> SolidMesh:
     """Build, mesh and return the parametric bogie frame (:mod:`railmodal.fem.geometry`).
 
     gmsh meshes in a child process (it writes a ``.msh`` that is then loaded here, which
@@ -513,19 +575,33 @@ def frame_mesh(params: FrameParameters | None = None, order: int = 2,
         try:
             proc = subprocess.run(
                 [sys.executable, "-c", _CHILD, json.dumps(p.as_dict()), str(order), str(out)],
-                capture_output=True, text=True, timeout=time_limit_s, env=env)
+                capture_output=True,
+                text=True,
+                timeout=time_limit_s,
+                env=env,
+            )
         except subprocess.TimeoutExpired:
-            raise InputError(f"gmsh did not finish meshing the built-in frame within "
-                             f"{time_limit_s:g} s ({_describe_sizes(p)}); thin walls with "
-                             "coarse elements can stall it: use smaller mesh sizes or thicker "
-                             "walls", field="frame.mesh_size_m") from None
+            raise InputError(
+                f"gmsh did not finish meshing the built-in frame within "
+                f"{time_limit_s:g} s ({_describe_sizes(p)}); thin walls with "
+                "coarse elements can stall it: use smaller mesh sizes or thicker "
+                "walls",
+                field="frame.mesh_size_m",
+            ) from None
         if proc.returncode != 0 or not out.exists():
-            how = (f"was killed by signal {-proc.returncode}" if proc.returncode < 0 else
-                   f"failed (exit code {proc.returncode})")
+            how = (
+                f"was killed by signal {-proc.returncode}"
+                if proc.returncode < 0
+                else f"failed (exit code {proc.returncode})"
+            )
             last = (proc.stderr.strip().splitlines() or [""])[-1][:160]
-            raise InputError(f"gmsh {how} while meshing the built-in frame "
-                             f"({_describe_sizes(p)})" + (f": {last}" if last else "")
-                             + "; try other mesh sizes", field="frame.mesh_size_m")
+            raise InputError(
+                f"gmsh {how} while meshing the built-in frame "
+                f"({_describe_sizes(p)})"
+                + (f": {last}" if last else "")
+                + "; try other mesh sizes",
+                field="frame.mesh_size_m",
+            )
         started = gmsh.isInitialized()
         if not started:
             gmsh.initialize(interruptible=False)
@@ -541,9 +617,12 @@ def frame_mesh(params: FrameParameters | None = None, order: int = 2,
                 gmsh.finalize()
 
 
-def box_mesh(lengths_m: Sequence[float], divisions: Sequence[int],
-             cell_type: str = "hexahedron20",
-             origin_m: Sequence[float] = (0.0, 0.0, 0.0)) -> SolidMesh:
+def box_mesh(
+    lengths_m: Sequence[float],
+    divisions: Sequence[int],
+    cell_type: str = "hexahedron20",
+    origin_m: Sequence[float] = (0.0, 0.0, 0.0),
+) -> SolidMesh:
     """Structured mesh of a rectangular block (hexahedron or hexahedron20).
 
     Parameters
@@ -574,8 +653,9 @@ def box_mesh(lengths_m: Sequence[float], divisions: Sequence[int],
     gx, gy, gz = step * nx + 1, step * ny + 1, step * nz + 1
     ii, jj, kk = np.meshgrid(np.arange(gx), np.arange(gy), np.arange(gz), indexing="ij")
     lx, ly, lz = lengths_m
-    pts = np.stack([ii.ravel() * lx / (gx - 1), jj.ravel() * ly / (gy - 1),
-                    kk.ravel() * lz / (gz - 1)], axis=1) + np.asarray(origin_m, dtype=float)
+    pts = np.stack(
+        [ii.ravel() * lx / (gx - 1), jj.ravel() * ly / (gy - 1), kk.ravel() * lz / (gz - 1)], axis=1
+    ) + np.asarray(origin_m, dtype=float)
     gid = np.arange(gx * gy * gz).reshape(gx, gy, gz)
     ref = reference_element(cell_type).nodes  # in [-1, 1]
     off = ((ref + 1) / 2 * step).astype(np.int64)  # (nn, 3) offsets in the fine grid

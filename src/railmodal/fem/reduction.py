@@ -29,12 +29,20 @@ from railmodal.fem.solve import _factorize, available_factorizations, solve_mode
 __all__ = ["project", "reduced_basis"]
 
 
-def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
-                  patch_matrices: Sequence[sp.spmatrix], n_modes: int, *,
-                  fixed: np.ndarray | None = None, grounded: bool = False,
-                  shift_hz: float = 1.0, factorization: str = "auto",
-                  rtol: float = 1e-8,
-                  stiffening: Sequence[sp.spmatrix] = ()) -> np.ndarray:
+def reduced_basis(
+    stiffness: sp.spmatrix,
+    mass: sp.spmatrix,
+    points: np.ndarray,
+    patch_matrices: Sequence[sp.spmatrix],
+    n_modes: int,
+    *,
+    fixed: np.ndarray | None = None,
+    grounded: bool = False,
+    shift_hz: float = 1.0,
+    factorization: str = "auto",
+    rtol: float = 1e-8,
+    stiffening: Sequence[sp.spmatrix] = (),
+) -> np.ndarray:
     """Build a mass-orthonormal basis of modes and attachment vectors.
 
     Parameters
@@ -74,8 +82,14 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
         structure), the bare elastic modes, then the attachment vectors.
     """
     n = stiffness.shape[0]
-    sol = solve_modes(stiffness, mass, n_modes, fixed=fixed,
-                      n_rigid_expected=0 if grounded else 6, factorization=factorization)
+    sol = solve_modes(
+        stiffness,
+        mass,
+        n_modes,
+        fixed=fixed,
+        n_rigid_expected=0 if grounded else 6,
+        factorization=factorization,
+    )
     free = np.ones(n, dtype=bool)
     if fixed is not None and len(fixed):
         free[np.asarray(fixed, dtype=np.int64)] = False
@@ -127,8 +141,9 @@ def reduced_basis(stiffness: sp.spmatrix, mass: sp.spmatrix, points: np.ndarray,
     return basis
 
 
-def _extend(basis: np.ndarray, mb: np.ndarray, block: np.ndarray, mass: sp.spmatrix,
-            rtol: float) -> tuple[np.ndarray, np.ndarray]:
+def _extend(
+    basis: np.ndarray, mb: np.ndarray, block: np.ndarray, mass: sp.spmatrix, rtol: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Append the part of ``block`` M-orthogonal to ``basis`` (two block Gram–Schmidt
     passes; ``mb`` = M · basis), M-orthonormalised through its Gram matrix; directions
     whose Gram eigenvalue falls below ``rtol`` (columns M-normalised first) are dropped

@@ -161,13 +161,15 @@ def _factorize(a: sp.csc_matrix, method: str) -> Callable[[np.ndarray], np.ndarr
 
         def solve(b: np.ndarray) -> np.ndarray:
             solver.set_phase(33)
-            return solver._call_pardiso(upper, np.asfortranarray(b.reshape(b.shape[0], -1))
-                                        ).reshape(b.shape)
+            return solver._call_pardiso(
+                upper, np.asfortranarray(b.reshape(b.shape[0], -1))
+            ).reshape(b.shape)
 
         return solve
     if method == "scipy":
-        lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                       options={"SymmetricMode": True})
+        lu = spla.splu(
+            a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+        )
         return lu.solve
     raise ValueError(f"unknown factorization {method!r}")
 
@@ -246,8 +248,10 @@ def solve_modes(
     for name, mat in (("stiffness", stiffness), ("mass", mass)):
         data = sp.csr_matrix(mat).data
         if data.size and not np.isfinite(data).all():
-            raise NumericalError(f"the {name} matrix has non-finite entries (a material or "
-                                 "boundary value out of physical range?)")
+            raise NumericalError(
+                f"the {name} matrix has non-finite entries (a material or "
+                "boundary value out of physical range?)"
+            )
     free = np.ones(n_full, dtype=bool)
     if fixed is not None and len(fixed):
         free[np.asarray(fixed, dtype=np.int64)] = False
@@ -256,8 +260,10 @@ def solve_modes(
     m = sp.csr_matrix(mass)[idx][:, idx].tocsc()
     method = available_factorizations()[0] if factorization == "auto" else factorization
     if method not in available_factorizations():
-        raise NumericalError(f"factorization '{method}' is not available here "
-                             f"(available: {available_factorizations()})")
+        raise NumericalError(
+            f"factorization '{method}' is not available here "
+            f"(available: {available_factorizations()})"
+        )
     auto_shift = shift_hz is None
     if shift_hz is None:
         shift_hz = max(1.0, 0.5 * band_hz[0]) if band_hz else 1.0
@@ -275,8 +281,9 @@ def solve_modes(
         if auto_shift:
             el = freqs[freqs >= threshold]
             if el.size and el[0] > 100 * shift_hz:
-                freqs, vecs = _eigs(k, m, n_want, 0.05 * float(el[0]), band_hz, method, tol,
-                                    timings, progress)
+                freqs, vecs = _eigs(
+                    k, m, n_want, 0.05 * float(el[0]), band_hz, method, tol, timings, progress
+                )
     report(progress, "eigensolve", 3, 3)
     # mass-normalise (ARPACK returns M-orthonormal vectors already; enforce), and fix the
     # sign: the largest-magnitude component of every vector is positive
@@ -294,16 +301,27 @@ def solve_modes(
         f_el, v_el = f_el[keep], v_el[:, keep]
     else:
         f_el, v_el = f_el[:n_modes], v_el[:, :n_modes]
-    return EigenSolution(frequencies_hz=f_el, vectors=v_el,
-                         rigid_body_frequencies_hz=freqs[rigid],
-                         rigid_body_vectors=full[:, rigid], factorization=method,
-                         timings_s=timings)
+    return EigenSolution(
+        frequencies_hz=f_el,
+        vectors=v_el,
+        rigid_body_frequencies_hz=freqs[rigid],
+        rigid_body_vectors=full[:, rigid],
+        factorization=method,
+        timings_s=timings,
+    )
 
 
-def _eigs(k: sp.csc_matrix, m: sp.csc_matrix, n_want: int, shift_hz: float,
-          band_hz: tuple[float, float] | None, method: str, tol: float,
-          timings: dict[str, float], progress: ProgressCallback | None
-          ) -> tuple[np.ndarray, np.ndarray]:
+def _eigs(
+    k: sp.csc_matrix,
+    m: sp.csc_matrix,
+    n_want: int,
+    shift_hz: float,
+    band_hz: tuple[float, float] | None,
+    method: str,
+    tol: float,
+    timings: dict[str, float],
+    progress: ProgressCallback | None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Shift-invert Lanczos at σ = -(2π shift_hz)²: ascending frequencies (Hz), vectors."""
     sigma = -((2 * np.pi * shift_hz) ** 2)
     t0 = time.perf_counter()
@@ -322,13 +340,24 @@ def _eigs(k: sp.csc_matrix, m: sp.csc_matrix, n_want: int, shift_hz: float,
             # run (ARPACK's own is random; a constant vector would miss the modes that are
             # antisymmetric on a symmetric frame)
             v0 = np.random.default_rng(20261221).standard_normal(k.shape[0])
-            vals, vecs = spla.eigsh(k, k=n_ask, M=m, sigma=sigma, which="LM", OPinv=op,
-                                    ncv=ncv, tol=tol, maxiter=max(1000, 30 * n_ask), v0=v0)
+            vals, vecs = spla.eigsh(
+                k,
+                k=n_ask,
+                M=m,
+                sigma=sigma,
+                which="LM",
+                OPinv=op,
+                ncv=ncv,
+                tol=tol,
+                maxiter=max(1000, 30 * n_ask),
+                v0=v0,
+            )
         except spla.ArpackNoConvergence as exc:
             raise NumericalError(f"ARPACK did not converge: {exc}") from None
         except spla.ArpackError as exc:
-            raise NumericalError(f"the eigensolver failed ({exc}); are the material "
-                                 "values within physical range?") from None
+            raise NumericalError(
+                f"the eigensolver failed ({exc}); are the material values within physical range?"
+            ) from None
         order = np.argsort(vals)
         vals, vecs = vals[order], vecs[:, order]
         freqs = np.sqrt(np.maximum(vals, 0.0)) / (2 * np.pi)

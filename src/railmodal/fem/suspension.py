@@ -191,11 +191,12 @@ class AirSpring:
         float
             Stiffness (N/m).
         """
-        return (self.lateral_stiffness_per_pa_m * self.pressure_pa(load_n)
-                + self.lateral_stiffness_at_zero_n_per_m)
+        return (
+            self.lateral_stiffness_per_pa_m * self.pressure_pa(load_n)
+            + self.lateral_stiffness_at_zero_n_per_m
+        )
 
-    def state(self, load_n: float, frequency_hz: float, carried_mass_kg: float
-              ) -> SpringState:
+    def state(self, load_n: float, frequency_hz: float, carried_mass_kg: float) -> SpringState:
         """Return the spring's state at a frequency, in series with the mass it carries.
 
         Parameters

@@ -292,10 +292,10 @@ def track_modes(
             spectrum = f_all[: n_window + int(rigid.sum())]
             f_el, v_el = f_all[~rigid][:n_window], vec[:, ~rigid][:, :n_window]
         else:
-            sol = solve_modes(k, m, n_window, fixed=fixed, n_rigid_expected=6,
-                              factorization=factorization)
-            spectrum = np.sort(np.concatenate([sol.rigid_body_frequencies_hz,
-                                               sol.frequencies_hz]))
+            sol = solve_modes(
+                k, m, n_window, fixed=fixed, n_rigid_expected=6, factorization=factorization
+            )
+            spectrum = np.sort(np.concatenate([sol.rigid_body_frequencies_hz, sol.frequencies_hz]))
             f_el, v_el = sol.frequencies_hz, sol.vectors
         keep = f_el >= min_frequency_hz
         return f_el[keep], v_el[:, keep], spectrum
@@ -337,8 +337,13 @@ def track_modes(
         stage_int = {b: 0.0 for b in alive}
         prev_rate = dict(start_rate)
         s_prev = 0.0
-        kind = ("stiffness" if dm is None and dk is not None else
-                "mass" if dk is None and dm is not None else None)
+        kind = (
+            "stiffness"
+            if dm is None and dk is not None
+            else "mass"
+            if dk is None and dm is not None
+            else None
+        )
         grid = list(np.linspace(0.0, 1.0, st.steps + 1)[1:])
         depth = {s: 0 for s in grid}
         while grid:
@@ -346,8 +351,11 @@ def track_modes(
             k = k_start + s * dk if dk is not None else k_start
             m = m_start + s * dm if dm is not None else m_start
             f, v, spectrum = solve(k, m)
-            mac = _mac(np.column_stack([branch_vec[b] for b in alive]), v, mac_mass, n_mac) \
-                if alive else np.zeros((0, f.size))
+            mac = (
+                _mac(np.column_stack([branch_vec[b] for b in alive]), v, mac_mass, n_mac)
+                if alive
+                else np.zeros((0, f.size))
+            )
             rows, cols = linear_sum_assignment(-mac) if alive else ([], [])
             assigned = dict(zip(rows, cols, strict=True))
             # the top of the window is where modes enter and leave: judge the rest
@@ -372,7 +380,8 @@ def track_modes(
                     if cross > 1e-6 and 1e-6 < gap < veer_gap:
                         key = (alive[r], alive[r2])
                         veer_candidates.setdefault(key, []).append(
-                            (gap, st.name, s, (float(fa), float(fb)), float(cross)))
+                            (gap, st.name, s, (float(fa), float(fb)), float(cross))
+                        )
             new_alive = []
             for r, c in assigned.items():
                 b = alive[r]
@@ -415,8 +424,9 @@ def track_modes(
                 viol = (a - bb) / scale if kind == "stiffness" else (bb - a) / scale
                 # the top of the window can differ between steps (a mode entering it)
                 viol = viol[: max(n - 1, 0)]
-                monotonicity[st.name] = max(monotonicity.get(st.name, 0.0),
-                                            float(viol.max(initial=0.0)))
+                monotonicity[st.name] = max(
+                    monotonicity.get(st.name, 0.0), float(viol.max(initial=0.0))
+                )
             ts.append(si + s)
             spectra.append(spectrum)
             stage_of_step.append(si)
@@ -466,12 +476,18 @@ def track_modes(
         end[:, b] = branch_vec[b]
     start = np.zeros_like(end)
     start[:, :n_track] = v0[:, :n_track]
-    return TrackedPath(stage_names=[st.name for st in stages], t=np.array(ts),
-                       frequencies_hz=freqs, consecutive_mac=macs,
-                       born=np.array(branch_born), spectra_hz=spectra,
-                       stage_of_step=np.array(stage_of_step), veerings=veerings,
-                       hf_error_hz=hf, end_vectors=end, start_vectors=start,
-                       monotonicity=monotonicity,
-                       stage_vectors=[np.pad(v, ((0, 0), (0, n_b - v.shape[1])))
-                                      for v in stage_snaps])
-
+    return TrackedPath(
+        stage_names=[st.name for st in stages],
+        t=np.array(ts),
+        frequencies_hz=freqs,
+        consecutive_mac=macs,
+        born=np.array(branch_born),
+        spectra_hz=spectra,
+        stage_of_step=np.array(stage_of_step),
+        veerings=veerings,
+        hf_error_hz=hf,
+        end_vectors=end,
+        start_vectors=start,
+        monotonicity=monotonicity,
+        stage_vectors=[np.pad(v, ((0, 0), (0, n_b - v.shape[1]))) for v in stage_snaps],
+    )

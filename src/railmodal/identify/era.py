@@ -661,9 +661,19 @@ def _identify_band(
     tail = np.cumsum(np.sum(scaled[:, ::-1] ** 2, axis=0))[::-1]
     n_fit = max(int(np.sum(tail > 1e-10 * tail[0])), min(n_samples, 4 * rows + 16))
     fit_signal, fit_time = scaled[:, :n_fit], time[:n_fit]
+
     def refine_poles(poles: np.ndarray, reportable: np.ndarray):
-        return _refine(fit_signal, fit_time, poles, decays, fixed, reportable, tol_f,
-                       tol_zeta, max_damping_ratio)
+        return _refine(
+            fit_signal,
+            fit_time,
+            poles,
+            decays,
+            fixed,
+            reportable,
+            tol_f,
+            tol_zeta,
+            max_damping_ratio,
+        )
 
     if refine and reportable.any():
         poles, decays, refined, std_fd, std_zeta = refine_poles(poles, reportable)

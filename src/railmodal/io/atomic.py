@@ -80,6 +80,7 @@ def _host_tag() -> str:
     """Six hex digits identifying this host in temporary names."""
     import hashlib
     import socket  # lazy: only when needed (CLI start-up)
+
     return hashlib.sha1(socket.gethostname().encode("utf-8", "replace")).hexdigest()[:6]
 
 
@@ -262,6 +263,7 @@ def _install_signal_handlers() -> None:
 
 def _temp_name(folder: Path, target_name: str, suffix: str) -> Path:
     import secrets  # lazy: only when needed (CLI start-up)
+
     token = secrets.token_hex(4)
     head = target_name[:_MAX_NAME]
     return folder / f".{head}.{TEMP_TAG}-{_host_tag()}-{os.getpid()}-{token}{suffix}"
@@ -390,6 +392,7 @@ def _staged(target: OutputTarget, suffix: str) -> Iterator[Path]:
         folder, name = target.path.parent, target.path.name
     else:
         import tempfile  # lazy: only when needed (CLI start-up)
+
         folder, name = Path(tempfile.gettempdir()), "railmodal-output"
     tmp = _temp_name(folder, name, suffix)
     _register(str(tmp))

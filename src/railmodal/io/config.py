@@ -66,8 +66,9 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     """A safe YAML loader that refuses a key given twice in one mapping."""
 
 
-def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode,
-                              deep: bool = False) -> dict[Any, Any]:
+def _construct_unique_mapping(
+    loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False
+) -> dict[Any, Any]:
     loader.flatten_mapping(node)
     seen: dict[Any, int] = {}
     for key_node, _ in node.value:
@@ -78,8 +79,7 @@ def _construct_unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode,
             break
         line = key_node.start_mark.line + 1
         if first is not None:
-            raise _DuplicateKey(f"key {key!r} given twice (lines {first} and {line}); "
-                                "keep one")
+            raise _DuplicateKey(f"key {key!r} given twice (lines {first} and {line}); keep one")
         seen[key] = line
     return loader.construct_mapping(node, deep=deep)
 
@@ -91,8 +91,9 @@ class _DuplicateKey(yaml.YAMLError):
         self.problem_mark = None
 
 
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-                                 _construct_unique_mapping)
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping
+)
 
 
 def load_yaml_text(text: str, source: str | os.PathLike[str] | None = None) -> Any:
@@ -137,8 +138,9 @@ def _field_path(loc: tuple[Any, ...], data: Any, error_type: str) -> tuple[str, 
         if isinstance(current, dict) and part in current:
             names.append(str(part))
             current = current[part]
-        elif isinstance(current, list | tuple) and isinstance(part, int) and \
-                0 <= part < len(current):
+        elif (
+            isinstance(current, list | tuple) and isinstance(part, int) and 0 <= part < len(current)
+        ):
             items.append(part + 1)
             current = current[part]
         elif last and error_type in ("missing", "extra_forbidden") and isinstance(part, str):
@@ -191,8 +193,12 @@ def validate_model(
             message = "unknown key (not part of the schema; check the spelling)"
         elif error["type"] == "missing":
             message = "required field is missing"
-        elif "input" in error and error["type"] not in {"model_type", "dict_type"} \
-                and ", got " not in message and not isinstance(error["input"], dict):
+        elif (
+            "input" in error
+            and error["type"] not in {"model_type", "dict_type"}
+            and ", got " not in message
+            and not isinstance(error["input"], dict)
+        ):
             message = f"{message}, got {error['input']!r}"
         message += item
         count = len(exc.errors())

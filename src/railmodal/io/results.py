@@ -54,7 +54,9 @@ def write_json(path: str | os.PathLike[str], document: Any) -> None:
 
 
 def write_modeset_json(
-    path: str | os.PathLike[str], modes: ModeSet, shape_layout: ShapeLayout = "mapping",
+    path: str | os.PathLike[str],
+    modes: ModeSet,
+    shape_layout: ShapeLayout = "mapping",
     **extra: Any,
 ) -> None:
     """Write a mode set as JSON (see :meth:`ModeSet.to_dict`); ``extra`` keys are added.

@@ -141,13 +141,17 @@ class IsolationCriterion:
             criterion, its damping ratios and threshold.
         """
         out = {
-            "name": self.name, "equation": self.equation, "description": self.description,
-            "lower_factor": self.lower_factor, "upper_factor": self.upper_factor,
+            "name": self.name,
+            "equation": self.equation,
+            "description": self.description,
+            "lower_factor": self.lower_factor,
+            "upper_factor": self.upper_factor,
             "modes": self.modes,
         }
         if self.band is not None:
             out.update(
-                damping_low=self.band.damping_low, damping_high=self.band.damping_high,
+                damping_low=self.band.damping_low,
+                damping_high=self.band.damping_high,
                 threshold=self.band.threshold,
             )
         return out
@@ -173,7 +177,9 @@ def check_margins(frequency_ratio: np.ndarray, lower_factor: float, upper_factor
 
 
 def sequence_passes(
-    frequency_hz: np.ndarray | float, mode_frequencies_hz, lower_factor: float,
+    frequency_hz: np.ndarray | float,
+    mode_frequencies_hz,
+    lower_factor: float,
     upper_factor: float,
 ) -> np.ndarray:
     """Eq. 10/11 evaluated literally on a sequence of modes.
@@ -205,8 +211,12 @@ def sequence_passes(
 
 
 def band_criterion(
-    name: str, lower_factor: float, upper_factor: float, modes: ModeScope = "all",
-    equation: str = "", description: str = "",
+    name: str,
+    lower_factor: float,
+    upper_factor: float,
+    modes: ModeScope = "all",
+    equation: str = "",
+    description: str = "",
 ) -> IsolationCriterion:
     """Build a criterion with explicit band factors (Eq. 9, 10, 11 or a user rule).
 
@@ -229,15 +239,21 @@ def band_criterion(
         The criterion.
     """
     return IsolationCriterion(
-        name=name, lower_factor=float(lower_factor), upper_factor=float(upper_factor),
-        modes=modes, equation=equation,
+        name=name,
+        lower_factor=float(lower_factor),
+        upper_factor=float(upper_factor),
+        modes=modes,
+        equation=equation,
         description=description or f"avoid {lower_factor:g}–{upper_factor:g} × f_n",
     )
 
 
 def transmissibility_criterion(
-    name: str = "eq14", damping_low: float = 0.001, damping_high: float = 0.05,
-    threshold: float = 0.03, modes: ModeScope = "all",
+    name: str = "eq14",
+    damping_low: float = 0.001,
+    damping_high: float = 0.05,
+    threshold: float = 0.03,
+    modes: ModeScope = "all",
 ) -> IsolationCriterion:
     """The Eq. 14 criterion with its band computed from Eq. 12–13.
 
@@ -259,7 +275,10 @@ def transmissibility_criterion(
     """
     band = avoid_band(damping_low, damping_high, threshold)
     return IsolationCriterion(
-        name=name, lower_factor=band.lower_ratio, upper_factor=band.upper_ratio, modes=modes,
+        name=name,
+        lower_factor=band.lower_ratio,
+        upper_factor=band.upper_ratio,
+        modes=modes,
         equation="Eq. 13–14",
         description=(
             f"transmissibility band {band.lower_ratio:.4f}–{band.upper_ratio:.4f} × f_0 "
@@ -278,12 +297,15 @@ def builtin_criteria() -> dict[str, IsolationCriterion]:
         ``eq9``, ``eq10``, ``eq11`` and ``eq14``.
     """
     return {
-        "eq9": band_criterion("eq9", 0.7, 1.414, "first", "Eq. 9",
-                              "half-power, single mode: avoid 0.7–1.414 × f_1"),
-        "eq10": band_criterion("eq10", 0.7, 1.414, "all", "Eq. 10",
-                               "half-power, mode sequence: avoid 0.7–1.414 × f_n"),
-        "eq11": band_criterion("eq11", 0.85, 1.15, "all", "Eq. 11",
-                               "local structures: avoid 0.85–1.15 × f_n"),
+        "eq9": band_criterion(
+            "eq9", 0.7, 1.414, "first", "Eq. 9", "half-power, single mode: avoid 0.7–1.414 × f_1"
+        ),
+        "eq10": band_criterion(
+            "eq10", 0.7, 1.414, "all", "Eq. 10", "half-power, mode sequence: avoid 0.7–1.414 × f_n"
+        ),
+        "eq11": band_criterion(
+            "eq11", 0.85, 1.15, "all", "Eq. 11", "local structures: avoid 0.85–1.15 × f_n"
+        ),
         "eq14": transmissibility_criterion("eq14"),
     }
 
@@ -293,7 +315,9 @@ BUILTIN_CRITERIA: tuple[str, ...] = ("eq9", "eq10", "eq11", "eq14")
 
 
 def resolve_criteria(
-    names, defined: Mapping[str, IsolationCriterion], field: str = "criteria",
+    names,
+    defined: Mapping[str, IsolationCriterion],
+    field: str = "criteria",
 ) -> tuple[IsolationCriterion, ...]:
     """Look criteria up by name.
 

@@ -51,12 +51,22 @@ __all__ = [
 ]
 
 ExcitationKind = Literal[
-    "wheel_polygon", "wheel_rotation", "motor_rotation", "gear_mesh", "rail_corrugation",
-    "sleeper_passing", "fixed",
+    "wheel_polygon",
+    "wheel_rotation",
+    "motor_rotation",
+    "gear_mesh",
+    "rail_corrugation",
+    "sleeper_passing",
+    "fixed",
 ]
 EXCITATION_KINDS: tuple[str, ...] = (
-    "wheel_polygon", "wheel_rotation", "motor_rotation", "gear_mesh", "rail_corrugation",
-    "sleeper_passing", "fixed",
+    "wheel_polygon",
+    "wheel_rotation",
+    "motor_rotation",
+    "gear_mesh",
+    "rail_corrugation",
+    "sleeper_passing",
+    "fixed",
 )
 
 _KMH_TO_MS = 1.0 / 3.6
@@ -77,8 +87,10 @@ def wheel_rotation_frequency_hz(speed_kmh, diameter_m):
     numpy.ndarray
         Frequency in Hz, the broadcast shape of the two arguments.
     """
-    return np.asarray(speed_kmh, dtype=float) * _KMH_TO_MS / (
-        math.pi * np.asarray(diameter_m, dtype=float)
+    return (
+        np.asarray(speed_kmh, dtype=float)
+        * _KMH_TO_MS
+        / (math.pi * np.asarray(diameter_m, dtype=float))
     )
 
 
@@ -155,7 +167,8 @@ class Excitation:
         d = np.atleast_1d(np.asarray(diameter_m, dtype=float))
         k = np.asarray(self.orders, dtype=float)
         return (
-            self.coefficient_hz * k[:, None, None]
+            self.coefficient_hz
+            * k[:, None, None]
             * (v[None, :, None] ** self.speed_power)
             / (d[None, None, :] ** self.diameter_power)
         )
@@ -189,8 +202,12 @@ class Excitation:
         dict
             Name, kind, orders and the source's parameters (e.g. gear_ratio).
         """
-        return {"name": self.name, "kind": self.kind, "orders": list(self.orders),
-                **self.parameters}
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "orders": list(self.orders),
+            **self.parameters,
+        }
 
 
 def _orders(orders: Sequence[int] | None, default: Sequence[int]) -> tuple[int, ...]:
@@ -218,8 +235,9 @@ def wheel_polygon(orders: Sequence[int] | None = None, name: str = "wheel polygo
     Excitation
         The source, its base frequency in Hz per the formula above.
     """
-    return Excitation(name, "wheel_polygon", _orders(orders, range(1, 21)),
-                      1.0 / (3.6 * math.pi), 1, 1, {})
+    return Excitation(
+        name, "wheel_polygon", _orders(orders, range(1, 21)), 1.0 / (3.6 * math.pi), 1, 1, {}
+    )
 
 
 def wheel_rotation(orders: Sequence[int] | None = None, name: str = "wheel rotation"):
@@ -237,12 +255,14 @@ def wheel_rotation(orders: Sequence[int] | None = None, name: str = "wheel rotat
     Excitation
         The source, its base frequency in Hz per the formula above.
     """
-    return Excitation(name, "wheel_rotation", _orders(orders, (1,)),
-                      1.0 / (3.6 * math.pi), 1, 1, {})
+    return Excitation(
+        name, "wheel_rotation", _orders(orders, (1,)), 1.0 / (3.6 * math.pi), 1, 1, {}
+    )
 
 
-def motor_rotation(gear_ratio: float, orders: Sequence[int] | None = None,
-                   name: str = "motor rotation"):
+def motor_rotation(
+    gear_ratio: float, orders: Sequence[int] | None = None, name: str = "motor rotation"
+):
     """Build the traction-motor shaft-rotation source, ``k · i_g · v / (3.6 π D)``.
 
     Parameters
@@ -260,12 +280,23 @@ def motor_rotation(gear_ratio: float, orders: Sequence[int] | None = None,
         The source, its base frequency in Hz per the formula above.
     """
     ratio = _positive(gear_ratio, "gear_ratio", name)
-    return Excitation(name, "motor_rotation", _orders(orders, (1, 2)),
-                      ratio / (3.6 * math.pi), 1, 1, {"gear_ratio": ratio})
+    return Excitation(
+        name,
+        "motor_rotation",
+        _orders(orders, (1, 2)),
+        ratio / (3.6 * math.pi),
+        1,
+        1,
+        {"gear_ratio": ratio},
+    )
 
 
-def gear_mesh(gear_ratio: float, pinion_teeth: int, orders: Sequence[int] | None = None,
-              name: str = "gear mesh"):
+def gear_mesh(
+    gear_ratio: float,
+    pinion_teeth: int,
+    orders: Sequence[int] | None = None,
+    name: str = "gear mesh",
+):
     """Build the gear-mesh source and harmonics, ``k · z_p · i_g · v / (3.6 π D)``.
 
     Parameters
@@ -286,15 +317,23 @@ def gear_mesh(gear_ratio: float, pinion_teeth: int, orders: Sequence[int] | None
     """
     ratio = _positive(gear_ratio, "gear_ratio", name)
     if not (isinstance(pinion_teeth, int) and pinion_teeth >= 1):
-        raise InputError(f"must be an integer ≥ 1, got {pinion_teeth!r}",
-                         field=f"{name}.pinion_teeth")
-    return Excitation(name, "gear_mesh", _orders(orders, (1, 2)),
-                      pinion_teeth * ratio / (3.6 * math.pi), 1, 1,
-                      {"gear_ratio": ratio, "pinion_teeth": pinion_teeth})
+        raise InputError(
+            f"must be an integer ≥ 1, got {pinion_teeth!r}", field=f"{name}.pinion_teeth"
+        )
+    return Excitation(
+        name,
+        "gear_mesh",
+        _orders(orders, (1, 2)),
+        pinion_teeth * ratio / (3.6 * math.pi),
+        1,
+        1,
+        {"gear_ratio": ratio, "pinion_teeth": pinion_teeth},
+    )
 
 
-def rail_corrugation(wavelength_m: float, orders: Sequence[int] | None = None,
-                     name: str | None = None):
+def rail_corrugation(
+    wavelength_m: float, orders: Sequence[int] | None = None, name: str | None = None
+):
     """Build the rail-corrugation source of one wavelength, ``k · v / (3.6 λ_c)``.
 
     Parameters
@@ -313,12 +352,20 @@ def rail_corrugation(wavelength_m: float, orders: Sequence[int] | None = None,
     """
     label = name or f"rail corrugation {wavelength_m:g} m"
     wavelength = _positive(wavelength_m, "wavelength_m", label)
-    return Excitation(label, "rail_corrugation", _orders(orders, (1,)), 1.0 / (3.6 * wavelength),
-                      1, 0, {"wavelength_m": wavelength})
+    return Excitation(
+        label,
+        "rail_corrugation",
+        _orders(orders, (1,)),
+        1.0 / (3.6 * wavelength),
+        1,
+        0,
+        {"wavelength_m": wavelength},
+    )
 
 
-def sleeper_passing(spacing_m: float = 0.6, orders: Sequence[int] | None = None,
-                    name: str = "sleeper passing"):
+def sleeper_passing(
+    spacing_m: float = 0.6, orders: Sequence[int] | None = None, name: str = "sleeper passing"
+):
     """Build the sleeper (support) passing source, ``k · v / (3.6 a)``.
 
     Parameters
@@ -336,12 +383,18 @@ def sleeper_passing(spacing_m: float = 0.6, orders: Sequence[int] | None = None,
         The source, its base frequency in Hz per the formula above.
     """
     spacing = _positive(spacing_m, "spacing_m", name)
-    return Excitation(name, "sleeper_passing", _orders(orders, (1, 2)), 1.0 / (3.6 * spacing),
-                      1, 0, {"spacing_m": spacing})
+    return Excitation(
+        name,
+        "sleeper_passing",
+        _orders(orders, (1, 2)),
+        1.0 / (3.6 * spacing),
+        1,
+        0,
+        {"spacing_m": spacing},
+    )
 
 
-def fixed_frequency(frequency_hz: float, orders: Sequence[int] | None = None,
-                    name: str = "fixed"):
+def fixed_frequency(frequency_hz: float, orders: Sequence[int] | None = None, name: str = "fixed"):
     """Build a speed-independent source (converter, compressor, ...) with harmonics.
 
     Parameters

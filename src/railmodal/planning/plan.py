@@ -84,7 +84,8 @@ class PlanCase:
             bad = freqs[~(np.isfinite(freqs) & (freqs > 0))][0]
             raise InputError(
                 f"mode frequencies must be finite and > 0 Hz, got {float(bad):g} Hz "
-                "(select a frequency range to drop rigid-body modes)", field=where,
+                "(select a frequency range to drop rigid-body modes)",
+                field=where,
             )
         labels = tuple(self.labels) if self.labels else ("",) * freqs.size
         if len(labels) != freqs.size:
@@ -275,9 +276,7 @@ class FrequencyPlan:
     @property
     def line_excitation(self) -> np.ndarray:
         """Excitation index of every line, shape ``(n_lines,)``."""
-        return np.concatenate(
-            [np.full(len(e.orders), i) for i, e in enumerate(self.excitations)]
-        )
+        return np.concatenate([np.full(len(e.orders), i) for i, e in enumerate(self.excitations)])
 
     @property
     def line_order(self) -> np.ndarray:
@@ -348,19 +347,39 @@ class FrequencyPlan:
                 )
                 blocks.append(CheckBlock(case_index, criterion, modes, ratio, margin))
                 parts.append(
-                    _conflicts(slopes, frequencies, f_modes, modes, criterion, v_min, v_max,
-                               case_index, criterion_index)
+                    _conflicts(
+                        slopes,
+                        frequencies,
+                        f_modes,
+                        modes,
+                        criterion,
+                        v_min,
+                        v_max,
+                        case_index,
+                        criterion_index,
+                    )
                 )
-        keys = ("case_index", "criterion_index", "line_index", "diameter_index", "mode_index",
-                "speed_from_kmh", "speed_to_kmh", "frequency_from_hz", "frequency_to_hz",
-                "worst_margin_percent")
+        keys = (
+            "case_index",
+            "criterion_index",
+            "line_index",
+            "diameter_index",
+            "mode_index",
+            "speed_from_kmh",
+            "speed_to_kmh",
+            "frequency_from_hz",
+            "frequency_to_hz",
+            "worst_margin_percent",
+        )
         conflicts = Conflicts(**{k: np.concatenate([p[k] for p in parts]) for k in keys})
-        return PlanResult(plan=self, line_frequencies_hz=frequencies, blocks=tuple(blocks),
-                          conflicts=conflicts)
+        return PlanResult(
+            plan=self, line_frequencies_hz=frequencies, blocks=tuple(blocks), conflicts=conflicts
+        )
 
 
-def _conflicts(slopes, frequencies, f_modes, modes, criterion, v_min, v_max, case_index,
-               criterion_index) -> dict[str, np.ndarray]:
+def _conflicts(
+    slopes, frequencies, f_modes, modes, criterion, v_min, v_max, case_index, criterion_index
+) -> dict[str, np.ndarray]:
     """Exact conflict speed ranges for one case and criterion (see module notes)."""
     lo_hz = criterion.lower_factor * f_modes  # (n_modes,)
     hi_hz = criterion.upper_factor * f_modes
@@ -389,10 +408,16 @@ def _conflicts(slopes, frequencies, f_modes, modes, criterion, v_min, v_max, cas
     worst = 100.0 * np.maximum(criterion.lower_factor - lam, lam - criterion.upper_factor)
     n = line.size
     return {
-        "case_index": np.full(n, case_index), "criterion_index": np.full(n, criterion_index),
-        "line_index": line, "diameter_index": diam, "mode_index": modes[mode],
-        "speed_from_kmh": vf, "speed_to_kmh": vt, "frequency_from_hz": f_from,
-        "frequency_to_hz": f_to, "worst_margin_percent": worst,
+        "case_index": np.full(n, case_index),
+        "criterion_index": np.full(n, criterion_index),
+        "line_index": line,
+        "diameter_index": diam,
+        "mode_index": modes[mode],
+        "speed_from_kmh": vf,
+        "speed_to_kmh": vt,
+        "frequency_from_hz": f_from,
+        "frequency_to_hz": f_to,
+        "worst_margin_percent": worst,
     }
 
 
@@ -480,13 +505,20 @@ class PlanResult:
                         m_row = margin[li][si][di]
                         for mi in range(n_m):
                             yield {
-                                "excitation": exc, "order": order, "speed_kmh": speeds[si],
-                                "diameter_m": diameters[di], "frequency_hz": freq[li][si][di],
-                                "component": case.component, "condition": case.condition,
-                                "mode": modes[mi] + 1, "mode_label": case.labels[modes[mi]],
+                                "excitation": exc,
+                                "order": order,
+                                "speed_kmh": speeds[si],
+                                "diameter_m": diameters[di],
+                                "frequency_hz": freq[li][si][di],
+                                "component": case.component,
+                                "condition": case.condition,
+                                "mode": modes[mi] + 1,
+                                "mode_label": case.labels[modes[mi]],
                                 "mode_frequency_hz": f_modes[mi],
-                                "criterion": block.criterion.name, "ratio": r_row[mi],
-                                "passed": m_row[mi] > 0, "margin_percent": m_row[mi],
+                                "criterion": block.criterion.name,
+                                "ratio": r_row[mi],
+                                "passed": m_row[mi] > 0,
+                                "margin_percent": m_row[mi],
                             }
 
     def conflict_rows(self) -> list[dict[str, Any]]:
@@ -505,19 +537,25 @@ class PlanResult:
             mode = int(c.mode_index[k])
             exc, order = self.line_name(int(c.line_index[k]))
             f_n = float(case.frequencies_hz[mode])
-            rows.append({
-                "excitation": exc, "order": order,
-                "diameter_m": float(self.plan.diameters_m[int(c.diameter_index[k])]),
-                "component": case.component, "condition": case.condition,
-                "mode": mode + 1, "mode_label": case.labels[mode], "mode_frequency_hz": f_n,
-                "criterion": criterion.name,
-                "band_hz": [criterion.lower_factor * f_n, criterion.upper_factor * f_n],
-                "speed_from_kmh": float(c.speed_from_kmh[k]),
-                "speed_to_kmh": float(c.speed_to_kmh[k]),
-                "frequency_from_hz": float(c.frequency_from_hz[k]),
-                "frequency_to_hz": float(c.frequency_to_hz[k]),
-                "worst_margin_percent": float(c.worst_margin_percent[k]),
-            })
+            rows.append(
+                {
+                    "excitation": exc,
+                    "order": order,
+                    "diameter_m": float(self.plan.diameters_m[int(c.diameter_index[k])]),
+                    "component": case.component,
+                    "condition": case.condition,
+                    "mode": mode + 1,
+                    "mode_label": case.labels[mode],
+                    "mode_frequency_hz": f_n,
+                    "criterion": criterion.name,
+                    "band_hz": [criterion.lower_factor * f_n, criterion.upper_factor * f_n],
+                    "speed_from_kmh": float(c.speed_from_kmh[k]),
+                    "speed_to_kmh": float(c.speed_to_kmh[k]),
+                    "frequency_from_hz": float(c.frequency_from_hz[k]),
+                    "frequency_to_hz": float(c.frequency_to_hz[k]),
+                    "worst_margin_percent": float(c.worst_margin_percent[k]),
+                }
+            )
         return rows
 
     def verdicts(self) -> list[Verdict]:
@@ -548,13 +586,17 @@ class PlanResult:
                 key = (block.case_index, criterion_index, line)
                 merged = tuple(merge_intervals(ranges.get(key, [])))
                 hit = tuple(float(case.frequencies_hz[m]) for m in sorted(modes_hit.get(key, ())))
-                out.append(Verdict(
-                    case_index=block.case_index, line_index=line,
-                    criterion=block.criterion.name,
-                    passed=bool(worst[line] > 0) and not merged,
-                    worst_margin_percent=float(worst[line]), speed_ranges_kmh=merged,
-                    modes_hz=hit,
-                ))
+                out.append(
+                    Verdict(
+                        case_index=block.case_index,
+                        line_index=line,
+                        criterion=block.criterion.name,
+                        passed=bool(worst[line] > 0) and not merged,
+                        worst_margin_percent=float(worst[line]),
+                        speed_ranges_kmh=merged,
+                        modes_hz=hit,
+                    )
+                )
         self._cache["verdicts"] = out
         return out
 
@@ -580,13 +622,19 @@ class PlanResult:
         for v in self.verdicts():
             case = self.cases[v.case_index]
             exc, order = self.line_name(v.line_index)
-            verdicts.append({
-                "component": case.component, "condition": case.condition, "excitation": exc,
-                "order": order, "criterion": v.criterion, "passed": v.passed,
-                "worst_margin_percent": v.worst_margin_percent,
-                "conflict_speed_ranges_kmh": [list(r) for r in v.speed_ranges_kmh],
-                "conflict_modes_hz": list(v.modes_hz),
-            })
+            verdicts.append(
+                {
+                    "component": case.component,
+                    "condition": case.condition,
+                    "excitation": exc,
+                    "order": order,
+                    "criterion": v.criterion,
+                    "passed": v.passed,
+                    "worst_margin_percent": v.worst_margin_percent,
+                    "conflict_speed_ranges_kmh": [list(r) for r in v.speed_ranges_kmh],
+                    "conflict_modes_hz": list(v.modes_hz),
+                }
+            )
         document: dict[str, Any] = {
             "kind": "railmodal.frequency_plan",
             "schema_version": "1.0",
@@ -596,15 +644,23 @@ class PlanResult:
             "excitations": [e.to_dict() for e in plan.excitations],
             "criteria": list(criteria.values()),
             "components": [
-                {"component": c.component, "condition": c.condition, "source": c.source,
-                 "modes": [{"mode": i + 1, "label": lab, "frequency_hz": float(f)}
-                           for i, (f, lab) in enumerate(zip(c.frequencies_hz, c.labels,
-                                                            strict=True))],
-                 "criteria": [k.name for k in c.criteria]}
+                {
+                    "component": c.component,
+                    "condition": c.condition,
+                    "source": c.source,
+                    "modes": [
+                        {"mode": i + 1, "label": lab, "frequency_hz": float(f)}
+                        for i, (f, lab) in enumerate(zip(c.frequencies_hz, c.labels, strict=True))
+                    ],
+                    "criteria": [k.name for k in c.criteria],
+                }
                 for c in plan.cases
             ],
-            "summary": {"checks": self.n_checks, "failed": self.n_failed,
-                        "conflicts": len(self.conflicts)},
+            "summary": {
+                "checks": self.n_checks,
+                "failed": self.n_failed,
+                "conflicts": len(self.conflicts),
+            },
             "verdicts": verdicts,
             "conflicts": self.conflict_rows(),
         }

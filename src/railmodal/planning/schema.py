@@ -100,9 +100,15 @@ def parse_orders(text: str | int | list[int], field: str = "orders") -> tuple[in
     return tuple(items)
 
 
-def parse_range(text: str, field: str, default_step: float, minimum: float,
-                strictly_positive: bool = False, maximum: float = math.inf,
-                unit: str = "") -> np.ndarray:
+def parse_range(
+    text: str,
+    field: str,
+    default_step: float,
+    minimum: float,
+    strictly_positive: bool = False,
+    maximum: float = math.inf,
+    unit: str = "",
+) -> np.ndarray:
     """Parse ``"a"`` or ``"a:b"`` or ``"a:b:step"`` into a grid (both ends included).
 
     Parameters
@@ -136,8 +142,9 @@ def parse_range(text: str, field: str, default_step: float, minimum: float,
     try:
         values = [float(p) for p in parts]
     except ValueError:
-        raise InputError(f"expected a number, 'start:stop' or 'start:stop:step', got {text!r}",
-                         field=field) from None
+        raise InputError(
+            f"expected a number, 'start:stop' or 'start:stop:step', got {text!r}", field=field
+        ) from None
     if len(values) > 3 or not all(math.isfinite(v) for v in values):
         raise InputError(f"expected 'start:stop[:step]', got {text!r}", field=field)
     if len(values) == 1:
@@ -151,8 +158,12 @@ def parse_range(text: str, field: str, default_step: float, minimum: float,
         op = ">" if strictly_positive else "≥"
         raise InputError(f"values must be {op} {minimum:g}, got {text!r}", field=field)
     if np.any(grid > maximum):
-        raise InputError(f"expected values within {minimum:g}–{maximum:g} {unit}, got "
-                         f"{text!r}".replace("  ", " "), field=field)
+        raise InputError(
+            f"expected values within {minimum:g}–{maximum:g} {unit}, got {text!r}".replace(
+                "  ", " "
+            ),
+            field=field,
+        )
     return grid
 
 
@@ -403,8 +414,13 @@ class FixedSpec(_ExcitationBase):
 
 
 ExcitationSpec = Annotated[
-    WheelPolygonSpec | WheelRotationSpec | MotorRotationSpec | GearMeshSpec
-    | RailCorrugationSpec | SleeperPassingSpec | FixedSpec,
+    WheelPolygonSpec
+    | WheelRotationSpec
+    | MotorRotationSpec
+    | GearMeshSpec
+    | RailCorrugationSpec
+    | SleeperPassingSpec
+    | FixedSpec,
     Field(discriminator="kind"),
 ]
 
@@ -511,9 +527,14 @@ class ComponentSpec(_Strict):
         """
         if self.conditions is not None:
             return self.conditions
-        return [ConditionSpec(modes=self.modes, modes_file=self.modes_file,
-                              max_modes=self.max_modes,
-                              frequency_range_hz=self.frequency_range_hz)]
+        return [
+            ConditionSpec(
+                modes=self.modes,
+                modes_file=self.modes_file,
+                max_modes=self.max_modes,
+                frequency_range_hz=self.frequency_range_hz,
+            )
+        ]
 
 
 class PlanSpec(_Strict):
@@ -553,8 +574,12 @@ class PlanSpec(_Strict):
         limit = f"within {low:g}–{high:g}"
 
         def bad(x) -> bool:
-            return (isinstance(x, bool) or not isinstance(x, int | float)
-                    or not math.isfinite(x) or not low <= x <= high)
+            return (
+                isinstance(x, bool)
+                or not isinstance(x, int | float)
+                or not math.isfinite(x)
+                or not low <= x <= high
+            )
 
         if isinstance(value, dict):
             unknown = sorted(set(value) - {"start", "stop", "step", "count"})
@@ -597,15 +622,17 @@ def _criteria(spec: PlanSpec, source: str) -> dict[str, IsolationCriterion]:
     for name, item in spec.criteria.items():
         try:
             if isinstance(item, BandCriterionSpec):
-                defined[name] = band_criterion(name, item.lower_factor, item.upper_factor,
-                                               item.modes, "user", item.description)
+                defined[name] = band_criterion(
+                    name, item.lower_factor, item.upper_factor, item.modes, "user", item.description
+                )
             else:
                 defined[name] = transmissibility_criterion(
                     name, item.damping_low, item.damping_high, item.threshold, item.modes
                 )
         except InputError as err:
-            raise InputError(err.detail, source=source,
-                             field=f"criteria.{name}.{err.field or ''}".rstrip(".")) from None
+            raise InputError(
+                err.detail, source=source, field=f"criteria.{name}.{err.field or ''}".rstrip(".")
+            ) from None
     return defined
 
 
@@ -630,9 +657,11 @@ def _excitation(item, index: int) -> exc.Excitation:
     return exc.fixed_frequency(item.frequency_hz, **kw)
 
 
-def select_modes(modes: ModeSet, max_modes: int | None = None,
-                 frequency_range_hz: tuple[float, float] | None = None,
-                 ) -> tuple[np.ndarray, tuple[str, ...]]:
+def select_modes(
+    modes: ModeSet,
+    max_modes: int | None = None,
+    frequency_range_hz: tuple[float, float] | None = None,
+) -> tuple[np.ndarray, tuple[str, ...]]:
     """Return the frequencies (Hz) and labels of a mode set, sorted, optionally restricted.
 
     Parameters
@@ -666,8 +695,9 @@ def select_modes(modes: ModeSet, max_modes: int | None = None,
     return freqs, tuple(labels)
 
 
-def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
-               source: str = "plan") -> FrequencyPlan:
+def build_plan(
+    spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None, source: str = "plan"
+) -> FrequencyPlan:
     """Turn a validated :class:`PlanSpec` into a :class:`FrequencyPlan`.
 
     Parameters
@@ -709,28 +739,36 @@ def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
         except InputError as err:
             raise InputError(err.detail, source=source, field=err.field) from None
         for ki, cond in enumerate(comp.condition_specs()):
-            where = (f"components.{ci}.conditions.{ki}" if comp.conditions is not None
-                     else f"components.{ci}")
+            where = (
+                f"components.{ci}.conditions.{ki}"
+                if comp.conditions is not None
+                else f"components.{ci}"
+            )
             if cond.modes_file is not None:
                 try:
                     modeset = mode_sets[cond.modes_file]
                 except KeyError:
-                    raise InputError(f"mode file {cond.modes_file!r} was not read",
-                                     source=source, field=f"{where}.modes_file") from None
+                    raise InputError(
+                        f"mode file {cond.modes_file!r} was not read",
+                        source=source,
+                        field=f"{where}.modes_file",
+                    ) from None
                 except InputError as err:  # a reader's error without a source: name the plan
                     if err.source:
                         raise
-                    raise InputError(err.detail, source=source,
-                                     field=f"{where}.modes_file") from None
+                    raise InputError(
+                        err.detail, source=source, field=f"{where}.modes_file"
+                    ) from None
                 freqs, labels = select_modes(modeset, cond.max_modes, cond.frequency_range_hz)
                 origin = str(cond.modes_file)
             else:
                 # the model validator requires exactly one of modes and modes_file
                 assert cond.modes is not None
-                freqs = np.array([m if isinstance(m, float | int) else m.frequency_hz
-                                  for m in cond.modes], dtype=float)
-                labels = tuple("" if isinstance(m, float | int) else m.label
-                               for m in cond.modes)
+                freqs = np.array(
+                    [m if isinstance(m, float | int) else m.frequency_hz for m in cond.modes],
+                    dtype=float,
+                )
+                labels = tuple("" if isinstance(m, float | int) else m.label for m in cond.modes)
                 keep = np.ones(freqs.size, bool)
                 if cond.frequency_range_hz is not None:
                     lo, hi = cond.frequency_range_hz
@@ -743,14 +781,16 @@ def build_plan(spec: PlanSpec, mode_sets: Mapping[str, ModeSet] | None = None,
                     freqs, labels = freqs[: cond.max_modes], labels[: cond.max_modes]
                 origin = "plan"
             if freqs.size == 0:
-                raise InputError("no mode left after the frequency range / max_modes selection",
-                                 source=source, field=where)
+                raise InputError(
+                    "no mode left after the frequency range / max_modes selection",
+                    source=source,
+                    field=where,
+                )
             try:
                 cases.append(PlanCase(comp.name, cond.name, freqs, criteria, labels, origin))
             except InputError as err:
                 raise InputError(err.detail, source=source, field=where) from None
     try:
-        return FrequencyPlan(tuple(excitation_list), tuple(cases), speeds, diameters,
-                             spec.title)
+        return FrequencyPlan(tuple(excitation_list), tuple(cases), speeds, diameters, spec.title)
     except InputError as err:
         raise InputError(err.detail, source=source, field=err.field) from None

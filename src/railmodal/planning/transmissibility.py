@@ -138,8 +138,11 @@ def avoid_band(
     (beyond √2 more damping transmits more). Each edge is therefore bracketed on
     (0, 1) and (1, √2) and found with Brent's method to 1e-12.
     """
-    for name, value in (("damping_low", damping_low), ("damping_high", damping_high),
-                        ("threshold", threshold)):
+    for name, value in (
+        ("damping_low", damping_low),
+        ("damping_high", damping_high),
+        ("threshold", threshold),
+    ):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
             raise InputError(f"must be a number > 0, got {value!r}", field=name)
     if not damping_low < damping_high:
@@ -163,6 +166,9 @@ def avoid_band(
     lower = brentq(_excess, tiny, 1.0, args=args, xtol=1e-12)
     upper = brentq(_excess, 1.0, math.sqrt(2.0), args=args, xtol=1e-12)
     return AvoidBand(
-        lower_ratio=float(lower), upper_ratio=float(upper), damping_low=float(damping_low),
-        damping_high=float(damping_high), threshold=float(threshold),
+        lower_ratio=float(lower),
+        upper_ratio=float(upper),
+        damping_low=float(damping_low),
+        damping_high=float(damping_high),
+        threshold=float(threshold),
     )

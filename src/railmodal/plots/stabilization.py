@@ -70,24 +70,42 @@ def plot_stabilization(
         fig = _era_figure(diagram, "ERA stabilization" if title is None else title)
     else:
         fig = Figure(figsize=(10, 6), dpi=110)
-        _draw_oma(fig, diagram, selection, "Stabilization diagram" if title is None else title,
-                  fmin_hz, fmax_hz)
+        _draw_oma(
+            fig,
+            diagram,
+            selection,
+            "Stabilization diagram" if title is None else title,
+            fmin_hz,
+            fmax_hz,
+        )
     target = Path(path)
     with atomic_path(target, suffix=".png") as tmp:
         fig.savefig(tmp, format="png", dpi=fig.dpi)
     return target
 
 
-def _draw_oma(fig, diagram: StabilizationDiagram, selection: Selection | None, title: str,
-              fmin_hz: float | None, fmax_hz: float | None) -> None:
+def _draw_oma(
+    fig,
+    diagram: StabilizationDiagram,
+    selection: Selection | None,
+    title: str,
+    fmin_hz: float | None,
+    fmax_hz: float | None,
+) -> None:
     ax = fig.add_subplot(111)
     poles = diagram.poles
     freq, orders = poles.frequencies_hz, poles.orders
     for status, (marker, colour) in _STYLE.items():
         mask = (diagram.status == status) & diagram.hard_ok
-        ax.scatter(freq[mask], orders[mask], s=14 if status == PoleStatus.STABLE else 9,
-                   marker=marker, c=colour, label=f"{status.label} ({int(mask.sum())})",
-                   linewidths=0.8)
+        ax.scatter(
+            freq[mask],
+            orders[mask],
+            s=14 if status == PoleStatus.STABLE else 9,
+            marker=marker,
+            c=colour,
+            label=f"{status.label} ({int(mask.sum())})",
+            linewidths=0.8,
+        )
     ax.set_xlabel("Frequency [Hz]")
     ax.set_ylabel("Model order")
     ax.set_title(title)
@@ -127,10 +145,10 @@ def _era_figure(diagram: StabilizationDiagram, title: str):
         stable = sel & stable_status & (mode_index < 0)
         chosen = sel & (mode_index >= 0)
         axis.plot(frequency[unstable], order[unstable], ".", color="0.7", ms=3, label="pole")
-        axis.plot(frequency[stable], order[stable], "o", mfc="none", color="C0", ms=4,
-                  label="stable")
-        axis.plot(frequency[chosen], order[chosen], "o", color="C3", ms=4,
-                  label="identified mode")
+        axis.plot(
+            frequency[stable], order[stable], "o", mfc="none", color="C0", ms=4, label="stable"
+        )
+        axis.plot(frequency[chosen], order[chosen], "o", color="C3", ms=4, label="identified mode")
         axis.axvspan(low, high, color="C2", alpha=0.06)
         axis.set_xlim(0, high * 1.2)
         axis.set_xlabel("damped frequency [Hz]")

@@ -77,12 +77,19 @@ class ContactOptions:
     max_step_s: float = 5e-4
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.contact_damping_n_s_per_m)
-                and self.contact_damping_n_s_per_m >= 0):
-            raise InputError(f"must be ≥ 0, got {self.contact_damping_n_s_per_m!r}",
-                             field="contact_damping_n_s_per_m")
-        for name in ("wheelset_mass_kg", "wheelset_roll_inertia_kg_m2",
-                     "contact_stiffness_n_per_m", "max_step_s"):
+        if not (
+            math.isfinite(self.contact_damping_n_s_per_m) and self.contact_damping_n_s_per_m >= 0
+        ):
+            raise InputError(
+                f"must be ≥ 0, got {self.contact_damping_n_s_per_m!r}",
+                field="contact_damping_n_s_per_m",
+            )
+        for name in (
+            "wheelset_mass_kg",
+            "wheelset_roll_inertia_kg_m2",
+            "contact_stiffness_n_per_m",
+            "max_step_s",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value!r}", field=name)
@@ -130,11 +137,13 @@ class ContactDrop:
         """
         from dataclasses import asdict
 
-        return {"options": asdict(self.options),
-                "flight_time_s": self.flight_time_s.tolist(),
-                "max_lift_m": self.max_lift_m.tolist(),
-                "min_contact_force_n": self.contact_force_n.min(axis=0).tolist(),
-                "max_contact_force_n": self.contact_force_n.max(axis=0).tolist()}
+        return {
+            "options": asdict(self.options),
+            "flight_time_s": self.flight_time_s.tolist(),
+            "max_lift_m": self.max_lift_m.tolist(),
+            "min_contact_force_n": self.contact_force_n.min(axis=0).tolist(),
+            "max_contact_force_n": self.contact_force_n.max(axis=0).tolist(),
+        }
 
 
 def _system(model: VehicleModel, options: ContactOptions):
@@ -168,10 +177,13 @@ def _system(model: VehicleModel, options: ContactOptions):
     return mass, damping, stiffness, gravity, contact_rows
 
 
-def simulate_contact_drop(model: VehicleModel, condition: DropCondition,
-                          settings: DropSettings | None = None,
-                          options: ContactOptions | None = None,
-                          sensors: list[SensorPoint] | None = None) -> ContactDrop:
+def simulate_contact_drop(
+    model: VehicleModel,
+    condition: DropCondition,
+    settings: DropSettings | None = None,
+    options: ContactOptions | None = None,
+    sensors: list[SensorPoint] | None = None,
+) -> ContactDrop:
     """Integrate a drop with wheelsets and unilateral contact (module docstring).
 
     Parameters
@@ -222,15 +234,14 @@ def simulate_contact_drop(model: VehicleModel, condition: DropCondition,
         if mask not in cache:
             active = ((mask >> np.arange(8)) & 1).astype(float)
             damp = damping + cc * (rows.T * active) @ rows
-            inv = np.linalg.inv(stiffness + a0 * mass + a1 * damp
-                                + kc * (rows.T * active) @ rows)
-            cache[mask] = (inv, inv @ (kc * rows.T * active), inv @ (cc * rows.T * active),
-                           damp)
+            inv = np.linalg.inv(stiffness + a0 * mass + a1 * damp + kc * (rows.T * active) @ rows)
+            cache[mask] = (inv, inv @ (kc * rows.T * active), inv @ (cc * rows.T * active), damp)
         return cache[mask]
 
     x, v = before.copy(), np.zeros(total)
-    acc = np.linalg.solve(mass, gravity + kc * rows.T @ wheels.initial_m - stiffness @ x
-                          - kc * rows.T @ (rows @ x))
+    acc = np.linalg.solve(
+        mass, gravity + kc * rows.T @ wheels.initial_m - stiffness @ x - kc * rows.T @ (rows @ x)
+    )
     n_out = wheels.time_s.size
     out_x = np.empty((n_out, total))
     out_v = np.empty((n_out, total))
@@ -263,8 +274,7 @@ def simulate_contact_drop(model: VehicleModel, condition: DropCondition,
         out_x[k], out_v[k], out_a[k] = x, v, acc
         penetration = u[k] - rows @ x
         rate = du[k] - rows @ v
-        forces[k] = np.where(penetration > 0, np.clip(kc * penetration + cc * rate, 0, None),
-                             0.0)
+        forces[k] = np.where(penetration > 0, np.clip(kc * penetration + cc * rate, 0, None), 0.0)
         gaps[k] = np.clip(-penetration, 0, None)
 
     step = settings.dt_s
@@ -286,14 +296,27 @@ def simulate_contact_drop(model: VehicleModel, condition: DropCondition,
     sensor_rows = sensor_matrix(model, sensors)
     displacement = out_x[:, body] - after[body]
     response = DropResponse(
-        condition=condition, settings=settings, time_s=wheels.time_s,
-        displacement=displacement, velocity=out_v[:, body], acceleration=out_a[:, body],
-        static_before=before[body], static_after=after[body], sensors=tuple(sensors),
+        condition=condition,
+        settings=settings,
+        time_s=wheels.time_s,
+        displacement=displacement,
+        velocity=out_v[:, body],
+        acceleration=out_a[:, body],
+        static_before=before[body],
+        static_after=after[body],
+        sensors=tuple(sensors),
         sensor_acceleration_m_s2=out_a[:, body] @ sensor_rows.T,
-        sensor_displacement_m=displacement @ sensor_rows.T, wheels=wheels)
-    return ContactDrop(response=response, contact_force_n=forces,
-                       wheelset_displacement=out_x[:, n:] - after[n:],
-                       flight_time_s=flight, max_lift_m=lift, options=options)
+        sensor_displacement_m=displacement @ sensor_rows.T,
+        wheels=wheels,
+    )
+    return ContactDrop(
+        response=response,
+        contact_force_n=forces,
+        wheelset_displacement=out_x[:, n:] - after[n:],
+        flight_time_s=flight,
+        max_lift_m=lift,
+        options=options,
+    )
 
 
 @dataclass(frozen=True)
@@ -348,8 +371,16 @@ def frequency_shifts(linear_rows, contact_rows) -> list[FrequencyShift]:
         other = contact.get(row.motion_type)
         c_fft = other.damped_frequency_hz if other else None
         c_era = other.era_frequency_hz if other else None
-        out.append(FrequencyShift(row.motion_type, row.condition, row.damped_frequency_hz,
-                                  c_fft, shift(row.damped_frequency_hz, c_fft),
-                                  row.era_frequency_hz, c_era,
-                                  shift(row.era_frequency_hz, c_era)))
+        out.append(
+            FrequencyShift(
+                row.motion_type,
+                row.condition,
+                row.damped_frequency_hz,
+                c_fft,
+                shift(row.damped_frequency_hz, c_fft),
+                row.era_frequency_hz,
+                c_era,
+                shift(row.era_frequency_hz, c_era),
+            )
+        )
     return out

@@ -153,8 +153,9 @@ class ConditionAnalysis:
 
         fs = 1.0 / self.response.settings.dt_s
         first = round((self.free_decay_start_s - self.response.time_s[0]) * fs)
-        return fft_peak_frequencies(self.response.sensor_acceleration_m_s2.T[:, first:], fs,
-                                    fmax_hz=20.0)
+        return fft_peak_frequencies(
+            self.response.sensor_acceleration_m_s2.T[:, first:], fs, fmax_hz=20.0
+        )
 
     def to_dict(self) -> dict:
         """Return a JSON-ready summary (no time histories).
@@ -170,8 +171,9 @@ class ConditionAnalysis:
             "description": self.condition.description,
             "wheels": list(self.condition.wheels),
             "target_motions": list(self.condition.target),
-            "drop_times_s": [None if not np.isfinite(t) else float(t)
-                             for t in self.response.wheels.drop_times_s],
+            "drop_times_s": [
+                None if not np.isfinite(t) else float(t) for t in self.response.wheels.drop_times_s
+            ],
             "free_decay_start_s": self.free_decay_start_s,
             "energy_shares": {
                 "initial_window": self.shares_initial,
@@ -185,15 +187,25 @@ class ConditionAnalysis:
             "excited_modes": list(self.excited),
             "dominant_mode_after_initial_window": self.dominant_decay,
             "motion_fft_peaks": {
-                name: {"peak_frequency_hz": p.peak_frequency_hz,
-                       "half_power_damping_ratio": p.damping_ratio,
-                       "damped_frequency_hz": p.damped_frequency_hz,
-                       "magnitude": p.magnitude, "relative_level": p.relative_level}
+                name: {
+                    "peak_frequency_hz": p.peak_frequency_hz,
+                    "half_power_damping_ratio": p.damping_ratio,
+                    "damped_frequency_hz": p.damped_frequency_hz,
+                    "magnitude": p.magnitude,
+                    "relative_level": p.relative_level,
+                }
                 for name, p in self.motion_peaks.items()
             },
-            "era_modes": [] if self.era_modes is None else [
-                {"label": m.label, "damped_frequency_hz": m.damped_frequency_hz,
-                 "damping_ratio": m.damping_ratio} for m in self.era_modes],
+            "era_modes": []
+            if self.era_modes is None
+            else [
+                {
+                    "label": m.label,
+                    "damped_frequency_hz": m.damped_frequency_hz,
+                    "damping_ratio": m.damping_ratio,
+                }
+                for m in self.era_modes
+            ],
             "identified_modes": [
                 {
                     "label": row.label,
@@ -321,11 +333,13 @@ def _percent(value: float | None, reference: float) -> float | None:
     return 100.0 * (value - reference) / reference
 
 
-def _scored(theory: Mode, method: str, damped_frequency_hz: float | None,
-            damping_ratio: float | None) -> IdentifiedMode:
+def _scored(
+    theory: Mode, method: str, damped_frequency_hz: float | None, damping_ratio: float | None
+) -> IdentifiedMode:
     """One method's estimate (Hz, ζ; None where it found none) against a theoretical mode."""
     return IdentifiedMode(
-        label=theory.label, method=method,
+        label=theory.label,
+        method=method,
         theoretical_damped_frequency_hz=theory.damped_frequency_hz,
         theoretical_damping_ratio=theory.damping_ratio,
         identified_damped_frequency_hz=damped_frequency_hz,
@@ -375,11 +389,18 @@ def label_identified_modes(era: ModeSet, fit: RigidBodyFit, model: VehicleModel)
     return replace(era, modes=tuple(labelled))
 
 
-def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names: Sequence[str],
-                         motions: dict[str, np.ndarray], start_s: float, fit: RigidBodyFit,
-                         model: VehicleModel, fmax_hz: float = 20.0,
-                         refine: bool = False,
-                         peaks: dict[str, MotionPeak] | None = None) -> ModeSet:
+def era_identified_modes(
+    data: np.ndarray,
+    sample_rate_hz: float,
+    channel_names: Sequence[str],
+    motions: dict[str, np.ndarray],
+    start_s: float,
+    fit: RigidBodyFit,
+    model: VehicleModel,
+    fmax_hz: float = 20.0,
+    refine: bool = False,
+    peaks: dict[str, MotionPeak] | None = None,
+) -> ModeSet:
     """ERA of a free decay, modes labelled from their own shapes.
 
     ERA runs twice: on the sensor accelerations (labels from the rigid-body fit of each
@@ -425,8 +446,15 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     from railmodal.vehicle.model import MOTIONS
 
     era = label_identified_modes(
-        era_free_decay(data, sample_rate_hz, EraSettings(start_s=start_s, fmax_hz=fmax_hz,
-                       refine=refine), channel_names=list(channel_names)).modes, fit, model)
+        era_free_decay(
+            data,
+            sample_rate_hz,
+            EraSettings(start_s=start_s, fmax_hz=fmax_hz, refine=refine),
+            channel_names=list(channel_names),
+        ).modes,
+        fit,
+        model,
+    )
     e = model.parameters.equipment
     names = [f"equipment.{m}" for m in MOTIONS]
     if e is None or not all(n in motions for n in names) or "carbody.bounce" not in motions:
@@ -439,9 +467,12 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     if not np.any(relative):
         return era
     try:
-        extra = era_free_decay(relative, sample_rate_hz, EraSettings(
-            start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz, max_order=20, refine=refine),
-            channel_names=names).modes
+        extra = era_free_decay(
+            relative,
+            sample_rate_hz,
+            EraSettings(start_s=start_s, fmin_hz=5.0, fmax_hz=fmax_hz, max_order=20, refine=refine),
+            channel_names=names,
+        ).modes
     except InputError:
         return era
     weights = np.array([e.mass_kg, e.pitch_inertia_kg_m2, e.roll_inertia_kg_m2])
@@ -449,12 +480,16 @@ def era_identified_modes(data: np.ndarray, sample_rate_hz: float, channel_names:
     for mode in extra:
         energy = weights * np.abs(np.asarray(mode.shape)) ** 2
         label = f"equipment {MOTIONS[int(np.argmax(energy))]}"
-        near = [m for m in era
-                if abs(m.damped_frequency_hz / mode.damped_frequency_hz - 1) < 0.01]
+        near = [m for m in era if abs(m.damped_frequency_hz / mode.damped_frequency_hz - 1) < 0.01]
         if not near:
-            added.append(replace(mode, label=label, shape=np.zeros(len(channel_names),
-                                                                     dtype=complex),
-                                 extra={**mode.extra, "from": "equipment relative motion"}))
+            added.append(
+                replace(
+                    mode,
+                    label=label,
+                    shape=np.zeros(len(channel_names), dtype=complex),
+                    extra={**mode.extra, "from": "equipment relative motion"},
+                )
+            )
     added.sort(key=lambda m: m.damped_frequency_hz)
     return replace(era, modes=tuple(added))
 
@@ -515,22 +550,46 @@ def identify_condition(
 
     motions = motion_accelerations(fit, data, model)
     peaks = condition_motion_peaks(motions, fs, first, fit.lever_arms_m, fmax_hz=fmax_hz)
-    era = era_identified_modes(data, fs, response.sensor_names, motions, start, fit, model,
-                               fmax_hz=fmax_hz, refine=refine, peaks=peaks)
+    era = era_identified_modes(
+        data,
+        fs,
+        response.sensor_names,
+        motions,
+        start,
+        fit,
+        model,
+        fmax_hz=fmax_hz,
+        refine=refine,
+        peaks=peaks,
+    )
     rows: list[IdentifiedMode] = []
     for mode in targets:
         kind = motion_type(mode.label)
         same = [m for m in era if m.label == mode.label]
         if not same:
-            same = sorted((m for m in era if motion_type(m.label) == kind),
-                          key=lambda m: abs(m.damped_frequency_hz - mode.damped_frequency_hz))
+            same = sorted(
+                (m for m in era if motion_type(m.label) == kind),
+                key=lambda m: abs(m.damped_frequency_hz - mode.damped_frequency_hz),
+            )
         found: Mode | None = same[0] if same else None
-        rows.append(_scored(mode, "era", None if found is None else found.damped_frequency_hz,
-                            None if found is None else found.damping_ratio))
+        rows.append(
+            _scored(
+                mode,
+                "era",
+                None if found is None else found.damped_frequency_hz,
+                None if found is None else found.damping_ratio,
+            )
+        )
         candidates = [p for name, p in peaks.items() if motion_type(name) == kind]
         peak = max(candidates, key=lambda p: p.magnitude) if candidates else None
-        rows.append(_scored(mode, "fft", None if peak is None else peak.damped_frequency_hz,
-                            None if peak is None else peak.damping_ratio))
+        rows.append(
+            _scored(
+                mode,
+                "fft",
+                None if peak is None else peak.damped_frequency_hz,
+                None if peak is None else peak.damping_ratio,
+            )
+        )
     order = {label: i for i, label in enumerate(excited)}
     rows.sort(key=lambda r: (order[r.label], r.method))
     return tuple(rows), era, peaks
@@ -594,8 +653,9 @@ def analyse_condition(
     linear = response is None
     if response is None:
         response = simulate_drop(model, condition, settings, sensors)
-    energy = motion_mode_energy(model, modes, response.time_s, response.displacement,
-                                response.velocity)
+    energy = motion_mode_energy(
+        model, modes, response.time_s, response.displacement, response.velocity
+    )
     t0 = free_decay_start_s(response)
     split = t0 + initial_window_s
     labels = energy.labels
@@ -605,8 +665,7 @@ def analyse_condition(
     decay = dict(zip(labels, map(float, decay_raw), strict=True))
     total = dict(zip(labels, map(float, energy.window_shares(t0, None)), strict=True))
     excited = tuple(
-        label for label in labels
-        if max(initial[label], decay[label]) >= excitation_threshold
+        label for label in labels if max(initial[label], decay[label]) >= excitation_threshold
     )
     dominant = max(decay, key=lambda label: decay[label])
     fit = rigid_body_fit(list(response.sensors), model.bodies)
@@ -616,12 +675,21 @@ def analyse_condition(
     if identify:
         identified, era, peaks = identify_condition(response, modes, model, excited, fit=fit)
     analysis = ConditionAnalysis(
-        condition=condition, response=response, energy=energy, free_decay_start_s=t0,
-        shares_initial=initial, shares_decay=decay, shares_total=total,
+        condition=condition,
+        response=response,
+        energy=energy,
+        free_decay_start_s=t0,
+        shares_initial=initial,
+        shares_decay=decay,
+        shares_total=total,
         motion_shares_initial=_motion_shares(labels, initial_raw),
         motion_shares_decay=_motion_shares(labels, decay_raw),
-        excited=excited, dominant_decay=dominant, identified=identified, era_modes=era,
-        motion_peaks=peaks, fit=fit,
+        excited=excited,
+        dominant_decay=dominant,
+        identified=identified,
+        era_modes=era,
+        motion_peaks=peaks,
+        fit=fit,
         validity=check_drop(model, modes, response) if linear else None,
         identify=identify,
     )
@@ -682,16 +750,34 @@ def drop_study(
             result = simulate_contact_drop(model, condition, settings, contact, sensors)
             contact_results.append(result)
             response = result.response
-        analyses.append(analyse_condition(model, modes, condition, settings, sensors,
-                                          initial_window_s, excitation_threshold, identify,
-                                          response=response))
+        analyses.append(
+            analyse_condition(
+                model,
+                modes,
+                condition,
+                settings,
+                sensors,
+                initial_window_s,
+                excitation_threshold,
+                identify,
+                response=response,
+            )
+        )
     report(progress, "drop conditions", len(conditions), len(conditions))
     rows: tuple[MotionRow, ...] = ()
     if identify:
-        selected = select_motion_rows({a.condition.name: a.motion_peaks for a in analyses},
-                                      {a.condition.name: a.era_modes for a in analyses})
+        selected = select_motion_rows(
+            {a.condition.name: a.motion_peaks for a in analyses},
+            {a.condition.name: a.era_modes for a in analyses},
+        )
         rows = tuple(score_motion_rows(selected, modes.damped))
-    return DropStudy(model=model, modes=modes, settings=settings, conditions=tuple(analyses),
-                     initial_window_s=initial_window_s,
-                     excitation_threshold=excitation_threshold, motion_rows=rows,
-                     contact_results=tuple(contact_results))
+    return DropStudy(
+        model=model,
+        modes=modes,
+        settings=settings,
+        conditions=tuple(analyses),
+        initial_window_s=initial_window_s,
+        excitation_threshold=excitation_threshold,
+        motion_rows=rows,
+        contact_results=tuple(contact_results),
+    )

@@ -101,19 +101,29 @@ class DropCondition:
             raise InputError(f"wheel indices {bad} outside 0..7", field="wheels")
         object.__setattr__(self, "wheels", tuple(sorted(set(self.wheels))))
         if self.sequence not in ("together", "axle-by-axle"):
-            raise InputError(f"unknown sequence {self.sequence!r} (expected together or "
-                             "axle-by-axle)", field="sequence")
+            raise InputError(
+                f"unknown sequence {self.sequence!r} (expected together or axle-by-axle)",
+                field="sequence",
+            )
 
 
 CONDITIONS: dict[str, DropCondition] = {
-    "a": DropCondition("a", "all 8 wheels: bounce modes", tuple(range(8)),
-                       target=("carbody bounce",)),
-    "b": DropCondition("b", "the 2 wheels of axle 1: pitch modes", (0, 1),
-                       target=("carbody pitch",)),
-    "c": DropCondition("c", "the 4 wheels of axles 1 and 2, axle by axle: bogie pitch",
-                       (0, 1, 2, 3), sequence="axle-by-axle", target=("bogie pitch",)),
-    "d": DropCondition("d", "the 4 right-hand wheels: roll modes", (1, 3, 5, 7),
-                       target=("carbody roll",)),
+    "a": DropCondition(
+        "a", "all 8 wheels: bounce modes", tuple(range(8)), target=("carbody bounce",)
+    ),
+    "b": DropCondition(
+        "b", "the 2 wheels of axle 1: pitch modes", (0, 1), target=("carbody pitch",)
+    ),
+    "c": DropCondition(
+        "c",
+        "the 4 wheels of axles 1 and 2, axle by axle: bogie pitch",
+        (0, 1, 2, 3),
+        sequence="axle-by-axle",
+        target=("bogie pitch",),
+    ),
+    "d": DropCondition(
+        "d", "the 4 right-hand wheels: roll modes", (1, 3, 5, 7), target=("carbody roll",)
+    ),
 }
 
 
@@ -277,8 +287,9 @@ class WheelInput:
     drop_times_s: np.ndarray
 
 
-def drop_delays_s(model: VehicleModel, condition: DropCondition,
-                  settings: DropSettings) -> np.ndarray:
+def drop_delays_s(
+    model: VehicleModel, condition: DropCondition, settings: DropSettings
+) -> np.ndarray:
     """Return the delay of each wheel's drop after the first one.
 
     Axle by axle, an axle drops ``(x_lead - x_axle) / v`` after the leading dropping axle
@@ -299,7 +310,8 @@ def drop_delays_s(model: VehicleModel, condition: DropCondition,
         ``(8,)`` delays in s, NaN for wheels not dropping.
     """
     axle_sequence = settings.timing == "sequential" or (
-        settings.timing == "procedure" and condition.sequence == "axle-by-axle")
+        settings.timing == "procedure" and condition.sequence == "axle-by-axle"
+    )
     speed = settings.speed_kmh / 3.6
     axles = np.array(axle_positions_m(model.parameters))
     lead_x = max(axles[w // 2] for w in condition.wheels)

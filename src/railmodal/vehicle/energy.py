@@ -215,9 +215,7 @@ def motion_mode_energy(
         )
     state = np.concatenate([q.T, v.T], axis=0)
     energy = modal_energies(model, modes, state)
-    total = 0.5 * (
-        np.sum(v * (v @ model.mass), axis=1) + np.sum(q * (q @ model.stiffness), axis=1)
-    )
+    total = 0.5 * (np.sum(v * (v @ model.mass), axis=1) + np.sum(q * (q @ model.stiffness), axis=1))
     return ModalEnergy(
         time_s=np.asarray(time_s, dtype=float),
         labels=tuple(modes.damped.labels),

@@ -156,11 +156,15 @@ class MeasuredComparison:
         """
         from dataclasses import asdict
 
-        return {"condition": self.condition.name, "drop_time_s": self.drop_time_s,
-                "alignment_lag_s": self.alignment_lag_s, "offsets_m_s2": self.offsets,
-                "sensor_findings": [asdict(f) for f in self.sensor_findings],
-                "sensor_fit": self.fit.to_dict(),
-                "motions": [asdict(r) for r in self.rows]}
+        return {
+            "condition": self.condition.name,
+            "drop_time_s": self.drop_time_s,
+            "alignment_lag_s": self.alignment_lag_s,
+            "offsets_m_s2": self.offsets,
+            "sensor_findings": [asdict(f) for f in self.sensor_findings],
+            "sensor_fit": self.fit.to_dict(),
+            "motions": [asdict(r) for r in self.rows],
+        }
 
 
 def _quiet_part(data: np.ndarray, rate: float, onset_factor: float) -> tuple[int, int]:
@@ -169,7 +173,7 @@ def _quiet_part(data: np.ndarray, rate: float, onset_factor: float) -> tuple[int
     n_frames = data.shape[1] // frame
     if n_frames < 20:
         raise InputError("recording too short to find the drop", field="measured")
-    frames = data[:, :n_frames * frame].reshape(data.shape[0], n_frames, frame)
+    frames = data[:, : n_frames * frame].reshape(data.shape[0], n_frames, frame)
     centred = frames - np.median(frames.mean(axis=2), axis=1)[:, None, None]
     rms = np.sqrt(np.mean(centred**2, axis=2))  # (channels, frames)
     quiet = np.median(rms[:, : max(5, n_frames // 20)], axis=1)
@@ -178,8 +182,10 @@ def _quiet_part(data: np.ndarray, rate: float, onset_factor: float) -> tuple[int
     # that processing ringing or a noisy start is not taken for the drop)
     above = np.flatnonzero(level > max(onset_factor, 0.1 * float(level.max())))
     if above.size == 0:
-        raise InputError("no drop found: no frame rises above the quiet level by the "
-                         f"factor {onset_factor:g}", field="measured")
+        raise InputError(
+            f"no drop found: no frame rises above the quiet level by the factor {onset_factor:g}",
+            field="measured",
+        )
     onset = int(above[0]) * frame
     return max(frame, onset - 2 * frame), onset
 
@@ -190,16 +196,21 @@ def _correlation(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sum(a * b) / denominator) if denominator > 0 else 0.0
 
 
-def _check_sensors(data: np.ndarray, sensors: list[SensorPoint],
-                   window: slice) -> tuple[list[SensorPoint], list[SensorFinding]]:
+def _check_sensors(
+    data: np.ndarray, sensors: list[SensorPoint], window: slice
+) -> tuple[list[SensorPoint], list[SensorFinding]]:
     findings = []
     corrected = list(sensors)
     for i, sensor in enumerate(sensors):
         others = [j for j, s in enumerate(sensors) if s.body == sensor.body and j != i]
         if len(others) < 3:
             continue
-        a = np.array([[s.direction, -s.direction * s.x_m, s.direction * s.y_m]
-                      for s in (sensors[j] for j in others)])
+        a = np.array(
+            [
+                [s.direction, -s.direction * s.x_m, s.direction * s.y_m]
+                for s in (sensors[j] for j in others)
+            ]
+        )
         motion = np.linalg.lstsq(a, data[others, window], rcond=None)[0]
         predicted = sensor.direction * np.array([1.0, -sensor.x_m, sensor.y_m]) @ motion
         rho = _correlation(data[i, window], predicted)
@@ -262,8 +273,11 @@ def compare_measured(
 
     missing = [s.name for s in sensors if s.name not in recording.channel_names]
     if missing:
-        raise InputError(f"channels {missing} of the sensor layout are not in the recording "
-                         f"(it has {recording.channel_names[:8]}…)", field="sensors")
+        raise InputError(
+            f"channels {missing} of the sensor layout are not in the recording "
+            f"(it has {recording.channel_names[:8]}…)",
+            field="sensors",
+        )
     rec = recording.select([s.name for s in sensors])
     units = {c.unit for c in rec.channels}
     if units - {"", "m/s^2", "m/s2", "m s-2"}:
@@ -276,9 +290,12 @@ def compare_measured(
 
     settings = settings or DropSettings()
     available = (data.shape[1] - onset) / rate
-    sim = simulate_drop(model, condition, replace(settings, pre_drop_s=0.0,
-                                                  duration_s=max(1.0, available)),
-                        sensors=list(sensors))
+    sim = simulate_drop(
+        model,
+        condition,
+        replace(settings, pre_drop_s=0.0, duration_s=max(1.0, available)),
+        sensors=list(sensors),
+    )
     sim_time = sim.time_s
     decay_delay = free_decay_start_s(sim) - sim_time[0]
 
@@ -296,15 +313,16 @@ def compare_measured(
     reference = [name for name in fit.motion_names if name in sim_motions_native]
     span = min(n_after, round(compare_s * rate))
     best_lag, best_score = 0, -np.inf
-    sim_on_rec = {name: np.interp(t_rec[:span], sim_time, sim_motions_native[name])
-                  for name in reference}
+    sim_on_rec = {
+        name: np.interp(t_rec[:span], sim_time, sim_motions_native[name]) for name in reference
+    }
     for lag in lags:
         start = onset + lag
         if start < 0 or start + span > data.shape[1]:
             continue
         score = 0.0
         for name in reference:
-            m = measured_motions[name][start:start + span]
+            m = measured_motions[name][start : start + span]
             s = sim_on_rec[name]
             norm = np.sqrt(np.sum(m * m) * np.sum(s * s))
             if norm > 0:
@@ -315,25 +333,49 @@ def compare_measured(
     n_after = data.shape[1] - drop_index
     time = np.arange(n_after) / rate
     measured = {name: sig[drop_index:] for name, sig in measured_motions.items()}
-    simulated = {name: np.interp(time, sim_time, sim_motions_native[name],
-                                 right=0.0) for name in sim_motions_native}
+    simulated = {
+        name: np.interp(time, sim_time, sim_motions_native[name], right=0.0)
+        for name in sim_motions_native
+    }
 
     first = round(decay_delay * rate)
-    peaks_meas = condition_motion_peaks(measured, rate, first, fit.lever_arms_m,
-                                        fmax_hz=fmax_hz)
-    peaks_sim = condition_motion_peaks(simulated, rate, first, sim_fit.lever_arms_m,
-                                       fmax_hz=fmax_hz)
+    peaks_meas = condition_motion_peaks(measured, rate, first, fit.lever_arms_m, fmax_hz=fmax_hz)
+    peaks_sim = condition_motion_peaks(
+        simulated, rate, first, sim_fit.lever_arms_m, fmax_hz=fmax_hz
+    )
     # ERA on the rigid-body projection of the sensors: noise outside the bodies' rigid
     # motion (3 of the carbody's 10 dimensions) is removed, the labels are unchanged
     data_after = (fit.reconstruction @ fit.operator @ data)[:, drop_index:]
-    era_meas = era_identified_modes(data_after, rate, [s.name for s in corrected], measured,
-                                    decay_delay, fit, model, fmax_hz=fmax_hz, refine=refine,
-                                    peaks=peaks_meas)
-    sim_sensors = np.vstack([np.interp(time, sim_time, sim.sensor_acceleration_m_s2[:, i],
-                                       right=0.0) for i in range(len(sensors))])
-    era_sim = era_identified_modes(sim_sensors, rate, [s.name for s in sensors], simulated,
-                                   decay_delay, sim_fit, model, fmax_hz=fmax_hz, refine=refine,
-                                   peaks=peaks_sim)
+    era_meas = era_identified_modes(
+        data_after,
+        rate,
+        [s.name for s in corrected],
+        measured,
+        decay_delay,
+        fit,
+        model,
+        fmax_hz=fmax_hz,
+        refine=refine,
+        peaks=peaks_meas,
+    )
+    sim_sensors = np.vstack(
+        [
+            np.interp(time, sim_time, sim.sensor_acceleration_m_s2[:, i], right=0.0)
+            for i in range(len(sensors))
+        ]
+    )
+    era_sim = era_identified_modes(
+        sim_sensors,
+        rate,
+        [s.name for s in sensors],
+        simulated,
+        decay_delay,
+        sim_fit,
+        model,
+        fmax_hz=fmax_hz,
+        refine=refine,
+        peaks=peaks_sim,
+    )
 
     span = min(n_after, round(compare_s * rate))
     rms = {name: float(np.sqrt(np.mean(simulated[name][:span] ** 2))) for name in simulated}
@@ -351,28 +393,36 @@ def compare_measured(
         m, s = measured[name][:span], simulated[name][:span]
         (fft_m_hz, fft_m_zeta), (fft_s_hz, fft_s_zeta) = _estimate(pm), _estimate(ps)
         (era_m_hz, era_m_zeta), (era_s_hz, era_s_zeta) = _estimate(em), _estimate(es)
-        rows.append(MotionAgreement(
-            motion=name,
-            measured_fft_hz=fft_m_hz,
-            simulated_fft_hz=fft_s_hz,
-            fft_difference_percent=_diff(fft_m_hz, fft_s_hz),
-            measured_damping=fft_m_zeta,
-            simulated_damping=fft_s_zeta,
-            measured_era_hz=era_m_hz,
-            simulated_era_hz=era_s_hz,
-            era_difference_percent=_diff(era_m_hz, era_s_hz),
-            measured_era_damping=era_m_zeta,
-            simulated_era_damping=era_s_zeta,
-            correlation=_correlation(m, s),
-            nrmse=float(np.linalg.norm(m - s) / max(float(np.linalg.norm(s)), 1e-300)),
-            snr_db=_snr_db(m, measured_motions[name][:quiet_end]),
-        ))
+        rows.append(
+            MotionAgreement(
+                motion=name,
+                measured_fft_hz=fft_m_hz,
+                simulated_fft_hz=fft_s_hz,
+                fft_difference_percent=_diff(fft_m_hz, fft_s_hz),
+                measured_damping=fft_m_zeta,
+                simulated_damping=fft_s_zeta,
+                measured_era_hz=era_m_hz,
+                simulated_era_hz=era_s_hz,
+                era_difference_percent=_diff(era_m_hz, era_s_hz),
+                measured_era_damping=era_m_zeta,
+                simulated_era_damping=era_s_zeta,
+                correlation=_correlation(m, s),
+                nrmse=float(np.linalg.norm(m - s) / max(float(np.linalg.norm(s)), 1e-300)),
+                snr_db=_snr_db(m, measured_motions[name][:quiet_end]),
+            )
+        )
     return MeasuredComparison(
-        condition=condition, drop_time_s=float(rec.start_time_s + drop_index / rate),
+        condition=condition,
+        drop_time_s=float(rec.start_time_s + drop_index / rate),
         alignment_lag_s=best_lag / rate,
         offsets={s.name: float(o) for s, o in zip(sensors, offsets, strict=True)},
-        sensor_findings=tuple(findings), fit=fit, rows=tuple(rows), time_s=time,
-        measured_motions=measured, simulated_motions=simulated)
+        sensor_findings=tuple(findings),
+        fit=fit,
+        rows=tuple(rows),
+        time_s=time,
+        measured_motions=measured,
+        simulated_motions=simulated,
+    )
 
 
 def _snr_db(signal: np.ndarray, quiet: np.ndarray) -> float | None:

@@ -362,4 +362,3 @@ def build_vehicle_model(parameters: VehicleParameters) -> VehicleModel:
         gravity_force=gravity,
         connections=tuple(connections),
     )
-

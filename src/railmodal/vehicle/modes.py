@@ -205,14 +205,27 @@ def _unique_labels(modes: list[Mode]) -> list[Mode]:
     return out
 
 
-def _labelled_mode(model: VehicleModel, phi: np.ndarray, omega_rad_s: float, zeta: float,
-                   damped_frequency_hz: float, overdamped: bool = False,
-                   extra: dict[str, Any] | None = None) -> Mode:
+def _labelled_mode(
+    model: VehicleModel,
+    phi: np.ndarray,
+    omega_rad_s: float,
+    zeta: float,
+    damped_frequency_hz: float,
+    overdamped: bool = False,
+    extra: dict[str, Any] | None = None,
+) -> Mode:
     """A mode of natural frequency ω (rad/s), labelled by :func:`label_mode`."""
     label, share = label_mode(model, phi)
-    return Mode(frequency_hz=omega_rad_s / (2 * np.pi), damping_ratio=zeta, shape=phi,
-                label=label, damped_frequency_hz=damped_frequency_hz, overdamped=overdamped,
-                dominant_share=share, extra={} if extra is None else extra)
+    return Mode(
+        frequency_hz=omega_rad_s / (2 * np.pi),
+        damping_ratio=zeta,
+        shape=phi,
+        label=label,
+        damped_frequency_hz=damped_frequency_hz,
+        overdamped=overdamped,
+        dominant_share=share,
+        extra={} if extra is None else extra,
+    )
 
 
 def undamped_modes(model: VehicleModel) -> ModeSet:
@@ -238,8 +251,9 @@ def undamped_modes(model: VehicleModel) -> ModeSet:
         raise NumericalError(
             "the stiffness matrix is not positive definite: the model has a mechanism"
         )
-    vectors = _localize_repeated(model, omega2.astype(complex), vectors.astype(complex),
-                                 model.n_dof).real
+    vectors = _localize_repeated(
+        model, omega2.astype(complex), vectors.astype(complex), model.n_dof
+    ).real
     modes = []
     for k in range(model.n_dof):
         omega = float(np.sqrt(omega2[k]))
@@ -306,8 +320,13 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
     if remaining:  # cannot happen for real matrices, but never drop a root silently
         k = remaining[0]
         entries.append(
-            (complex(values[k].real, 0.0), vectors[:n, k],
-             {"decay_rates_1_per_s": [float(-values[k].real)]}, True, (int(k),))
+            (
+                complex(values[k].real, 0.0),
+                vectors[:n, k],
+                {"decay_rates_1_per_s": [float(-values[k].real)]},
+                True,
+                (int(k),),
+            )
         )
 
     undamped_shapes = undamped.shapes
@@ -333,11 +352,13 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
             "pole_real_1_per_s": float(pole.real),
             "pole_imag_rad_per_s": float(pole.imag),
         }
-        modes.append(_labelled_mode(model, phi, omega_n, zeta, fd_hz,
-                                    overdamped=overdamped, extra=extra))
+        modes.append(
+            _labelled_mode(model, phi, omega_n, zeta, fd_hz, overdamped=overdamped, extra=extra)
+        )
         indices.append(columns)
-    order = sorted(range(len(modes)), key=lambda i: (round(modes[i].frequency_hz, 6),
-                                                      modes[i].label))
+    order = sorted(
+        range(len(modes)), key=lambda i: (round(modes[i].frequency_hz, 6), modes[i].label)
+    )
     modes = [modes[i] for i in order]
     indices = [indices[i] for i in order]
     damped = ModeSet(
@@ -346,5 +367,10 @@ def vehicle_modes(model: VehicleModel) -> VehicleModes:
         source="vehicle damped eigen analysis (state space)",
         metadata={"vehicle": model.parameters.name},
     )
-    return VehicleModes(undamped=undamped, damped=damped, eigenvalues=values,
-                        eigenvectors=vectors, state_indices=tuple(indices))
+    return VehicleModes(
+        undamped=undamped,
+        damped=damped,
+        eigenvalues=values,
+        eigenvectors=vectors,
+        state_indices=tuple(indices),
+    )

@@ -93,9 +93,15 @@ class MotionPeak:
     relative_level: float = 1.0
 
 
-def motion_peak(motion: str, signal: np.ndarray, sample_rate_hz: float, *,
-                fmin_hz: float = 0.3, fmax_hz: float = 20.0,
-                zero_padding: int = 4) -> tuple[MotionPeak | None, SpectrumPeaks | None]:
+def motion_peak(
+    motion: str,
+    signal: np.ndarray,
+    sample_rate_hz: float,
+    *,
+    fmin_hz: float = 0.3,
+    fmax_hz: float = 20.0,
+    zero_padding: int = 4,
+) -> tuple[MotionPeak | None, SpectrumPeaks | None]:
     """The highest spectral peak of one motion acceleration (module docstring).
 
     Parameters
@@ -119,8 +125,14 @@ def motion_peak(motion: str, signal: np.ndarray, sample_rate_hz: float, *,
     signal = np.asarray(signal, dtype=float)
     if signal.size < 16 or not np.any(signal):
         return None, None
-    peaks = fft_peak_frequencies(signal, sample_rate_hz, fmin_hz=fmin_hz, fmax_hz=fmax_hz,
-                                 zero_padding=zero_padding, max_peaks=1)
+    peaks = fft_peak_frequencies(
+        signal,
+        sample_rate_hz,
+        fmin_hz=fmin_hz,
+        fmax_hz=fmax_hz,
+        zero_padding=zero_padding,
+        max_peaks=1,
+    )
     if not len(peaks):
         return None, peaks
     f_peak = float(peaks.frequency_hz[0])
@@ -128,19 +140,24 @@ def motion_peak(motion: str, signal: np.ndarray, sample_rate_hz: float, *,
     zeta_value = zeta if math.isfinite(zeta) and 0 < zeta < 1 else None
     f_d = f_peak * math.sqrt(1 - zeta_value**2) if zeta_value is not None else f_peak
     magnitude = float(peaks.spectrum.magnitude[0, peaks.bin_index[0]])
-    return MotionPeak(motion, f_peak, zeta_value, f_d, magnitude,
-                      peaks.spectrum.resolution_hz), peaks
+    return MotionPeak(
+        motion, f_peak, zeta_value, f_d, magnitude, peaks.spectrum.resolution_hz
+    ), peaks
 
 
 MIN_RELATIVE_LEVEL = 0.01
 """Smallest relative level (–) of a motion's peak for it to count (see MotionPeak)."""
 
 
-def condition_motion_peaks(motions: Mapping[str, np.ndarray], sample_rate_hz: float,
-                           first_sample: int,
-                           lever_arms_m: Mapping[str, tuple[float, float]] | None = None,
-                           *, fmin_hz: float = 0.3, fmax_hz: float = 20.0,
-                           ) -> dict[str, MotionPeak]:
+def condition_motion_peaks(
+    motions: Mapping[str, np.ndarray],
+    sample_rate_hz: float,
+    first_sample: int,
+    lever_arms_m: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    fmin_hz: float = 0.3,
+    fmax_hz: float = 20.0,
+) -> dict[str, MotionPeak]:
     """Find the :func:`motion_peak` of every body motion from ``first_sample`` on.
 
     Motions whose peak is under :data:`MIN_RELATIVE_LEVEL` of their body's largest are
@@ -310,9 +327,16 @@ def select_motion_rows(
             rows.append(MotionRow(kind))
             continue
         condition, peak = best
-        row = MotionRow(kind, condition, peak.motion.split(".")[0], peak.peak_frequency_hz,
-                        peak.damping_ratio, peak.damped_frequency_hz, peak.magnitude,
-                        peak.relative_level)
+        row = MotionRow(
+            kind,
+            condition,
+            peak.motion.split(".")[0],
+            peak.peak_frequency_hz,
+            peak.damping_ratio,
+            peak.damped_frequency_hz,
+            peak.magnitude,
+            peak.relative_level,
+        )
         era_sets = era_by_condition or {}
         era = era_sets.get(condition)
         same = [m for m in era if motion_type(m.label) == kind] if era is not None else []
@@ -320,19 +344,29 @@ def select_motion_rows(
         if same:
             pole = min(same, key=lambda m: abs(m.damped_frequency_hz - peak.damped_frequency_hz))
         else:  # not in that condition's ERA modes: the strongest such pole of any condition
-            others = [(m.extra.get("energy_share", 0.0), name, m)
-                      for name, modes in era_sets.items() if modes is not None
-                      for m in modes if motion_type(m.label) == kind]
+            others = [
+                (m.extra.get("energy_share", 0.0), name, m)
+                for name, modes in era_sets.items()
+                if modes is not None
+                for m in modes
+                if motion_type(m.label) == kind
+            ]
             pole = None
             if others:
                 _, era_condition, pole = max(others, key=lambda item: item[0])
-        if pole is not None and abs(pole.damped_frequency_hz / peak.damped_frequency_hz
-                                    - 1) > ERA_FFT_CONSISTENCY:
+        if (
+            pole is not None
+            and abs(pole.damped_frequency_hz / peak.damped_frequency_hz - 1) > ERA_FFT_CONSISTENCY
+        ):
             pole = None  # the two identifications disagree: no ERA value for this motion
         if pole is not None:
-            row = replace(row, era_frequency_hz=pole.damped_frequency_hz,
-                          era_damping_ratio=pole.damping_ratio, era_label=pole.label,
-                          era_condition=era_condition)
+            row = replace(
+                row,
+                era_frequency_hz=pole.damped_frequency_hz,
+                era_damping_ratio=pole.damping_ratio,
+                era_label=pole.label,
+                era_condition=era_condition,
+            )
         rows.append(row)
     return rows
 
@@ -369,8 +403,9 @@ def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[Motion
             out.append(row)
             continue
         row_hz = row.damped_frequency_hz
-        candidates = [m for m in theory if motion_type(m.label) == row.motion_type
-                      and not m.overdamped]
+        candidates = [
+            m for m in theory if motion_type(m.label) == row.motion_type and not m.overdamped
+        ]
         if not candidates:
             out.append(row)
             continue
@@ -380,11 +415,17 @@ def score_motion_rows(rows: Sequence[MotionRow], theory: ModeSet) -> list[Motion
         zeta_err = None
         if row.era_damping_ratio is not None and mode.damping_ratio:
             zeta_err = 100 * (row.era_damping_ratio - mode.damping_ratio) / mode.damping_ratio
-        out.append(replace(
-            row, theory_label=mode.label, theory_damped_frequency_hz=mode.damped_frequency_hz,
-            theory_frequency_hz=mode.frequency_hz, theory_damping_ratio=mode.damping_ratio,
-            error_percent=_percent(row.damped_frequency_hz, mode.damped_frequency_hz),
-            peak_error_percent=_percent(row.peak_frequency_hz, mode.damped_frequency_hz),
-            era_error_percent=_percent(row.era_frequency_hz, mode.damped_frequency_hz),
-            era_damping_error_percent=zeta_err))
+        out.append(
+            replace(
+                row,
+                theory_label=mode.label,
+                theory_damped_frequency_hz=mode.damped_frequency_hz,
+                theory_frequency_hz=mode.frequency_hz,
+                theory_damping_ratio=mode.damping_ratio,
+                error_percent=_percent(row.damped_frequency_hz, mode.damped_frequency_hz),
+                peak_error_percent=_percent(row.peak_frequency_hz, mode.damped_frequency_hz),
+                era_error_percent=_percent(row.era_frequency_hz, mode.damped_frequency_hz),
+                era_damping_error_percent=zeta_err,
+            )
+        )
     return out

@@ -31,31 +31,31 @@ PAPER_STATEMENTS: dict[str, dict[str, Any]] = {
         "initial": ("carbody bounce", "bogie bounce", "equipment bounce"),
         "after": "carbody bounce",
         "quote": "the energy contribution ratios of the bounce modes of the carbody, bogie, "
-                 "and equipment are not always zero. After 0.5 s, the energy contribution "
-                 "ratios of the bounce modes of the bogie and equipment diminish to zero",
+        "and equipment are not always zero. After 0.5 s, the energy contribution "
+        "ratios of the bounce modes of the bogie and equipment diminish to zero",
     },
     "b": {
         "initial": ("bogie bounce", "carbody pitch", "equipment pitch"),
         "after": "carbody bounce",
         "quote": "during the initial 0.5 s of the second excitation condition, the "
-                 "bogie-bounce mode is the most prominent, followed by the pitch modes of "
-                 "the carbody and the equipment ... After 0.5 s, the carbody-bounce mode "
-                 "takes over as the dominant mode",
+        "bogie-bounce mode is the most prominent, followed by the pitch modes of "
+        "the carbody and the equipment ... After 0.5 s, the carbody-bounce mode "
+        "takes over as the dominant mode",
     },
     "c": {
         "initial": ("bogie pitch", "bogie bounce"),
         "after": "carbody bounce",
         "quote": "the pitch and bounce modes of the bogie are the primary modes in the "
-                 "initial 0.5 s; however, the carbody bounce mode soon becomes the leading "
-                 "mode after 0.5 s",
+        "initial 0.5 s; however, the carbody bounce mode soon becomes the leading "
+        "mode after 0.5 s",
     },
     "d": {
         "initial": ("carbody roll", "equipment roll", "bogie roll", "bogie bounce"),
         "after": "carbody bounce",
         "quote": "the roll modes of the carbody, equipment, and bogie, as well as the bogie "
-                 "bounce modes, play an important role in the first 0.5 s ... after 0.5 s, "
-                 "the carbody bounce mode becomes the dominant one and the equipment bounce "
-                 "mode is the secondary one",
+        "bounce modes, play an important role in the first 0.5 s ... after 0.5 s, "
+        "the carbody bounce mode becomes the dominant one and the equipment bounce "
+        "mode is the secondary one",
     },
 }
 """The paper's statements per condition (motion types) with the sentence they come from."""
@@ -114,8 +114,7 @@ class ConditionNarrative:
 def _decay_rate(modes: VehicleModes, kind: str) -> tuple[str, float] | None:
     from railmodal.vehicle.motion_id import motion_type
 
-    candidates = [m for m in modes.damped if motion_type(m.label) == kind
-                  and not m.overdamped]
+    candidates = [m for m in modes.damped if motion_type(m.label) == kind and not m.overdamped]
     if not candidates:
         return None
     mode = min(candidates, key=lambda m: m.frequency_hz)
@@ -143,13 +142,23 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
     paper = PAPER_STATEMENTS.get(name)
     initial = analysis.motion_shares_initial
     after = analysis.motion_shares_decay
-    model_initial = tuple(k for k, v in sorted(initial.items(), key=lambda kv: -kv[1])
-                          if v >= ROLE_THRESHOLD)
+    model_initial = tuple(
+        k for k, v in sorted(initial.items(), key=lambda kv: -kv[1]) if v >= ROLE_THRESHOLD
+    )
     model_after = max(after, key=after.get)
     findings: list[str] = []
     if paper is None:
-        return ConditionNarrative(name, (), None, "", model_initial, model_after, None, (),
-                                  ("custom condition: the paper states nothing about it",))
+        return ConditionNarrative(
+            name,
+            (),
+            None,
+            "",
+            model_initial,
+            model_after,
+            None,
+            (),
+            ("custom condition: the paper states nothing about it",),
+        )
 
     def pct(value: float) -> str:
         return f"{100 * value:.1f} %"
@@ -157,20 +166,27 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
     missing = tuple(k for k in paper["initial"] if initial.get(k, 0.0) < ROLE_THRESHOLD)
     present = [k for k in paper["initial"] if k not in missing]
     if present:
-        findings.append("first 0.5 s, as the paper states: " + ", ".join(
-            f"{k} {pct(initial[k])}" for k in present))
+        findings.append(
+            "first 0.5 s, as the paper states: "
+            + ", ".join(f"{k} {pct(initial[k])}" for k in present)
+        )
     if missing:
-        findings.append("first 0.5 s, the paper names but the model gives under "
-                        f"{pct(ROLE_THRESHOLD)}: " + ", ".join(
-                            f"{k} {pct(initial.get(k, 0.0))}" for k in missing))
+        findings.append(
+            "first 0.5 s, the paper names but the model gives under "
+            f"{pct(ROLE_THRESHOLD)}: "
+            + ", ".join(f"{k} {pct(initial.get(k, 0.0))}" for k in missing)
+        )
     agrees = model_after == paper["after"]
     if agrees:
-        findings.append(f"after 0.5 s {model_after} dominates ({pct(after[model_after])}), "
-                        "as the paper states")
+        findings.append(
+            f"after 0.5 s {model_after} dominates ({pct(after[model_after])}), as the paper states"
+        )
     else:
-        line = (f"after 0.5 s the model finds {model_after} dominant "
-                f"({pct(after[model_after])}), the paper {paper['after']} "
-                f"({pct(after.get(paper['after'], 0.0))} in the model)")
+        line = (
+            f"after 0.5 s the model finds {model_after} dominant "
+            f"({pct(after[model_after])}), the paper {paper['after']} "
+            f"({pct(after.get(paper['after'], 0.0))} in the model)"
+        )
         ours, theirs = _decay_rate(modes, model_after), _decay_rate(modes, paper["after"])
         t_split = analysis.free_decay_start_s + 0.5
         ratio = analysis.energy.ratio
@@ -185,36 +201,56 @@ def compare_with_paper(analysis: Any, modes: VehicleModes) -> ConditionNarrative
                 verdict = "so it takes the lead as the decay goes on"
             else:
                 verdict = "it leads in the integral over the window"
-            line += (f"; why: at t0 + 0.5 s {ours[0]} holds {pct(r_ours)} of the modal energy "
-                     f"against {pct(r_theirs)} for {theirs[0]}, and decays at "
-                     f"σ = {ours[1]:.2f} 1/s against {theirs[1]:.2f} 1/s (ζ·ω_n of the "
-                     f"modes), {verdict}; the paper's vehicle parameters, which would decide "
-                     "it, are not in its text")
+            line += (
+                f"; why: at t0 + 0.5 s {ours[0]} holds {pct(r_ours)} of the modal energy "
+                f"against {pct(r_theirs)} for {theirs[0]}, and decays at "
+                f"σ = {ours[1]:.2f} 1/s against {theirs[1]:.2f} 1/s (ζ·ω_n of the "
+                f"modes), {verdict}; the paper's vehicle parameters, which would decide "
+                "it, are not in its text"
+            )
         findings.append(line)
     equipment = {k: v for k, v in initial.items() if k.startswith("equipment")}
     weak = [k for k in paper["initial"] if k.startswith("equipment")]
     if weak and max(initial.get(k, 0.0) for k in weak) < ROLE_THRESHOLD:
-        carbody = min((m.frequency_hz for m in modes.damped if m.label.startswith("carbody")),
-                      default=float("nan"))
-        own = min((m.frequency_hz for m in modes.damped if m.label.startswith("equipment")),
-                  default=float("nan"))
+        carbody = min(
+            (m.frequency_hz for m in modes.damped if m.label.startswith("carbody")),
+            default=float("nan"),
+        )
+        own = min(
+            (m.frequency_hz for m in modes.damped if m.label.startswith("equipment")),
+            default=float("nan"),
+        )
         findings.append(
             f"equipment modes carry {pct(max(equipment.values()))} at most; why: the "
             f"equipment's own modes ({own:.1f} Hz and up, on its assumed mounts) are driven "
             f"only through the carbody, which responds at about {carbody:.2f} Hz, "
             f"{own / carbody:.0f}× lower, so they pass its motion on quasi-statically "
             "and keep little energy of their own; the paper's equipment data are not in its "
-            "text")
+            "text"
+        )
     times = analysis.response.wheels.drop_times_s
     distinct = sorted({round(float(t), 3) for t in times if np.isfinite(t)})
     if len(distinct) > 1:
         findings.append(
-            "wheels leave the wedges axle by axle at " + ", ".join(f"{t:.2f}" for t in distinct)
+            "wheels leave the wedges axle by axle at "
+            + ", ".join(f"{t:.2f}" for t in distinct)
             + " s (pushed off at "
             f"{analysis.response.settings.speed_kmh:g} km/h); the windows start at the last "
-            "drop — dropped together, two axles of one bogie excite its bounce, not its pitch")
+            "drop — dropped together, two axles of one bogie excite its bounce, not its pitch"
+        )
     if name == "a":
-        findings.append("the shares do not depend on the drop height (the model is linear); "
-                        "the validity checks say up to which height it holds")
-    return ConditionNarrative(name, tuple(paper["initial"]), paper["after"], paper["quote"],
-                              model_initial, model_after, agrees, missing, tuple(findings))
+        findings.append(
+            "the shares do not depend on the drop height (the model is linear); "
+            "the validity checks say up to which height it holds"
+        )
+    return ConditionNarrative(
+        name,
+        tuple(paper["initial"]),
+        paper["after"],
+        paper["quote"],
+        model_initial,
+        model_after,
+        agrees,
+        missing,
+        tuple(findings),
+    )

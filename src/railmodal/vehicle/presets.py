@@ -53,10 +53,12 @@ PRESETS: dict[str, dict[str, Any]] = {
             "parameters; primary stiffness 1.22 MN/m per axle box (one transcription gives 1.20)"
         ),
         "assumptions": (_EQUIPMENT_NOTE,),
-        "carbody": {"mass_kg": 32000.0, "roll_inertia_kg_m2": 56800.0,
-                    "pitch_inertia_kg_m2": 1.97e6},
-        "bogie": {"mass_kg": 2615.0, "roll_inertia_kg_m2": 1722.0,
-                  "pitch_inertia_kg_m2": 1476.0},
+        "carbody": {
+            "mass_kg": 32000.0,
+            "roll_inertia_kg_m2": 56800.0,
+            "pitch_inertia_kg_m2": 1.97e6,
+        },
+        "bogie": {"mass_kg": 2615.0, "roll_inertia_kg_m2": 1722.0, "pitch_inertia_kg_m2": 1476.0},
         "equipment": _assumed_equipment(),
         "suspension": {
             "primary_stiffness_n_per_m": 1.22e6,
@@ -86,10 +88,12 @@ PRESETS: dict[str, dict[str, Any]] = {
             "lateral semi-spans 1.0 m (typical B-type car; not in the source table)",
             _EQUIPMENT_NOTE,
         ),
-        "carbody": {"mass_kg": 22000.0, "roll_inertia_kg_m2": 29.3e3,
-                    "pitch_inertia_kg_m2": 1202.0e3},
-        "bogie": {"mass_kg": 3420.0, "roll_inertia_kg_m2": 1430.0,
-                  "pitch_inertia_kg_m2": 1850.0},
+        "carbody": {
+            "mass_kg": 22000.0,
+            "roll_inertia_kg_m2": 29.3e3,
+            "pitch_inertia_kg_m2": 1202.0e3,
+        },
+        "bogie": {"mass_kg": 3420.0, "roll_inertia_kg_m2": 1430.0, "pitch_inertia_kg_m2": 1850.0},
         "equipment": _assumed_equipment(),
         "suspension": {
             "primary_stiffness_n_per_m": 1.7e6,

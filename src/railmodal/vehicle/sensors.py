@@ -46,8 +46,9 @@ from railmodal.vehicle.model import BODIES, MOTIONS, VehicleModel
 
 BodyName = Literal["carbody", "front_bogie", "rear_bogie", "equipment"]
 
-MOTION_TYPES = tuple(f"{body} {motion}" for body in ("carbody", "bogie", "equipment")
-                     for motion in MOTIONS)
+MOTION_TYPES = tuple(
+    f"{body} {motion}" for body in ("carbody", "bogie", "equipment") for motion in MOTIONS
+)
 """The nine motion types of the paper's Table 3, in table order."""
 
 
@@ -81,10 +82,12 @@ class SensorSpec(BaseModel):
 
     name: str = Field(min_length=1, description="channel name in the recording")
     body: BodyName = Field(description="body the sensor is fixed to")
-    x_m: float = Field(allow_inf_nan=False,
-                       description="longitudinal position about the body's CoG, + forward (m)")
-    y_m: float = Field(allow_inf_nan=False,
-                       description="lateral position about the body's CoG, + left (m)")
+    x_m: float = Field(
+        allow_inf_nan=False, description="longitudinal position about the body's CoG, + forward (m)"
+    )
+    y_m: float = Field(
+        allow_inf_nan=False, description="lateral position about the body's CoG, + left (m)"
+    )
     direction: Literal["+z", "-z"] = Field("+z", description="sensitive axis, up or down")
 
 
@@ -121,10 +124,13 @@ def load_sensor_layout(path: str | os.PathLike[str]) -> list[SensorPoint]:
     names = [s.name for s in layout.sensors]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise InputError(f"duplicate sensor names {duplicates}", source=os.fspath(path),
-                         field="sensors")
-    return [SensorPoint(s.name, s.body, s.x_m, s.y_m, 1.0 if s.direction == "+z" else -1.0)
-            for s in layout.sensors]
+        raise InputError(
+            f"duplicate sensor names {duplicates}", source=os.fspath(path), field="sensors"
+        )
+    return [
+        SensorPoint(s.name, s.body, s.x_m, s.y_m, 1.0 if s.direction == "+z" else -1.0)
+        for s in layout.sensors
+    ]
 
 
 def sensor_layout_yaml(sensors: list[SensorPoint], description: str = "") -> str:
@@ -144,12 +150,17 @@ def sensor_layout_yaml(sensors: list[SensorPoint], description: str = "") -> str
     """
     import json
 
-    lines = ["# railmodal sensor layout: positions about each body's CoG (m), x forward,",
-             "# y left; direction +z = sensitive axis up.",
-             f"description: {json.dumps(description)}", "sensors:"]
+    lines = [
+        "# railmodal sensor layout: positions about each body's CoG (m), x forward,",
+        "# y left; direction +z = sensitive axis up.",
+        f"description: {json.dumps(description)}",
+        "sensors:",
+    ]
     for s in sensors:
-        lines.append(f"  - {{name: {json.dumps(s.name)}, body: {s.body}, x_m: {s.x_m!r}, "
-                     f"y_m: {s.y_m!r}, direction: \"{'+z' if s.direction > 0 else '-z'}\"}}")
+        lines.append(
+            f"  - {{name: {json.dumps(s.name)}, body: {s.body}, x_m: {s.x_m!r}, "
+            f'y_m: {s.y_m!r}, direction: "{"+z" if s.direction > 0 else "-z"}"}}'
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -187,8 +198,11 @@ def default_sensors(model: VehicleModel, carbody_half_width_m: float = 1.4) -> l
     if p.equipment is not None:
         e = p.equipment
         for k, (_, sx, sy) in enumerate(corners, start=1):
-            sensors.append(SensorPoint(f"E{k}", "equipment", sx * e.mount_semi_length_m,
-                                       sy * e.mount_semi_width_m))
+            sensors.append(
+                SensorPoint(
+                    f"E{k}", "equipment", sx * e.mount_semi_length_m, sy * e.mount_semi_width_m
+                )
+            )
     return sensors
 
 
@@ -208,8 +222,7 @@ def sensor_matrix(model: VehicleModel, sensors: list[SensorPoint]) -> np.ndarray
         ``(n_sensors, n_dof)``: sensor output in m is ``matrix @ q`` (q in m and rad).
     """
     try:
-        return np.vstack([s.direction * model.point_row(s.body, s.x_m, s.y_m)
-                          for s in sensors])
+        return np.vstack([s.direction * model.point_row(s.body, s.x_m, s.y_m) for s in sensors])
     except ValueError as exc:
         raise InputError(str(exc), field="sensors") from None
 
@@ -285,7 +298,7 @@ class RigidBodyFit:
         for i, s in enumerate(self.sensors):
             if f"{s.body}.bounce" in self.motion_names:
                 base = self.motion_names.index(f"{s.body}.bounce")
-                out[i, base:base + 3] = s.direction * np.array([1.0, -s.x_m, s.y_m])
+                out[i, base : base + 3] = s.direction * np.array([1.0, -s.x_m, s.y_m])
         return out
 
     @property
@@ -305,14 +318,17 @@ class RigidBodyFit:
         dict
             Motion names, condition number per body, sensor counts, bodies not fitted.
         """
-        return {"motions": list(self.motion_names),
-                "condition_number": self.condition_number,
-                "sensor_counts": self.sensor_counts,
-                "bodies_not_fitted": list(self.missing_bodies)}
+        return {
+            "motions": list(self.motion_names),
+            "condition_number": self.condition_number,
+            "sensor_counts": self.sensor_counts,
+            "bodies_not_fitted": list(self.missing_bodies),
+        }
 
 
-def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
-                   max_condition: float = 1e6) -> RigidBodyFit:
+def rigid_body_fit(
+    sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES, max_condition: float = 1e6
+) -> RigidBodyFit:
     """The least-squares rigid-body fit of each body with enough sensors.
 
     Parameters
@@ -341,8 +357,12 @@ def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
         if len(index) < 3:
             missing.append(f"{body}: {len(index)} sensor(s), a fit needs 3 not on one line")
             continue
-        a = np.array([[s.direction, -s.direction * s.x_m, s.direction * s.y_m]
-                      for s in (sensors[i] for i in index)])
+        a = np.array(
+            [
+                [s.direction, -s.direction * s.x_m, s.direction * s.y_m]
+                for s in (sensors[i] for i in index)
+            ]
+        )
         scale = np.linalg.norm(a, axis=0)
         scale = np.where(scale > 0, scale, 1.0)  # a zero column (all y = 0): rank-deficient
         singular = np.linalg.svd(a / scale, compute_uv=False)
@@ -356,13 +376,19 @@ def rigid_body_fit(sensors: list[SensorPoint], bodies: tuple[str, ...] = BODIES,
         blocks.append(block)
         names += [f"{body}.{motion}" for motion in MOTIONS]
     operator = np.vstack(blocks) if blocks else np.zeros((0, len(sensors)))
-    return RigidBodyFit(sensors=tuple(sensors), motion_names=tuple(names), operator=operator,
-                        condition_number=conditions, sensor_counts=counts,
-                        missing_bodies=tuple(missing))
+    return RigidBodyFit(
+        sensors=tuple(sensors),
+        motion_names=tuple(names),
+        operator=operator,
+        condition_number=conditions,
+        sensor_counts=counts,
+        missing_bodies=tuple(missing),
+    )
 
 
-def motion_accelerations(fit: RigidBodyFit, sensor_data: np.ndarray,
-                         model: VehicleModel) -> dict[str, np.ndarray]:
+def motion_accelerations(
+    fit: RigidBodyFit, sensor_data: np.ndarray, model: VehicleModel
+) -> dict[str, np.ndarray]:
     """Motion accelerations of each body for the per-motion identification.
 
     Carbody and bogie frames: their absolute bounce (m/s²), pitch and roll (rad/s²).
@@ -391,7 +417,8 @@ def motion_accelerations(fit: RigidBodyFit, sensor_data: np.ndarray,
     if e is not None and "equipment.bounce" in out and "carbody.bounce" in out:
         z, theta, phi = (out[f"carbody.{m}"] for m in MOTIONS)
         out["equipment.bounce"] = out["equipment.bounce"] - (
-            z - e.position_x_m * theta + e.position_y_m * phi)
+            z - e.position_x_m * theta + e.position_y_m * phi
+        )
         out["equipment.pitch"] = out["equipment.pitch"] - theta
         out["equipment.roll"] = out["equipment.roll"] - phi
     return out

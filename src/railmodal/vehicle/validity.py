@@ -95,12 +95,15 @@ class ValidityReport:
             ``ok``, the warnings, the smallest primary force (N), the largest height
             without wheel lift (m) and the largest angle (rad).
         """
-        return {"ok": self.ok,
-                "warnings": [{"code": w.code, "message": w.message, **w.details}
-                             for w in self.warnings],
-                "min_primary_force_n": self.min_primary_force_n,
-                "max_height_without_wheel_lift_m": self.max_height_without_lift_m,
-                "max_angle_rad": self.max_angle_rad}
+        return {
+            "ok": self.ok,
+            "warnings": [
+                {"code": w.code, "message": w.message, **w.details} for w in self.warnings
+            ],
+            "min_primary_force_n": self.min_primary_force_n,
+            "max_height_without_wheel_lift_m": self.max_height_without_lift_m,
+            "max_angle_rad": self.max_angle_rad,
+        }
 
 
 def element_forces_n(model: VehicleModel, response: DropResponse) -> dict[str, np.ndarray]:
@@ -132,8 +135,13 @@ def element_forces_n(model: VehicleModel, response: DropResponse) -> dict[str, n
     return {e.name: forces[:, j] for j, e in enumerate(elements)}
 
 
-def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
-               max_angle_rad: float = 0.02, max_speed_kmh: float = 3.0) -> ValidityReport:
+def check_drop(
+    model: VehicleModel,
+    modes: VehicleModes,
+    response: DropResponse,
+    max_angle_rad: float = 0.02,
+    max_speed_kmh: float = 3.0,
+) -> ValidityReport:
     """Check a simulated drop against the linear model's assumptions (module docstring).
 
     Parameters
@@ -174,24 +182,34 @@ def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
     if min_force < 0:
         k = model.parameters.suspension.primary_stiffness_n_per_m
         when = float(response.time_s[int(np.argmin(worst))])
-        warnings.append(ValidityWarning(
-            "wheel_lift",
-            f"wheel lift: primary spring {worst_name.removeprefix('primary.')} in tension "
-            f"({-min_force / 1e3:.1f} kN, {-min_force / k * 1e3:.0f} mm beyond unloaded) at "
-            f"t = {when:.3f} s; the wheels would leave the rail and the linear model does not "
-            f"hold — drops up to {1e3 * (h_max or 0):.1f} mm keep contact; use --contact",
-            {"element": worst_name, "min_force_n": min_force,
-             "tension_extension_m": -min_force / k, "time_s": when,
-             "max_height_without_wheel_lift_m": h_max}))
+        warnings.append(
+            ValidityWarning(
+                "wheel_lift",
+                f"wheel lift: primary spring {worst_name.removeprefix('primary.')} in tension "
+                f"({-min_force / 1e3:.1f} kN, {-min_force / k * 1e3:.0f} mm beyond unloaded) at "
+                f"t = {when:.3f} s; the wheels would leave the rail and the linear model does not "
+                f"hold — drops up to {1e3 * (h_max or 0):.1f} mm keep contact; use --contact",
+                {
+                    "element": worst_name,
+                    "min_force_n": min_force,
+                    "tension_extension_m": -min_force / k,
+                    "time_s": when,
+                    "max_height_without_wheel_lift_m": h_max,
+                },
+            )
+        )
 
     secondary = {k: f for k, f in forces.items() if k.startswith("secondary.")}
     name = min(secondary, key=lambda k: secondary[k].min())
     if secondary[name].min() < 0:
-        warnings.append(ValidityWarning(
-            "air_spring_tension",
-            f"air spring {name.removeprefix('secondary.')} in tension "
-            f"({-secondary[name].min() / 1e3:.1f} kN): an air spring cannot pull",
-            {"element": name, "min_force_n": float(secondary[name].min())}))
+        warnings.append(
+            ValidityWarning(
+                "air_spring_tension",
+                f"air spring {name.removeprefix('secondary.')} in tension "
+                f"({-secondary[name].min() / 1e3:.1f} kN): an air spring cannot pull",
+                {"element": name, "min_force_n": float(secondary[name].min())},
+            )
+        )
 
     rotation = [i for i, n in enumerate(model.dof_names) if not n.endswith(".bounce")]
     q = response.displacement + response.static_after
@@ -199,11 +217,14 @@ def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
     angle = float(angles.max())
     if angle > max_angle_rad:
         dof = model.dof_names[rotation[int(np.argmax(angles))]]
-        warnings.append(ValidityWarning(
-            "large_rotation",
-            f"{dof} reaches {angle:.3f} rad (> {max_angle_rad:g} rad): the small-angle "
-            "kinematics of the model no longer hold",
-            {"dof": dof, "max_angle_rad": angle}))
+        warnings.append(
+            ValidityWarning(
+                "large_rotation",
+                f"{dof} reaches {angle:.3f} rad (> {max_angle_rad:g} rad): the small-angle "
+                "kinematics of the model no longer hold",
+                {"dof": dof, "max_angle_rad": angle},
+            )
+        )
 
     if settings.profile == "step":
         g = settings.gravity_m_s2 or model.parameters.gravity_m_s2
@@ -211,16 +232,22 @@ def check_drop(model: VehicleModel, modes: VehicleModes, response: DropResponse,
         periods = [1 / m.damped_frequency_hz for m in modes.damped if not m.overdamped]
         shortest = min(periods)
         if fall > shortest:
-            warnings.append(ValidityWarning(
-                "step_profile",
-                f"a {1e3 * h:.0f} mm drop takes {1e3 * fall:.0f} ms to fall, longer than the "
-                f"shortest modal period ({1e3 * shortest:.0f} ms): the step profile is no "
-                "drop; use --profile freefall",
-                {"fall_time_s": fall, "shortest_period_s": shortest}))
+            warnings.append(
+                ValidityWarning(
+                    "step_profile",
+                    f"a {1e3 * h:.0f} mm drop takes {1e3 * fall:.0f} ms to fall, longer than the "
+                    f"shortest modal period ({1e3 * shortest:.0f} ms): the step profile is no "
+                    "drop; use --profile freefall",
+                    {"fall_time_s": fall, "shortest_period_s": shortest},
+                )
+            )
     if settings.speed_kmh > max_speed_kmh:
-        warnings.append(ValidityWarning(
-            "speed",
-            f"push-off speed {settings.speed_kmh:g} km/h exceeds the procedure's "
-            f"{max_speed_kmh:g} km/h",
-            {"speed_kmh": settings.speed_kmh}))
+        warnings.append(
+            ValidityWarning(
+                "speed",
+                f"push-off speed {settings.speed_kmh:g} km/h exceeds the procedure's "
+                f"{max_speed_kmh:g} km/h",
+                {"speed_kmh": settings.speed_kmh},
+            )
+        )
     return ValidityReport(tuple(warnings), min_force, h_max, angle)

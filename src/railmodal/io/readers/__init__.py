@@ -271,6 +271,7 @@ def _read_recording(
         sidecar = path.with_name(path.name + SIDECAR_SUFFIX)
         table_path = sidecar if sidecar.exists() else None
     import inspect  # lazy: only when needed (CLI start-up)
+
     accepted = inspect.signature(reader).parameters
     unknown = sorted(set(kwargs) - set(accepted))
     if unknown:

@@ -523,8 +523,9 @@ def printed_resolution(texts: Any) -> Any:
     return out
 
 
-def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "time",
-                   resolution_s: Any = None) -> float:
+def rate_from_time(
+    time_s: Any, source: str | Path | None, key: str | None = "time", resolution_s: Any = None
+) -> float:
     """Return the sampling rate in Hz from a time vector in s; it must be evenly spaced.
 
     Parameters
@@ -554,8 +555,9 @@ def rate_from_time(time_s: Any, source: str | Path | None, key: str | None = "ti
     return time_rate(time_s, source, key, resolution_s)[0]
 
 
-def time_rate(time_s: Any, source: str | Path | None, key: str | None = "time",
-              resolution_s: Any = None) -> tuple[float, bool]:
+def time_rate(
+    time_s: Any, source: str | Path | None, key: str | None = "time", resolution_s: Any = None
+) -> tuple[float, bool]:
     """Return the sampling rate like :func:`rate_from_time`, and whether it was estimated.
 
     Parameters
@@ -597,8 +599,11 @@ def time_rate(time_s: Any, source: str | Path | None, key: str | None = "time",
         residual = np.abs(t - (intercept + slope * index))
         # each time within its own rounding (both ends rounded too) of a uniform grid,
         # and the rounding small against a step (else the times cannot give the rate)
-        if slope > 0 and 4.0 * float(np.max(resolution)) <= slope and \
-                np.all(residual <= 0.01 * slope + 2.0 * resolution + 1e-12):
+        if (
+            slope > 0
+            and 4.0 * float(np.max(resolution)) <= slope
+            and np.all(residual <= 0.01 * slope + 2.0 * resolution + 1e-12)
+        ):
             step, estimated = float(slope), True
             offsets = np.zeros_like(offsets)
     deviation = np.max(offsets)

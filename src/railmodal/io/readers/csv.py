@@ -225,11 +225,13 @@ def read_csv(
     rate_note = ""
     if time_column is not None:
         time_rate, estimated = time_rate_from(
-            values[:, 0], path, f"column {header[0]}",
-            printed_resolution([row[0] for row in cells]))
+            values[:, 0], path, f"column {header[0]}", printed_resolution([row[0] for row in cells])
+        )
         if estimated:
-            rate_note = (f"sample rate {time_rate:.9g} Hz estimated from the time column "
-                         "(its steps vary only by the printed rounding)")
+            rate_note = (
+                f"sample rate {time_rate:.9g} Hz estimated from the time column "
+                "(its steps vary only by the printed rounding)"
+            )
         if rate is not None and abs(time_rate - rate) > 1e-6 * rate:
             raise InputError(
                 f"time column gives {time_rate:g} Hz but the header says {rate:g} Hz",

@@ -59,7 +59,8 @@ def read_wav(path: str | Path, *, channels: Sequence[str | int] | None = None) -
     if promised is not None and promised > data.shape[1]:
         metadata["reader_warning"] = (
             f"truncated file: the header promises {promised} frames, the file holds "
-            f"{data.shape[1]}; read the {data.shape[1]} frames present")
+            f"{data.shape[1]}; read the {data.shape[1]} frames present"
+        )
         metadata["wav_promised_frames"] = promised
     recording = Recording(
         data=np.ascontiguousarray(data),

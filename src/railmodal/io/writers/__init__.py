@@ -20,7 +20,10 @@ from railmodal.io.writers.uff import write_modeset_uff, write_uff58
 from railmodal.recording import Recording
 
 WRITE_FORMATS: dict[str, Callable[..., Path]] = {
-    "npz": write_npz, "hdf5": write_hdf5, "uff": write_uff58, "csv": write_csv
+    "npz": write_npz,
+    "hdf5": write_hdf5,
+    "uff": write_uff58,
+    "csv": write_csv,
 }
 """Recording formats that can be written."""
 
