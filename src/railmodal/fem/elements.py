@@ -50,7 +50,9 @@ _HEX_VERTS = np.array(
     ],
     dtype=float,
 )
-_HEX_EDGES = [
+#: The 12 edges of a hexahedron as corner-node pairs (0-based); the mid-side nodes of the
+#: ``hexahedron20`` reference element follow in this order.
+HEX_EDGES = [
     (0, 1),
     (1, 2),
     (2, 3),
@@ -159,7 +161,7 @@ def _ref_nodes(kind: str) -> np.ndarray:
         "tetra": _TET_VERTS,
         "tetra10": _with_midpoints(_TET_VERTS, _TET_EDGES),
         "hexahedron": _HEX_VERTS,
-        "hexahedron20": _with_midpoints(_HEX_VERTS, _HEX_EDGES),
+        "hexahedron20": _with_midpoints(_HEX_VERTS, HEX_EDGES),
         "triangle": _TRI_VERTS,
         "triangle6": _with_midpoints(_TRI_VERTS, _TRI_EDGES),
         "quad": _QUAD_VERTS,

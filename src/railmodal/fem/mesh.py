@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from railmodal.errors import InputError
-from railmodal.fem.elements import FACE_TYPE, face_local_nodes, reference_element
+from railmodal.fem.elements import FACE_TYPE, HEX_EDGES, face_local_nodes, reference_element
 
 if TYPE_CHECKING:
     from railmodal.fem.geometry import FrameParameters
@@ -64,20 +64,7 @@ _GMSH_TO_VTK = {
 }
 _EDGES = {
     "tetra10": [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)],
-    "hexahedron20": [
-        (0, 1),
-        (1, 2),
-        (2, 3),
-        (3, 0),
-        (4, 5),
-        (5, 6),
-        (6, 7),
-        (7, 4),
-        (0, 4),
-        (1, 5),
-        (2, 6),
-        (3, 7),
-    ],
+    "hexahedron20": HEX_EDGES,
 }
 _N_VERTS = {"tetra": 4, "tetra10": 4, "hexahedron": 8, "hexahedron20": 8}
 
