@@ -18,7 +18,7 @@ import numpy as np
 
 #: Keys whose values differ between runs or machines: compared by presence only, at any depth.
 VOLATILE_KEYS = frozenset(
-    {"created_utc", "railmodal_version", "elapsed_s", "time", "cpu_s", "timings_s"}
+    {"created_utc", "railmodal_version", "elapsed_s", "time", "cpu_s", "timings_s", "factorization"}
 )
 
 #: Stands for the scratch folder of a run in the stored documents (paths are compared after it).
